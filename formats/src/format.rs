@@ -1,0 +1,76 @@
+//! File formats by name and extension, and the dispatch from bytes to a [`Mesh`] and back.
+
+use crate::{FormatError, Mesh};
+use std::path::Path;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Format {
+    /// VTK XML unstructured grid: the intermediate format (SPEC.md).
+    Vtu,
+    /// VTK legacy: the intermediate format in the legacy encoding.
+    Vtk,
+    /// VRML 1.0 triangulated 2D domain (walls = its boundary loops).
+    Wrl,
+    /// Triangle's planar straight-line graph.
+    Poly,
+    /// Airfoil coordinates, Selig or Lednicer.
+    Dat,
+    Stl,
+    Obj,
+    Gltf,
+    Glb,
+    /// Gmsh MSH 4.1 ASCII (write only).
+    Msh,
+    /// SU2 native (write only).
+    Su2,
+}
+
+impl Format {
+    pub fn from_name(name: &str) -> Option<Format> {
+        Some(match name.to_ascii_lowercase().as_str() {
+            "vtu" => Format::Vtu,
+            "vtk" => Format::Vtk,
+            "wrl" | "vrml" => Format::Wrl,
+            "poly" => Format::Poly,
+            "dat" => Format::Dat,
+            "stl" => Format::Stl,
+            "obj" => Format::Obj,
+            "gltf" => Format::Gltf,
+            "glb" => Format::Glb,
+            "msh" => Format::Msh,
+            "su2" => Format::Su2,
+            _ => return None,
+        })
+    }
+    pub fn from_path(path: &Path) -> Option<Format> {
+        path.extension().and_then(|e| e.to_str()).and_then(Format::from_name)
+    }
+    pub fn name(self) -> &'static str {
+        match self {
+            Format::Vtu => "vtu",
+            Format::Vtk => "vtk",
+            Format::Wrl => "wrl",
+            Format::Poly => "poly",
+            Format::Dat => "dat",
+            Format::Stl => "stl",
+            Format::Obj => "obj",
+            Format::Gltf => "gltf",
+            Format::Glb => "glb",
+            Format::Msh => "msh",
+            Format::Su2 => "su2",
+        }
+    }
+}
+
+/// Parses `bytes` as `format`. Wall inputs come back as boundary cells (lines in 2D, triangles in
+/// 3D) with `region` and `marker`, not yet oriented (see [`crate::orient`]).
+pub fn read(bytes: &[u8], format: Format) -> Result<Mesh, FormatError> {
+    let _ = bytes;
+    Err(FormatError::new(format!("reading .{} is not implemented yet", format.name())))
+}
+
+/// Encodes `mesh` as `format`.
+pub fn write(mesh: &Mesh, format: Format) -> Result<Vec<u8>, FormatError> {
+    let _ = mesh;
+    Err(FormatError::new(format!("writing .{} is not implemented yet", format.name())))
+}

@@ -1,0 +1,11 @@
+//! blmesh's mesh data model ([`mesh::Mesh`]), its intermediate format (VTK, see `SPEC.md`) and
+//! every reader of walls and writer of results. Algorithms live in the `blmesh` crate; this crate
+//! only turns bytes into meshes and back.
+
+pub mod error;
+pub mod format;
+pub mod mesh;
+
+pub use error::FormatError;
+pub use format::{read, write, Format};
+pub use mesh::{names, Array, CellType, Mesh, Region};

@@ -1,0 +1,7 @@
+//! blmesh: full-layer boundary-layer meshes by rigid mapping (Ye et al., "Robust generation of
+//! quadrilateral/prismatic boundary layer meshes based on rigid mapping").
+//!
+//! This crate holds the algorithms; file formats live in `blmesh-formats`, command-line parsing in
+//! `bin/`.
+
+pub use blmesh_formats as formats;
