@@ -63,14 +63,28 @@ impl Format {
 }
 
 /// Parses `bytes` as `format`. Wall inputs come back as boundary cells (lines in 2D, triangles in
-/// 3D) with `region` and `marker`, not yet oriented (see [`crate::orient`]).
+/// 3D) with `region`, `marker` and `source`, not yet oriented (see [`crate::orient`]).
 pub fn read(bytes: &[u8], format: Format) -> Result<Mesh, FormatError> {
-    let _ = bytes;
-    Err(FormatError::new(format!("reading .{} is not implemented yet", format.name())))
+    match format {
+        Format::Vtu => crate::vtk::read_xml(bytes),
+        Format::Vtk => crate::vtk::read_legacy(bytes),
+        Format::Wrl => crate::wrl::read(bytes),
+        Format::Poly => crate::poly::read(bytes),
+        Format::Dat => crate::dat::read(bytes),
+        Format::Stl => crate::stl::read(bytes),
+        Format::Obj => crate::obj::read(bytes),
+        Format::Gltf | Format::Glb => crate::gltf::read(bytes),
+        Format::Msh | Format::Su2 => Err(FormatError::new(format!(".{} is an output format only", format.name()))),
+    }
 }
 
 /// Encodes `mesh` as `format`.
 pub fn write(mesh: &Mesh, format: Format) -> Result<Vec<u8>, FormatError> {
-    let _ = mesh;
-    Err(FormatError::new(format!("writing .{} is not implemented yet", format.name())))
+    match format {
+        Format::Vtu => crate::vtk::write_xml(mesh),
+        Format::Vtk => crate::vtk::write_legacy(mesh),
+        Format::Msh => crate::msh::write(mesh),
+        Format::Su2 => crate::su2::write(mesh),
+        _ => Err(FormatError::new(format!(".{} is an input format only", format.name()))),
+    }
 }

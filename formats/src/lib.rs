@@ -5,7 +5,18 @@
 pub mod error;
 pub mod format;
 pub mod mesh;
+pub mod orient;
+
+mod dat;
+mod gltf;
+mod msh;
+mod obj;
+mod poly;
+mod stl;
+mod su2;
+mod vtk;
+mod wrl;
 
 pub use error::FormatError;
 pub use format::{read, write, Format};
-pub use mesh::{names, Array, CellType, Mesh, Region};
+pub use mesh::{names, parameter, Array, CellType, Mesh, Region};
