@@ -1,0 +1,287 @@
+//! Flip-free line search (Smith & Schaefer 2015, "Bijective parameterization with free
+//! boundaries", §3.2; paper §4.3).
+//!
+//! Along x(t) = x + t·d the signed area (2D) of a simplex is a quadratic in t and its volume (3D)
+//! a cubic; the smallest positive root over all simplices, t_max, bounds the feasible step. The
+//! search starts at min(1, 0.8·t_max), backtracks (Armijo) on the total energy, and confirms the
+//! candidate with exact orientation predicates on every simplex, halving again if any is not
+//! strictly positive. An accepted step therefore always leaves every simplex strictly positive;
+//! when no step is accepted the positions stay where they were.
+
+use rayon::prelude::*;
+
+use super::parallel::deterministic_sum;
+use super::simplex::{edge_matrix, Dim, Mat, SimplexDim};
+use super::symmetric_dirichlet::{energy, gradient};
+
+/// Start of the search as a fraction of t_max.
+pub const FRACTION_OF_MAX_STEP: f64 = 0.8;
+/// Armijo sufficient-decrease constant.
+pub const ARMIJO_C1: f64 = 1e-4;
+/// Halvings before the step is abandoned (2⁻⁴⁰ ≈ 1e-12 of the first trial).
+pub const MAX_HALVINGS: usize = 40;
+
+/// Smallest root t > 0 of c0 + c1 t + c2 t² + c3 t³ given c0 > 0, +∞ when there is none.
+pub fn smallest_positive_root(c: [f64; 4]) -> f64 {
+    if c[3] == 0.0 {
+        return smallest_positive_root_quadratic(c[0], c[1], c[2]);
+    }
+    smallest_positive_root_cubic(c)
+}
+
+/// Stable quadratic formula (no cancellation): q = −(b + sign(b)·√disc)/2, roots q/a and c/q.
+/// Degrades gracefully to the linear case as a → 0 (then c/q = −c/b).
+pub fn smallest_positive_root_quadratic(c0: f64, c1: f64, c2: f64) -> f64 {
+    let (a, b, c) = (c2, c1, c0);
+    let mut best = f64::INFINITY;
+    let mut consider = |t: f64| {
+        if t > 0.0 && t < best {
+            best = t;
+        }
+    };
+    if a == 0.0 {
+        if b != 0.0 {
+            consider(-c / b);
+        }
+        return best;
+    }
+    let disc = b * b - 4.0 * a * c;
+    if disc < 0.0 {
+        return best;
+    }
+    let q = -0.5 * (b + b.signum() * disc.sqrt());
+    if q != 0.0 {
+        consider(c / q);
+        consider(q / a);
+    } else {
+        // b = 0 and disc = 0 ⇒ c = 0, excluded by c0 > 0; kept for completeness.
+        consider((-c / a).max(0.0).sqrt());
+    }
+    best
+}
+
+#[inline]
+fn cubic(c: &[f64; 4], t: f64) -> f64 {
+    c[0] + t * (c[1] + t * (c[2] + t * c[3]))
+}
+
+/// Bisection on the bit patterns of non-negative doubles (monotone in the value): reaches adjacent
+/// floats in at most 64 steps whatever the bracket's width. p(lo) > 0 ≥ p(hi); returns the first
+/// float where p ≤ 0.
+fn bisect_root(c: &[f64; 4], mut lo: f64, mut hi: f64) -> f64 {
+    while hi.to_bits() - lo.to_bits() > 1 {
+        let mid = f64::from_bits(lo.to_bits() + (hi.to_bits() - lo.to_bits()) / 2);
+        if cubic(c, mid) > 0.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    hi
+}
+
+/// The cubic is monotone between its critical points (roots of 3c3 t² + 2c2 t + c1, found with
+/// the stable formula); the first interval on which it changes sign holds the root, found by
+/// bisection. Beyond the last critical point it has a root only if it tends to −∞; the Cauchy
+/// bound 1 + max|cᵢ/c3| brackets it.
+fn smallest_positive_root_cubic(c: [f64; 4]) -> f64 {
+    let mut critical = critical_points(3.0 * c[3], 2.0 * c[2], c[1]);
+    critical.retain(|&t| t > 0.0 && t.is_finite());
+    critical.sort_by(f64::total_cmp);
+    let mut start = 0.0;
+    for &t in &critical {
+        if cubic(&c, t) <= 0.0 {
+            return bisect_root(&c, start, t);
+        }
+        start = t;
+    }
+    if c[3] < 0.0 {
+        let bound = 1.0 + (c[0] / c[3]).abs().max((c[1] / c[3]).abs()).max((c[2] / c[3]).abs());
+        let mut hi = bound.max(start);
+        // Guard against rounding in the bound: enlarge until the sign is negative.
+        while cubic(&c, hi) > 0.0 && hi < f64::MAX / 4.0 {
+            hi *= 2.0;
+        }
+        if cubic(&c, hi) <= 0.0 {
+            return bisect_root(&c, start, hi);
+        }
+    }
+    f64::INFINITY
+}
+
+/// Real roots of a t² + b t + c (stable formula), any degree ≤ 2.
+fn critical_points(a: f64, b: f64, c: f64) -> Vec<f64> {
+    if a == 0.0 {
+        return if b != 0.0 { vec![-c / b] } else { Vec::new() };
+    }
+    let disc = b * b - 4.0 * a * c;
+    if disc < 0.0 {
+        return Vec::new();
+    }
+    let q = -0.5 * (b + b.signum() * disc.sqrt());
+    if q == 0.0 {
+        return vec![0.0];
+    }
+    vec![q / a, c / q]
+}
+
+/// t_max: the smallest positive step at which some simplex's volume vanishes along x + t·d
+/// (+∞ when none does). Min-reductions are exact, hence deterministic.
+pub fn max_feasible_step<const D: usize>(
+    x: &[[f64; D]],
+    direction: &[[f64; D]],
+    simplices: &[usize],
+) -> f64
+where
+    Dim<D>: SimplexDim<D>,
+{
+    simplices
+        .par_chunks(D + 1)
+        .map(|vertices| {
+            let edges = edge_matrix(x, vertices);
+            let delta = edge_matrix(direction, vertices);
+            smallest_positive_root(<Dim<D>>::determinant_polynomial(&edges, &delta))
+        })
+        .reduce(|| f64::INFINITY, f64::min)
+}
+
+/// Number of simplices whose exact orientation is not strictly positive, and the first of them.
+pub fn count_non_positive<const D: usize>(
+    x: &[[f64; D]],
+    simplices: &[usize],
+) -> (usize, Option<usize>)
+where
+    Dim<D>: SimplexDim<D>,
+{
+    let is_bad = |vertices: &[usize]| {
+        let mut points = [[0.0f64; D]; 4];
+        for (p, &v) in points.iter_mut().zip(vertices) {
+            *p = x[v];
+        }
+        !(<Dim<D>>::exact_orientation(&points[..D + 1]) > 0.0)
+    };
+    let count = simplices.par_chunks(D + 1).filter(|v| is_bad(v)).count();
+    let first = if count > 0 {
+        simplices.par_chunks(D + 1).position_first(|v| is_bad(v))
+    } else {
+        None
+    };
+    (count, first)
+}
+
+/// Total energy Σ a_f D_SDE(J_f) (+∞ if any weighted simplex is non-positive), deterministic.
+pub fn total_energy<const D: usize>(
+    x: &[[f64; D]],
+    simplices: &[usize],
+    rest_inverse: &[Mat<D>],
+    weights: &[f64],
+) -> f64
+where
+    Dim<D>: SimplexDim<D>,
+{
+    deterministic_sum(weights.len(), |f| {
+        let a = weights[f];
+        if a == 0.0 {
+            return 0.0;
+        }
+        let j = edge_matrix(x, &simplices[f * (D + 1)..(f + 1) * (D + 1)]) * rest_inverse[f];
+        a * energy::<D>(&j)
+    })
+}
+
+/// dE/dt at t = 0 along d: Σ a_f ⟨∂D/∂J (J_f), Δ_f T_f⁻¹⟩ (for the Armijo test).
+pub fn directional_derivative<const D: usize>(
+    x: &[[f64; D]],
+    direction: &[[f64; D]],
+    simplices: &[usize],
+    rest_inverse: &[Mat<D>],
+    weights: &[f64],
+) -> f64
+where
+    Dim<D>: SimplexDim<D>,
+{
+    deterministic_sum(weights.len(), |f| {
+        let a = weights[f];
+        if a == 0.0 {
+            return 0.0;
+        }
+        let vertices = &simplices[f * (D + 1)..(f + 1) * (D + 1)];
+        let j = edge_matrix(x, vertices) * rest_inverse[f];
+        let dj = edge_matrix(direction, vertices) * rest_inverse[f];
+        a * gradient::<D>(&j).dot(&dj)
+    })
+}
+
+/// What the line search did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LineSearchOutcome {
+    /// Accepted step (0 when none was accepted and x is unchanged).
+    pub step: f64,
+    /// Smallest positive root over all simplices (+∞ when the direction inverts nothing).
+    pub max_step: f64,
+    /// Total energy at the accepted positions.
+    pub energy: f64,
+    /// Directional derivative at t = 0.
+    pub slope: f64,
+    /// Halvings performed (energy or exact-orientation rejections).
+    pub halvings: usize,
+    /// Candidates rejected by the exact orientation check although their energy was finite.
+    pub exact_rejections: usize,
+}
+
+/// Finds a step along `direction`, moves `x` there, and returns what happened. `energy_at_x` is
+/// the total energy at `x`; `trial` is scratch of the same length as `x`.
+#[allow(clippy::too_many_arguments)]
+pub fn flip_free_line_search<const D: usize>(
+    x: &mut [[f64; D]],
+    direction: &[[f64; D]],
+    trial: &mut Vec<[f64; D]>,
+    simplices: &[usize],
+    rest_inverse: &[Mat<D>],
+    weights: &[f64],
+    energy_at_x: f64,
+) -> LineSearchOutcome
+where
+    Dim<D>: SimplexDim<D>,
+{
+    let max_step = max_feasible_step(x, direction, simplices);
+    let slope = directional_derivative(x, direction, simplices, rest_inverse, weights);
+    let mut step = if max_step.is_finite() { (FRACTION_OF_MAX_STEP * max_step).min(1.0) } else { 1.0 };
+    trial.resize(x.len(), [0.0; D]);
+    let mut outcome = LineSearchOutcome {
+        step: 0.0,
+        max_step,
+        energy: energy_at_x,
+        slope,
+        halvings: 0,
+        exact_rejections: 0,
+    };
+    for _ in 0..=MAX_HALVINGS {
+        trial.par_iter_mut().zip(x.par_iter()).zip(direction.par_iter()).for_each(
+            |((t, p), d)| {
+                for r in 0..D {
+                    t[r] = p[r] + step * d[r];
+                }
+            },
+        );
+        let trial_energy = total_energy(trial, simplices, rest_inverse, weights);
+        let sufficient = if slope < 0.0 {
+            trial_energy <= energy_at_x + ARMIJO_C1 * step * slope
+        } else {
+            trial_energy <= energy_at_x
+        };
+        if trial_energy.is_finite() && sufficient {
+            let (bad, _) = count_non_positive(trial, simplices);
+            if bad == 0 {
+                x.copy_from_slice(trial);
+                outcome.step = step;
+                outcome.energy = trial_energy;
+                return outcome;
+            }
+            outcome.exact_rejections += 1;
+        }
+        step *= 0.5;
+        outcome.halvings += 1;
+    }
+    outcome
+}

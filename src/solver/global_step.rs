@@ -1,0 +1,308 @@
+//! SLIM global step: assemble Σ_f a_f ‖W_f (J_f(x) − R_f)‖²_F + damping into one sparse SPD
+//! system over the free coordinates and solve it with faer's sparse Cholesky.
+//!
+//! The unknown is the displacement d = x_new − x_k of the free vertices (D·n_free unknowns,
+//! interleaved: dof D·v + r is coordinate r of free vertex v). Writing the system for d, with the
+//! per-simplex negative half-gradient as right-hand side, keeps full precision far from the origin
+//! and treats the fixed vertices (d = 0) for free.
+//!
+//! Damping (the proximal term, documented): μ_k = ε·(A_kk + δ) on each diagonal entry, i.e. the
+//! energy gains Σ_k μ_k d_k², with ε = `SolverOptions::damping` (default 1e-8) and δ the mean
+//! diagonal. This is a scale-free Levenberg–Marquardt-style proximal term: it keeps the matrix SPD
+//! when a free vertex carries no weight and does not bias the step measurably otherwise.
+//!
+//! The pattern depends only on the topology and the fixed mask, so it is built once: the CSC
+//! structure (lower triangle), for every value slot the list of simplex contributions that sum
+//! into it (a gather, parallel over slots and deterministic), and faer's symbolic Cholesky
+//! (AMD ordering). Per iteration only the values are refilled and refactorised.
+
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::cholesky::llt::factor::LltRegularization;
+use faer::sparse::linalg::cholesky::{
+    factorize_symbolic_cholesky, CholeskySymbolicParams, LltRef, SymbolicCholesky,
+    SymmetricOrdering,
+};
+use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
+use faer::{Conj, MatMut, Side};
+use rayon::prelude::*;
+
+use super::slim_local_step::LocalTerms;
+use super::SolverError;
+
+const NO_DOF: u32 = u32::MAX;
+/// Marks a pattern entry without simplex contribution (the diagonal of every dof is always kept).
+const NO_CONTRIBUTION: u32 = u32::MAX;
+const SLOTS_PER_CHUNK: usize = 8192;
+
+/// The fixed-pattern global system of one topology.
+pub struct GlobalSystem<const D: usize> {
+    dof_of_vertex: Vec<u32>,
+    n_dofs: usize,
+    symbolic: SymbolicSparseColMat<usize>,
+    values: Vec<f64>,
+    /// Contributions of value slot s: `slot_codes[slot_start[s]..slot_start[s + 1]]`, each
+    /// code = f·(D+1)²D² + ((i·(D+1) + j)·D + r)·D + s_coord.
+    slot_start: Vec<usize>,
+    slot_codes: Vec<u32>,
+    diagonal_slot: Vec<usize>,
+    /// Right-hand-side contributions of dof k: `rhs_codes[rhs_start[k]..rhs_start[k + 1]]`, each
+    /// an index into `LocalTerms::rhs` (f·(D+1)·D + i·D + r).
+    rhs_start: Vec<usize>,
+    rhs_codes: Vec<u32>,
+    cholesky: SymbolicCholesky<usize>,
+    factor_values: Vec<f64>,
+    factor_scratch: MemBuffer,
+    solve_scratch: MemBuffer,
+    solution: Vec<f64>,
+    factorized: bool,
+}
+
+impl<const D: usize> GlobalSystem<D> {
+    /// Builds the pattern and the symbolic factorisation for `simplices` (flat, D + 1 indices per
+    /// simplex, already validated) over `fixed.len()` vertices.
+    pub fn new(simplices: &[usize], fixed: &[bool]) -> Result<Self, SolverError> {
+        let n_simplices = simplices.len() / (D + 1);
+        let codes_per_simplex = (D + 1) * (D + 1) * D * D;
+        if n_simplices.checked_mul(codes_per_simplex).is_none_or(|c| c >= NO_CONTRIBUTION as usize)
+            || n_simplices * (D + 1) * D >= u32::MAX as usize
+        {
+            return Err(SolverError::InvalidInput(format!(
+                "{n_simplices} simplices exceed the solver's 32-bit contribution index"
+            )));
+        }
+        let mut dof_of_vertex = vec![NO_DOF; fixed.len()];
+        let mut n_free = 0usize;
+        for (v, &is_fixed) in fixed.iter().enumerate() {
+            if !is_fixed {
+                dof_of_vertex[v] = n_free as u32;
+                n_free += 1;
+            }
+        }
+        let n_dofs = n_free * D;
+        if n_dofs >= u32::MAX as usize {
+            return Err(SolverError::InvalidInput("too many free vertices".into()));
+        }
+
+        // (column, row, code) of every lower-triangle contribution, plus every diagonal.
+        let mut entries: Vec<(u32, u32, u32)> = Vec::new();
+        let mut rhs_entries: Vec<(u32, u32)> = Vec::new();
+        for f in 0..n_simplices {
+            let vertices = &simplices[f * (D + 1)..(f + 1) * (D + 1)];
+            for (i, &vi) in vertices.iter().enumerate() {
+                let fi = dof_of_vertex[vi];
+                if fi == NO_DOF {
+                    continue;
+                }
+                for r in 0..D {
+                    let row = fi as usize * D + r;
+                    rhs_entries.push((row as u32, (f * (D + 1) * D + i * D + r) as u32));
+                    for (j, &vj) in vertices.iter().enumerate() {
+                        let fj = dof_of_vertex[vj];
+                        if fj == NO_DOF {
+                            continue;
+                        }
+                        for s in 0..D {
+                            let col = fj as usize * D + s;
+                            if row >= col {
+                                let code = f * codes_per_simplex
+                                    + ((i * (D + 1) + j) * D + r) * D
+                                    + s;
+                                entries.push((col as u32, row as u32, code as u32));
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        for k in 0..n_dofs {
+            entries.push((k as u32, k as u32, NO_CONTRIBUTION));
+        }
+        entries.par_sort_unstable();
+        rhs_entries.par_sort_unstable();
+
+        let mut col_ptr = vec![0usize; n_dofs + 1];
+        let mut row_idx = Vec::new();
+        let mut slot_start = Vec::new();
+        let mut slot_codes = Vec::with_capacity(entries.len());
+        let mut diagonal_slot = vec![0usize; n_dofs];
+        let mut previous: Option<(u32, u32)> = None;
+        for &(col, row, code) in &entries {
+            if previous != Some((col, row)) {
+                slot_start.push(slot_codes.len());
+                if row == col {
+                    diagonal_slot[col as usize] = row_idx.len();
+                }
+                row_idx.push(row as usize);
+                col_ptr[col as usize + 1] += 1;
+                previous = Some((col, row));
+            }
+            if code != NO_CONTRIBUTION {
+                slot_codes.push(code);
+            }
+        }
+        slot_start.push(slot_codes.len());
+        for k in 0..n_dofs {
+            col_ptr[k + 1] += col_ptr[k];
+        }
+        let mut rhs_start = vec![0usize; n_dofs + 1];
+        for &(dof, _) in &rhs_entries {
+            rhs_start[dof as usize + 1] += 1;
+        }
+        for k in 0..n_dofs {
+            rhs_start[k + 1] += rhs_start[k];
+        }
+        let rhs_codes = rhs_entries.iter().map(|&(_, code)| code).collect();
+
+        let nnz = row_idx.len();
+        let symbolic = SymbolicSparseColMat::new_checked(n_dofs, n_dofs, col_ptr, None, row_idx);
+        let cholesky = factorize_symbolic_cholesky(
+            symbolic.as_ref(),
+            Side::Lower,
+            SymmetricOrdering::Amd,
+            CholeskySymbolicParams::default(),
+        )
+        .map_err(|e| SolverError::Factorization(format!("symbolic analysis: {e:?}")))?;
+        let par = faer::get_global_parallelism();
+        let factor_scratch = MemBuffer::try_new(
+            cholesky.factorize_numeric_llt_scratch::<f64>(par, Default::default()),
+        )
+        .map_err(|_| SolverError::Factorization("out of memory".into()))?;
+        let solve_scratch = MemBuffer::try_new(cholesky.solve_in_place_scratch::<f64>(1, par))
+            .map_err(|_| SolverError::Factorization("out of memory".into()))?;
+        let factor_values = vec![0.0; cholesky.len_val()];
+        Ok(Self {
+            dof_of_vertex,
+            n_dofs,
+            symbolic,
+            values: vec![0.0; nnz],
+            slot_start,
+            slot_codes,
+            diagonal_slot,
+            rhs_start,
+            rhs_codes,
+            cholesky,
+            factor_values,
+            factor_scratch,
+            solve_scratch,
+            solution: vec![0.0; n_dofs],
+            factorized: false,
+        })
+    }
+
+    /// Number of unknowns (D × free vertices).
+    pub fn n_dofs(&self) -> usize {
+        self.n_dofs
+    }
+
+    /// Stored entries of the lower triangle of the system matrix.
+    pub fn nnz(&self) -> usize {
+        self.values.len()
+    }
+
+    /// Entries of the Cholesky factor.
+    pub fn factor_nnz(&self) -> usize {
+        self.factor_values.len()
+    }
+
+    /// Refills the matrix values from the local terms (parallel gather over value slots, each
+    /// summed in a fixed order) and the right-hand side, then applies the damping `epsilon`.
+    pub fn assemble(&mut self, terms: &LocalTerms, epsilon: f64) {
+        let codes_per_simplex = (D + 1) * (D + 1) * D * D;
+        let slot_start = &self.slot_start;
+        let slot_codes = &self.slot_codes;
+        self.values
+            .par_chunks_mut(SLOTS_PER_CHUNK)
+            .enumerate()
+            .for_each(|(chunk, values)| {
+                let first = chunk * SLOTS_PER_CHUNK;
+                for (offset, value) in values.iter_mut().enumerate() {
+                    let slot = first + offset;
+                    let mut sum = 0.0;
+                    for &code in &slot_codes[slot_start[slot]..slot_start[slot + 1]] {
+                        let code = code as usize;
+                        let f = code / codes_per_simplex;
+                        let local = code % codes_per_simplex;
+                        let s = local % D;
+                        let r = (local / D) % D;
+                        let ij = local / (D * D);
+                        sum += terms.stiffness[f * (D + 1) * (D + 1) + ij]
+                            * terms.weight_squared[f * D * D + r * D + s];
+                    }
+                    *value = sum;
+                }
+            });
+        let mean_diagonal = if self.n_dofs == 0 {
+            0.0
+        } else {
+            self.diagonal_slot.iter().map(|&slot| self.values[slot]).sum::<f64>()
+                / self.n_dofs as f64
+        };
+        let delta = if mean_diagonal > 0.0 { mean_diagonal } else { 1.0 };
+        for &slot in &self.diagonal_slot {
+            self.values[slot] += epsilon * (self.values[slot] + delta);
+        }
+        let rhs_start = &self.rhs_start;
+        let rhs_codes = &self.rhs_codes;
+        self.solution
+            .par_chunks_mut(SLOTS_PER_CHUNK)
+            .enumerate()
+            .for_each(|(chunk, rhs)| {
+                let first = chunk * SLOTS_PER_CHUNK;
+                for (offset, value) in rhs.iter_mut().enumerate() {
+                    let dof = first + offset;
+                    *value = rhs_codes[rhs_start[dof]..rhs_start[dof + 1]]
+                        .iter()
+                        .map(|&code| terms.rhs[code as usize])
+                        .sum();
+                }
+            });
+        self.factorized = false;
+    }
+
+    /// Numeric Cholesky factorisation of the assembled values (symbolic structure reused).
+    pub fn factorize(&mut self) -> Result<(), SolverError> {
+        let matrix = SparseColMatRef::new(self.symbolic.as_ref(), &self.values);
+        self.cholesky
+            .factorize_numeric_llt(
+                &mut self.factor_values,
+                matrix,
+                Side::Lower,
+                LltRegularization::default(),
+                faer::get_global_parallelism(),
+                MemStack::new(&mut self.factor_scratch),
+                Default::default(),
+            )
+            .map_err(|e| SolverError::Factorization(format!("{e:?}")))?;
+        self.factorized = true;
+        Ok(())
+    }
+
+    /// Solves for the displacement and writes it per vertex into `direction` (0 for fixed).
+    pub fn solve(&mut self, direction: &mut [[f64; D]]) -> Result<(), SolverError> {
+        if !self.factorized {
+            return Err(SolverError::Factorization("solve before factorisation".into()));
+        }
+        if self.n_dofs > 0 {
+            let llt = LltRef::new(&self.cholesky, &self.factor_values);
+            let n = self.n_dofs;
+            llt.solve_in_place_with_conj(
+                Conj::No,
+                MatMut::from_column_major_slice_mut(&mut self.solution, n, 1),
+                faer::get_global_parallelism(),
+                MemStack::new(&mut self.solve_scratch),
+            );
+        }
+        let solution = &self.solution;
+        let dof_of_vertex = &self.dof_of_vertex;
+        direction.par_iter_mut().enumerate().for_each(|(v, d)| {
+            let dof = dof_of_vertex[v];
+            for r in 0..D {
+                d[r] = if dof == NO_DOF { 0.0 } else { solution[dof as usize * D + r] };
+            }
+        });
+        if direction.iter().flatten().any(|value| !value.is_finite()) {
+            return Err(SolverError::Factorization("non-finite solution".into()));
+        }
+        Ok(())
+    }
+}

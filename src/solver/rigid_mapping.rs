@@ -1,0 +1,492 @@
+//! The rigid-mapping iteration driver (paper §4.2.2–4.3): one call of
+//! [`RigidMappingProblem::iterate`] is one SLIM local step, one global step and one flip-free line
+//! search. Rest shapes and weights may change between iterations (adaptive target heights, air
+//! rest shapes reset to their current shapes) without touching the symbolic factorisation; a new
+//! topology needs a new problem.
+
+use std::time::Instant;
+
+use rayon::prelude::*;
+
+use super::flip_free_line_search::{count_non_positive, flip_free_line_search, total_energy};
+use super::global_step::GlobalSystem;
+use super::simplex::{edge_matrix, edge_matrix_of_points, Dim, Mat, SimplexDim};
+use super::slim_local_step::{slim_local_step, LocalTerms};
+use super::symmetric_dirichlet::energy;
+use super::SolverError;
+
+/// Tunables of the solver.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SolverOptions {
+    /// Relative diagonal damping ε of the global step (see `global_step`): μ_k = ε (A_kk + δ).
+    pub damping: f64,
+}
+
+impl Default for SolverOptions {
+    fn default() -> Self {
+        Self { damping: 1e-8 }
+    }
+}
+
+/// Seconds spent in each phase of one iteration.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct IterationTimings {
+    /// Input positivity check and the energy at the start.
+    pub setup: f64,
+    pub local_step: f64,
+    pub assembly: f64,
+    pub factorization: f64,
+    pub solve: f64,
+    pub line_search: f64,
+    /// Statistics of the accepted positions (worst simplex).
+    pub statistics: f64,
+    pub total: f64,
+}
+
+/// The worst simplex of the accepted positions.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WorstSimplex {
+    /// Simplex with the smallest det J = current volume / rest volume.
+    pub min_volume_ratio_simplex: usize,
+    pub min_volume_ratio: f64,
+    /// Simplex with the largest weighted energy a_f D_SDE(J_f).
+    pub max_energy_simplex: usize,
+    pub max_energy: f64,
+}
+
+/// What one iteration did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct IterationReport {
+    pub energy_before: f64,
+    pub energy_after: f64,
+    /// Accepted step t (0: no step found, positions unchanged).
+    pub step: f64,
+    /// Smallest positive root of the volume polynomials (+∞ if the direction inverts nothing).
+    pub max_step: f64,
+    pub halvings: usize,
+    pub exact_rejections: usize,
+    /// Simplices with non-positive exact orientation after the step (always 0, else `Err`).
+    pub non_positive: usize,
+    pub worst: WorstSimplex,
+    pub timings: IterationTimings,
+}
+
+impl IterationReport {
+    /// (E_before − E_after) / E_before.
+    pub fn relative_decrease(&self) -> f64 {
+        if self.energy_before > 0.0 {
+            (self.energy_before - self.energy_after) / self.energy_before
+        } else {
+            0.0
+        }
+    }
+}
+
+/// One minimisation problem over a fixed topology.
+pub struct RigidMappingProblem<const D: usize>
+where
+    Dim<D>: SimplexDim<D>,
+{
+    n_vertices: usize,
+    simplices: Vec<usize>,
+    rest_inverse: Vec<Mat<D>>,
+    weights: Vec<f64>,
+    fixed: Vec<bool>,
+    options: SolverOptions,
+    system: GlobalSystem<D>,
+    terms: LocalTerms,
+    direction: Vec<[f64; D]>,
+    trial: Vec<[f64; D]>,
+}
+
+/// T⁻¹ of the rest shape given by its D + 1 vertex coordinates (Err if its volume is not > 0).
+pub fn rest_inverse_from_points<const D: usize>(points: &[[f64; D]]) -> Option<Mat<D>>
+where
+    Dim<D>: SimplexDim<D>,
+{
+    if points.len() != D + 1 {
+        return None;
+    }
+    rest_inverse_from_edges(&edge_matrix_of_points(points))
+}
+
+/// T⁻¹ of a rest edge matrix T (None if det T is not > 0 and finite).
+pub fn rest_inverse_from_edges<const D: usize>(edges: &Mat<D>) -> Option<Mat<D>>
+where
+    Dim<D>: SimplexDim<D>,
+{
+    let det = <Dim<D>>::determinant(edges);
+    if !(det > 0.0) || !det.is_finite() {
+        return None;
+    }
+    let inverse = <Dim<D>>::cofactor(edges).transpose() / det;
+    inverse.iter().all(|v| v.is_finite()).then_some(inverse)
+}
+
+impl<const D: usize> RigidMappingProblem<D>
+where
+    Dim<D>: SimplexDim<D>,
+{
+    /// Builds the problem and its symbolic factorisation. `rest_inverse[f]` is T_f⁻¹ (see
+    /// [`rest_inverse_from_points`]), `weights[f]` = a_f ≥ 0, `fixed[v]` marks fixed vertices.
+    pub fn new(
+        simplices: &[<Dim<D> as SimplexDim<D>>::Indices],
+        rest_inverse: Vec<Mat<D>>,
+        weights: Vec<f64>,
+        fixed: Vec<bool>,
+        options: SolverOptions,
+    ) -> Result<Self, SolverError> {
+        let n_vertices = fixed.len();
+        let n = simplices.len();
+        if rest_inverse.len() != n || weights.len() != n {
+            return Err(SolverError::InvalidInput(format!(
+                "{n} simplices but {} rest shapes and {} weights",
+                rest_inverse.len(),
+                weights.len()
+            )));
+        }
+        if !(options.damping >= 0.0) || !options.damping.is_finite() {
+            return Err(SolverError::InvalidInput("damping must be finite and ≥ 0".into()));
+        }
+        let mut flat = Vec::with_capacity(n * (D + 1));
+        for (f, simplex) in simplices.iter().enumerate() {
+            let vertices = simplex.as_ref();
+            if vertices.len() != D + 1 {
+                return Err(SolverError::InvalidInput(format!(
+                    "simplex {f} has {} vertices, expected {}",
+                    vertices.len(),
+                    D + 1
+                )));
+            }
+            for (k, &v) in vertices.iter().enumerate() {
+                if v >= n_vertices {
+                    return Err(SolverError::InvalidInput(format!(
+                        "simplex {f} refers to vertex {v} of {n_vertices}"
+                    )));
+                }
+                if vertices[..k].contains(&v) {
+                    return Err(SolverError::InvalidInput(format!(
+                        "simplex {f} repeats vertex {v}"
+                    )));
+                }
+            }
+            flat.extend_from_slice(vertices);
+        }
+        for (f, &a) in weights.iter().enumerate() {
+            check_weight(f, a)?;
+        }
+        for (f, t) in rest_inverse.iter().enumerate() {
+            check_rest_inverse::<D>(f, t)?;
+        }
+        let system = GlobalSystem::<D>::new(&flat, &fixed)?;
+        Ok(Self {
+            n_vertices,
+            simplices: flat,
+            rest_inverse,
+            weights,
+            fixed,
+            options,
+            system,
+            terms: LocalTerms::default(),
+            direction: vec![[0.0; D]; n_vertices],
+            trial: Vec::with_capacity(n_vertices),
+        })
+    }
+
+    pub fn n_vertices(&self) -> usize {
+        self.n_vertices
+    }
+
+    pub fn n_simplices(&self) -> usize {
+        self.weights.len()
+    }
+
+    pub fn n_unknowns(&self) -> usize {
+        self.system.n_dofs()
+    }
+
+    /// Stored entries of the system matrix (lower triangle) and of its Cholesky factor.
+    pub fn system_nnz(&self) -> (usize, usize) {
+        (self.system.nnz(), self.system.factor_nnz())
+    }
+
+    pub fn fixed(&self) -> &[bool] {
+        &self.fixed
+    }
+
+    pub fn weights(&self) -> &[f64] {
+        &self.weights
+    }
+
+    pub fn rest_inverses(&self) -> &[Mat<D>] {
+        &self.rest_inverse
+    }
+
+    /// Vertex indices of simplex `f`.
+    pub fn simplex(&self, f: usize) -> &[usize] {
+        &self.simplices[f * (D + 1)..(f + 1) * (D + 1)]
+    }
+
+    pub fn set_weight(&mut self, f: usize, weight: f64) -> Result<(), SolverError> {
+        self.check_index(f)?;
+        check_weight(f, weight)?;
+        self.weights[f] = weight;
+        Ok(())
+    }
+
+    /// Replaces all weights at once.
+    pub fn set_weights(&mut self, weights: &[f64]) -> Result<(), SolverError> {
+        if weights.len() != self.weights.len() {
+            return Err(SolverError::InvalidInput("weight count differs from simplex count".into()));
+        }
+        for (f, &a) in weights.iter().enumerate() {
+            check_weight(f, a)?;
+        }
+        self.weights.copy_from_slice(weights);
+        Ok(())
+    }
+
+    pub fn set_rest_inverse(&mut self, f: usize, rest_inverse: Mat<D>) -> Result<(), SolverError> {
+        self.check_index(f)?;
+        check_rest_inverse::<D>(f, &rest_inverse)?;
+        self.rest_inverse[f] = rest_inverse;
+        Ok(())
+    }
+
+    /// Sets the rest shape of simplex `f` from its D + 1 rest vertex coordinates.
+    pub fn set_rest_shape(&mut self, f: usize, points: &[[f64; D]]) -> Result<(), SolverError> {
+        self.check_index(f)?;
+        let inverse =
+            rest_inverse_from_points::<D>(points).ok_or(SolverError::DegenerateRestShape { simplex: f })?;
+        self.rest_inverse[f] = inverse;
+        Ok(())
+    }
+
+    /// Sets the rest shapes of `simplices` to their current shapes in `x` (the air mesh's
+    /// rest shape each iteration). Parallel; Err on the first non-positive one.
+    pub fn reset_rest_shapes_to_current(
+        &mut self,
+        simplices: &[usize],
+        x: &[[f64; D]],
+    ) -> Result<(), SolverError> {
+        self.check_positions(x)?;
+        if let Some(&f) = simplices.iter().find(|&&f| f >= self.n_simplices()) {
+            return Err(SolverError::InvalidInput(format!("no simplex {f}")));
+        }
+        let flat = &self.simplices;
+        let updates: Vec<Option<Mat<D>>> = simplices
+            .par_iter()
+            .map(|&f| rest_inverse_from_edges::<D>(&edge_matrix(x, &flat[f * (D + 1)..(f + 1) * (D + 1)])))
+            .collect();
+        for (&f, update) in simplices.iter().zip(updates) {
+            self.rest_inverse[f] = update.ok_or(SolverError::DegenerateRestShape { simplex: f })?;
+        }
+        Ok(())
+    }
+
+    /// Total energy Σ a_f D_SDE(J_f) at `x` (+∞ if a weighted simplex is non-positive).
+    pub fn energy(&self, x: &[[f64; D]]) -> f64 {
+        total_energy(x, &self.simplices, &self.rest_inverse, &self.weights)
+    }
+
+    /// Exact count of non-positive simplices at `x`, and the first one.
+    pub fn count_non_positive(&self, x: &[[f64; D]]) -> (usize, Option<usize>) {
+        count_non_positive(x, &self.simplices)
+    }
+
+    /// One local/global/line-search iteration; moves `x` (free vertices only). After `Ok`, every
+    /// simplex of `x` has strictly positive exact orientation.
+    pub fn iterate(&mut self, x: &mut [[f64; D]]) -> Result<IterationReport, SolverError> {
+        let start = Instant::now();
+        let mut timings = IterationTimings::default();
+        self.check_positions(x)?;
+        let (bad, first) = count_non_positive(x, &self.simplices);
+        if bad > 0 {
+            return Err(SolverError::NonPositiveInput { first_simplex: first.unwrap_or(0), count: bad });
+        }
+        let energy_before = self.energy(x);
+        if !energy_before.is_finite() {
+            return Err(SolverError::InvalidInput("the energy at the input positions is not finite".into()));
+        }
+        let mut clock = Instant::now();
+        let mut lap = |slot: &mut f64| {
+            let now = Instant::now();
+            *slot = (now - clock).as_secs_f64();
+            clock = now;
+        };
+        lap(&mut timings.setup);
+
+        slim_local_step(x, &self.simplices, &self.rest_inverse, &self.weights, &mut self.terms)?;
+        lap(&mut timings.local_step);
+        self.system.assemble(&self.terms, self.options.damping);
+        lap(&mut timings.assembly);
+        self.system.factorize()?;
+        lap(&mut timings.factorization);
+        self.system.solve(&mut self.direction)?;
+        lap(&mut timings.solve);
+        let outcome = flip_free_line_search(
+            x,
+            &self.direction,
+            &mut self.trial,
+            &self.simplices,
+            &self.rest_inverse,
+            &self.weights,
+            energy_before,
+        );
+        lap(&mut timings.line_search);
+
+        // The line search accepted only positions that passed the exact check; recount anyway
+        // when it moved, so that the guarantee is verified on exactly what is returned.
+        let non_positive = if outcome.step > 0.0 { count_non_positive(x, &self.simplices).0 } else { 0 };
+        if non_positive > 0 {
+            return Err(SolverError::PositivityViolated { count: non_positive });
+        }
+        let worst = self.worst_simplex(x);
+        lap(&mut timings.statistics);
+        timings.total = start.elapsed().as_secs_f64();
+        Ok(IterationReport {
+            energy_before,
+            energy_after: outcome.energy,
+            step: outcome.step,
+            max_step: outcome.max_step,
+            halvings: outcome.halvings,
+            exact_rejections: outcome.exact_rejections,
+            non_positive,
+            worst,
+            timings,
+        })
+    }
+
+    /// Smallest volume ratio det J and largest weighted energy, ties to the lower index.
+    pub fn worst_simplex(&self, x: &[[f64; D]]) -> WorstSimplex {
+        let simplices = &self.simplices;
+        let rest_inverse = &self.rest_inverse;
+        let weights = &self.weights;
+        let per_simplex = |f: usize| {
+            let j = edge_matrix(x, &simplices[f * (D + 1)..(f + 1) * (D + 1)]) * rest_inverse[f];
+            let ratio = <Dim<D>>::determinant(&j);
+            let e = if weights[f] == 0.0 { 0.0 } else { weights[f] * energy::<D>(&j) };
+            WorstSimplex { min_volume_ratio_simplex: f, min_volume_ratio: ratio, max_energy_simplex: f, max_energy: e }
+        };
+        let merge = |a: WorstSimplex, b: WorstSimplex| {
+            let (ratio_simplex, ratio) = if b.min_volume_ratio < a.min_volume_ratio
+                || (b.min_volume_ratio == a.min_volume_ratio && b.min_volume_ratio_simplex < a.min_volume_ratio_simplex)
+            {
+                (b.min_volume_ratio_simplex, b.min_volume_ratio)
+            } else {
+                (a.min_volume_ratio_simplex, a.min_volume_ratio)
+            };
+            let (energy_simplex, energy) = if b.max_energy > a.max_energy
+                || (b.max_energy == a.max_energy && b.max_energy_simplex < a.max_energy_simplex)
+            {
+                (b.max_energy_simplex, b.max_energy)
+            } else {
+                (a.max_energy_simplex, a.max_energy)
+            };
+            WorstSimplex {
+                min_volume_ratio_simplex: ratio_simplex,
+                min_volume_ratio: ratio,
+                max_energy_simplex: energy_simplex,
+                max_energy: energy,
+            }
+        };
+        let identity = WorstSimplex {
+            min_volume_ratio_simplex: usize::MAX,
+            min_volume_ratio: f64::INFINITY,
+            max_energy_simplex: usize::MAX,
+            max_energy: f64::NEG_INFINITY,
+        };
+        (0..self.n_simplices()).into_par_iter().map(per_simplex).reduce(|| identity, merge)
+    }
+
+    fn check_index(&self, f: usize) -> Result<(), SolverError> {
+        if f < self.n_simplices() {
+            Ok(())
+        } else {
+            Err(SolverError::InvalidInput(format!("no simplex {f} (of {})", self.n_simplices())))
+        }
+    }
+
+    fn check_positions(&self, x: &[[f64; D]]) -> Result<(), SolverError> {
+        if x.len() != self.n_vertices {
+            return Err(SolverError::InvalidInput(format!(
+                "{} positions for {} vertices",
+                x.len(),
+                self.n_vertices
+            )));
+        }
+        if let Some(v) = x.iter().position(|p| p.iter().any(|c| !c.is_finite())) {
+            return Err(SolverError::InvalidInput(format!("vertex {v} has a non-finite coordinate")));
+        }
+        Ok(())
+    }
+}
+
+fn check_weight(f: usize, a: f64) -> Result<(), SolverError> {
+    if a >= 0.0 && a.is_finite() {
+        Ok(())
+    } else {
+        Err(SolverError::InvalidInput(format!("weight of simplex {f} is {a}, must be finite and ≥ 0")))
+    }
+}
+
+fn check_rest_inverse<const D: usize>(f: usize, t: &Mat<D>) -> Result<(), SolverError>
+where
+    Dim<D>: SimplexDim<D>,
+{
+    let det = <Dim<D>>::determinant(t);
+    if det > 0.0 && det.is_finite() && t.iter().all(|v| v.is_finite()) {
+        Ok(())
+    } else {
+        Err(SolverError::DegenerateRestShape { simplex: f })
+    }
+}
+
+/// The stopping test: the relative energy decrease (E_before − E_after)/E_before averaged over the
+/// last `window` iterations (default 10) below `tolerance` (default 1e-4).
+#[derive(Debug, Clone)]
+pub struct ConvergenceMonitor {
+    pub window: usize,
+    pub tolerance: f64,
+    decreases: Vec<f64>,
+}
+
+impl Default for ConvergenceMonitor {
+    fn default() -> Self {
+        Self::new(10, 1e-4)
+    }
+}
+
+impl ConvergenceMonitor {
+    pub fn new(window: usize, tolerance: f64) -> Self {
+        Self { window: window.max(1), tolerance, decreases: Vec::new() }
+    }
+
+    /// Records one iteration; true once converged.
+    pub fn record(&mut self, report: &IterationReport) -> bool {
+        self.record_decrease(report.relative_decrease())
+    }
+
+    /// Records a relative decrease directly; true once converged.
+    pub fn record_decrease(&mut self, relative_decrease: f64) -> bool {
+        self.decreases.push(relative_decrease);
+        self.converged()
+    }
+
+    /// Mean relative decrease over the last `window` iterations (None before `window` of them).
+    pub fn mean_decrease(&self) -> Option<f64> {
+        if self.decreases.len() < self.window {
+            return None;
+        }
+        let recent = &self.decreases[self.decreases.len() - self.window..];
+        Some(recent.iter().sum::<f64>() / self.window as f64)
+    }
+
+    pub fn converged(&self) -> bool {
+        self.mean_decrease().is_some_and(|m| m < self.tolerance)
+    }
+
+    pub fn iterations(&self) -> usize {
+        self.decreases.len()
+    }
+}

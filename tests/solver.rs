@@ -1,0 +1,445 @@
+//! Properties of the rigid-mapping solver (src/solver): energy and proxy formulas, exact
+//! feasible steps, growth of thin layered strips in 2D and 3D under the positivity guarantee,
+//! steps that would invert without the line search, determinism, input errors.
+
+use blmesh::solver::flip_free_line_search::{max_feasible_step, smallest_positive_root};
+use blmesh::solver::rigid_mapping::rest_inverse_from_points;
+use blmesh::solver::simplex::{Dim, Mat, SimplexDim};
+use blmesh::solver::symmetric_dirichlet::{energy, proxy_weight_squared, slim_proxy};
+use blmesh::solver::{ConvergenceMonitor, RigidMappingProblem, SolverError, SolverOptions};
+use nalgebra::{Matrix2, Matrix3, Rotation3, Vector3};
+
+// ---------------------------------------------------------------- formulas
+
+#[test]
+fn energy_of_a_rotation_is_twice_the_dimension() {
+    for angle in [0.0, 0.3, 1.0, 2.5, -2.0] {
+        let r2 = Matrix2::new(f64::cos(angle), -f64::sin(angle), f64::sin(angle), f64::cos(angle));
+        assert!((energy::<2>(&r2) - 4.0).abs() < 1e-12);
+        let r3 = *Rotation3::from_axis_angle(&nalgebra::Unit::new_normalize(Vector3::new(1.0, 2.0, -0.5)), angle)
+            .matrix();
+        assert!((energy::<3>(&r3) - 6.0).abs() < 1e-12);
+    }
+    // A scaled rotation costs more; a reflection is infeasible.
+    assert!(energy::<2>(&(2.0 * Matrix2::identity())) > 4.0);
+    assert!(energy::<2>(&Matrix2::new(1.0, 0.0, 0.0, -1.0)).is_infinite());
+    // Σ σ² + σ⁻² for a diagonal stretch.
+    let stretch = Matrix3::from_diagonal(&Vector3::new(2.0, 0.5, 3.0));
+    let expected = 4.0 + 0.25 + 0.25 + 4.0 + 9.0 + 1.0 / 9.0;
+    assert!((energy::<3>(&stretch) - expected).abs() < 1e-12);
+}
+
+#[test]
+fn proxy_weight_at_sigma_one_is_two() {
+    assert_eq!(proxy_weight_squared(1.0).sqrt(), 2.0);
+    // The expanded form equals (σ − σ⁻³)/(σ − 1) away from 1.
+    for sigma in [0.01f64, 0.5, 0.9, 1.1, 3.0, 100.0] {
+        let closed = (sigma - sigma.powi(-3)) / (sigma - 1.0);
+        assert!((proxy_weight_squared(sigma) - closed).abs() <= 1e-9 * closed);
+    }
+    // At a rotation the proxy is R = J, W² = 4 I.
+    let r = Matrix2::new(0.6, -0.8, 0.8, 0.6);
+    let proxy = slim_proxy::<2>(&r).unwrap();
+    assert!((proxy.rotation - r).norm() < 1e-14);
+    assert!((proxy.weight_squared - 4.0 * Matrix2::<f64>::identity()).norm() < 1e-12);
+}
+
+/// R is a rotation, and W² shares its eigenvectors with J Jᵀ with eigenvalues w²(σᵢ).
+fn check_proxy<const D: usize>(j: Mat<D>)
+where
+    Dim<D>: SimplexDim<D>,
+{
+    let proxy = slim_proxy::<D>(&j).unwrap();
+    let r = proxy.rotation;
+    assert!((r.transpose() * r - Mat::<D>::identity()).norm() < 1e-10, "R not orthogonal");
+    assert!((<Dim<D>>::determinant(&r) - 1.0).abs() < 1e-10, "R not a rotation");
+    // J = R P with P symmetric positive definite.
+    let p = r.transpose() * j;
+    assert!((p - p.transpose()).norm() < 1e-9 * p.norm(), "RᵀJ not symmetric");
+    let jjt = j * j.transpose();
+    let m = proxy.weight_squared;
+    assert!((m * jjt - jjt * m).norm() < 1e-8 * (m.norm() * jjt.norm()), "W² and JJᵀ do not commute");
+    let mut expected: Vec<f64> = proxy.singular_values.iter().map(|&s| proxy_weight_squared(s)).collect();
+    let (eigen, _) = <Dim<D>>::symmetric_eigen(&m);
+    let mut got: Vec<f64> = eigen.iter().copied().collect();
+    expected.sort_by(f64::total_cmp);
+    got.sort_by(f64::total_cmp);
+    let largest = expected[D - 1];
+    for (e, g) in expected.iter().zip(&got) {
+        // The eigen-decomposition of M resolves small eigenvalues only to ε·‖M‖.
+        assert!((e - g).abs() < 1e-8 * e + 1e-14 * largest, "weights {got:?} vs {expected:?}");
+    }
+    let (jjt_eigen, _) = <Dim<D>>::symmetric_eigen(&jjt);
+    let mut sigma2: Vec<f64> = proxy.singular_values.iter().map(|s| s * s).collect();
+    let mut jjt_eigen: Vec<f64> = jjt_eigen.iter().copied().collect();
+    sigma2.sort_by(f64::total_cmp);
+    jjt_eigen.sort_by(f64::total_cmp);
+    for (s, e) in sigma2.iter().zip(&jjt_eigen) {
+        assert!((s - e).abs() < 1e-8 * jjt.norm(), "σ² {sigma2:?} vs eig(JJᵀ) {jjt_eigen:?}");
+    }
+}
+
+#[test]
+fn proxy_rotation_and_weights_match_the_svd() {
+    check_proxy::<2>(Matrix2::new(1.3, 0.4, -0.2, 0.7));
+    check_proxy::<2>(Matrix2::new(1.0, 0.0, 0.0, 1e-4)); // a thin initial cell
+    check_proxy::<2>(Matrix2::new(0.0, -2.0, 0.5, 0.1));
+    check_proxy::<3>(Matrix3::new(1.3, 0.4, -0.2, 0.1, 0.7, 0.3, -0.5, 0.2, 1.1));
+    check_proxy::<3>(Matrix3::from_diagonal(&Vector3::new(1.0, 1.0, 1e-4)));
+    let rotation = *Rotation3::from_axis_angle(&nalgebra::Unit::new_normalize(Vector3::new(0.3, -1.0, 0.2)), 2.0).matrix();
+    check_proxy::<3>(rotation * Matrix3::new(2.0, 0.01, 0.0, 0.01, 1e-3, 0.0, 0.0, 0.0, 0.5));
+}
+
+#[test]
+fn exact_orientation_is_positive_for_positive_simplices() {
+    assert!(<Dim<2>>::exact_orientation(&[[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]) > 0.0);
+    assert!(<Dim<2>>::exact_orientation(&[[0.0, 0.0], [0.0, 1.0], [1.0, 0.0]]) < 0.0);
+    let tet = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+    assert!(<Dim<3>>::exact_orientation(&tet) > 0.0);
+    let flipped = [tet[1], tet[0], tet[2], tet[3]];
+    assert!(<Dim<3>>::exact_orientation(&flipped) < 0.0);
+    let flat = [tet[0], tet[1], tet[2], [0.3, 0.3, 0.0]];
+    assert_eq!(<Dim<3>>::exact_orientation(&flat), 0.0);
+}
+
+// ---------------------------------------------------------------- flip-free step
+
+#[test]
+fn max_step_is_exact_on_a_triangle() {
+    // Vertex 2 moves straight down: area 0 at t = 0.37.
+    let x = [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]];
+    let d = [[0.0, 0.0], [0.0, 0.0], [0.0, -1.0 / 0.37]];
+    let t = max_feasible_step(&x, &d, &[0, 1, 2]);
+    assert!((t - 0.37).abs() < 1e-15, "t_max = {t}");
+    // Quadratic: p1 = (1, t), p2 = (t, 1): 2·area = 1 − t², root t = 1.
+    let d = [[0.0, 0.0], [0.0, 1.0], [1.0, 0.0]];
+    let t = max_feasible_step(&x, &d, &[0, 1, 2]);
+    assert!((t - 1.0).abs() < 1e-15, "t_max = {t}");
+    // A motion that never degenerates: a pure rotation rate about vertex 0 (area (1 + t²)/2).
+    let d = [[0.0, 0.0], [0.0, 1.0], [-1.0, 0.0]];
+    assert!(max_feasible_step(&x, &d, &[0, 1, 2]).is_infinite());
+    // Tiny quadratic coefficient next to a large linear one (the stable formula matters):
+    // 1 − 1e8 t + 1e-12 t² has its root at ≈ 1e-8.
+    let t = smallest_positive_root([1.0, -1e8, 1e-12, 0.0]);
+    assert!((t - 1e-8).abs() < 1e-22, "t = {t}");
+}
+
+#[test]
+fn max_step_is_exact_on_a_tetrahedron() {
+    let x = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+    // The apex moves down: volume 0 at t = 0.6 (linear).
+    let d = [[0.0; 3], [0.0; 3], [0.0; 3], [0.0, 0.0, -1.0 / 0.6]];
+    let t = max_feasible_step(&x, &d, &[0, 1, 2, 3]);
+    assert!((t - 0.6).abs() < 1e-15, "t_max = {t}");
+    // Cubic: det diag(1 − t/2, 1 − t/3, 1 − t/4), roots 2, 3, 4.
+    let d = [[0.0; 3], [-0.5, 0.0, 0.0], [0.0, -1.0 / 3.0, 0.0], [0.0, 0.0, -0.25]];
+    let t = max_feasible_step(&x, &d, &[0, 1, 2, 3]);
+    assert!((t - 2.0).abs() < 1e-14, "t_max = {t}");
+    // Cubic with one real root only: (1 − t)(1 + t²) = 1 − t + t² − t³.
+    assert!((smallest_positive_root([1.0, -1.0, 1.0, -1.0]) - 1.0).abs() < 1e-15);
+    // Cubic without positive root: (1 + t)³.
+    assert!(smallest_positive_root([1.0, 3.0, 3.0, 1.0]).is_infinite());
+    // Double root touching zero before a later crossing: (t − 1)² (2 − t)/2 ⇒ first root at 1.
+    let c = [1.0, -2.5, 2.0, -0.5];
+    assert!((smallest_positive_root(c) - 1.0).abs() < 1e-7);
+}
+
+// ---------------------------------------------------------------- 2D strip
+
+struct Strip2 {
+    x: Vec<[f64; 2]>,
+    quads: Vec<[usize; 4]>,
+    fixed: Vec<bool>,
+}
+
+/// `nx` × `ny` cells of width `w`, height `h` (bottom row of vertices at y = 0).
+fn strip2(nx: usize, ny: usize, w: f64, h: f64) -> Strip2 {
+    let id = |i: usize, j: usize| j * (nx + 1) + i;
+    let mut x = Vec::new();
+    for j in 0..=ny {
+        for i in 0..=nx {
+            x.push([i as f64 * w, j as f64 * h]);
+        }
+    }
+    let mut quads = Vec::new();
+    for j in 0..ny {
+        for i in 0..nx {
+            quads.push([id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)]);
+        }
+    }
+    let fixed = (0..x.len()).map(|v| v <= nx).collect();
+    Strip2 { x, quads, fixed }
+}
+
+/// Quad (a, b, c, d) → corner triangles (a,b,c), (a,c,d), (a,b,d), (b,c,d): all positive ⇔ the quad
+/// is strictly convex. Rest shapes from the target rectangle w × h.
+fn corner_triangles(quads: &[[usize; 4]], w: f64, h: f64) -> (Vec<[usize; 3]>, Vec<Mat<2>>) {
+    let corners = [[0.0, 0.0], [w, 0.0], [w, h], [0.0, h]];
+    let split = [[0, 1, 2], [0, 2, 3], [0, 1, 3], [1, 2, 3]];
+    let mut triangles = Vec::new();
+    let mut rest = Vec::new();
+    for q in quads {
+        for s in split {
+            triangles.push([q[s[0]], q[s[1]], q[s[2]]]);
+            rest.push(rest_inverse_from_points(&[corners[s[0]], corners[s[1]], corners[s[2]]]).unwrap());
+        }
+    }
+    (triangles, rest)
+}
+
+fn mean_top_height(x: &[[f64; 2]], nx: usize, ny: usize) -> f64 {
+    (0..=nx).map(|i| x[ny * (nx + 1) + i][1]).sum::<f64>() / (nx + 1) as f64
+}
+
+/// Runs `iterations` iterations, asserting the guarantee and monotone energy each time.
+fn run<const D: usize>(
+    problem: &mut RigidMappingProblem<D>,
+    x: &mut [[f64; D]],
+    iterations: usize,
+) -> Vec<blmesh::solver::IterationReport>
+where
+    Dim<D>: SimplexDim<D>,
+{
+    let mut reports = Vec::new();
+    let mut previous = f64::INFINITY;
+    for k in 0..iterations {
+        let report = problem.iterate(x).unwrap();
+        assert_eq!(report.non_positive, 0);
+        assert_eq!(problem.count_non_positive(x).0, 0, "iteration {k}");
+        assert!(report.energy_after <= report.energy_before, "energy rose at iteration {k}: {report:?}");
+        assert!(report.energy_before <= previous, "energy rose between iterations at {k}");
+        assert!(report.worst.min_volume_ratio > 0.0);
+        previous = report.energy_after;
+        reports.push(report);
+    }
+    reports
+}
+
+#[test]
+fn thin_strip_grows_to_a_hundred_times_its_height() {
+    let (nx, ny, w, h0) = (20, 3, 0.1, 0.001);
+    let target_h = 100.0 * h0;
+    let mut strip = strip2(nx, ny, w, h0);
+    let (triangles, rest) = corner_triangles(&strip.quads, w, target_h);
+    let weights = vec![1.0; triangles.len()];
+    let mut problem =
+        RigidMappingProblem::<2>::new(&triangles, rest, weights, strip.fixed.clone(), SolverOptions::default()).unwrap();
+    assert_eq!(problem.n_unknowns(), 2 * (nx + 1) * ny);
+    let initial_energy = problem.energy(&strip.x);
+    let bottom: Vec<[f64; 2]> = strip.x[..=nx].to_vec();
+    let reports = run(&mut problem, &mut strip.x, 60);
+    // The bottom never moves.
+    assert_eq!(&strip.x[..=nx], &bottom[..]);
+    let height = mean_top_height(&strip.x, nx, ny);
+    let target_total = ny as f64 * target_h;
+    eprintln!(
+        "2D strip: height {:.4} of target {:.4}, energy {:.3e} -> {:.3e}, min ratio {:.3}",
+        height,
+        target_total,
+        initial_energy,
+        reports.last().unwrap().energy_after,
+        reports.last().unwrap().worst.min_volume_ratio
+    );
+    assert!(height > 0.95 * target_total && height < 1.05 * target_total, "height {height}");
+    // Near the optimum: every cell is close to its target rectangle.
+    let optimum = 4.0 * triangles.len() as f64;
+    assert!(reports.last().unwrap().energy_after < 1.05 * optimum);
+}
+
+#[test]
+fn strip_runs_are_bit_identical() {
+    let run_once = || {
+        let (nx, ny, w, h0) = (30, 4, 0.1, 0.002);
+        let mut strip = strip2(nx, ny, w, h0);
+        let (triangles, rest) = corner_triangles(&strip.quads, w, 50.0 * h0);
+        let weights: Vec<f64> = (0..triangles.len()).map(|f| 1.0 + (f % 7) as f64 * 0.1).collect();
+        let mut problem =
+            RigidMappingProblem::<2>::new(&triangles, rest, weights, strip.fixed, SolverOptions::default()).unwrap();
+        let energies: Vec<f64> = (0..15).map(|_| problem.iterate(&mut strip.x).unwrap().energy_after).collect();
+        (strip.x, energies)
+    };
+    let (x1, e1) = run_once();
+    let (x2, e2) = run_once();
+    let bits = |x: &[[f64; 2]]| x.iter().flatten().map(|v| v.to_bits()).collect::<Vec<_>>();
+    assert_eq!(bits(&x1), bits(&x2));
+    assert_eq!(e1.iter().map(|e| e.to_bits()).collect::<Vec<_>>(), e2.iter().map(|e| e.to_bits()).collect::<Vec<_>>());
+}
+
+#[test]
+fn rest_shapes_change_between_iterations_without_a_new_problem() {
+    // Grow to 20× first, then ask for 60×: the same problem follows the new targets.
+    let (nx, ny, w, h0) = (10, 2, 0.1, 0.001);
+    let mut strip = strip2(nx, ny, w, h0);
+    let (triangles, rest) = corner_triangles(&strip.quads, w, 20.0 * h0);
+    let n = triangles.len();
+    let mut problem =
+        RigidMappingProblem::<2>::new(&triangles, rest, vec![1.0; n], strip.fixed.clone(), SolverOptions::default()).unwrap();
+    run(&mut problem, &mut strip.x, 40);
+    let first = mean_top_height(&strip.x, nx, ny);
+    assert!((first / (ny as f64 * 20.0 * h0) - 1.0).abs() < 0.05, "height {first}");
+    let (_, taller) = corner_triangles(&strip.quads, w, 60.0 * h0);
+    for (f, t) in taller.into_iter().enumerate() {
+        problem.set_rest_inverse(f, t).unwrap();
+    }
+    let mut monitor = ConvergenceMonitor::default();
+    for _ in 0..200 {
+        let report = problem.iterate(&mut strip.x).unwrap();
+        assert_eq!(problem.count_non_positive(&strip.x).0, 0);
+        if monitor.record(&report) {
+            break;
+        }
+    }
+    assert!(monitor.converged(), "not converged in 200 iterations");
+    let second = mean_top_height(&strip.x, nx, ny);
+    assert!((second / (ny as f64 * 60.0 * h0) - 1.0).abs() < 0.05, "height {second}");
+    // Invalid updates are refused.
+    assert!(matches!(
+        problem.set_rest_inverse(0, Matrix2::new(1.0, 0.0, 0.0, -1.0)),
+        Err(SolverError::DegenerateRestShape { simplex: 0 })
+    ));
+    assert!(problem.set_weight(n, 1.0).is_err());
+    assert!(problem.set_weight(0, f64::NAN).is_err());
+    // Air-style reset: rest = current shape ⇒ that simplex sits at its optimum 2·D.
+    problem.reset_rest_shapes_to_current(&[0, 1], &strip.x).unwrap();
+    let worst = problem.worst_simplex(&strip.x);
+    assert!(worst.max_energy.is_finite());
+}
+
+// ---------------------------------------------------------------- a step that would invert
+
+#[test]
+fn a_target_beyond_the_neighbours_stays_positive() {
+    // One free vertex p in a unit square of fixed corners; the bottom triangle's rest shape wants
+    // p 10 units above the bottom edge, far outside the square, so the global step overshoots
+    // and would invert the top triangle. The line search keeps everything positive.
+    let x0 = vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0], [0.5, 0.5]];
+    let triangles = vec![[4, 0, 1], [4, 1, 2], [4, 2, 3], [4, 3, 0]];
+    let mut rest = Vec::new();
+    for t in &triangles {
+        let points: Vec<[f64; 2]> = t.iter().map(|&v| x0[v]).collect();
+        rest.push(rest_inverse_from_points(&points).unwrap());
+    }
+    rest[0] = rest_inverse_from_points(&[[0.5, 10.0], [0.0, 0.0], [1.0, 0.0]]).unwrap();
+    let weights = vec![1.0, 1e-3, 1e-3, 1e-3];
+    let fixed = vec![true, true, true, true, false];
+    let mut problem = RigidMappingProblem::<2>::new(&triangles, rest, weights, fixed, SolverOptions::default()).unwrap();
+    let mut x = x0.clone();
+    let reports = run(&mut problem, &mut x, 30);
+    assert!(reports[0].max_step < 1.0, "the first direction should cross the top edge: {:?}", reports[0]);
+    assert!(x[4][1] > 0.9 && x[4][1] < 1.0, "p = {:?}", x[4]);
+}
+
+#[test]
+fn bad_input_is_an_error() {
+    let x = vec![[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]];
+    let rest = vec![rest_inverse_from_points(&x).unwrap()];
+    let fixed = vec![false; 3];
+    assert!(matches!(
+        RigidMappingProblem::<2>::new(&[[0, 1, 3]], rest.clone(), vec![1.0], fixed.clone(), SolverOptions::default()),
+        Err(SolverError::InvalidInput(_))
+    ));
+    assert!(RigidMappingProblem::<2>::new(&[[0, 1, 1]], rest.clone(), vec![1.0], fixed.clone(), SolverOptions::default()).is_err());
+    assert!(RigidMappingProblem::<2>::new(&[[0, 1, 2]], rest.clone(), vec![-1.0], fixed.clone(), SolverOptions::default()).is_err());
+    assert!(RigidMappingProblem::<2>::new(&[[0, 1, 2]], vec![], vec![1.0], fixed.clone(), SolverOptions::default()).is_err());
+    assert!(rest_inverse_from_points::<2>(&[[0.0, 0.0], [1.0, 0.0], [2.0, 0.0]]).is_none());
+    let mut problem =
+        RigidMappingProblem::<2>::new(&[[0, 1, 2]], rest, vec![1.0], fixed, SolverOptions::default()).unwrap();
+    let mut inverted = vec![[0.0, 0.0], [0.0, 1.0], [1.0, 0.0]];
+    assert!(matches!(problem.iterate(&mut inverted), Err(SolverError::NonPositiveInput { first_simplex: 0, count: 1 })));
+    let mut short = vec![[0.0, 0.0]];
+    assert!(problem.iterate(&mut short).is_err());
+    let mut nan = vec![[0.0, 0.0], [1.0, f64::NAN], [0.0, 1.0]];
+    assert!(problem.iterate(&mut nan).is_err());
+}
+
+// ---------------------------------------------------------------- 3D stack of prisms
+
+/// The 18 tetrahedra of a prism (bottom 0, 1, 2; top 3, 4, 5 above them): for each of the 6
+/// orders (i, j, k) of the bottom vertices, (i, j, k, i'), (j, k, i', j'), (k, i', j', k'), each
+/// oriented positively for a prism whose bottom is counter-clockwise seen from the top.
+fn prism_tets() -> Vec<[usize; 4]> {
+    let orders = [[0, 1, 2], [1, 2, 0], [2, 0, 1], [0, 2, 1], [2, 1, 0], [1, 0, 2]];
+    let reference = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [1.0, 0.0, 1.0], [0.0, 1.0, 1.0]];
+    let mut tets = Vec::new();
+    for [i, j, k] in orders {
+        for mut t in [[i, j, k, i + 3], [j, k, i + 3, j + 3], [k, i + 3, j + 3, k + 3]] {
+            let p = t.map(|v| reference[v]);
+            if <Dim<3>>::exact_orientation(&p) < 0.0 {
+                t.swap(0, 1);
+            }
+            tets.push(t);
+        }
+    }
+    tets
+}
+
+#[test]
+fn prism_split_has_eighteen_positive_tets_twelve_distinct() {
+    let tets = prism_tets();
+    assert_eq!(tets.len(), 18);
+    let reference = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [1.0, 0.0, 1.0], [0.0, 1.0, 1.0]];
+    for t in &tets {
+        assert!(<Dim<3>>::exact_orientation(&t.map(|v| reference[v])) > 0.0);
+    }
+    let mut distinct: Vec<[usize; 4]> = tets.iter().map(|t| { let mut s = *t; s.sort(); s }).collect();
+    distinct.sort();
+    distinct.dedup();
+    assert_eq!(distinct.len(), 12);
+}
+
+#[test]
+fn thin_prism_stack_grows_in_3d() {
+    // Base: an n × n grid of squares split into triangles (counter-clockwise from +z), layers of
+    // prisms of height h0 above it; targets: the base triangle extruded to 100 × h0.
+    let (n, layers, w, h0) = (4, 2, 0.1, 0.001);
+    let target_h = 100.0 * h0;
+    let base_id = |i: usize, j: usize| j * (n + 1) + i;
+    let n_base = (n + 1) * (n + 1);
+    let mut base_triangles = Vec::new();
+    for j in 0..n {
+        for i in 0..n {
+            let (a, b, c, d) = (base_id(i, j), base_id(i + 1, j), base_id(i + 1, j + 1), base_id(i, j + 1));
+            base_triangles.push([a, b, c]);
+            base_triangles.push([a, c, d]);
+        }
+    }
+    let mut x = Vec::new();
+    for k in 0..=layers {
+        for j in 0..=n {
+            for i in 0..=n {
+                x.push([i as f64 * w, j as f64 * w, k as f64 * h0]);
+            }
+        }
+    }
+    let tets_of_prism = prism_tets();
+    let mut tets = Vec::new();
+    let mut rest = Vec::new();
+    for k in 0..layers {
+        for tri in &base_triangles {
+            let prism: Vec<usize> = tri.iter().map(|&v| v + k * n_base).chain(tri.iter().map(|&v| v + (k + 1) * n_base)).collect();
+            let target: Vec<[f64; 3]> = tri
+                .iter()
+                .map(|&v| [x[v][0], x[v][1], 0.0])
+                .chain(tri.iter().map(|&v| [x[v][0], x[v][1], target_h]))
+                .collect();
+            for t in &tets_of_prism {
+                tets.push(t.map(|l| prism[l]));
+                rest.push(rest_inverse_from_points(&t.map(|l| target[l])).unwrap());
+            }
+        }
+    }
+    let fixed: Vec<bool> = (0..x.len()).map(|v| v < n_base).collect();
+    let weights = vec![1.0; tets.len()];
+    let mut problem = RigidMappingProblem::<3>::new(&tets, rest, weights, fixed, SolverOptions::default()).unwrap();
+    assert_eq!(problem.count_non_positive(&x).0, 0);
+    let reports = run(&mut problem, &mut x, 60);
+    let top = (0..n_base).map(|v| x[layers * n_base + v][2]).sum::<f64>() / n_base as f64;
+    let target_total = layers as f64 * target_h;
+    eprintln!(
+        "3D stack: height {top:.4} of {target_total:.4}, energy {:.3e}, optimum {:.3e}",
+        reports.last().unwrap().energy_after,
+        6.0 * tets.len() as f64
+    );
+    assert!(top > 0.95 * target_total && top < 1.05 * target_total, "height {top}");
+    assert!(reports.last().unwrap().energy_after < 1.05 * 6.0 * tets.len() as f64);
+}
