@@ -289,6 +289,14 @@ where
         total_energy(x, &self.simplices, &self.rest_inverse, &self.weights)
     }
 
+    /// Energy of the simplices `range` alone (e.g. the layer simplices, for the air weight).
+    pub fn energy_of(&self, x: &[[f64; D]], range: std::ops::Range<usize>) -> f64 {
+        let end = range.end.min(self.n_simplices());
+        let range = range.start.min(end)..end;
+        let simplices = &self.simplices[range.start * (D + 1)..range.end * (D + 1)];
+        total_energy(x, simplices, &self.rest_inverse[range.clone()], &self.weights[range])
+    }
+
     /// Exact count of non-positive simplices at `x`, and the first one.
     pub fn count_non_positive(&self, x: &[[f64; D]]) -> (usize, Option<usize>) {
         count_non_positive(x, &self.simplices)
@@ -308,7 +316,7 @@ where
         if !energy_before.is_finite() {
             return Err(SolverError::InvalidInput("the energy at the input positions is not finite".into()));
         }
-        let mut clock = Instant::now();
+        let mut clock = start;
         let mut lap = |slot: &mut f64| {
             let now = Instant::now();
             *slot = (now - clock).as_secs_f64();
