@@ -244,8 +244,10 @@ pub fn flip_free_line_search<const D: usize>(
 where
     Dim<D>: SimplexDim<D>,
 {
-    let max_step = max_feasible_step(x, direction, simplices);
-    let slope = directional_derivative(x, direction, simplices, rest_inverse, weights);
+    let (max_step, slope) = rayon::join(
+        || max_feasible_step(x, direction, simplices),
+        || directional_derivative(x, direction, simplices, rest_inverse, weights),
+    );
     let mut step = if max_step.is_finite() { (FRACTION_OF_MAX_STEP * max_step).min(1.0) } else { 1.0 };
     trial.resize(x.len(), [0.0; D]);
     let mut outcome = LineSearchOutcome {

@@ -97,25 +97,29 @@ impl SimplexDim<2> for Dim<2> {
         Some(Mat::<2>::new(cos, -sin, sin, cos))
     }
 
-    /// Closed form: the principal axis angle ψ = ½·atan2(2 p01, p00 − p11) belongs to the larger
-    /// eigenvalue. When the eigenvalues coincide ψ is arbitrary, which is harmless.
+    /// Closed form, without trigonometry: λ₁ = tr/2 + r, λ₂ = det/λ₁ (no cancellation for thin
+    /// cells), eigenvector of λ₁ the better conditioned of (λ₁ − p11, p01) and (p01, λ₁ − p00).
+    /// When the eigenvalues coincide any basis is right.
     #[inline]
     fn symmetric_eigen(p: &Mat<2>) -> (Vector<2>, Mat<2>) {
         let off = 0.5 * (p[(0, 1)] + p[(1, 0)]);
         let half_trace = 0.5 * (p[(0, 0)] + p[(1, 1)]);
         let half_diff = 0.5 * (p[(0, 0)] - p[(1, 1)]);
         let radius = half_diff.hypot(off);
-        let psi = 0.5 * (2.0 * off).atan2(p[(0, 0)] - p[(1, 1)]);
-        let (sin, cos) = psi.sin_cos();
         let larger = half_trace + radius;
-        // The smaller eigenvalue as det/larger avoids the cancellation in half_trace − radius
-        // (thin cells: 1e-4 next to 1).
         let det = p[(0, 0)] * p[(1, 1)] - off * off;
         let smaller = if larger > 0.0 { det / larger } else { half_trace - radius };
-        (
-            Vector::<2>::new(larger, smaller),
-            Mat::<2>::new(cos, -sin, sin, cos),
-        )
+        let a = [larger - p[(1, 1)], off];
+        let b = [off, larger - p[(0, 0)]];
+        let (na, nb) = (a[0] * a[0] + a[1] * a[1], b[0] * b[0] + b[1] * b[1]);
+        let (v, norm2) = if na >= nb { (a, na) } else { (b, nb) };
+        let (cos, sin) = if norm2 > 0.0 {
+            let inv = 1.0 / norm2.sqrt();
+            (v[0] * inv, v[1] * inv)
+        } else {
+            (1.0, 0.0)
+        };
+        (Vector::<2>::new(larger, smaller), Mat::<2>::new(cos, -sin, sin, cos))
     }
 
     #[inline]
