@@ -1,0 +1,92 @@
+# Every 2D case through all eight stages, keeping each intermediate file under out/CASE/.
+#
+#   make -C pipelines demo        the README's main job: IMR -> out/imr/mesh.{vtu,msh}, quality.json, mesh.png
+#   make -C pipelines imr         one case (imr crmhl twocube sharp bunny naca2412)
+#   make -C pipelines all         every case
+#   make -C pipelines pipe        the pure-pipe example (no intermediate files)
+#
+# Parameters follow the paper's code: first height 0.01, growth 1.15, its layer counts.
+
+ROOT   := $(abspath ..)
+BIN    := $(ROOT)/target/release
+DATA   := $(ROOT)/tests/data/2d
+OUT    := out
+CARGO  ?= cargo
+QUIET  ?=
+
+FIRST_HEIGHT := 0.01
+GROWTH       := 1.15
+
+CASES := imr crmhl twocube sharp bunny naca2412
+
+imr_INPUT      := $(DATA)/IMR.wrl
+imr_FLAGS      := --layers 29
+crmhl_INPUT    := $(DATA)/crmhl.wrl
+crmhl_FLAGS    := --layers 18
+twocube_INPUT  := $(DATA)/twocube.wrl
+twocube_FLAGS  := --layers 41
+sharp_INPUT    := $(DATA)/sharp.wrl
+sharp_FLAGS    := --layers 42
+# bunny: N from the wall spacing (DESIGN.md)
+bunny_INPUT    := $(DATA)/bunny.wrl
+bunny_FLAGS    :=
+naca2412_INPUT := $(DATA)/naca2412.dat
+naca2412_FLAGS := --layers 20
+naca2412_NORMALS_FLAGS := --farfield 20
+
+.PHONY: all demo build pipe clean $(CASES)
+.DELETE_ON_ERROR:
+
+all: $(CASES)
+
+build:
+	cd $(ROOT) && $(CARGO) build --release --bins
+
+define CASE_RULES
+$(1): $(OUT)/$(1)/mesh.vtu $(OUT)/$(1)/mesh.msh $(OUT)/$(1)/quality.json
+
+$(OUT)/$(1)/normals.vtu: $$($(1)_INPUT) | build
+	@mkdir -p $$(@D)
+	$(BIN)/bl-normals $(QUIET) $$($(1)_NORMALS_FLAGS) $$< -o $$@
+$(OUT)/$(1)/initial.vtu: $(OUT)/$(1)/normals.vtu
+	$(BIN)/bl-initial $(QUIET) --first-height $(FIRST_HEIGHT) --growth $(GROWTH) $$($(1)_FLAGS) $$< -o $$@
+$(OUT)/$(1)/target.vtu: $(OUT)/$(1)/initial.vtu
+	$(BIN)/bl-target $(QUIET) $$< -o $$@
+$(OUT)/$(1)/airmesh.vtu: $(OUT)/$(1)/target.vtu
+	$(BIN)/bl-airmesh $(QUIET) $$< -o $$@
+$(OUT)/$(1)/iterated.vtu: $(OUT)/$(1)/airmesh.vtu
+	$(BIN)/bl-iterate $(QUIET) $$< -o $$@ --log $(OUT)/$(1)/iterate.csv
+$(OUT)/$(1)/retained.vtu: $(OUT)/$(1)/iterated.vtu
+	$(BIN)/bl-retain $(QUIET) $$< -o $$@
+$(OUT)/$(1)/mesh.vtu: $(OUT)/$(1)/retained.vtu
+	$(BIN)/bl-fill $(QUIET) $$< -o $$@
+$(OUT)/$(1)/mesh.msh: $(OUT)/$(1)/retained.vtu
+	$(BIN)/bl-fill -q $$< -o $$@
+$(OUT)/$(1)/quality.json: $(OUT)/$(1)/mesh.vtu
+	$(BIN)/bl-quality $$< --json $$@ --fail-on-inverted
+endef
+$(foreach c,$(CASES),$(eval $(call CASE_RULES,$(c))))
+
+demo: imr $(OUT)/imr/mesh.png
+	@echo
+	@echo "IMR meshed. Results in $(abspath $(OUT))/imr/:"
+	@echo "  mesh.vtu      final mesh (open in ParaView)"
+	@echo "  mesh.msh      the same for Gmsh (physical groups wall, farfield, fluid)"
+	@echo "  quality.json  quality report (bl-quality)"
+	@echo "  mesh.png      picture"
+	@echo "  normals.vtu initial.vtu target.vtu airmesh.vtu iterated.vtu retained.vtu: every stage"
+
+$(OUT)/imr/mesh.png: $(OUT)/imr/mesh.vtu
+	$(BIN)/bl-quality $< --png $@ > /dev/null
+
+# The whole chain through Unix pipes: only the final mesh is written.
+pipe: build
+	@mkdir -p $(OUT)/pipe
+	$(BIN)/bl-normals -q $(DATA)/IMR.wrl \
+	  | $(BIN)/bl-initial -q --first-height $(FIRST_HEIGHT) --growth $(GROWTH) --layers 29 \
+	  | $(BIN)/bl-target -q | $(BIN)/bl-airmesh -q | $(BIN)/bl-iterate -q \
+	  | $(BIN)/bl-retain -q | $(BIN)/bl-fill -q > $(OUT)/pipe/mesh.vtu
+	@echo "pipe result: $(abspath $(OUT))/pipe/mesh.vtu"
+
+clean:
+	rm -rf $(OUT)
