@@ -5,3 +5,6 @@
 //! `bin/`.
 
 pub use blmesh_formats as formats;
+
+pub mod adaptive_height;
+pub mod layer_stack;

@@ -1,0 +1,123 @@
+//! Adaptive target heights, eq. 2 of the paper: each iteration the target total height of a wall
+//! segment's column becomes V_e = sqrt(V_current · V_ideal), so targets that cannot be reached in a
+//! narrow gap shrink instead of twisting the cells.
+//!
+//! How V_e is shared among the layers (DESIGN.md, Decisions): the first height α is kept (it is
+//! what y+ needs) and the column's growth ratio γ_e ≥ 1 is solved for; only when V_e < N·α is α
+//! scaled down. The retention layer's target is β × the height of the layer below it.
+
+/// The requested layer distribution.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LayerSpec {
+    /// First-layer height α.
+    pub first_height: f64,
+    /// Growth ratio γ between neighbouring layers.
+    pub growth: f64,
+    /// Regular layers N (the retention layer is one more).
+    pub layers: usize,
+    /// Retention factor β.
+    pub retention: f64,
+}
+
+impl LayerSpec {
+    /// V_ideal = Σ_{k<N} α γ^k.
+    pub fn ideal_total_height(&self) -> f64 {
+        geometric_sum(self.first_height, self.growth, self.layers)
+    }
+
+    /// Heights of the N regular layers and the retention layer for a column of total regular
+    /// height `total`, and whether α had to be scaled down to fit.
+    pub fn heights_for_total(&self, total: f64) -> (Vec<f64>, bool) {
+        let n = self.layers;
+        let alpha = self.first_height;
+        let (alpha_e, gamma_e, scaled) = if total <= n as f64 * alpha {
+            (total / n as f64, 1.0, true)
+        } else {
+            (alpha, growth_for_total(alpha, n, total), false)
+        };
+        let mut heights: Vec<f64> = (0..n).map(|k| alpha_e * gamma_e.powi(k as i32)).collect();
+        heights.push(self.retention * heights[n - 1]);
+        (heights, scaled)
+    }
+}
+
+/// Eq. 2: the next target total height of a column.
+pub fn adapted_total_height(current: f64, ideal: f64) -> f64 {
+    (current.max(0.0) * ideal).sqrt()
+}
+
+fn geometric_sum(alpha: f64, gamma: f64, n: usize) -> f64 {
+    (0..n).map(|k| alpha * gamma.powi(k as i32)).sum()
+}
+
+/// Solves Σ_{k<n} α γ^k = total for γ ≥ 1 (requires total ≥ n α), by bisection on the monotone sum.
+fn growth_for_total(alpha: f64, n: usize, total: f64) -> f64 {
+    if n <= 1 {
+        return 1.0;
+    }
+    let mut low = 1.0;
+    let mut high = 2.0;
+    while geometric_sum(alpha, high, n) < total && high < 1e6 {
+        high *= 2.0;
+    }
+    for _ in 0..200 {
+        let mid = 0.5 * (low + high);
+        if geometric_sum(alpha, mid, n) < total {
+            low = mid;
+        } else {
+            high = mid;
+        }
+        if high - low <= 1e-15 * high {
+            break;
+        }
+    }
+    0.5 * (low + high)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const SPEC: LayerSpec = LayerSpec { first_height: 0.01, growth: 1.15, layers: 29, retention: 1.0 };
+
+    #[test]
+    fn ideal_total_reproduces_the_requested_heights() {
+        let (h, scaled) = SPEC.heights_for_total(SPEC.ideal_total_height());
+        assert!(!scaled);
+        for (k, hk) in h[..29].iter().enumerate() {
+            assert!((hk - 0.01 * 1.15f64.powi(k as i32)).abs() < 1e-9 * hk);
+        }
+        assert_eq!(h.len(), 30);
+        assert!((h[29] - h[28]).abs() < 1e-15);
+    }
+
+    #[test]
+    fn a_lower_total_keeps_the_first_height_and_sums_up() {
+        let total = 0.5 * SPEC.ideal_total_height();
+        let (h, scaled) = SPEC.heights_for_total(total);
+        assert!(!scaled);
+        assert!((h[0] - 0.01).abs() < 1e-15);
+        let sum: f64 = h[..29].iter().sum();
+        assert!((sum - total).abs() < 1e-9 * total);
+        assert!(h.windows(2).take(28).all(|w| w[1] >= w[0]));
+    }
+
+    #[test]
+    fn a_total_below_n_alpha_scales_the_first_height() {
+        let (h, scaled) = SPEC.heights_for_total(0.1);
+        assert!(scaled);
+        assert!(h[..29].iter().all(|&x| (x - 0.1 / 29.0).abs() < 1e-15));
+    }
+
+    #[test]
+    fn eq2_is_the_geometric_mean_and_converges_to_the_ideal() {
+        let ideal = 4.0;
+        let mut v = 1e-4;
+        for _ in 0..60 {
+            let next = adapted_total_height(v, ideal);
+            assert!(next >= v && next <= ideal * (1.0 + 1e-15));
+            v = next;
+        }
+        assert!((v - ideal).abs() < 1e-9);
+    }
+}

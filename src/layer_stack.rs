@@ -1,0 +1,87 @@
+//! The layer cells of a layered mesh grouped per wall segment: the stack of cells that grows from
+//! one segment, indexed by layer (formats/SPEC.md §3).
+
+use crate::formats::{names, CellType, Mesh, Region};
+
+/// The cells of one wall segment, from the wall (layer 0) up to the retention layer (layer N).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Stack {
+    /// The wall segment (`source`).
+    pub source: usize,
+    /// Cell index per layer, `cells[k]` = the cell of layer k.
+    pub cells: Vec<usize>,
+}
+
+impl Stack {
+    /// True for a virtual (zero-length) fan segment, whose first-layer cell is a triangle.
+    pub fn is_virtual(&self, mesh: &Mesh) -> bool {
+        mesh.cell_types[self.cells[0]] == CellType::Triangle
+    }
+
+    /// The two wall vertices of the segment (equal for a virtual segment) and the two column
+    /// points at the top of layer `k` (k = 0..=N).
+    pub fn wall_and_top(&self, mesh: &Mesh, k: usize) -> ([usize; 2], [usize; 2]) {
+        let bottom = mesh.cell(self.cells[0]);
+        let wall = if mesh.cell_types[self.cells[0]] == CellType::Triangle {
+            [bottom[0], bottom[0]]
+        } else {
+            [bottom[0], bottom[1]]
+        };
+        let cell = mesh.cell(self.cells[k]);
+        let top = if mesh.cell_types[self.cells[k]] == CellType::Triangle {
+            // (i_0, j_1, i_1): the top edge runs i_1 -> j_1
+            [cell[2], cell[1]]
+        } else {
+            [cell[3], cell[2]]
+        };
+        (wall, top)
+    }
+}
+
+/// All stacks of a layered mesh, with N (regular layers; the retention layer is layer N).
+#[derive(Clone, Debug, PartialEq)]
+pub struct LayerStacks {
+    pub regular_layers: usize,
+    pub stacks: Vec<Stack>,
+}
+
+/// Groups the layer cells (regions wall layer and retention) by `source` and `layer`.
+/// Fails with a one-line reason when the mesh is not a complete layered mesh.
+pub fn layer_stacks(mesh: &Mesh) -> Result<LayerStacks, String> {
+    let region = mesh.cell_int(names::REGION).ok_or("no 'region' cell array (run bl-initial first)")?;
+    let layer = mesh.cell_int(names::LAYER).ok_or("no 'layer' cell array (run bl-initial first)")?;
+    let source = mesh.cell_int(names::SOURCE).ok_or("no 'source' cell array (run bl-initial first)")?;
+    let is_layer_cell =
+        |c: usize| region[c] == Region::WallLayer.code() || region[c] == Region::Retention.code();
+    let mut top_layer = None::<usize>;
+    let mut max_source = None::<usize>;
+    for c in (0..mesh.cell_count()).filter(|&c| is_layer_cell(c)) {
+        if layer[c] < 0 || source[c] < 0 {
+            return Err(format!("layer cell {c} has layer {} and source {}", layer[c], source[c]));
+        }
+        top_layer = top_layer.max(Some(layer[c] as usize));
+        max_source = max_source.max(Some(source[c] as usize));
+    }
+    let (Some(top_layer), Some(max_source)) = (top_layer, max_source) else {
+        return Err("the mesh has no layer cells".into());
+    };
+    let mut grid = vec![vec![usize::MAX; top_layer + 1]; max_source + 1];
+    for c in (0..mesh.cell_count()).filter(|&c| is_layer_cell(c)) {
+        let slot = &mut grid[source[c] as usize][layer[c] as usize];
+        if *slot != usize::MAX {
+            return Err(format!("two cells for segment {} layer {}", source[c], layer[c]));
+        }
+        *slot = c;
+    }
+    let mut stacks = Vec::new();
+    for (s, cells) in grid.into_iter().enumerate() {
+        if cells.iter().all(|&c| c == usize::MAX) {
+            continue; // not a wall segment (e.g. a far-field line's source id)
+        }
+        if let Some(k) = cells.iter().position(|&c| c == usize::MAX) {
+            return Err(format!("wall segment {s} has no cell in layer {k}: the layers are truncated"));
+        }
+        stacks.push(Stack { source: s, cells });
+    }
+    Ok(LayerStacks { regular_layers: top_layer, stacks })
+}
