@@ -7,14 +7,19 @@ pub mod format;
 pub mod mesh;
 pub mod orient;
 
+mod crossings;
 mod dat;
 mod gltf;
+mod loops;
 mod msh;
 mod obj;
 mod poly;
 mod stl;
 mod su2;
+mod surface;
+mod surface_crossings;
 mod vtk;
+mod walls;
 mod wrl;
 
 pub use error::FormatError;
