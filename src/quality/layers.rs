@@ -1,0 +1,262 @@
+//! Layer completeness per wall segment (2D) / facet (3D): layers reached, total height against the
+//! ideal V = Σ_{k<N} α γ^k (the paper's eq. 2 ideal; DESIGN.md "Layer heights and eq. 2"),
+//! first-layer height against α, and orthogonality of the first layer at the wall.
+//!
+//! Cells are grouped by their `source`; the layout is SPEC.md §3: a layer cell of segment i → j is
+//! the quad (i_k, j_k, j_{k+1}, i_{k+1}) (3D: the wedge on the facet, bottom = the facet), a
+//! virtual segment's first-layer cell the triangle (i_0, j_1, i_1). A segment's wall is taken from
+//! its layer-0 cell (bottom edge / face), else from its wall boundary cell (`region` wall with the
+//! same `source`). A segment is virtual when its wall has zero length (3D: zero area); virtual
+//! segments are counted apart and have no height or orthogonality figures.
+//!
+//! Heights: from the centroid of the wall edge/facet to the centroid of a cell's top edge/face
+//! (quad: (j_{k+1}, i_{k+1}); wedge: (3, 4, 5)). Total height uses the segment's highest regular
+//! (`region` wall layer, retention excluded) cell, which is layer N−1 when the segment is complete.
+//!
+//! Orthogonality: the angle between each first-layer side edge (i_0 → i_1, j_0 → j_1; 3D the three
+//! vertical edges) and the wall normal at its wall vertex. That normal is the normalised sum of the
+//! unit normals of the real segments sharing the vertex (the bisector at a corner), except at a
+//! fan vertex (one that a virtual segment starts from), where each segment uses its own normal,
+//! because there the fan, not one column, turns the corner.
+
+use super::geometry::{angle_between_deg, centroid, cross, distance, normalized, sub, P3};
+use super::report::{FirstHeightRatio, LayerReport, LayersReached, Orthogonality, RatioSummary};
+use super::stats::{mean, median_sorted, sorted};
+use crate::formats::{names, parameter, CellType, Mesh, Region};
+use std::collections::{BTreeMap, HashMap};
+
+/// One wall segment/facet and the layer cells growing from it.
+#[derive(Default)]
+struct Segment {
+    /// (layer, cell, regular) of its layer cells.
+    cells: Vec<(i32, usize, bool)>,
+    /// Its wall boundary cell, if the mesh has one.
+    wall_cell: Option<usize>,
+}
+
+/// What a layer-0 cell or wall cell says about its segment's wall.
+enum Wall {
+    Real(Vec<usize>),
+    Virtual(Vec<usize>),
+}
+
+fn top_vertices(kind: CellType, cell: &[usize]) -> Vec<usize> {
+    match kind {
+        CellType::Quad => vec![cell[2], cell[3]],
+        CellType::Triangle => vec![cell[1], cell[2]],
+        CellType::Wedge => cell[3..6].to_vec(),
+        _ => cell.to_vec(),
+    }
+}
+
+/// Vertical (side) edges of a first-layer cell, from its wall vertex upwards.
+fn side_edges(kind: CellType, cell: &[usize]) -> Vec<(usize, usize)> {
+    match kind {
+        CellType::Quad => vec![(cell[0], cell[3]), (cell[1], cell[2])],
+        CellType::Wedge => vec![(cell[0], cell[3]), (cell[1], cell[4]), (cell[2], cell[5])],
+        _ => Vec::new(),
+    }
+}
+
+fn wall_measure(mesh: &Mesh, wall: &[usize]) -> f64 {
+    let p = |k: usize| mesh.points[wall[k]];
+    match wall.len() {
+        2 => distance(p(0), p(1)),
+        3 => 0.5 * super::geometry::norm(cross(sub(p(1), p(0)), sub(p(2), p(0)))),
+        _ => 0.0,
+    }
+}
+
+/// Unit normal of a real wall edge (fluid on its left, SPEC.md §2) or facet (right-hand).
+fn wall_normal(mesh: &Mesh, wall: &[usize]) -> Option<P3> {
+    let p = |k: usize| mesh.points[wall[k]];
+    let t = sub(p(1), p(0));
+    match wall.len() {
+        2 => normalized([-t[1], t[0], 0.0]),
+        3 => normalized(cross(t, sub(p(2), p(0)))),
+        _ => None,
+    }
+}
+
+/// Smallest wall length/area that is not a virtual segment: relative to the mesh's extent.
+fn virtual_tolerance(mesh: &Mesh) -> f64 {
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    for p in &mesh.points {
+        for k in 0..3 {
+            lo[k] = lo[k].min(p[k]);
+            hi[k] = hi[k].max(p[k]);
+        }
+    }
+    let diagonal = if mesh.points.is_empty() { 0.0 } else { distance(lo, hi) };
+    let length = 1e-12 * diagonal;
+    if mesh.dimension == 3 {
+        length * length
+    } else {
+        length
+    }
+}
+
+/// The requested number of regular layers N, from the `layers` parameter.
+fn requested_layers(mesh: &Mesh) -> Option<usize> {
+    let n = *mesh.parameters.get(parameter::LAYERS)?;
+    (n.is_finite() && n >= 0.0).then(|| n.round() as usize)
+}
+
+fn positive_parameter(mesh: &Mesh, key: &str) -> Option<f64> {
+    mesh.parameters.get(key).copied().filter(|v| v.is_finite() && *v > 0.0)
+}
+
+fn summary(values: &[f64]) -> Option<RatioSummary> {
+    let s = sorted(values);
+    Some(RatioSummary { min: *s.first()?, median: median_sorted(&s)?, max: *s.last()? })
+}
+
+fn reached(counts: &[usize]) -> Option<LayersReached> {
+    let as_f64: Vec<f64> = counts.iter().map(|&c| c as f64).collect();
+    Some(LayersReached {
+        min: *counts.iter().min()?,
+        mean: mean(&as_f64)?,
+        max: *counts.iter().max()?,
+    })
+}
+
+/// Layer figures, or `None` when the mesh has no `region`/`layer`/`source` arrays or no segment.
+pub fn layer_report(mesh: &Mesh) -> Option<LayerReport> {
+    let region = mesh.cell_int(names::REGION)?;
+    let layer = mesh.cell_int(names::LAYER)?;
+    let source = mesh.cell_int(names::SOURCE)?;
+
+    let mut segments: BTreeMap<i32, Segment> = BTreeMap::new();
+    for c in 0..mesh.cell_count() {
+        let (r, k, s) = (Region::from_code(region[c]), layer[c], source[c]);
+        if s < 0 {
+            continue;
+        }
+        let kind = mesh.cell_types[c];
+        match r {
+            Some(Region::WallLayer | Region::Retention) if k >= 0 && kind.dimension() == mesh.dimension => {
+                segments.entry(s).or_default().cells.push((k, c, r == Some(Region::WallLayer)));
+            }
+            Some(Region::Wall) if kind.dimension() + 1 == mesh.dimension => {
+                segments.entry(s).or_default().wall_cell.get_or_insert(c);
+            }
+            _ => {}
+        }
+    }
+    if segments.is_empty() {
+        return None;
+    }
+
+    let tolerance = virtual_tolerance(mesh);
+    let wall_of = |seg: &Segment| -> Option<Wall> {
+        let first = seg.cells.iter().find(|&&(k, _, _)| k == 0).map(|&(_, c, _)| c);
+        let wall = match first {
+            Some(c) => match mesh.cell_types[c] {
+                CellType::Quad => mesh.cell(c)[0..2].to_vec(),
+                CellType::Wedge => mesh.cell(c)[0..3].to_vec(),
+                // The virtual segment's triangle (i_0, j_1, i_1): its wall is the single vertex i_0.
+                _ => return Some(Wall::Virtual(vec![mesh.cell(c)[0]])),
+            },
+            None => mesh.cell(seg.wall_cell?).to_vec(),
+        };
+        Some(if wall_measure(mesh, &wall) > tolerance { Wall::Real(wall) } else { Wall::Virtual(wall) })
+    };
+
+    let n = requested_layers(mesh);
+    let alpha = positive_parameter(mesh, parameter::FIRST_HEIGHT);
+    let gamma = positive_parameter(mesh, parameter::GROWTH);
+    let ideal_total = match (n, alpha, gamma) {
+        (Some(n), Some(a), Some(g)) if n > 0 => Some((0..n).map(|k| a * g.powi(k as i32)).sum::<f64>()),
+        _ => None,
+    };
+
+    let mut real_counts = Vec::new();
+    let mut virtual_counts = Vec::new();
+    let mut total_ratios = Vec::new();
+    let mut first_ratios = Vec::new();
+    let mut fan_vertices = std::collections::HashSet::new();
+    // (wall vertices, first-layer cell, segment normal) of real segments.
+    let mut firsts: Vec<(Vec<usize>, usize, P3)> = Vec::new();
+    let mut unknown_wall = 0;
+
+    for seg in segments.values() {
+        let regular: Vec<(i32, usize)> = seg.cells.iter().filter(|c| c.2).map(|&(k, c, _)| (k, c)).collect();
+        let wall = match wall_of(seg) {
+            Some(Wall::Real(w)) => w,
+            Some(Wall::Virtual(w)) => {
+                fan_vertices.extend(w);
+                virtual_counts.push(regular.len());
+                continue;
+            }
+            None => {
+                unknown_wall += 1;
+                continue;
+            }
+        };
+        real_counts.push(regular.len());
+        let base = centroid(&wall.iter().map(|&v| mesh.points[v]).collect::<Vec<_>>());
+        let height_to_top = |c: usize| {
+            let top = top_vertices(mesh.cell_types[c], mesh.cell(c));
+            distance(base, centroid(&top.iter().map(|&v| mesh.points[v]).collect::<Vec<_>>()))
+        };
+        if let (Some(v), Some(&(_, top))) = (ideal_total, regular.iter().max_by_key(|&&(k, _)| k)) {
+            total_ratios.push(height_to_top(top) / v);
+        }
+        if let Some(&(_, first)) = regular.iter().find(|&&(k, _)| k == 0) {
+            if let Some(a) = alpha {
+                first_ratios.push(height_to_top(first) / a);
+            }
+            if let Some(normal) = wall_normal(mesh, &wall) {
+                firsts.push((wall, first, normal));
+            }
+        }
+    }
+
+    // Wall normal at each wall vertex: sum of the real segments' unit normals around it.
+    let mut vertex_normal: HashMap<usize, P3> = HashMap::new();
+    for (wall, _, normal) in &firsts {
+        for &v in wall {
+            let sum = vertex_normal.entry(v).or_insert([0.0; 3]);
+            *sum = super::geometry::add(*sum, *normal);
+        }
+    }
+    let mut angles = Vec::new();
+    for (_, cell, own_normal) in &firsts {
+        for (bottom, top) in side_edges(mesh.cell_types[*cell], mesh.cell(*cell)) {
+            let normal = if fan_vertices.contains(&bottom) {
+                Some(*own_normal)
+            } else {
+                vertex_normal.get(&bottom).and_then(|&s| normalized(s))
+            };
+            if let Some(normal) = normal {
+                angles.push(angle_between_deg(sub(mesh.points[top], mesh.points[bottom]), normal));
+            }
+        }
+    }
+
+    let first_height_ratio = summary(&first_ratios).map(|s| FirstHeightRatio {
+        min: s.min,
+        median: s.median,
+        max: s.max,
+        within_10_percent: first_ratios.iter().filter(|&&r| (r - 1.0).abs() <= 0.1).count() as f64
+            / first_ratios.len() as f64,
+    });
+    Some(LayerReport {
+        requested_layers: n,
+        segments: real_counts.len(),
+        virtual_segments: virtual_counts.len(),
+        segments_without_wall: unknown_wall,
+        layers_reached: reached(&real_counts),
+        virtual_layers_reached: reached(&virtual_counts),
+        segments_short_of_requested: n.map(|n| real_counts.iter().filter(|&&c| c < n).count()),
+        ideal_total_height: ideal_total,
+        total_height_ratio: summary(&total_ratios),
+        first_height_ratio,
+        orthogonality: (!angles.is_empty()).then(|| Orthogonality {
+            worst_deg: angles.iter().copied().fold(0.0, f64::max),
+            mean_deg: mean(&angles).unwrap_or(0.0),
+            side_edges: angles.len(),
+        }),
+    })
+}

@@ -1,0 +1,99 @@
+//! The measuring stick of blmesh: quality figures of any stage's mesh (DESIGN.md, "Quality
+//! measures"; issue 2 item 5). [`measure`] computes a [`QualityReport`]; `report.rs` documents its
+//! keys, `table.rs` prints it for people.
+//!
+//! Figures whose inputs a stage has not produced yet (the `region`, `layer`, `source` arrays, the
+//! run's parameters) are absent, never an error; only a structurally broken mesh is refused.
+
+pub mod cell_split;
+pub mod geometry;
+pub mod inverted;
+pub mod layers;
+pub mod passage;
+pub mod report;
+pub mod skewness;
+pub mod stats;
+pub mod table;
+
+pub use report::QualityReport;
+
+use crate::formats::{CellType, Mesh, Region};
+use report::{AngleRange, FillReport, Inverted, REPORT_VERSION};
+use stats::UnitDistribution;
+use std::collections::BTreeMap;
+
+/// How many inverted cell indices the report lists.
+const LISTED_INVERTED: usize = 20;
+
+/// Angle below which a fill cell counts as bad (issue 5: fill minimum angle ≥ 20°).
+pub const FILL_MIN_ANGLE_DEG: f64 = 20.0;
+
+/// Measures a mesh. Errors only when the mesh is inconsistent (`Mesh::validate`).
+pub fn measure(mesh: &Mesh) -> Result<QualityReport, String> {
+    mesh.validate()?;
+    let regions = mesh.regions();
+
+    let mut cells_by_type = BTreeMap::new();
+    for &kind in &mesh.cell_types {
+        *cells_by_type.entry(kind.name().to_string()).or_insert(0) += 1;
+    }
+    let cells_by_region = regions.as_ref().map(|r| {
+        let mut counts = BTreeMap::new();
+        for region in r {
+            *counts.entry(region.map_or("unknown", Region::name).to_string()).or_insert(0) += 1;
+        }
+        counts
+    });
+
+    let mut inverted = Inverted { total: 0, by_type: BTreeMap::new(), first_cells: Vec::new() };
+    let mut skew_by_type: BTreeMap<CellType, Vec<f64>> = BTreeMap::new();
+    let mut angles = BTreeMap::new();
+    let mut fill: Option<FillReport> = None;
+    for i in 0..mesh.cell_count() {
+        let kind = mesh.cell_types[i];
+        if let Some(bad) = inverted::cell_is_inverted(mesh, i) {
+            let count = inverted.by_type.entry(kind.name().to_string()).or_insert(0);
+            if bad {
+                *count += 1;
+                inverted.total += 1;
+                if inverted.first_cells.len() < LISTED_INVERTED {
+                    inverted.first_cells.push(i);
+                }
+            }
+        }
+        let Some(shape) = skewness::cell_shape(mesh, i) else { continue };
+        skew_by_type.entry(kind).or_default().push(shape.skewness);
+        let range = angles
+            .entry(kind.name().to_string())
+            .or_insert(AngleRange { min_deg: f64::INFINITY, max_deg: f64::NEG_INFINITY });
+        range.min_deg = range.min_deg.min(shape.min_angle_deg);
+        range.max_deg = range.max_deg.max(shape.max_angle_deg);
+        if regions.as_ref().is_some_and(|r| r[i] == Some(Region::Fill)) {
+            let f = fill.get_or_insert(FillReport { cells: 0, min_angle_deg: f64::INFINITY, below_20_deg: 0 });
+            f.cells += 1;
+            f.min_angle_deg = f.min_angle_deg.min(shape.min_angle_deg);
+            if shape.min_angle_deg < FILL_MIN_ANGLE_DEG {
+                f.below_20_deg += 1;
+            }
+        }
+    }
+    let skewness = skew_by_type
+        .iter()
+        .filter_map(|(kind, values)| Some((kind.name().to_string(), UnitDistribution::of(values)?)))
+        .collect();
+
+    Ok(QualityReport {
+        report_version: REPORT_VERSION,
+        dimension: mesh.dimension,
+        points: mesh.point_count(),
+        cells: mesh.cell_count(),
+        cells_by_type,
+        cells_by_region,
+        inverted,
+        skewness,
+        angles,
+        layers: layers::layer_report(mesh),
+        fill,
+        narrowest_passage: passage::narrowest_passage(mesh),
+    })
+}

@@ -1,0 +1,306 @@
+//! Narrowest passage of a 2D mesh: the smallest gap across the top front (issue 5), where the
+//! front faces itself — in a slot, between two bodies, or in a sharp concave corner.
+//!
+//! The front is the mesh's `region` front lines when it has them (bl-retain onwards), else the top
+//! edges of each segment's highest regular layer cell. Two front edges that share a vertex are
+//! neighbours; but edges two apart on a fine front are also as close as one edge length, so
+//! "non-adjacent" is made precise by the way along the front: a pair of closest points p, q counts
+//! as a passage when they lie on different front loops, or when the shorter way from p to q along
+//! their loop is more than `ARC_FACTOR` times |pq|. Along a smooth front the two are about equal;
+//! across a U-turn of the front they differ by at least π/2; across a slot much more. Concave
+//! corners sharper than about 53° (cot(θ/2) > 2) count as passages too — they are narrowings.
+//!
+//! Broad phase: a uniform grid of cell size r holding every edge; all pairs within r are examined
+//! exactly, with r doubled from the mean edge length until a passage is found or r covers the
+//! whole front. Edge pairs farther than r apart can never beat a pair found within r.
+
+use super::geometry::{distance, sub, P3};
+use super::report::{FrontSource, NarrowestPassage};
+use crate::formats::{names, CellType, Mesh, Region};
+use std::collections::{BTreeMap, HashMap};
+
+/// Arc length along the front / straight distance above which two closest points form a passage.
+pub const ARC_FACTOR: f64 = 2.0;
+
+struct FrontEdge {
+    a: usize,
+    b: usize,
+    /// The mesh cell it comes from (the front line, or the layer cell it tops).
+    cell: usize,
+}
+
+/// Top front edges and where they come from, or `None` if the mesh has neither.
+fn front_edges(mesh: &Mesh) -> Option<(Vec<FrontEdge>, FrontSource)> {
+    let region = mesh.cell_int(names::REGION)?;
+    let lines: Vec<FrontEdge> = (0..mesh.cell_count())
+        .filter(|&c| mesh.cell_types[c] == CellType::Line && region[c] == Region::Front.code())
+        .map(|c| FrontEdge { a: mesh.cell(c)[0], b: mesh.cell(c)[1], cell: c })
+        .collect();
+    if !lines.is_empty() {
+        return Some((lines, FrontSource::FrontCells));
+    }
+    let layer = mesh.cell_int(names::LAYER)?;
+    let source = mesh.cell_int(names::SOURCE)?;
+    // The highest regular layer cell of every segment, virtual ones included (they close the front).
+    let mut top: BTreeMap<i32, (i32, usize)> = BTreeMap::new();
+    for c in 0..mesh.cell_count() {
+        if region[c] != Region::WallLayer.code() || source[c] < 0 || layer[c] < 0 {
+            continue;
+        }
+        let e = top.entry(source[c]).or_insert((layer[c], c));
+        if layer[c] > e.0 {
+            *e = (layer[c], c);
+        }
+    }
+    let edges: Vec<FrontEdge> = top
+        .values()
+        .filter_map(|&(_, c)| {
+            let v = mesh.cell(c);
+            match mesh.cell_types[c] {
+                CellType::Quad => Some(FrontEdge { a: v[2], b: v[3], cell: c }),
+                CellType::Triangle => Some(FrontEdge { a: v[1], b: v[2], cell: c }),
+                _ => None,
+            }
+        })
+        .collect();
+    (!edges.is_empty()).then_some((edges, FrontSource::TopLayer))
+}
+
+/// Where each edge lies along its front chain: chain id, arc position of its start `a`, whether
+/// the chain walks it from `a` to `b`, and each chain's length if it is a closed loop.
+struct Chains {
+    chain: Vec<usize>,
+    start: Vec<f64>,
+    forward: Vec<bool>,
+    loop_length: Vec<Option<f64>>,
+}
+
+impl Chains {
+    fn build(edges: &[FrontEdge], len: &[f64]) -> Chains {
+        let m = edges.len();
+        let mut incident: HashMap<usize, Vec<usize>> = HashMap::new();
+        for (e, edge) in edges.iter().enumerate() {
+            incident.entry(edge.a).or_default().push(e);
+            incident.entry(edge.b).or_default().push(e);
+        }
+        // The other edge at a vertex of degree 2 (a front loop), if unvisited.
+        let next_at = |v: usize, from: usize, chain: &[usize]| -> Option<usize> {
+            match incident[&v].as_slice() {
+                &[x, y] => {
+                    let other = if x == from { y } else { x };
+                    Some(other).filter(|&o| o != from && chain[o] == usize::MAX)
+                }
+                _ => None,
+            }
+        };
+        let mut chains = Chains {
+            chain: vec![usize::MAX; m],
+            start: vec![0.0; m],
+            forward: vec![true; m],
+            loop_length: Vec::new(),
+        };
+        for first in 0..m {
+            if chains.chain[first] != usize::MAX {
+                continue;
+            }
+            let id = chains.loop_length.len();
+            // Forward from `first`.
+            let (mut e, mut from, mut position) = (first, edges[first].a, 0.0);
+            let mut closed = false;
+            loop {
+                chains.chain[e] = id;
+                chains.forward[e] = edges[e].a == from;
+                chains.start[e] = if chains.forward[e] { position } else { position + len[e] };
+                position += len[e];
+                let to = if edges[e].a == from { edges[e].b } else { edges[e].a };
+                // Back at the start vertex through another edge: a closed loop.
+                if e != first && to == edges[first].a && incident[&to].len() == 2 {
+                    closed = true;
+                    break;
+                }
+                match next_at(to, e, &chains.chain) {
+                    Some(n) => {
+                        e = n;
+                        from = to;
+                    }
+                    None => break,
+                }
+            }
+            if !closed {
+                // Backward from `first`'s start, at negative positions.
+                let (mut v, mut prev, mut position) = (edges[first].a, first, 0.0);
+                while let Some(n) = next_at(v, prev, &chains.chain) {
+                    chains.chain[n] = id;
+                    // Walked towards v: forward if its end b is v.
+                    chains.forward[n] = edges[n].b == v;
+                    position -= len[n];
+                    chains.start[n] = if chains.forward[n] { position } else { position + len[n] };
+                    v = if edges[n].a == v { edges[n].b } else { edges[n].a };
+                    prev = n;
+                }
+            }
+            chains.loop_length.push(closed.then_some(position));
+        }
+        chains
+    }
+
+    /// Arc position of the point at parameter t ∈ [0, 1] from a to b on edge e.
+    fn position(&self, e: usize, t: f64, len: f64) -> f64 {
+        if self.forward[e] {
+            self.start[e] + t * len
+        } else {
+            self.start[e] - t * len
+        }
+    }
+
+    /// The shorter way along the front between two points, infinite across chains.
+    fn arc_between(&self, (e1, s1): (usize, f64), (e2, s2): (usize, f64)) -> f64 {
+        if self.chain[e1] != self.chain[e2] {
+            return f64::INFINITY;
+        }
+        let d = (s1 - s2).abs();
+        match self.loop_length[self.chain[e1]] {
+            Some(total) => d.min(total - d),
+            None => d,
+        }
+    }
+}
+
+/// Closest points of segments p0p1 and q0q1 in the xy-plane: (distance, t on p, u on q).
+pub fn segment_distance(p0: P3, p1: P3, q0: P3, q1: P3) -> (f64, f64, f64) {
+    let d1 = sub(p1, p0);
+    let d2 = sub(q1, q0);
+    let cross = |a: P3, b: P3| a[0] * b[1] - a[1] * b[0];
+    let denom = cross(d1, d2);
+    if denom != 0.0 {
+        let t = cross(sub(q0, p0), d2) / denom;
+        let u = cross(sub(q0, p0), d1) / denom;
+        if (0.0..=1.0).contains(&t) && (0.0..=1.0).contains(&u) {
+            return (0.0, t, u);
+        }
+    }
+    // Otherwise the minimum is at an endpoint of one of them.
+    let project = |a: P3, d: P3, x: P3| -> f64 {
+        let dd = d[0] * d[0] + d[1] * d[1];
+        if dd == 0.0 {
+            0.0
+        } else {
+            (((x[0] - a[0]) * d[0] + (x[1] - a[1]) * d[1]) / dd).clamp(0.0, 1.0)
+        }
+    };
+    let at = |a: P3, d: P3, t: f64| [a[0] + t * d[0], a[1] + t * d[1], 0.0];
+    let flat = |x: P3| [x[0], x[1], 0.0];
+    let candidates = [
+        (0.0, project(q0, d2, p0)),
+        (1.0, project(q0, d2, p1)),
+        (project(p0, d1, q0), 0.0),
+        (project(p0, d1, q1), 1.0),
+    ];
+    candidates
+        .iter()
+        .map(|&(t, u)| (distance(at(flat(p0), d1, t), at(flat(q0), d2, u)), t, u))
+        .fold((f64::INFINITY, 0.0, 0.0), |best, c| if c.0 < best.0 { c } else { best })
+}
+
+/// The narrowest passage of a 2D mesh's top front, `None` in 3D or without a front. `passage`
+/// is `None` inside the result when the front never faces itself (a single convex loop).
+pub fn narrowest_passage(mesh: &Mesh) -> Option<NarrowestPassage> {
+    if mesh.dimension != 2 {
+        return None;
+    }
+    let (edges, front) = front_edges(mesh)?;
+    let edges: Vec<FrontEdge> = edges.into_iter().filter(|e| e.a != e.b).collect();
+    let p = |v: usize| mesh.points[v];
+    let len: Vec<f64> = edges.iter().map(|e| distance(p(e.a), p(e.b))).collect();
+    let chains = Chains::build(&edges, &len);
+
+    let mut lo = [f64::INFINITY; 2];
+    let mut hi = [f64::NEG_INFINITY; 2];
+    let boxes: Vec<[f64; 4]> = edges
+        .iter()
+        .map(|e| {
+            let (a, b) = (p(e.a), p(e.b));
+            let bx = [a[0].min(b[0]), a[1].min(b[1]), a[0].max(b[0]), a[1].max(b[1])];
+            lo = [lo[0].min(bx[0]), lo[1].min(bx[1])];
+            hi = [hi[0].max(bx[2]), hi[1].max(bx[3])];
+            bx
+        })
+        .collect();
+    let result = |best: Option<(f64, usize, usize, P3, P3)>| NarrowestPassage {
+        front,
+        front_edges: edges.len(),
+        front_loops: chains.loop_length.iter().filter(|l| l.is_some()).count(),
+        front_chains: chains.loop_length.len(),
+        distance: best.map(|b| b.0),
+        cells: best.map(|b| [edges[b.1].cell, edges[b.2].cell]),
+        between: best.map(|b| [b.3, b.4]),
+    };
+    if edges.len() < 2 {
+        return Some(result(None));
+    }
+    let extent = (hi[0] - lo[0]).max(hi[1] - lo[1]);
+    let mut r = (len.iter().sum::<f64>() / len.len() as f64).max(extent * 1e-9);
+    loop {
+        if let Some(best) = closest_passage_within(mesh, &edges, &len, &boxes, &chains, lo, r) {
+            return Some(result(Some(best)));
+        }
+        if r >= extent {
+            return Some(result(None));
+        }
+        r *= 2.0;
+    }
+}
+
+/// The closest qualifying edge pair at distance ≤ r, examining every pair within r via a grid.
+fn closest_passage_within(
+    mesh: &Mesh,
+    edges: &[FrontEdge],
+    len: &[f64],
+    boxes: &[[f64; 4]],
+    chains: &Chains,
+    origin: [f64; 2],
+    r: f64,
+) -> Option<(f64, usize, usize, P3, P3)> {
+    let cell_of = |x: f64, axis: usize| ((x - origin[axis]) / r).floor() as i64;
+    let mut grid: HashMap<(i64, i64), Vec<usize>> = HashMap::new();
+    for (e, b) in boxes.iter().enumerate() {
+        for i in cell_of(b[0], 0)..=cell_of(b[2], 0) {
+            for j in cell_of(b[1], 1)..=cell_of(b[3], 1) {
+                grid.entry((i, j)).or_default().push(e);
+            }
+        }
+    }
+    let p = |v: usize| mesh.points[v];
+    let mut seen = vec![usize::MAX; edges.len()];
+    let mut best: Option<(f64, usize, usize, P3, P3)> = None;
+    for (e1, b) in boxes.iter().enumerate() {
+        for i in cell_of(b[0] - r, 0)..=cell_of(b[2] + r, 0) {
+            for j in cell_of(b[1] - r, 1)..=cell_of(b[3] + r, 1) {
+                let Some(list) = grid.get(&(i, j)) else { continue };
+                for &e2 in list {
+                    if e2 <= e1 || seen[e2] == e1 {
+                        continue;
+                    }
+                    seen[e2] = e1;
+                    let (f1, f2) = (&edges[e1], &edges[e2]);
+                    if f1.a == f2.a || f1.a == f2.b || f1.b == f2.a || f1.b == f2.b {
+                        continue;
+                    }
+                    let (d, t, u) = segment_distance(p(f1.a), p(f1.b), p(f2.a), p(f2.b));
+                    if d > r || best.is_some_and(|b| d >= b.0) {
+                        continue;
+                    }
+                    let arc = chains.arc_between(
+                        (e1, chains.position(e1, t, len[e1])),
+                        (e2, chains.position(e2, u, len[e2])),
+                    );
+                    if arc > ARC_FACTOR * d {
+                        let at = |a: P3, b: P3, s: f64| [a[0] + s * (b[0] - a[0]), a[1] + s * (b[1] - a[1]), 0.0];
+                        best = Some((d, e1, e2, at(p(f1.a), p(f1.b), t), at(p(f2.a), p(f2.b), u)));
+                    }
+                }
+            }
+        }
+    }
+    best
+}

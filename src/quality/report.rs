@@ -1,0 +1,161 @@
+//! The quality report and its JSON form. Keys are snake_case, appear in the order below, and are
+//! stable: a key is never renamed or repurposed (a new figure gets a new key, and
+//! `report_version` grows when one is removed). A figure that the mesh cannot give yet (an array or
+//! a parameter a later stage produces) is `null`, never an error. Maps keyed by cell type use
+//! `line`, `triangle`, `quad`, `tetra`, `wedge`; by region the names of SPEC.md §1 (`wall_layer`,
+//! `retention`, `air`, `fill`, `wall`, `front`, `farfield`, `boundary`, and `unknown` for a code
+//! outside the table).
+//!
+//! "Measured cells" are the cells of the mesh's own dimension (2D: triangles, quads; 3D: tets,
+//! wedges); boundary cells (lines, 3D triangles) are only counted. Angles are in degrees.
+//!
+//! | key | type | meaning |
+//! |---|---|---|
+//! | `report_version` | int | version of this key set, 1 |
+//! | `dimension` | int | 2 or 3 |
+//! | `points`, `cells` | int | counts |
+//! | `cells_by_type` | {type: int} | cells per type (types present) |
+//! | `cells_by_region` | {region: int} \| null | cells per `region`; null without the array |
+//! | `inverted.total` | int | measured cells that are inverted |
+//! | `inverted.by_type` | {type: int} | the same per measured type present (0 included) |
+//! | `inverted.first_cells` | [int] | indices of the first (up to 20) inverted cells |
+//! | `skewness` | {type: dist} | equiangle skewness per measured type; dist = `count`, `min`, `max`, `mean`, `p99` (nearest rank), `histogram` (10 counts, bin k = [k/10, (k+1)/10), last closed) |
+//! | `angles` | {type: {`min_deg`, `max_deg`}} | extreme corner angles per measured type (3D: face corners) |
+//! | `layers` | object \| null | layer figures (needs `region`, `layer`, `source`), below |
+//! | `layers.requested_layers` | int \| null | parameter `layers` (N) |
+//! | `layers.segments` | int | real wall segments (3D facets) with layer cells or a wall cell |
+//! | `layers.virtual_segments` | int | zero-length (fan) segments, counted apart |
+//! | `layers.segments_without_wall` | int | sources whose wall could not be found (no layer-0 cell, no wall cell) |
+//! | `layers.layers_reached` | {`min`, `mean`, `max`} \| null | regular layer cells per real segment |
+//! | `layers.virtual_layers_reached` | {`min`, `mean`, `max`} \| null | the same over virtual segments |
+//! | `layers.segments_short_of_requested` | int \| null | real segments with fewer than N layers |
+//! | `layers.ideal_total_height` | float \| null | V = Σ_{k<N} α γ^k |
+//! | `layers.total_height_ratio` | {`min`, `median`, `max`} \| null | per real segment: wall centroid to the top of its highest regular layer, over V |
+//! | `layers.first_height_ratio` | {`min`, `median`, `max`, `within_10_percent`} \| null | wall centroid to the first layer's top, over α; `within_10_percent` the fraction in [0.9, 1.1] |
+//! | `layers.orthogonality` | {`worst_deg`, `mean_deg`, `side_edges`} \| null | angle of first-layer side edges to the wall normal at their wall vertex (average of the adjacent real segments' normals; a segment's own normal at a fan vertex) |
+//! | `fill` | {`cells`, `min_angle_deg`, `below_20_deg`} \| null | cells of region fill: smallest corner angle, cells with a corner below 20° |
+//! | `narrowest_passage` | object \| null | 2D: smallest gap where the top front faces itself (`passage.rs`) |
+//! | `narrowest_passage.front` | `"front_cells"` \| `"top_layer"` | front lines of the mesh, or the top edges of the top regular layer |
+//! | `narrowest_passage.front_edges`, `front_loops`, `front_chains` | int | front size, closed loops, all chains |
+//! | `narrowest_passage.distance` | float \| null | the gap; null when the front never faces itself |
+//! | `narrowest_passage.cells` | [int, int] \| null | the two cells whose edges bound it |
+//! | `narrowest_passage.between` | [[x,y,z],[x,y,z]] \| null | its two end points |
+
+use super::stats::UnitDistribution;
+use serde::Serialize;
+use std::collections::BTreeMap;
+
+/// Version of the key set.
+pub const REPORT_VERSION: u32 = 1;
+
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct QualityReport {
+    pub report_version: u32,
+    pub dimension: usize,
+    pub points: usize,
+    pub cells: usize,
+    pub cells_by_type: BTreeMap<String, usize>,
+    pub cells_by_region: Option<BTreeMap<String, usize>>,
+    pub inverted: Inverted,
+    pub skewness: BTreeMap<String, UnitDistribution>,
+    pub angles: BTreeMap<String, AngleRange>,
+    pub layers: Option<LayerReport>,
+    pub fill: Option<FillReport>,
+    pub narrowest_passage: Option<NarrowestPassage>,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Inverted {
+    pub total: usize,
+    pub by_type: BTreeMap<String, usize>,
+    pub first_cells: Vec<usize>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct AngleRange {
+    pub min_deg: f64,
+    pub max_deg: f64,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct LayerReport {
+    pub requested_layers: Option<usize>,
+    pub segments: usize,
+    pub virtual_segments: usize,
+    pub segments_without_wall: usize,
+    pub layers_reached: Option<LayersReached>,
+    pub virtual_layers_reached: Option<LayersReached>,
+    pub segments_short_of_requested: Option<usize>,
+    pub ideal_total_height: Option<f64>,
+    pub total_height_ratio: Option<RatioSummary>,
+    pub first_height_ratio: Option<FirstHeightRatio>,
+    pub orthogonality: Option<Orthogonality>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct LayersReached {
+    pub min: usize,
+    pub mean: f64,
+    pub max: usize,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct RatioSummary {
+    pub min: f64,
+    pub median: f64,
+    pub max: f64,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct FirstHeightRatio {
+    pub min: f64,
+    pub median: f64,
+    pub max: f64,
+    pub within_10_percent: f64,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Orthogonality {
+    pub worst_deg: f64,
+    pub mean_deg: f64,
+    pub side_edges: usize,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct FillReport {
+    pub cells: usize,
+    pub min_angle_deg: f64,
+    pub below_20_deg: usize,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FrontSource {
+    FrontCells,
+    TopLayer,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct NarrowestPassage {
+    pub front: FrontSource,
+    pub front_edges: usize,
+    pub front_loops: usize,
+    pub front_chains: usize,
+    pub distance: Option<f64>,
+    pub cells: Option<[usize; 2]>,
+    pub between: Option<[[f64; 3]; 2]>,
+}
+
+impl QualityReport {
+    /// The report as pretty-printed JSON with the documented keys, in the documented order.
+    pub fn to_json(&self) -> String {
+        // Serialising plain structs, maps with string keys and finite floats cannot fail;
+        // non-finite floats become null.
+        serde_json::to_string_pretty(self).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"))
+    }
+
+    /// True when any measured cell is inverted.
+    pub fn has_inverted(&self) -> bool {
+        self.inverted.total > 0
+    }
+}

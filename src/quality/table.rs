@@ -1,0 +1,73 @@
+//! A short human-readable table of a [`QualityReport`] (what `bl-quality` prints).
+
+use super::report::QualityReport;
+use std::fmt::Write;
+
+fn or_dash(v: Option<String>) -> String {
+    v.unwrap_or_else(|| "-".to_string())
+}
+
+impl QualityReport {
+    /// A few aligned lines: counts, inversion, shape per cell type, layer and front figures.
+    pub fn table(&self) -> String {
+        let mut out = String::new();
+        let join = |m: &std::collections::BTreeMap<String, usize>| {
+            m.iter().map(|(k, v)| format!("{k} {v}")).collect::<Vec<_>>().join(", ")
+        };
+        let _ = writeln!(out, "{}D mesh: {} points, {} cells ({})", self.dimension, self.points, self.cells, join(&self.cells_by_type));
+        if let Some(r) = &self.cells_by_region {
+            let _ = writeln!(out, "regions: {}", join(r));
+        }
+        let _ = writeln!(out, "inverted: {}", self.inverted.total);
+        if !self.skewness.is_empty() {
+            let _ = writeln!(out, "{:<10} {:>9} {:>8} {:>8} {:>8} {:>9} {:>9}", "type", "cells", "skew max", "mean", "p99", "min angle", "max angle");
+            for (kind, s) in &self.skewness {
+                let a = self.angles.get(kind);
+                let _ = writeln!(
+                    out,
+                    "{:<10} {:>9} {:>8.4} {:>8.4} {:>8.4} {:>9.2} {:>9.2}",
+                    kind,
+                    s.count,
+                    s.max,
+                    s.mean,
+                    s.p99,
+                    a.map_or(f64::NAN, |a| a.min_deg),
+                    a.map_or(f64::NAN, |a| a.max_deg)
+                );
+            }
+        }
+        if let Some(l) = &self.layers {
+            let reached = l.layers_reached.map(|r| format!("min {} mean {:.2} max {}", r.min, r.mean, r.max));
+            let _ = writeln!(
+                out,
+                "layers: requested {}, reached {} over {} segments ({} virtual)",
+                or_dash(l.requested_layers.map(|n| n.to_string())),
+                or_dash(reached),
+                l.segments,
+                l.virtual_segments
+            );
+            let total = l.total_height_ratio.map(|r| format!("min {:.3} median {:.3}", r.min, r.median));
+            let first = l.first_height_ratio.map(|r| {
+                format!("min {:.3} median {:.3} max {:.3}, {:.1}% within 10%", r.min, r.median, r.max, 100.0 * r.within_10_percent)
+            });
+            let _ = writeln!(out, "total height / ideal: {}", or_dash(total));
+            let _ = writeln!(out, "first height / requested: {}", or_dash(first));
+            let ortho = l.orthogonality.map(|o| format!("worst {:.2}°, mean {:.2}°", o.worst_deg, o.mean_deg));
+            let _ = writeln!(out, "orthogonality at the wall: {}", or_dash(ortho));
+        }
+        if let Some(f) = &self.fill {
+            let _ = writeln!(out, "fill: {} cells, min angle {:.2}°, {} below 20°", f.cells, f.min_angle_deg, f.below_20_deg);
+        }
+        if let Some(p) = &self.narrowest_passage {
+            let where_ = p.between.map(|b| format!(" between ({:.6}, {:.6}) and ({:.6}, {:.6})", b[0][0], b[0][1], b[1][0], b[1][1]));
+            let _ = writeln!(
+                out,
+                "narrowest passage: {}{} ({} front edges)",
+                or_dash(p.distance.map(|d| format!("{d:.6}"))),
+                where_.unwrap_or_default(),
+                p.front_edges
+            );
+        }
+        out
+    }
+}
