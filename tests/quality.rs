@@ -1,0 +1,541 @@
+//! bl-quality's measures on hand-made meshes whose answers are known or computed independently
+//! here (angles from atan2, volumes from determinants written in this file).
+
+use blmesh::formats::{names, parameter, Array, CellType, Mesh, Region};
+use blmesh::quality::{measure, QualityReport};
+
+type P = [f64; 3];
+
+fn mesh_of(dimension: usize, points: &[P], cells: &[(CellType, &[usize])]) -> Mesh {
+    let mut m = Mesh::new(dimension);
+    m.points = points.to_vec();
+    for (kind, v) in cells {
+        m.push_cell(*kind, v);
+    }
+    m
+}
+
+fn set_cell_int(m: &mut Mesh, name: &str, values: Vec<i32>) {
+    m.cell_data.insert(name.to_string(), Array::Int { components: 1, values });
+}
+
+fn report(m: &Mesh) -> QualityReport {
+    measure(m).expect("a consistent mesh is measurable")
+}
+
+fn inverted_count(m: &Mesh) -> usize {
+    report(m).inverted.total
+}
+
+// ---------- inversion ----------
+
+#[test]
+fn clockwise_quad_is_inverted() {
+    let m = mesh_of(2, &[[0., 0., 0.], [0., 1., 0.], [1., 1., 0.], [1., 0., 0.]], &[(CellType::Quad, &[0, 1, 2, 3])]);
+    let r = report(&m);
+    assert_eq!(r.inverted.total, 1);
+    assert_eq!(r.inverted.by_type["quad"], 1);
+    assert_eq!(r.inverted.first_cells, vec![0]);
+}
+
+#[test]
+fn convex_quad_is_not_inverted() {
+    let m = mesh_of(2, &[[0., 0., 0.], [2., 0., 0.], [2.5, 1., 0.], [0.2, 1.3, 0.]], &[(CellType::Quad, &[0, 1, 2, 3])]);
+    let r = report(&m);
+    assert_eq!(r.inverted.total, 0);
+    assert_eq!(r.inverted.by_type["quad"], 0);
+}
+
+#[test]
+fn dart_quad_with_positive_area_is_inverted_by_the_four_triangle_rule() {
+    let pts = [[0., 0., 0.], [2., 0., 0.], [0.5, 0.5, 0.], [0., 2., 0.]];
+    // Shoelace: the total area is positive (counter-clockwise outline) ...
+    let area: f64 = (0..4).map(|k| {
+        let (a, b) = (pts[k], pts[(k + 1) % 4]);
+        a[0] * b[1] - b[0] * a[1]
+    }).sum::<f64>() / 2.0;
+    assert!(area > 0.0, "area {area}");
+    // ... but the corner at (0.5, 0.5) is reflex, so triangle (b, c, d) is clockwise.
+    let m = mesh_of(2, &pts, &[(CellType::Quad, &[0, 1, 2, 3])]);
+    assert_eq!(inverted_count(&m), 1);
+    // Its skewness is the worst possible.
+    assert_eq!(report(&m).skewness["quad"].max, 1.0);
+}
+
+#[test]
+fn degenerate_cells_are_inverted() {
+    // A quad with three collinear corners, a zero-area triangle.
+    let m = mesh_of(
+        2,
+        &[[0., 0., 0.], [1., 0., 0.], [2., 0., 0.], [1., 1., 0.]],
+        &[(CellType::Quad, &[0, 1, 2, 3]), (CellType::Triangle, &[0, 1, 2]), (CellType::Triangle, &[0, 1, 3])],
+    );
+    let r = report(&m);
+    assert_eq!(r.inverted.by_type["quad"], 1);
+    assert_eq!(r.inverted.by_type["triangle"], 1);
+}
+
+#[test]
+fn clockwise_triangle_is_inverted_in_2d() {
+    let m = mesh_of(2, &[[0., 0., 0.], [1., 0., 0.], [0., 1., 0.]], &[(CellType::Triangle, &[0, 2, 1]), (CellType::Triangle, &[0, 1, 2])]);
+    assert_eq!(report(&m).inverted.first_cells, vec![0]);
+}
+
+fn det3(a: P, b: P, c: P, d: P) -> f64 {
+    let u = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+    let v = [c[0] - a[0], c[1] - a[1], c[2] - a[2]];
+    let w = [d[0] - a[0], d[1] - a[1], d[2] - a[2]];
+    u[0] * (v[1] * w[2] - v[2] * w[1]) - u[1] * (v[0] * w[2] - v[2] * w[0]) + u[2] * (v[0] * w[1] - v[1] * w[0])
+}
+
+/// The 18 tets of a prism computed here independently: for every order (a, b, c) of the vertical
+/// edges, {a,b,c,C}, {a,b,B,C}, {a,A,B,C}, each oriented to be positive in the reference prism.
+fn independent_prism_tets() -> Vec<[usize; 4]> {
+    let reference: [P; 6] = [[0., 0., 0.], [1., 0., 0.], [0., 1., 0.], [0., 0., 1.], [1., 0., 1.], [0., 1., 1.]];
+    let orders = [[0, 1, 2], [0, 2, 1], [1, 0, 2], [1, 2, 0], [2, 0, 1], [2, 1, 0]];
+    let mut tets = Vec::new();
+    for [a, b, c] in orders {
+        let (ta, tb, tc) = (a + 3, b + 3, c + 3);
+        for mut t in [[a, b, c, tc], [a, b, tb, tc], [a, ta, tb, tc]] {
+            if det3(reference[t[0]], reference[t[1]], reference[t[2]], reference[t[3]]) < 0.0 {
+                t.swap(2, 3);
+            }
+            tets.push(t);
+        }
+    }
+    tets
+}
+
+fn negative_tets(p: &[P; 6]) -> usize {
+    independent_prism_tets().iter().filter(|t| det3(p[t[0]], p[t[1]], p[t[2]], p[t[3]]) <= 0.0).count()
+}
+
+#[test]
+fn regular_prism_is_not_inverted() {
+    let p: [P; 6] = [[0., 0., 0.], [1., 0., 0.], [0.5, 0.8, 0.], [0.1, 0., 0.7], [1.1, 0.05, 0.75], [0.55, 0.85, 0.7]];
+    assert_eq!(negative_tets(&p), 0);
+    let m = mesh_of(3, &p, &[(CellType::Wedge, &[0, 1, 2, 3, 4, 5])]);
+    let r = report(&m);
+    assert_eq!(r.inverted.total, 0);
+    assert_eq!(r.inverted.by_type["wedge"], 0);
+}
+
+#[test]
+fn twisted_prism_with_one_negative_tet_is_inverted() {
+    // The top vertex above (1, 0, 0) pulled back and sideways: the side face 1-2-5-4 twists so
+    // that exactly one of the 18 tets (the middle tet of one split) turns negative.
+    let p: [P; 6] = [[0., 0., 0.], [1., 0., 0.], [0., 1., 0.], [0., 0., 1.], [0.25, -0.25, 1.], [0., 1., 1.]];
+    assert_eq!(negative_tets(&p), 1);
+    let m = mesh_of(3, &p, &[(CellType::Wedge, &[0, 1, 2, 3, 4, 5])]);
+    assert_eq!(report(&m).inverted.by_type["wedge"], 1);
+}
+
+#[test]
+fn prism_upside_down_is_inverted() {
+    let p: [P; 6] = [[0., 0., 0.], [0., 1., 0.], [1., 0., 0.], [0., 0., 1.], [0., 1., 1.], [1., 0., 1.]];
+    let m = mesh_of(3, &p, &[(CellType::Wedge, &[0, 1, 2, 3, 4, 5])]);
+    assert_eq!(inverted_count(&m), 1);
+}
+
+#[test]
+fn tet_sign_follows_the_right_hand_rule() {
+    let p: [P; 4] = [[0., 0., 0.], [1., 0., 0.], [0., 1., 0.], [0., 0., 1.]];
+    let m = mesh_of(3, &p, &[(CellType::Tetra, &[0, 1, 2, 3]), (CellType::Tetra, &[0, 2, 1, 3]), (CellType::Triangle, &[0, 1, 2])]);
+    let r = report(&m);
+    assert_eq!(r.inverted.first_cells, vec![1]);
+    // The boundary triangle of a 3D mesh is counted but not measured.
+    assert_eq!(r.cells_by_type["triangle"], 1);
+    assert!(!r.inverted.by_type.contains_key("triangle"));
+    assert!(!r.skewness.contains_key("triangle"));
+}
+
+#[test]
+fn every_prism_split_fills_the_prism() {
+    use blmesh::quality::cell_split::WEDGE_SPLIT_TETS;
+    // An irregular convex prism with planar side faces (a frustum): each split's volumes add up
+    // to the same total.
+    let p: [P; 6] = [[0., 0., 0.], [2., 0., 0.], [0., 2., 0.], [0.25, 0.25, 1.], [1.25, 0.25, 1.], [0.25, 1.25, 1.]];
+    let volumes: Vec<f64> = WEDGE_SPLIT_TETS
+        .chunks(3)
+        .map(|split| split.iter().map(|t| det3(p[t[0]], p[t[1]], p[t[2]], p[t[3]]) / 6.0).sum())
+        .collect();
+    for v in &volumes {
+        assert!(v.is_finite() && (v - volumes[0]).abs() < 1e-12, "{volumes:?}");
+    }
+    // Frustum volume h/3 (A1 + A2 + sqrt(A1 A2)), A1 = 2, A2 = 0.5.
+    assert!((volumes[0] - (2.0 + 0.5 + 1.0) / 3.0).abs() < 1e-12);
+    // And all 18 tets are positive.
+    assert!(WEDGE_SPLIT_TETS.iter().all(|t| det3(p[t[0]], p[t[1]], p[t[2]], p[t[3]]) > 0.0));
+}
+
+// ---------- skewness, computed independently ----------
+
+/// Interior angles (degrees) of a convex counter-clockwise polygon from atan2 of edge directions.
+fn interior_angles(poly: &[P]) -> Vec<f64> {
+    let n = poly.len();
+    (0..n)
+        .map(|k| {
+            let (prev, v, next) = (poly[(k + n - 1) % n], poly[k], poly[(k + 1) % n]);
+            let into = (v[1] - prev[1]).atan2(v[0] - prev[0]);
+            let out = (next[1] - v[1]).atan2(next[0] - v[0]);
+            let mut turn = (out - into).to_degrees();
+            while turn <= -180.0 {
+                turn += 360.0;
+            }
+            while turn > 180.0 {
+                turn -= 360.0;
+            }
+            180.0 - turn
+        })
+        .collect()
+}
+
+fn reference_skewness(angles: &[f64], ideal: f64) -> f64 {
+    let max = angles.iter().cloned().fold(f64::MIN, f64::max);
+    let min = angles.iter().cloned().fold(f64::MAX, f64::min);
+    ((max - ideal) / (180.0 - ideal)).max((ideal - min) / ideal)
+}
+
+#[test]
+fn triangle_and_quad_skewness_match_an_independent_computation() {
+    let triangles: Vec<[P; 3]> = vec![
+        [[0., 0., 0.], [1., 0., 0.], [0.5, 0.75_f64.sqrt(), 0.]],
+        [[0., 0., 0.], [1., 0., 0.], [0., 1., 0.]],
+        [[0., 0., 0.], [3., 0., 0.], [1.4, 0.2, 0.]],
+        [[0.3, -1., 0.], [2., 0.1, 0.], [-0.5, 0.7, 0.]],
+    ];
+    let quads: Vec<[P; 4]> = vec![
+        [[0., 0., 0.], [2., 0., 0.], [2., 1., 0.], [0., 1., 0.]],
+        [[0., 0., 0.], [1., 0., 0.], [1.5, 0.75_f64.sqrt(), 0.], [0.5, 0.75_f64.sqrt(), 0.]],
+        [[0., 0., 0.], [4., 0., 0.], [3., 1., 0.], [1., 1.2, 0.]],
+        [[0., 0., 0.], [1., 0.1, 0.], [1.2, 0.5, 0.], [0.1, 0.3, 0.]],
+    ];
+    for t in &triangles {
+        let m = mesh_of(2, t, &[(CellType::Triangle, &[0, 1, 2])]);
+        let r = report(&m);
+        let angles = interior_angles(t);
+        let expected = reference_skewness(&angles, 60.0);
+        assert!((r.skewness["triangle"].max - expected).abs() < 1e-12, "{t:?}: {} vs {expected}", r.skewness["triangle"].max);
+        let a = r.angles["triangle"];
+        let min = angles.iter().cloned().fold(f64::MAX, f64::min);
+        let max = angles.iter().cloned().fold(f64::MIN, f64::max);
+        assert!((a.min_deg - min).abs() < 1e-9 && (a.max_deg - max).abs() < 1e-9);
+    }
+    for q in &quads {
+        let m = mesh_of(2, q, &[(CellType::Quad, &[0, 1, 2, 3])]);
+        let r = report(&m);
+        let expected = reference_skewness(&interior_angles(q), 90.0);
+        assert!((r.skewness["quad"].max - expected).abs() < 1e-12, "{q:?}: {} vs {expected}", r.skewness["quad"].max);
+    }
+    // Known values: equilateral 0, right isosceles 0.25, rectangle 0, 60° rhombus 1/3.
+    let known = [(0, 0.0), (1, 0.25)];
+    for (i, v) in known {
+        let m = mesh_of(2, &triangles[i], &[(CellType::Triangle, &[0, 1, 2])]);
+        assert!((report(&m).skewness["triangle"].max - v).abs() < 1e-12);
+    }
+    let m = mesh_of(2, &quads[1], &[(CellType::Quad, &[0, 1, 2, 3])]);
+    assert!((report(&m).skewness["quad"].max - 1.0 / 3.0).abs() < 1e-12);
+}
+
+#[test]
+fn skewness_distribution_of_several_cells() {
+    // Equilateral (0), right isosceles (0.25), and a 40-40-100 triangle (max(40/120, 20/60) = 1/3).
+    let h = 0.75_f64.sqrt();
+    let pts = [[0., 0., 0.], [1., 0., 0.], [0.5, h, 0.], [0., 1., 0.], [2., 0., 0.], [1., 40f64.to_radians().tan(), 0.]];
+    let m = mesh_of(
+        2,
+        &pts,
+        &[(CellType::Triangle, &[0, 1, 2]), (CellType::Triangle, &[0, 1, 3]), (CellType::Triangle, &[0, 4, 5])],
+    );
+    let s = &report(&m).skewness["triangle"];
+    assert_eq!(s.count, 3);
+    assert!((s.max - 1.0 / 3.0).abs() < 1e-12 && s.min.abs() < 1e-12);
+    assert!((s.mean - (0.25 + 1.0 / 3.0) / 3.0).abs() < 1e-12);
+    assert!((s.p99 - 1.0 / 3.0).abs() < 1e-12);
+    assert_eq!(s.histogram, [1, 0, 1, 1, 0, 0, 0, 0, 0, 0]);
+}
+
+#[test]
+fn prism_skewness_is_the_worst_face() {
+    // Equilateral base, extruded by its edge length: every face ideal → 0. Then shear the top by
+    // 30° along x: side faces get 60°/120° or less, skew = 1/3 on the face parallel to x.
+    let h = 0.75_f64.sqrt();
+    let base = [[0., 0., 0.], [1., 0., 0.], [0.5, h, 0.]];
+    let straight: Vec<P> = base.iter().chain(base.iter().map(|p| [p[0], p[1], 1.0]).collect::<Vec<_>>().iter()).cloned().collect();
+    let m = mesh_of(3, &straight, &[(CellType::Wedge, &[0, 1, 2, 3, 4, 5])]);
+    assert!(report(&m).skewness["wedge"].max < 1e-12);
+    let shift = 30f64.to_radians().tan();
+    let sheared: Vec<P> = base.iter().cloned().chain(base.iter().map(|p| [p[0] + shift, p[1], 1.0])).collect();
+    let m = mesh_of(3, &sheared, &[(CellType::Wedge, &[0, 1, 2, 3, 4, 5])]);
+    let r = report(&m);
+    // Face 0-1-4-3 lies in the plane y = 0: a parallelogram with angles 60° and 120°.
+    assert!((r.skewness["wedge"].max - 1.0 / 3.0).abs() < 1e-12, "{}", r.skewness["wedge"].max);
+    assert!((r.angles["wedge"].min_deg - 60.0).abs() < 1e-9);
+    assert_eq!(r.inverted.total, 0);
+}
+
+// ---------- layers on a straight wall ----------
+
+const ALPHA: f64 = 0.1;
+const GROWTH: f64 = 1.2;
+
+/// A straight wall y = 0 from x = 0 to x = 3 (3 segments, fluid above), N = 3 layers + retention,
+/// plus a virtual segment at x = 3 (a fan copy). Levels: 0, 0.1, 0.22, 0.364 (ideal α γ^k sums),
+/// retention top 0.5. Column 0 has its first level at 0.06 instead of 0.1; column 3 leans 10°
+/// towards +x; the virtual copy's column (4) leans 30°; segment 2 lost its layer 2.
+fn straight_wall() -> Mesh {
+    let levels = [0.0, 0.1, 0.22, 0.364, 0.5];
+    let t10 = 10f64.to_radians().tan();
+    let t30 = 30f64.to_radians().tan();
+    let mut m = Mesh::new(2);
+    let mut column = Vec::new();
+    let mut level = Vec::new();
+    // Point of column c, level k: index c * 5 + k.
+    for c in 0..5 {
+        for (k, &y0) in levels.iter().enumerate() {
+            let y = if c == 0 && k == 1 { 0.06 } else { y0 };
+            let x = match c {
+                3 => 3.0 + y * t10,
+                4 => 3.0 + y * t30,
+                _ => c as f64,
+            };
+            m.points.push([x, y, 0.0]);
+            column.push(c as i32);
+            level.push(k as i32);
+        }
+    }
+    let at = |c: usize, k: usize| c * 5 + k;
+    let (mut region, mut layer, mut source) = (Vec::new(), Vec::new(), Vec::new());
+    let mut cell = |m: &mut Mesh, kind, v: &[usize], r: Region, k: i32, s: i32| {
+        m.push_cell(kind, v);
+        region.push(r.code());
+        layer.push(k);
+        source.push(s);
+    };
+    for s in 0..4usize {
+        let (i, j) = (s, s + 1);
+        if s < 3 {
+            cell(&mut m, CellType::Line, &[at(i, 0), at(j, 0)], Region::Wall, -1, s as i32);
+        }
+        for k in 0..=3usize {
+            if s == 2 && k >= 2 {
+                continue;
+            }
+            let r = if k == 3 { Region::Retention } else { Region::WallLayer };
+            if s == 3 && k == 0 {
+                cell(&mut m, CellType::Triangle, &[at(i, 0), at(j, 1), at(i, 1)], r, 0, 3);
+            } else {
+                cell(&mut m, CellType::Quad, &[at(i, k), at(j, k), at(j, k + 1), at(i, k + 1)], r, k as i32, s as i32);
+            }
+        }
+    }
+    set_cell_int(&mut m, names::REGION, region);
+    set_cell_int(&mut m, names::LAYER, layer);
+    set_cell_int(&mut m, names::SOURCE, source);
+    m.point_data.insert(names::COLUMN.into(), Array::Int { components: 1, values: column });
+    m.point_data.insert(names::LEVEL.into(), Array::Int { components: 1, values: level });
+    m.parameters.insert(parameter::FIRST_HEIGHT.into(), ALPHA);
+    m.parameters.insert(parameter::GROWTH.into(), GROWTH);
+    m.parameters.insert(parameter::LAYERS.into(), 3.0);
+    m
+}
+
+#[test]
+fn layer_counts_and_heights_on_a_straight_wall() {
+    let m = straight_wall();
+    let r = report(&m);
+    assert_eq!(r.inverted.total, 0);
+    let l = r.layers.expect("layer figures");
+    assert_eq!(l.requested_layers, Some(3));
+    assert_eq!((l.segments, l.virtual_segments, l.segments_without_wall), (3, 1, 0));
+    // Regular layers: segments 0 and 1 have 3, segment 2 has 2.
+    let reached = l.layers_reached.unwrap();
+    assert_eq!((reached.min, reached.max), (2, 3));
+    assert!((reached.mean - 8.0 / 3.0).abs() < 1e-12);
+    assert_eq!(l.segments_short_of_requested, Some(1));
+    let v = l.virtual_layers_reached.unwrap();
+    assert_eq!((v.min, v.max), (3, 3));
+
+    // Ideal V = 0.1 + 0.12 + 0.144 = 0.364.
+    let ideal = ALPHA * (1.0 + GROWTH + GROWTH * GROWTH);
+    assert!((l.ideal_total_height.unwrap() - ideal).abs() < 1e-12);
+    // Segment 0: from (0.5, 0) to the top of layer 2 at y = 0.364 → 1. Segment 1 likewise.
+    // Segment 2 stops at layer 1: its top edge runs from (2, 0.22) to (3 + 0.22 tan10°, 0.22),
+    // midpoint (2.5 + 0.11 tan10°, 0.22): distance 0.22 √(1 + tan²10°/4).
+    let t10 = 10f64.to_radians().tan();
+    let seg2 = 0.22 * (1.0 + t10 * t10 / 4.0).sqrt() / ideal;
+    let total = l.total_height_ratio.unwrap();
+    assert!((total.min - seg2).abs() < 1e-12, "{} vs {seg2}", total.min);
+    assert!((total.median - 1.0).abs() < 1e-12);
+
+    // First layer: segment 0 mid height (0.06 + 0.1)/2 = 0.08 → 0.8; segment 1 → 1;
+    // segment 2: 0.1 √(1 + tan²10°/4) / 0.1.
+    let first = l.first_height_ratio.unwrap();
+    let seg2_first = (1.0 + t10 * t10 / 4.0).sqrt();
+    assert!((first.min - 0.8).abs() < 1e-12);
+    assert!((first.median - 1.0).abs() < 1e-12);
+    assert!((first.max - seg2_first).abs() < 1e-12);
+    assert!((first.within_10_percent - 2.0 / 3.0).abs() < 1e-12);
+
+    // Orthogonality: six side edges, all vertical except the one of column 3 (10°).
+    let o = l.orthogonality.unwrap();
+    assert_eq!(o.side_edges, 6);
+    assert!((o.worst_deg - 10.0).abs() < 1e-9);
+    assert!((o.mean_deg - 10.0 / 6.0).abs() < 1e-9);
+}
+
+#[test]
+fn orthogonality_uses_the_bisector_at_a_corner() {
+    // Two wall segments meeting at a 90° concave corner at (1, 0): (0,0)→(1,0)→(1,1); fluid on the
+    // left (above the first, left of the second). The shared column runs along the bisector
+    // (−1, 1)/√2; the outer columns are normal to their segments. Worst angle 0.
+    let s = 0.1;
+    let d = s / 2f64.sqrt();
+    let pts = [[0., 0., 0.], [0., s, 0.], [1., 0., 0.], [1. - d, d, 0.], [1., 1., 0.], [1. - s, 1., 0.]];
+    let mut m = mesh_of(2, &pts, &[(CellType::Quad, &[0, 2, 3, 1]), (CellType::Quad, &[2, 4, 5, 3])]);
+    set_cell_int(&mut m, names::REGION, vec![1, 1]);
+    set_cell_int(&mut m, names::LAYER, vec![0, 0]);
+    set_cell_int(&mut m, names::SOURCE, vec![0, 1]);
+    let r = report(&m);
+    let o = r.layers.clone().unwrap().orthogonality.unwrap();
+    assert_eq!(o.side_edges, 4);
+    assert!(o.worst_deg < 1e-9, "{}", o.worst_deg);
+    // Without `layers`/`first_height` the height figures are absent.
+    let l = r.layers.unwrap();
+    assert!(l.requested_layers.is_none() && l.total_height_ratio.is_none() && l.first_height_ratio.is_none());
+}
+
+// ---------- fill, passage, absent arrays, JSON ----------
+
+#[test]
+fn fill_min_angle_counts_bad_triangles() {
+    let pts = [[0., 0., 0.], [1., 0., 0.], [0.5, 0.8, 0.], [3., 0., 0.], [6., 0., 0.], [4.5, 0.5, 0.]];
+    let mut m = mesh_of(2, &pts, &[(CellType::Triangle, &[0, 1, 2]), (CellType::Triangle, &[3, 4, 5])]);
+    set_cell_int(&mut m, names::REGION, vec![Region::Fill.code(), Region::Fill.code()]);
+    let f = report(&m).fill.unwrap();
+    assert_eq!((f.cells, f.below_20_deg), (2, 1));
+    let expected = (0.5f64).atan2(1.5).to_degrees();
+    assert!((f.min_angle_deg - expected).abs() < 1e-9);
+}
+
+/// A closed front polygon as region-front line cells appended to `m`.
+fn add_front_loop(m: &mut Mesh, outline: &[[f64; 2]], region: &mut Vec<i32>) {
+    let first = m.points.len();
+    m.points.extend(outline.iter().map(|p| [p[0], p[1], 0.0]));
+    for k in 0..outline.len() {
+        m.push_cell(CellType::Line, &[first + k, first + (k + 1) % outline.len()]);
+        region.push(Region::Front.code());
+    }
+}
+
+/// A square outline [x0, x0+size]² split into `per_side` edges per side.
+fn square(x0: f64, y0: f64, size: f64, per_side: usize) -> Vec<[f64; 2]> {
+    let mut out = Vec::new();
+    let corners = [[x0, y0], [x0 + size, y0], [x0 + size, y0 + size], [x0, y0 + size]];
+    for c in 0..4 {
+        let (a, b) = (corners[c], corners[(c + 1) % 4]);
+        for k in 0..per_side {
+            let t = k as f64 / per_side as f64;
+            out.push([a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])]);
+        }
+    }
+    out
+}
+
+#[test]
+fn narrowest_passage_between_two_fronts() {
+    let mut m = Mesh::new(2);
+    let mut region = Vec::new();
+    add_front_loop(&mut m, &square(0.0, 0.0, 1.0, 10), &mut region);
+    add_front_loop(&mut m, &square(1.3, 0.2, 1.0, 7), &mut region);
+    set_cell_int(&mut m, names::REGION, region);
+    let p = report(&m).narrowest_passage.unwrap();
+    assert_eq!((p.front_edges, p.front_loops, p.front_chains), (68, 2, 2));
+    assert!((p.distance.unwrap() - 0.3).abs() < 1e-12, "{:?}", p.distance);
+}
+
+#[test]
+fn a_convex_front_has_no_passage_and_a_slot_has_its_width() {
+    let mut m = Mesh::new(2);
+    let mut region = Vec::new();
+    let circle: Vec<[f64; 2]> = (0..200).map(|k| {
+        let a = k as f64 * std::f64::consts::TAU / 200.0;
+        [a.cos(), a.sin()]
+    }).collect();
+    add_front_loop(&mut m, &circle, &mut region);
+    set_cell_int(&mut m, names::REGION, region);
+    let p = report(&m).narrowest_passage.unwrap();
+    assert_eq!(p.front_loops, 1);
+    assert!(p.distance.is_none(), "{:?}", p.distance);
+
+    // A block 4 × 2 with a slot 0.2 wide and 1.5 deep cut from its top, edges of about 0.05.
+    let mut outline = Vec::new();
+    let mut segment = |a: [f64; 2], b: [f64; 2]| {
+        let n = ((b[0] - a[0]).hypot(b[1] - a[1]) / 0.05).round().max(1.0) as usize;
+        for k in 0..n {
+            let t = k as f64 / n as f64;
+            outline.push([a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])]);
+        }
+    };
+    let corners = [[0., 0.], [4., 0.], [4., 2.], [2.1, 2.], [2.1, 0.5], [1.9, 0.5], [1.9, 2.], [0., 2.]];
+    for c in 0..corners.len() {
+        segment(corners[c], corners[(c + 1) % corners.len()]);
+    }
+    let mut m = Mesh::new(2);
+    let mut region = Vec::new();
+    add_front_loop(&mut m, &outline, &mut region);
+    set_cell_int(&mut m, names::REGION, region);
+    let p = report(&m).narrowest_passage.unwrap();
+    assert!((p.distance.unwrap() - 0.2).abs() < 1e-9, "{:?}", p.distance);
+    let between = p.between.unwrap();
+    assert!(between.iter().all(|q| q[1] > 0.5 - 1e-9 && q[1] < 2.0 + 1e-9));
+}
+
+#[test]
+fn passage_from_the_top_layer_when_there_is_no_front() {
+    // The straight wall's top front: tops of each segment's highest regular layer, open chain.
+    // It never faces itself.
+    let p = report(&straight_wall()).narrowest_passage.unwrap();
+    assert_eq!(format!("{:?}", p.front), "TopLayer");
+    assert_eq!(p.front_edges, 4);
+}
+
+#[test]
+fn a_mesh_without_arrays_is_measured_with_absent_figures() {
+    let m = mesh_of(2, &[[0., 0., 0.], [1., 0., 0.], [0., 1., 0.]], &[(CellType::Triangle, &[0, 1, 2]), (CellType::Line, &[0, 1])]);
+    let r = report(&m);
+    assert!(r.cells_by_region.is_none() && r.layers.is_none() && r.fill.is_none() && r.narrowest_passage.is_none());
+    let json: serde_json::Value = serde_json::from_str(&r.to_json()).unwrap();
+    assert!(json["layers"].is_null() && json["narrowest_passage"].is_null());
+    assert_eq!(json["cells_by_type"]["line"], 1);
+}
+
+#[test]
+fn json_keys_are_the_documented_ones_in_order() {
+    let json = report(&straight_wall()).to_json();
+    let top: Vec<String> = {
+        let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+        v.as_object().unwrap().keys().cloned().collect()
+    };
+    let mut expected = vec![
+        "report_version", "dimension", "points", "cells", "cells_by_type", "cells_by_region", "inverted", "skewness",
+        "angles", "layers", "fill", "narrowest_passage",
+    ];
+    // serde_json's Map sorts keys; the text keeps the struct's order: check both.
+    let positions: Vec<usize> = expected.iter().map(|k| json.find(&format!("\n  \"{k}\"")).unwrap()).collect();
+    assert!(positions.windows(2).all(|w| w[0] < w[1]), "{positions:?}");
+    expected.sort();
+    let mut top_sorted = top.clone();
+    top_sorted.sort();
+    assert_eq!(top_sorted, expected);
+    let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+    assert_eq!(v["layers"]["layers_reached"]["min"], 2);
+    assert_eq!(v["skewness"]["quad"]["histogram"].as_array().unwrap().len(), 10);
+    assert_eq!(v["cells_by_region"]["retention"], 3);
+}
+
+#[test]
+fn an_inconsistent_mesh_is_an_error_not_a_panic() {
+    let m = mesh_of(2, &[[0., 0., 0.], [1., 0., 0.]], &[(CellType::Triangle, &[0, 1, 2])]);
+    assert!(measure(&m).unwrap_err().contains("point 2"));
+}
