@@ -539,3 +539,116 @@ fn an_inconsistent_mesh_is_an_error_not_a_panic() {
     let m = mesh_of(2, &[[0., 0., 0.], [1., 0., 0.]], &[(CellType::Triangle, &[0, 1, 2])]);
     assert!(measure(&m).unwrap_err().contains("point 2"));
 }
+
+// ---------- a layered annulus: figures with closed forms ----------
+
+/// Layers around a circular body of radius 1 centred at (cx, 0): n wall segments running
+/// clockwise (fluid outside on their left), N regular layers of heights α γ^k along the radial
+/// normals, plus a retention layer. Points and cells are appended to `m`.
+fn add_annulus(m: &mut Mesh, cx: f64, n: usize, layers: usize, cols: &mut (Vec<i32>, Vec<i32>, Vec<i32>)) {
+    let first = m.points.len();
+    let source0 = cols.2.iter().copied().max().unwrap_or(-1) + 1;
+    let mut radii = vec![1.0];
+    for k in 0..=layers {
+        let h = ALPHA * GROWTH.powi(k as i32);
+        radii.push(radii[k] + h);
+    }
+    let levels = radii.len();
+    for c in 0..n {
+        // Clockwise: angle decreases with c.
+        let a = -(c as f64) * std::f64::consts::TAU / n as f64;
+        for &r in &radii {
+            m.points.push([cx + r * a.cos(), r * a.sin(), 0.0]);
+        }
+    }
+    let at = |c: usize, k: usize| first + (c % n) * levels + k;
+    for s in 0..n {
+        let (i, j) = (s, s + 1);
+        m.push_cell(CellType::Line, &[at(i, 0), at(j, 0)]);
+        cols.0.push(Region::Wall.code());
+        cols.1.push(-1);
+        cols.2.push(source0 + s as i32);
+        for k in 0..=layers {
+            m.push_cell(CellType::Quad, &[at(i, k), at(j, k), at(j, k + 1), at(i, k + 1)]);
+            cols.0.push(if k == layers { Region::Retention.code() } else { Region::WallLayer.code() });
+            cols.1.push(k as i32);
+            cols.2.push(source0 + s as i32);
+        }
+    }
+}
+
+fn annuli(centres: &[f64], n: usize, layers: usize) -> Mesh {
+    let mut m = Mesh::new(2);
+    let mut cols = (Vec::new(), Vec::new(), Vec::new());
+    for &cx in centres {
+        add_annulus(&mut m, cx, n, layers, &mut cols);
+    }
+    set_cell_int(&mut m, names::REGION, cols.0);
+    set_cell_int(&mut m, names::LAYER, cols.1);
+    set_cell_int(&mut m, names::SOURCE, cols.2);
+    m.parameters.insert(parameter::FIRST_HEIGHT.into(), ALPHA);
+    m.parameters.insert(parameter::GROWTH.into(), GROWTH);
+    m.parameters.insert(parameter::LAYERS.into(), layers as f64);
+    m
+}
+
+#[test]
+fn annulus_layers_have_their_closed_form_figures() {
+    let (n, layers) = (64, 5);
+    let r = report(&annuli(&[0.0], n, layers));
+    assert_eq!(r.inverted.total, 0);
+    let l = r.layers.unwrap();
+    assert_eq!((l.segments, l.virtual_segments), (n, 0));
+    let reached = l.layers_reached.unwrap();
+    assert_eq!((reached.min, reached.max), (layers, layers));
+    // Chord midpoints sit at radius r cos(π/n): every height ratio is cos(π/n).
+    let c = (std::f64::consts::PI / n as f64).cos();
+    let total = l.total_height_ratio.unwrap();
+    let first = l.first_height_ratio.unwrap();
+    for v in [total.min, total.median, total.max, first.min, first.median, first.max] {
+        assert!((v - c).abs() < 1e-12, "{v} vs {c}");
+    }
+    assert_eq!(first.within_10_percent, 1.0);
+    // Radial columns along the bisector of the segment normals: orthogonal.
+    let o = l.orthogonality.unwrap();
+    assert_eq!(o.side_edges, 2 * n);
+    assert!(o.worst_deg < 1e-9, "{}", o.worst_deg);
+    // Quads are isosceles trapezoids: angles 90 ± 180/n, skewness (180/n)/90.
+    let expected = (180.0 / n as f64) / 90.0;
+    let s = &r.skewness["quad"];
+    assert!((s.max - expected).abs() < 1e-9 && (s.min - expected).abs() < 1e-9);
+    // One convex top front: no passage.
+    let p = r.narrowest_passage.unwrap();
+    assert_eq!((p.front_edges, p.front_loops), (n, 1));
+    assert!(p.distance.is_none());
+}
+
+#[test]
+fn passage_between_two_layered_bodies_is_the_gap_between_their_top_fronts() {
+    let (n, layers) = (64, 5);
+    let m = annuli(&[0.0, 4.0], n, layers);
+    let p = report(&m).narrowest_passage.unwrap();
+    assert_eq!(p.front_loops, 2);
+    // Top of the regular layers at radius 1 + Σ_{k<N} α γ^k; vertices at angle 0 and π face
+    // each other (n even), so the gap is 4 − 2 R exactly (overlapping fronts would give 0).
+    let top: f64 = 1.0 + (0..layers).map(|k| ALPHA * GROWTH.powi(k as i32)).sum::<f64>();
+    assert!((p.distance.unwrap() - (4.0 - 2.0 * top)).abs() < 1e-12, "{p:?}");
+}
+
+#[test]
+fn passage_search_is_fast_on_a_large_convex_front() {
+    // 20,000 front edges with no passage: the worst case of the doubling search.
+    let mut m = Mesh::new(2);
+    let mut region = Vec::new();
+    let circle: Vec<[f64; 2]> = (0..20_000).map(|k| {
+        let a = k as f64 * std::f64::consts::TAU / 20_000.0;
+        [a.cos(), a.sin()]
+    }).collect();
+    add_front_loop(&mut m, &circle, &mut region);
+    set_cell_int(&mut m, names::REGION, region);
+    let start = std::time::Instant::now();
+    let p = report(&m).narrowest_passage.unwrap();
+    assert!(p.distance.is_none());
+    assert!(start.elapsed().as_secs_f64() < 5.0, "{:?}", start.elapsed());
+    eprintln!("20k-edge convex front: {:?}", start.elapsed());
+}

@@ -11,8 +11,12 @@
 //! corners sharper than about 53° (cot(θ/2) > 2) count as passages too — they are narrowings.
 //!
 //! Broad phase: a uniform grid of cell size r holding every edge; all pairs within r are examined
-//! exactly, with r doubled from the mean edge length until a passage is found or r covers the
-//! whole front. Edge pairs farther than r apart can never beat a pair found within r.
+//! exactly, with r doubled from the mean edge length until a passage is found or r reaches
+//! the cap: `MAX_SEARCH_FRACTION` of the front's extent or `MAX_SEARCH_EDGES` median front edge
+//! lengths, whichever is smaller. Edge pairs farther than r apart can never beat a pair found
+//! within r. The cap bounds the cost where the front never faces itself (a convex loop, where
+//! every round finds only neighbours along the front): a gap that wide is no narrow passage and is
+//! reported as none.
 
 use super::geometry::{distance, sub, P3};
 use super::report::{FrontSource, NarrowestPassage};
@@ -21,6 +25,12 @@ use std::collections::{BTreeMap, HashMap};
 
 /// Arc length along the front / straight distance above which two closest points form a passage.
 pub const ARC_FACTOR: f64 = 2.0;
+
+/// Largest gap searched, as a fraction of the front's extent (its bounding box's longer side).
+pub const MAX_SEARCH_FRACTION: f64 = 0.25;
+
+/// Largest gap searched, in median front edge lengths.
+pub const MAX_SEARCH_EDGES: f64 = 200.0;
 
 struct FrontEdge {
     a: usize,
@@ -153,6 +163,27 @@ impl Chains {
         }
     }
 
+    /// The arc interval an edge covers along its chain.
+    fn interval(&self, e: usize, len: f64) -> (f64, f64) {
+        let end = self.position(e, 1.0, len);
+        (self.start[e].min(end), self.start[e].max(end))
+    }
+
+    /// An upper bound of `arc_between` over all points of two edges.
+    fn max_arc(&self, e1: usize, e2: usize, len: &[f64]) -> f64 {
+        if self.chain[e1] != self.chain[e2] {
+            return f64::INFINITY;
+        }
+        let (lo1, hi1) = self.interval(e1, len[e1]);
+        let (lo2, hi2) = self.interval(e2, len[e2]);
+        let farthest = (hi2 - lo1).max(hi1 - lo2);
+        let nearest = (lo2 - hi1).max(lo1 - hi2).max(0.0);
+        match self.loop_length[self.chain[e1]] {
+            Some(total) => farthest.min(total - nearest),
+            None => farthest,
+        }
+    }
+
     /// The shorter way along the front between two points, infinite across chains.
     fn arc_between(&self, (e1, s1): (usize, f64), (e2, s2): (usize, f64)) -> f64 {
         if self.chain[e1] != self.chain[e2] {
@@ -238,16 +269,20 @@ pub fn narrowest_passage(mesh: &Mesh) -> Option<NarrowestPassage> {
     if edges.len() < 2 {
         return Some(result(None));
     }
-    let extent = (hi[0] - lo[0]).max(hi[1] - lo[1]);
-    let mut r = (len.iter().sum::<f64>() / len.len() as f64).max(extent * 1e-9);
+    let median_edge = super::stats::median_sorted(&super::stats::sorted(&len)).unwrap_or(0.0);
+    let max_r = (MAX_SEARCH_FRACTION * (hi[0] - lo[0]).max(hi[1] - lo[1])).min(MAX_SEARCH_EDGES * median_edge);
+    let mut r = (len.iter().sum::<f64>() / len.len() as f64).min(max_r);
+    if !(r > 0.0) {
+        return Some(result(None));
+    }
     loop {
         if let Some(best) = closest_passage_within(mesh, &edges, &len, &boxes, &chains, lo, r) {
             return Some(result(Some(best)));
         }
-        if r >= extent {
+        if r >= max_r {
             return Some(result(None));
         }
-        r *= 2.0;
+        r = (2.0 * r).min(max_r);
     }
 }
 
@@ -284,6 +319,15 @@ fn closest_passage_within(
                     seen[e2] = e1;
                     let (f1, f2) = (&edges[e1], &edges[e2]);
                     if f1.a == f2.a || f1.a == f2.b || f1.b == f2.a || f1.b == f2.b {
+                        continue;
+                    }
+                    // Cheap rejections: boxes too far apart, or neighbours along the front too
+                    // close along it for any of their points to qualify.
+                    let b2 = &boxes[e2];
+                    let gap_x = (b2[0] - b[2]).max(b[0] - b2[2]).max(0.0);
+                    let gap_y = (b2[1] - b[3]).max(b[1] - b2[3]).max(0.0);
+                    let gap = gap_x.hypot(gap_y);
+                    if gap > r || chains.max_arc(e1, e2, len) <= ARC_FACTOR * gap {
                         continue;
                     }
                     let (d, t, u) = segment_distance(p(f1.a), p(f1.b), p(f2.a), p(f2.b));

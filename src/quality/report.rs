@@ -37,7 +37,7 @@
 //! | `narrowest_passage` | object \| null | 2D: smallest gap where the top front faces itself (`passage.rs`) |
 //! | `narrowest_passage.front` | `"front_cells"` \| `"top_layer"` | front lines of the mesh, or the top edges of the top regular layer |
 //! | `narrowest_passage.front_edges`, `front_loops`, `front_chains` | int | front size, closed loops, all chains |
-//! | `narrowest_passage.distance` | float \| null | the gap; null when the front never faces itself |
+//! | `narrowest_passage.distance` | float \| null | the gap; null when the front nowhere faces itself closer than min(¼ of its extent, 200 median front edges) |
 //! | `narrowest_passage.cells` | [int, int] \| null | the two cells whose edges bound it |
 //! | `narrowest_passage.between` | [[x,y,z],[x,y,z]] \| null | its two end points |
 
