@@ -5,4 +5,7 @@
 //! `bin/`.
 
 pub use blmesh_formats as formats;
+
+pub mod adaptive_height;
+pub mod layer_stack;
 pub mod quality;
