@@ -8,3 +8,4 @@ pub use blmesh_formats as formats;
 
 pub mod adaptive_height;
 pub mod layer_stack;
+pub mod quality;
