@@ -5,3 +5,4 @@
 //! `bin/`.
 
 pub use blmesh_formats as formats;
+pub mod front2d;

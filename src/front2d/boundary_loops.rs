@@ -1,0 +1,212 @@
+//! Boundary lines of a 2D mesh sorted into what the front stages need: closed wall loops (they get
+//! layers) and the other boundary lines (far field, named boundaries), carried along unchanged.
+//!
+//! A line is a wall when its `region` is 5 (SPEC.md §1); without a `region` array, when its
+//! `marker` is 1; without either, every line is a wall. Lines run with the fluid on their left
+//! (SPEC.md §2).
+
+use super::vec2::{self, P2};
+use super::FrontError;
+use crate::formats::{names, CellType, Mesh, Region};
+
+/// One closed wall loop: `points[i] → points[i+1]` (cyclically) is segment i with `markers[i]`.
+#[derive(Clone, Debug)]
+pub struct WallLoop {
+    pub points: Vec<P2>,
+    pub markers: Vec<i32>,
+}
+
+/// A boundary line without layers, kept as it came.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CarriedLine {
+    pub a: usize,
+    pub b: usize,
+    pub region: i32,
+    pub marker: i32,
+}
+
+/// The far field and other boundaries without layers: their own points and lines.
+#[derive(Clone, Debug, Default)]
+pub struct Carried {
+    pub points: Vec<P2>,
+    pub lines: Vec<CarriedLine>,
+}
+
+impl Carried {
+    pub fn is_empty(&self) -> bool {
+        self.lines.is_empty()
+    }
+    /// The carried lines chained into closed loops of point indices (open chains are skipped).
+    pub fn closed_loops(&self) -> Vec<Vec<usize>> {
+        let pairs: Vec<(usize, usize)> = self.lines.iter().map(|l| (l.a, l.b)).collect();
+        chain(&pairs, self.points.len()).map(|loops| loops.into_iter().map(|l| l.into_iter().map(|i| pairs[i].0).collect()).collect()).unwrap_or_default()
+    }
+}
+
+/// Chains directed lines into closed loops; returns the line indices of each loop in order.
+/// Fails when a point has more than one outgoing or incoming line, or a chain does not close.
+pub fn chain(lines: &[(usize, usize)], point_count: usize) -> Result<Vec<Vec<usize>>, String> {
+    let mut outgoing = vec![usize::MAX; point_count];
+    let mut incoming = vec![0u32; point_count];
+    for (i, &(a, b)) in lines.iter().enumerate() {
+        if outgoing[a] != usize::MAX {
+            return Err(format!("point {a} starts two boundary lines (loops touch or branch there)"));
+        }
+        outgoing[a] = i;
+        incoming[b] += 1;
+        if incoming[b] > 1 {
+            return Err(format!("point {b} ends two boundary lines (loops touch or branch there)"));
+        }
+    }
+    let mut used = vec![false; lines.len()];
+    let mut loops = Vec::new();
+    for start in 0..lines.len() {
+        if used[start] {
+            continue;
+        }
+        let mut chain = Vec::new();
+        let mut line = start;
+        loop {
+            used[line] = true;
+            chain.push(line);
+            let next = outgoing[lines[line].1];
+            if next == usize::MAX {
+                return Err(format!("the boundary is open at point {} (walls must be closed loops)", lines[line].1));
+            }
+            if next == start {
+                break;
+            }
+            if used[next] {
+                return Err(format!("the boundary lines through point {} do not form simple loops", lines[next].0));
+            }
+            line = next;
+        }
+        loops.push(chain);
+    }
+    Ok(loops)
+}
+
+/// Sorts the line cells of a 2D mesh into wall loops and carried lines. Exact consecutive
+/// duplicate points in a wall loop are merged (DESIGN.md, "Duplicate points").
+pub fn split_boundaries(mesh: &Mesh) -> Result<(Vec<WallLoop>, Carried), FrontError> {
+    if mesh.dimension != 2 {
+        return Err(FrontError::new(format!("expects a 2D mesh, got dimension {}", mesh.dimension)));
+    }
+    if let Some((kind, _)) = mesh.cells().find(|(k, _)| *k != CellType::Line) {
+        return Err(FrontError::new(format!(
+            "expects wall lines only, got {} cells (is this a later stage's file?)",
+            kind.name()
+        )));
+    }
+    let region = mesh.cell_int(names::REGION);
+    let marker = mesh.cell_int(names::MARKER);
+    let points: Vec<P2> = mesh.points.iter().map(|p| [p[0], p[1]]).collect();
+    let mut wall_lines = Vec::new();
+    let mut wall_markers = Vec::new();
+    let mut carried = Carried::default();
+    let mut carried_index = vec![usize::MAX; points.len()];
+    for i in 0..mesh.cell_count() {
+        let cell = mesh.cell(i);
+        let (a, b) = (cell[0], cell[1]);
+        let m = marker.map_or(1, |m| m[i]);
+        let r = match region {
+            Some(r) => r[i],
+            None if m == 1 => Region::Wall.code(),
+            None if m == 2 => Region::FarField.code(),
+            None => Region::Boundary.code(),
+        };
+        if r == Region::Wall.code() {
+            wall_lines.push((a, b));
+            wall_markers.push(m);
+        } else {
+            let mut carry = |p: usize| {
+                if carried_index[p] == usize::MAX {
+                    carried_index[p] = carried.points.len();
+                    carried.points.push(points[p]);
+                }
+                carried_index[p]
+            };
+            let (ca, cb) = (carry(a), carry(b));
+            carried.lines.push(CarriedLine { a: ca, b: cb, region: r, marker: m });
+        }
+    }
+    if wall_lines.is_empty() {
+        return Err(FrontError::new("no wall lines (region 5 / marker 1) in the input"));
+    }
+    let loops = chain(&wall_lines, points.len()).map_err(|e| FrontError::new(format!("walls: {e}")))?;
+    let mut walls = Vec::with_capacity(loops.len());
+    for lines in loops {
+        let mut loop_points: Vec<P2> = Vec::with_capacity(lines.len());
+        let mut markers = Vec::with_capacity(lines.len());
+        for &l in &lines {
+            let p = points[wall_lines[l].0];
+            if loop_points.last() == Some(&p) {
+                continue; // an exact consecutive duplicate
+            }
+            loop_points.push(p);
+            markers.push(wall_markers[l]);
+        }
+        while loop_points.len() > 1 && loop_points.first() == loop_points.last() {
+            loop_points.pop();
+            markers.pop();
+        }
+        if loop_points.len() < 3 {
+            return Err(FrontError::new(format!(
+                "a wall loop near ({}, {}) has fewer than 3 distinct points",
+                loop_points[0][0], loop_points[0][1]
+            )));
+        }
+        walls.push(WallLoop { points: loop_points, markers });
+    }
+    Ok((walls, carried))
+}
+
+/// Checks that every wall loop has the fluid on its left: a loop nested inside `d` other loops
+/// (walls and closed carried loops) must run counter-clockwise iff `d` (plus one when there is no
+/// far field around everything) is even. The input is expected already oriented (the readers do
+/// it); this guards against a mis-oriented file reaching the stages.
+pub fn check_fluid_side(walls: &[WallLoop], carried: &Carried) -> Result<(), FrontError> {
+    let carried_loops: Vec<Vec<P2>> =
+        carried.closed_loops().into_iter().map(|l| l.into_iter().map(|i| carried.points[i]).collect()).collect();
+    let enclosed = carried.is_empty();
+    for (i, wall) in walls.iter().enumerate() {
+        let probe = wall.points[0];
+        let mut depth = 0;
+        for (j, other) in walls.iter().enumerate() {
+            if j != i && contains(&other.points, probe) {
+                depth += 1;
+            }
+        }
+        depth += carried_loops.iter().filter(|l| contains(l, probe)).count();
+        if enclosed {
+            depth += 1;
+        }
+        let ccw = vec2::signed_area2(&wall.points) > 0.0;
+        if ccw != (depth % 2 == 0) {
+            return Err(FrontError::new(format!(
+                "wall loop {i} (starting at ({}, {})) runs {} but has the fluid on its right; \
+                 walls must have the fluid on their left (SPEC.md §2)",
+                probe[0],
+                probe[1],
+                if ccw { "counter-clockwise" } else { "clockwise" }
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// Even-odd point-in-polygon test.
+pub fn contains(polygon: &[P2], p: P2) -> bool {
+    let n = polygon.len();
+    let mut inside = false;
+    for i in 0..n {
+        let (a, b) = (polygon[i], polygon[(i + 1) % n]);
+        if (a[1] > p[1]) != (b[1] > p[1]) {
+            let x = a[0] + (p[1] - a[1]) / (b[1] - a[1]) * (b[0] - a[0]);
+            if p[0] < x {
+                inside = !inside;
+            }
+        }
+    }
+    inside
+}

@@ -1,0 +1,317 @@
+//! Is a single thick layer valid? (The paper, Algorithm 1: halve the marching height "while there
+//! exists fold or self-intersection in the outermost loop".) The layer of height H is the cells
+//! (wall_a, wall_b, top_b, top_a) of every wall segment (a triangle (wall_a, top_b, top_a) for a
+//! virtual one). It is valid when
+//!
+//! 1. every cell is strictly convex: its 4 corner triangles (1 for a triangle) are positive;
+//! 2. no two edges among walls, tops, side edges (wall → top) and the carried boundaries (far
+//!    field, named boundaries) cross or touch, except edges of one cell structure at a shared
+//!    vertex, and those only if they do not overlap;
+//! 3. no wall vertex, top vertex or carried vertex lies inside or on a cell it is not a vertex of
+//!    (this catches a whole body swallowed by a cell, which crosses no edge).
+//!
+//! Together these make the layer an embedded set of annuli, and every split of it into levels
+//! along the same side edges is then valid too: each corner orientation of a sub-quad is linear in
+//! the level fraction and positive at both ends. All tests are exact (`robust::orient2d`); the
+//! broad phase is a BVH (`obvhs`, f32 boxes rounded outwards), so the check is O(n log n).
+
+use super::front_layout::Front;
+use super::vec2::{self, orient, P2};
+use obvhs::aabb::Aabb;
+use obvhs::bvh2::{builder::build_bvh2, Bvh2};
+use obvhs::BvhBuildParams;
+
+/// A boundary edge between two point indices.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Edge {
+    pub a: usize,
+    pub b: usize,
+}
+
+/// What makes a thick layer invalid (the first defect found).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum LayerDefect {
+    /// The cell of this wall segment folds (a corner triangle is not positive).
+    Fold { segment: usize, at: P2 },
+    /// Two edges cross or touch.
+    Crossing { first: EdgeKind, second: EdgeKind, at: P2 },
+    /// A vertex lies inside or on the cell of a segment it does not belong to.
+    Swallowed { segment: usize, at: P2 },
+}
+
+/// Which edge of the layer structure.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum EdgeKind {
+    Wall(usize),
+    Top(usize),
+    Side(usize),
+    Carried(usize),
+}
+
+impl EdgeKind {
+    fn describe(self) -> String {
+        match self {
+            EdgeKind::Wall(s) => format!("wall segment {s}"),
+            EdgeKind::Top(s) => format!("the front above segment {s}"),
+            EdgeKind::Side(c) => format!("the side edge of column {c}"),
+            EdgeKind::Carried(i) => format!("boundary line {i} (far field or other)"),
+        }
+    }
+}
+
+impl std::fmt::Display for LayerDefect {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            LayerDefect::Fold { segment, at } => {
+                write!(f, "the layer folds at segment {segment} near ({:.6e}, {:.6e})", at[0], at[1])
+            }
+            LayerDefect::Crossing { first, second, at } => write!(
+                f,
+                "{} meets {} near ({:.6e}, {:.6e})",
+                first.describe(),
+                second.describe(),
+                at[0],
+                at[1]
+            ),
+            LayerDefect::Swallowed { segment, at } => write!(
+                f,
+                "the layer of segment {segment} covers a boundary or front vertex at ({:.6e}, {:.6e})",
+                at[0], at[1]
+            ),
+        }
+    }
+}
+
+/// f32 box that contains the f64 box (rounded outwards).
+fn aabb_of(points: impl Iterator<Item = P2>) -> Aabb {
+    let down = |x: f64| {
+        let f = x as f32;
+        if f as f64 > x {
+            f.next_down()
+        } else {
+            f
+        }
+    };
+    let up = |x: f64| {
+        let f = x as f32;
+        if (f as f64) < x {
+            f.next_up()
+        } else {
+            f
+        }
+    };
+    let mut lo = [f64::INFINITY; 2];
+    let mut hi = [f64::NEG_INFINITY; 2];
+    for p in points {
+        for d in 0..2 {
+            lo[d] = lo[d].min(p[d]);
+            hi[d] = hi[d].max(p[d]);
+        }
+    }
+    Aabb::new(glam::Vec3A::new(down(lo[0]), down(lo[1]), 0.0), glam::Vec3A::new(up(hi[0]), up(hi[1]), 0.0))
+}
+
+fn build(boxes: &[Aabb]) -> Bvh2 {
+    build_bvh2(boxes, BvhBuildParams::fast_build(), &mut std::time::Duration::default())
+}
+
+/// Calls `visit(i)` for every box i that overlaps `query`; stops when `visit` returns false.
+fn overlapping(bvh: &Bvh2, boxes: &[Aabb], query: &Aabb, mut visit: impl FnMut(usize) -> bool) {
+    let mut go_on = true;
+    bvh.aabb_traverse(*query, |bvh, node_id| {
+        let node = &bvh.nodes[node_id as usize];
+        for k in 0..node.prim_count {
+            let i = bvh.primitive_indices[(node.first_index + k) as usize] as usize;
+            if boxes[i].intersect_aabb(query) && !visit(i) {
+                go_on = false;
+                return false;
+            }
+        }
+        true
+    });
+    let _ = go_on;
+}
+
+/// Closed segments pq and rs share at least one point (exact).
+fn segments_meet(p: P2, q: P2, r: P2, s: P2) -> bool {
+    let (o1, o2) = (orient(p, q, r), orient(p, q, s));
+    let (o3, o4) = (orient(r, s, p), orient(r, s, q));
+    if o1 * o2 < 0.0 && o3 * o4 < 0.0 {
+        return true;
+    }
+    let on = |a: P2, b: P2, c: P2| {
+        c[0] >= a[0].min(b[0]) && c[0] <= a[0].max(b[0]) && c[1] >= a[1].min(b[1]) && c[1] <= a[1].max(b[1])
+    };
+    (o1 == 0.0 && on(p, q, r)) || (o2 == 0.0 && on(p, q, s)) || (o3 == 0.0 && on(r, s, p)) || (o4 == 0.0 && on(r, s, q))
+}
+
+/// Do edges (a, b) and (c, d) meet anywhere they are not allowed to? `site` identifies points
+/// that are the same vertex (coincident fan copies share one).
+fn edges_conflict(points: &[P2], site: &[usize], e: Edge, f: Edge) -> bool {
+    let (sa, sb, sc, sd) = (site[e.a], site[e.b], site[f.a], site[f.b]);
+    let shared = [(sa, sc), (sa, sd), (sb, sc), (sb, sd)].iter().filter(|(x, y)| x == y).count();
+    match shared {
+        0 => segments_meet(points[e.a], points[e.b], points[f.a], points[f.b]),
+        1 => {
+            // Touching at the shared vertex is fine; overlapping along a common line is not.
+            let (common, q, r) = if sa == sc {
+                (e.a, e.b, f.b)
+            } else if sa == sd {
+                (e.a, e.b, f.a)
+            } else if sb == sc {
+                (e.b, e.a, f.b)
+            } else {
+                (e.b, e.a, f.a)
+            };
+            let (p, q, r) = (points[common], points[q], points[r]);
+            orient(p, q, r) == 0.0 && vec2::dot(vec2::sub(q, p), vec2::sub(r, p)) > 0.0
+        }
+        _ => true,
+    }
+}
+
+/// First pair of edges (indices into `edges`) that meet other than at a shared endpoint index.
+pub fn find_wall_crossing(points: &[P2], edges: &[Edge]) -> Option<(usize, usize)> {
+    let site: Vec<usize> = (0..points.len()).collect();
+    find_crossing(points, &site, edges)
+}
+
+fn find_crossing(points: &[P2], site: &[usize], edges: &[Edge]) -> Option<(usize, usize)> {
+    let boxes: Vec<Aabb> = edges.iter().map(|e| aabb_of([points[e.a], points[e.b]].into_iter())).collect();
+    if boxes.is_empty() {
+        return None;
+    }
+    let bvh = build(&boxes);
+    let mut found = None;
+    for (i, e) in edges.iter().enumerate() {
+        overlapping(&bvh, &boxes, &boxes[i], |j| {
+            if j > i && edges_conflict(points, site, *e, edges[j]) {
+                found = Some((i, j));
+                return false;
+            }
+            true
+        });
+        if found.is_some() {
+            break;
+        }
+    }
+    found
+}
+
+/// Sites of `point_count` points whose first columns are the front's: a fan copy is the same
+/// vertex as the original it was copied from.
+fn sites(front: &Front, point_count: usize) -> Vec<usize> {
+    let columns = front.column_count();
+    let mut site: Vec<usize> = (0..point_count).collect();
+    for c in 0..columns {
+        let mut original = c;
+        let mut steps = 0;
+        while front.virtual_copy[original] && steps < columns {
+            original = front.prev(original);
+            steps += 1;
+        }
+        site[c] = original;
+    }
+    site
+}
+
+/// The walls and carried boundaries alone: no two lines may meet except at a shared vertex.
+pub fn check_walls(front: &Front) -> Result<(), LayerDefect> {
+    let columns = front.column_count();
+    let mut points: Vec<P2> = front.positions.clone();
+    points.extend_from_slice(&front.carried.points);
+    let site = sites(front, points.len());
+    let mut edges = Vec::new();
+    let mut kinds = Vec::new();
+    for s in (0..columns).filter(|&s| !front.is_virtual(s)) {
+        edges.push(Edge { a: s, b: front.next(s) });
+        kinds.push(EdgeKind::Wall(s));
+    }
+    for (i, line) in front.carried.lines.iter().enumerate() {
+        edges.push(Edge { a: columns + line.a, b: columns + line.b });
+        kinds.push(EdgeKind::Carried(i));
+    }
+    match find_crossing(&points, &site, &edges) {
+        Some((i, j)) => Err(LayerDefect::Crossing { first: kinds[i], second: kinds[j], at: points[edges[i].a] }),
+        None => Ok(()),
+    }
+}
+
+/// Checks the single thick layer whose top vertex of column c is `top[c]`.
+pub fn check_thick_layer(front: &Front, top: &[P2]) -> Result<(), LayerDefect> {
+    let columns = front.column_count();
+    // Points: columns' wall positions, then tops, then the carried points.
+    let mut points: Vec<P2> = Vec::with_capacity(2 * columns + front.carried.points.len());
+    points.extend_from_slice(&front.positions);
+    points.extend_from_slice(top);
+    points.extend_from_slice(&front.carried.points);
+    let site = sites(front, points.len());
+
+    // 1. folds
+    let cells: Vec<Vec<usize>> = (0..columns)
+        .map(|s| {
+            let b = front.next(s);
+            if front.is_virtual(s) {
+                vec![s, columns + b, columns + s]
+            } else {
+                vec![s, b, columns + b, columns + s]
+            }
+        })
+        .collect();
+    for (s, cell) in cells.iter().enumerate() {
+        let n = cell.len();
+        let positive = (0..n).all(|i| orient(points[cell[i]], points[cell[(i + 1) % n]], points[cell[(i + 2) % n]]) > 0.0);
+        if !positive {
+            return Err(LayerDefect::Fold { segment: s, at: front.positions[s] });
+        }
+    }
+
+    // 2. crossings
+    let mut edges = Vec::with_capacity(4 * columns + front.carried.lines.len());
+    let mut kinds = Vec::with_capacity(edges.capacity());
+    for s in 0..columns {
+        let b = front.next(s);
+        if !front.is_virtual(s) {
+            edges.push(Edge { a: s, b });
+            kinds.push(EdgeKind::Wall(s));
+        }
+        edges.push(Edge { a: columns + s, b: columns + b });
+        kinds.push(EdgeKind::Top(s));
+        edges.push(Edge { a: s, b: columns + s });
+        kinds.push(EdgeKind::Side(s));
+    }
+    for (i, line) in front.carried.lines.iter().enumerate() {
+        edges.push(Edge { a: 2 * columns + line.a, b: 2 * columns + line.b });
+        kinds.push(EdgeKind::Carried(i));
+    }
+    if let Some((i, j)) = find_crossing(&points, &site, &edges) {
+        return Err(LayerDefect::Crossing { first: kinds[i], second: kinds[j], at: points[edges[i].a] });
+    }
+
+    // 3. swallowed vertices (cells are convex and counter-clockwise here)
+    let boxes: Vec<Aabb> = cells.iter().map(|c| aabb_of(c.iter().map(|&p| points[p]))).collect();
+    let bvh = build(&boxes);
+    let mut defect = None;
+    for p in 0..points.len() {
+        if p < columns && site[p] != p {
+            continue; // a fan copy: same position as its original
+        }
+        let q = points[p];
+        overlapping(&bvh, &boxes, &aabb_of(std::iter::once(q)), |s| {
+            let cell = &cells[s];
+            if cell.iter().any(|&v| site[v] == site[p]) {
+                return true;
+            }
+            let n = cell.len();
+            if (0..n).all(|i| orient(points[cell[i]], points[cell[(i + 1) % n]], q) >= 0.0) {
+                defect = Some(LayerDefect::Swallowed { segment: s, at: q });
+                return false;
+            }
+            true
+        });
+        if let Some(d) = defect {
+            return Err(d);
+        }
+    }
+    Ok(())
+}

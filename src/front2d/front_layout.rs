@@ -1,0 +1,219 @@
+//! The front: wall vertices (columns, virtual fan copies included) in loop order, their marching
+//! normals, and the boundary lines carried along. This is what `bl-normals` writes and
+//! `bl-initial` reads (SPEC.md §1–2): wall lines (region 5) with `source` = segment index, the
+//! carried far-field/boundary lines, point arrays `normal` and `wall_vertex`.
+//!
+//! Segment s runs from column s to the next column of its loop. A segment is **virtual** (zero
+//! length, inside a fan) exactly when its end column is a virtual copy (`wall_vertex` = 2): the
+//! first vertex of a fan is the original wall vertex, the copies follow it.
+
+use super::boundary_loops::{chain, Carried, CarriedLine};
+use super::vec2::{self, P2};
+use super::FrontError;
+use crate::formats::{names, parameter, Array, CellType, Mesh, Region};
+use std::collections::BTreeMap;
+use std::ops::Range;
+
+#[derive(Clone, Debug, Default)]
+pub struct Front {
+    pub positions: Vec<P2>,
+    /// Unit marching normal per column, into the fluid.
+    pub normals: Vec<P2>,
+    /// True on a virtual (fan) copy of a wall vertex.
+    pub virtual_copy: Vec<bool>,
+    /// Column ranges of the wall loops; segment s starts at column s.
+    pub loops: Vec<Range<usize>>,
+    /// Boundary marker of each segment.
+    pub markers: Vec<i32>,
+    pub carried: Carried,
+    pub boundary_names: BTreeMap<i32, String>,
+    pub parameters: BTreeMap<String, f64>,
+    /// Loop index of each column.
+    loop_of: Vec<usize>,
+}
+
+impl Front {
+    /// Assembles a front from per-loop columns.
+    pub fn new(loops: Vec<Vec<(P2, P2, bool, i32)>>, carried: Carried) -> Front {
+        let mut front = Front { carried, ..Default::default() };
+        for columns in loops {
+            let start = front.positions.len();
+            for (position, normal, is_copy, marker) in columns {
+                front.positions.push(position);
+                front.normals.push(normal);
+                front.virtual_copy.push(is_copy);
+                front.markers.push(marker);
+                front.loop_of.push(front.loops.len());
+            }
+            front.loops.push(start..front.positions.len());
+        }
+        front
+    }
+    pub fn column_count(&self) -> usize {
+        self.positions.len()
+    }
+    /// End column of segment s.
+    pub fn next(&self, s: usize) -> usize {
+        let l = &self.loops[self.loop_of[s]];
+        if s + 1 == l.end {
+            l.start
+        } else {
+            s + 1
+        }
+    }
+    /// The segment before segment s in its loop (it ends at column s).
+    pub fn prev(&self, s: usize) -> usize {
+        let l = &self.loops[self.loop_of[s]];
+        if s == l.start {
+            l.end - 1
+        } else {
+            s - 1
+        }
+    }
+    pub fn is_virtual(&self, s: usize) -> bool {
+        self.virtual_copy[self.next(s)]
+    }
+    /// Number of virtual (zero-length) segments.
+    pub fn virtual_count(&self) -> usize {
+        self.virtual_copy.iter().filter(|&&v| v).count()
+    }
+    /// Length of each real segment (virtual ones skipped).
+    pub fn real_segment_lengths(&self) -> Vec<f64> {
+        (0..self.column_count())
+            .filter(|&s| !self.is_virtual(s))
+            .map(|s| vec2::distance(self.positions[s], self.positions[self.next(s)]))
+            .collect()
+    }
+
+    /// The normals-stage mesh: columns first (point index = column), then the carried points.
+    pub fn to_mesh(&self) -> Mesh {
+        let columns = self.column_count();
+        let mut mesh = Mesh::new(2);
+        mesh.points.extend(self.positions.iter().map(|p| [p[0], p[1], 0.0]));
+        mesh.points.extend(self.carried.points.iter().map(|p| [p[0], p[1], 0.0]));
+        let (mut region, mut marker, mut source, mut layer) = (vec![], vec![], vec![], vec![]);
+        for s in 0..columns {
+            mesh.push_cell(CellType::Line, &[s, self.next(s)]);
+            region.push(Region::Wall.code());
+            marker.push(self.markers[s]);
+            source.push(s as i32);
+            layer.push(-1);
+        }
+        for (i, line) in self.carried.lines.iter().enumerate() {
+            mesh.push_cell(CellType::Line, &[columns + line.a, columns + line.b]);
+            region.push(line.region);
+            marker.push(line.marker);
+            source.push((columns + i) as i32);
+            layer.push(-1);
+        }
+        let int = |values: Vec<i32>| Array::Int { components: 1, values };
+        mesh.cell_data.insert(names::REGION.into(), int(region));
+        mesh.cell_data.insert(names::MARKER.into(), int(marker));
+        mesh.cell_data.insert(names::SOURCE.into(), int(source));
+        mesh.cell_data.insert(names::LAYER.into(), int(layer));
+        let total = mesh.points.len();
+        let mut normal = vec![0.0; 3 * total];
+        let mut wall_vertex = vec![0; total];
+        for c in 0..columns {
+            normal[3 * c] = self.normals[c][0];
+            normal[3 * c + 1] = self.normals[c][1];
+            wall_vertex[c] = if self.virtual_copy[c] { 2 } else { 1 };
+        }
+        mesh.point_data.insert(names::NORMAL.into(), Array::Float { components: 3, values: normal });
+        mesh.point_data.insert(names::WALL_VERTEX.into(), int(wall_vertex));
+        mesh.boundary_names = self.boundary_names.clone();
+        mesh.boundary_names.entry(1).or_insert_with(|| "wall".into());
+        if self.carried.lines.iter().any(|l| l.marker == 2) {
+            mesh.boundary_names.entry(2).or_insert_with(|| "farfield".into());
+        }
+        mesh.parameters = self.parameters.clone();
+        mesh.parameters.insert(parameter::DIMENSION.into(), 2.0);
+        mesh
+    }
+
+    /// Reads a normals-stage mesh back. Fails, saying which stage is missing, when the mesh has no
+    /// normals or already carries layer cells.
+    pub fn from_mesh(mesh: &Mesh) -> Result<Front, FrontError> {
+        if mesh.dimension != 2 {
+            return Err(FrontError::new(format!("expects a 2D mesh, got dimension {}", mesh.dimension)));
+        }
+        if mesh.cell_types.iter().any(|&k| k != CellType::Line) {
+            return Err(FrontError::new(
+                "expects the front of bl-normals (lines only); this mesh already has 2D cells",
+            ));
+        }
+        let (Some(normal), Some(wall_vertex)) =
+            (mesh.point_data.get(names::NORMAL), mesh.point_int(names::WALL_VERTEX))
+        else {
+            return Err(FrontError::new("no marching normals (point arrays normal, wall_vertex): run bl-normals first"));
+        };
+        let (Some(normal), 3) = (normal.as_float(), normal.components()) else {
+            return Err(FrontError::new("point array 'normal' must be Float with 3 components"));
+        };
+        let Some(region) = mesh.cell_int(names::REGION) else {
+            return Err(FrontError::new("no cell array 'region': run bl-normals first"));
+        };
+        let marker = mesh.cell_int(names::MARKER);
+        let mut wall_lines = Vec::new();
+        let mut wall_markers = Vec::new();
+        let mut carried = Carried::default();
+        let mut carried_index = vec![usize::MAX; mesh.point_count()];
+        for i in 0..mesh.cell_count() {
+            let (a, b) = (mesh.cell(i)[0], mesh.cell(i)[1]);
+            let m = marker.map_or(if region[i] == Region::Wall.code() { 1 } else { 0 }, |m| m[i]);
+            if region[i] == Region::Wall.code() {
+                wall_lines.push((a, b));
+                wall_markers.push(m);
+            } else {
+                let mut carry = |p: usize| {
+                    if carried_index[p] == usize::MAX {
+                        carried_index[p] = carried.points.len();
+                        carried.points.push([mesh.points[p][0], mesh.points[p][1]]);
+                    }
+                    carried_index[p]
+                };
+                let (ca, cb) = (carry(a), carry(b));
+                carried.lines.push(CarriedLine { a: ca, b: cb, region: region[i], marker: m });
+            }
+        }
+        if wall_lines.is_empty() {
+            return Err(FrontError::new("no wall lines (region 5) in the front"));
+        }
+        let loops = chain(&wall_lines, mesh.point_count()).map_err(|e| FrontError::new(format!("walls: {e}")))?;
+        let mut columns = Vec::with_capacity(loops.len());
+        for lines in loops {
+            let mut loop_columns = Vec::with_capacity(lines.len());
+            for l in lines {
+                let p = wall_lines[l].0;
+                let n = vec2::unit([normal[3 * p], normal[3 * p + 1]]).ok_or_else(|| {
+                    FrontError::new(format!("wall point {p} has a zero or invalid normal"))
+                })?;
+                let position = [mesh.points[p][0], mesh.points[p][1]];
+                loop_columns.push((position, n, wall_vertex[p] == 2, wall_markers[l]));
+            }
+            if loop_columns.first().is_some_and(|c| c.2) {
+                // A loop listed from inside a fan: start at its original vertex instead.
+                if let Some(k) = loop_columns.iter().position(|c| !c.2) {
+                    loop_columns.rotate_left(k);
+                }
+            }
+            columns.push(loop_columns);
+        }
+        let mut front = Front::new(columns, carried);
+        for s in 0..front.column_count() {
+            let zero = front.positions[s] == front.positions[front.next(s)];
+            if zero != front.is_virtual(s) {
+                return Err(FrontError::new(format!(
+                    "wall segment at ({}, {}) is {} but {} marked as a fan copy",
+                    front.positions[s][0],
+                    front.positions[s][1],
+                    if zero { "of zero length" } else { "not of zero length" },
+                    if zero { "its end is not" } else { "its end is" }
+                )));
+            }
+        }
+        front.boundary_names = mesh.boundary_names.clone();
+        front.parameters = mesh.parameters.clone();
+        Ok(front)
+    }
+}

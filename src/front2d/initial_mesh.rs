@@ -1,0 +1,224 @@
+//! The initial stage (`bl-initial`; the paper, §3.1 and Algorithm 1): one thick layer of total
+//! height H_all along the fixed marching normals, halved while it folds or intersects itself,
+//! another front, a wall or the far field ([`super::front_intersection`]); then split into N
+//! regular layers plus the retention layer in the proportions α·γ^k (retention: β × the layer
+//! below). H_all starts from the ideal total height (regular layers + retention) or from
+//! `initial_height`.
+//!
+//! Layout (SPEC.md §3): column c (= front column, virtual copies included) owns the points of
+//! levels 0..=N+1 at index `level·columns + c`; the carried boundary points follow. Cells: for each
+//! segment s and layer k the quad (i_k, j_k, j_{k+1}, i_{k+1}) — for a virtual segment the triangle
+//! (i_0, j_1, i_1) in layer 0 — then the wall lines, the front lines (level N+1) and the carried
+//! lines.
+
+use super::front_intersection::{check_thick_layer, check_walls, LayerDefect};
+use super::front_layout::Front;
+use super::layer_heights::{layers_from_spacing, LayerHeights};
+use super::vec2::{self, orient, P2};
+use super::FrontError;
+use crate::formats::{names, parameter, Array, CellType, Mesh, Region};
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct InitialOptions {
+    /// α.
+    pub first_height: f64,
+    /// γ.
+    pub growth: f64,
+    /// N regular layers; None: from the wall spacing.
+    pub layers: Option<usize>,
+    /// β.
+    pub retention: f64,
+    /// Start H_all here instead of at the ideal total height.
+    pub initial_height: Option<f64>,
+    /// Give up after this many halvings.
+    pub max_halvings: usize,
+}
+
+impl InitialOptions {
+    pub fn new(first_height: f64, growth: f64) -> InitialOptions {
+        InitialOptions { first_height, growth, layers: None, retention: 1.0, initial_height: None, max_halvings: 60 }
+    }
+}
+
+/// One rejected height and why.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Halving {
+    pub rejected_height: f64,
+    pub defect: LayerDefect,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct InitialReport {
+    pub heights: LayerHeights,
+    /// Whether N came from the wall spacing.
+    pub layers_from_spacing: bool,
+    pub start_height: f64,
+    /// H_all of the mesh written.
+    pub initial_height: f64,
+    pub halvings: Vec<Halving>,
+}
+
+/// The initial stage on a normals-stage mesh.
+pub fn build_initial_mesh(front_mesh: &Mesh, options: &InitialOptions) -> Result<(Mesh, InitialReport), FrontError> {
+    let front = Front::from_mesh(front_mesh)?;
+    build_initial_from_front(&front, options)
+}
+
+pub fn build_initial_from_front(front: &Front, options: &InitialOptions) -> Result<(Mesh, InitialReport), FrontError> {
+    let (layers, from_spacing) = match options.layers {
+        Some(n) => (n, false),
+        None => {
+            let lengths = front.real_segment_lengths();
+            let mean = lengths.iter().sum::<f64>() / lengths.len().max(1) as f64;
+            (layers_from_spacing(mean, options.first_height, options.growth)?, true)
+        }
+    };
+    let heights = LayerHeights::new(options.first_height, options.growth, layers, options.retention)?;
+    let start_height = options.initial_height.unwrap_or_else(|| heights.total_height());
+    if !(start_height > 0.0 && start_height.is_finite()) {
+        return Err(FrontError::new(format!("initial height must be positive, got {start_height}")));
+    }
+    // The walls alone must already be valid: no halving can fix crossing walls.
+    if let Err(defect) = check_walls(front) {
+        return Err(FrontError::new(format!("the boundaries themselves are invalid: {defect}")));
+    }
+    let fractions = heights.level_fractions();
+    let mut halvings = Vec::new();
+    let mut height = start_height;
+    loop {
+        let top: Vec<P2> = (0..front.column_count())
+            .map(|c| vec2::add_scaled(front.positions[c], front.normals[c], height))
+            .collect();
+        let defect = check_thick_layer(front, &top).err().or_else(|| {
+            let mesh = layer_mesh(front, &heights, &fractions, height);
+            first_folded_cell(front, &mesh, heights.layers).map(|s| LayerDefect::Fold { segment: s, at: front.positions[s] })
+        });
+        match defect {
+            None => break,
+            Some(defect) => {
+                halvings.push(Halving { rejected_height: height, defect });
+                if halvings.len() >= options.max_halvings {
+                    return Err(FrontError::new(format!(
+                        "no valid initial layer after {} halvings (down to {height:.3e}): {defect}",
+                        halvings.len()
+                    )));
+                }
+                height *= 0.5;
+            }
+        }
+    }
+    let mut mesh = layer_mesh(front, &heights, &fractions, height);
+    mesh.parameters.insert(parameter::FIRST_HEIGHT.into(), heights.first_height);
+    mesh.parameters.insert(parameter::GROWTH.into(), heights.growth);
+    mesh.parameters.insert(parameter::LAYERS.into(), heights.layers as f64);
+    mesh.parameters.insert(parameter::RETENTION.into(), heights.retention);
+    mesh.parameters.insert(parameter::INITIAL_HEIGHT.into(), height);
+    let report = InitialReport { heights, layers_from_spacing: from_spacing, start_height, initial_height: height, halvings };
+    Ok((mesh, report))
+}
+
+/// Point index of column c at level l.
+fn point_index(columns: usize, column: usize, level: usize) -> usize {
+    level * columns + column
+}
+
+/// The layered mesh for total height `height` (SPEC.md §3).
+fn layer_mesh(front: &Front, heights: &LayerHeights, fractions: &[f64], height: f64) -> Mesh {
+    let columns = front.column_count();
+    let levels = heights.layers + 2;
+    let mut mesh = Mesh::new(2);
+    mesh.points.reserve(levels * columns + front.carried.points.len());
+    let (mut column, mut level, mut wall_vertex) = (vec![], vec![], vec![]);
+    let mut normal = Vec::with_capacity(3 * (levels * columns + front.carried.points.len()));
+    for (l, f) in fractions.iter().enumerate() {
+        for c in 0..columns {
+            let p = vec2::add_scaled(front.positions[c], front.normals[c], f * height);
+            mesh.points.push([p[0], p[1], 0.0]);
+            column.push(c as i32);
+            level.push(l as i32);
+            let on_wall = l == 0;
+            wall_vertex.push(if !on_wall { 0 } else if front.virtual_copy[c] { 2 } else { 1 });
+            let n = if on_wall { front.normals[c] } else { [0.0, 0.0] };
+            normal.extend_from_slice(&[n[0], n[1], 0.0]);
+        }
+    }
+    for p in &front.carried.points {
+        mesh.points.push([p[0], p[1], 0.0]);
+        column.push(-1);
+        level.push(-1);
+        wall_vertex.push(0);
+        normal.extend_from_slice(&[0.0; 3]);
+    }
+    let (mut region, mut layer, mut source, mut marker) = (vec![], vec![], vec![], vec![]);
+    let at = |c: usize, l: usize| point_index(columns, c, l);
+    for s in 0..columns {
+        let (i, j) = (s, front.next(s));
+        for k in 0..=heights.layers {
+            if k == 0 && front.is_virtual(s) {
+                mesh.push_cell(CellType::Triangle, &[at(i, 0), at(j, 1), at(i, 1)]);
+            } else {
+                mesh.push_cell(CellType::Quad, &[at(i, k), at(j, k), at(j, k + 1), at(i, k + 1)]);
+            }
+            region.push(if k < heights.layers { Region::WallLayer.code() } else { Region::Retention.code() });
+            layer.push(k as i32);
+            source.push(s as i32);
+            marker.push(0);
+        }
+    }
+    for s in 0..columns {
+        mesh.push_cell(CellType::Line, &[at(s, 0), at(front.next(s), 0)]);
+        region.push(Region::Wall.code());
+        layer.push(-1);
+        source.push(s as i32);
+        marker.push(front.markers[s]);
+    }
+    let top = heights.layers + 1;
+    for s in 0..columns {
+        mesh.push_cell(CellType::Line, &[at(s, top), at(front.next(s), top)]);
+        region.push(Region::Front.code());
+        layer.push(-1);
+        source.push(s as i32);
+        marker.push(0);
+    }
+    let base = levels * columns;
+    for (n, line) in front.carried.lines.iter().enumerate() {
+        mesh.push_cell(CellType::Line, &[base + line.a, base + line.b]);
+        region.push(line.region);
+        layer.push(-1);
+        source.push((columns + n) as i32);
+        marker.push(line.marker);
+    }
+    let int = |values: Vec<i32>| Array::Int { components: 1, values };
+    mesh.cell_data.insert(names::REGION.into(), int(region));
+    mesh.cell_data.insert(names::LAYER.into(), int(layer));
+    mesh.cell_data.insert(names::SOURCE.into(), int(source));
+    mesh.cell_data.insert(names::MARKER.into(), int(marker));
+    mesh.point_data.insert(names::COLUMN.into(), int(column));
+    mesh.point_data.insert(names::LEVEL.into(), int(level));
+    mesh.point_data.insert(names::WALL_VERTEX.into(), int(wall_vertex));
+    mesh.point_data.insert(names::NORMAL.into(), Array::Float { components: 3, values: normal });
+    mesh.boundary_names = front.boundary_names.clone();
+    mesh.parameters = front.parameters.clone();
+    mesh.parameters.insert(parameter::DIMENSION.into(), 2.0);
+    mesh
+}
+
+/// The segment of the first layer cell with a non-positive corner triangle, if any (guards the
+/// split against rounding; the thick-layer check makes it valid in exact arithmetic).
+fn first_folded_cell(front: &Front, mesh: &Mesh, layers: usize) -> Option<usize> {
+    let cells_per_segment = layers + 1;
+    for s in 0..front.column_count() {
+        for k in 0..cells_per_segment {
+            let cell = mesh.cell(s * cells_per_segment + k);
+            let p = |i: usize| {
+                let q = mesh.points[cell[i % cell.len()]];
+                [q[0], q[1]]
+            };
+            let n = cell.len();
+            if !(0..n).all(|i| orient(p(i), p(i + 1), p(i + 2)) > 0.0) {
+                return Some(s);
+            }
+        }
+    }
+    None
+}

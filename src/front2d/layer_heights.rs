@@ -1,0 +1,133 @@
+//! Layer heights: the k-th regular layer is α·γ^k (k < N), the retention layer β × the layer below
+//! it (the paper, §3.2 "Vertical" and §5.1; DESIGN.md, "Layer heights and eq. 2").
+//!
+//! Without `--layers`, N = ⌊ln(mean wall segment / α) / ln γ⌋ + 1, so the top regular layer is
+//! about as tall as the wall spacing (DESIGN.md).
+//!
+//! `--yplus Y --reynolds Re --chord C` gives α from a flat-plate skin-friction correlation:
+//! Schlichting's empirical formula for the local skin-friction coefficient of a turbulent flat plate,
+//! c_f = (2·log10(Re_x) − 0.65)^(−2.3), valid for Re_x < 10⁹ (H. Schlichting, *Boundary-Layer
+//! Theory*, 7th ed., McGraw-Hill 1979, ch. XXI "Turbulent flow past a flat plate"), taken at
+//! Re_x = Re (x = C), the usual convention of y+ estimators. Then
+//! u_τ = U·√(c_f/2), ν = U·C/Re and α = Y·ν/u_τ = Y·C / (Re·√(c_f/2)).
+
+use super::FrontError;
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LayerHeights {
+    /// α: height of the first layer.
+    pub first_height: f64,
+    /// γ: ratio of neighbouring layers' heights.
+    pub growth: f64,
+    /// N: regular layers (the retention layer is one more).
+    pub layers: usize,
+    /// β: the retention layer's height over the height of the layer below it.
+    pub retention: f64,
+}
+
+/// Most layers we accept (N from the wall spacing with γ close to 1 could ask for absurd counts).
+pub const MAX_LAYERS: usize = 10_000;
+
+impl LayerHeights {
+    pub fn new(first_height: f64, growth: f64, layers: usize, retention: f64) -> Result<LayerHeights, FrontError> {
+        if !(first_height > 0.0 && first_height.is_finite()) {
+            return Err(FrontError::new(format!("first height must be positive, got {first_height}")));
+        }
+        if !(growth > 0.0 && growth.is_finite()) {
+            return Err(FrontError::new(format!("growth must be positive, got {growth}")));
+        }
+        if layers == 0 || layers > MAX_LAYERS {
+            return Err(FrontError::new(format!("layers must be 1..={MAX_LAYERS}, got {layers}")));
+        }
+        if !(retention > 0.0 && retention.is_finite()) {
+            return Err(FrontError::new(format!("retention must be positive, got {retention}")));
+        }
+        Ok(LayerHeights { first_height, growth, layers, retention })
+    }
+
+    /// Height of layer k in 0..=N (N = the retention layer).
+    pub fn layer_height(&self, k: usize) -> f64 {
+        let regular = |k: usize| self.first_height * self.growth.powi(k as i32);
+        if k < self.layers {
+            regular(k)
+        } else {
+            self.retention * regular(self.layers - 1)
+        }
+    }
+
+    /// V_ideal = Σ_{k<N} α·γ^k: the regular layers' total height.
+    pub fn ideal_height(&self) -> f64 {
+        (0..self.layers).map(|k| self.layer_height(k)).sum()
+    }
+
+    /// The regular layers plus the retention layer.
+    pub fn total_height(&self) -> f64 {
+        self.ideal_height() + self.layer_height(self.layers)
+    }
+
+    /// Height of each level 0..=N+1 above the wall (0 at the wall, `total_height` at the top).
+    pub fn level_heights(&self) -> Vec<f64> {
+        let mut z = Vec::with_capacity(self.layers + 2);
+        z.push(0.0);
+        for k in 0..=self.layers {
+            z.push(z[k] + self.layer_height(k));
+        }
+        z
+    }
+
+    /// Level heights as fractions of the total: where a column of total height H is split.
+    pub fn level_fractions(&self) -> Vec<f64> {
+        let z = self.level_heights();
+        let total = z[z.len() - 1];
+        let mut f: Vec<f64> = z.iter().map(|h| h / total).collect();
+        let last = f.len() - 1;
+        f[last] = 1.0;
+        f
+    }
+}
+
+/// N from the wall spacing: ⌊ln(mean segment / α) / ln γ⌋ + 1, at least 1.
+pub fn layers_from_spacing(mean_segment: f64, first_height: f64, growth: f64) -> Result<usize, FrontError> {
+    if !(growth > 1.0) {
+        return Err(FrontError::new(format!(
+            "with growth {growth} the layer count cannot come from the wall spacing: give the layer count"
+        )));
+    }
+    if !(mean_segment > 0.0 && first_height > 0.0) {
+        return Err(FrontError::new("the layer count needs a positive wall spacing and first height"));
+    }
+    let n = ((mean_segment / first_height).ln() / growth.ln()).floor() + 1.0;
+    if n > MAX_LAYERS as f64 {
+        return Err(FrontError::new(format!(
+            "the wall spacing asks for {n} layers (more than {MAX_LAYERS}): give the layer count"
+        )));
+    }
+    Ok(n.max(1.0) as usize)
+}
+
+/// Local skin-friction coefficient of a turbulent flat plate, Schlichting's formula.
+pub fn skin_friction_schlichting(reynolds: f64) -> Result<f64, FrontError> {
+    let base = 2.0 * reynolds.log10() - 0.65;
+    if !(reynolds.is_finite() && base > 0.0) {
+        return Err(FrontError::new(format!("Reynolds number {reynolds} is out of the correlation's range")));
+    }
+    Ok(base.powf(-2.3))
+}
+
+/// First-layer height for a target y+ (see the module documentation).
+pub fn first_height_from_yplus(yplus: f64, reynolds: f64, chord: f64) -> Result<f64, FrontError> {
+    if !(yplus > 0.0 && yplus.is_finite()) {
+        return Err(FrontError::new(format!("y+ must be positive, got {yplus}")));
+    }
+    if !(chord > 0.0 && chord.is_finite()) {
+        return Err(FrontError::new(format!("chord must be positive, got {chord}")));
+    }
+    if !(reynolds >= 1e3) {
+        return Err(FrontError::new(format!("Reynolds number {reynolds} is too low for a turbulent flat-plate correlation")));
+    }
+    if reynolds > 1e9 {
+        return Err(FrontError::new(format!("Reynolds number {reynolds} exceeds the correlation's range (10^9)")));
+    }
+    let cf = skin_friction_schlichting(reynolds)?;
+    Ok(yplus * chord / (reynolds * (0.5 * cf).sqrt()))
+}

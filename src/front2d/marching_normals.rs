@@ -1,0 +1,157 @@
+//! The normals stage (`bl-normals`): walls in, the front out (the paper, §3.1: "marching normals
+//! are defined on each node in PSLG as the average front normal of both edges that share this
+//! node"). Per wall vertex the normalised average of the two adjacent edge normals (into the
+//! fluid, the left of each line); fans of virtual segments at sharp convex corners
+//! ([`super::multiple_normals`]); optional resampling of long segments; the far field carried
+//! along, or a frame made when there is none.
+
+use super::boundary_loops::{check_fluid_side, split_boundaries, Carried, CarriedLine, WallLoop};
+use super::farfield_frame::frame_around;
+use super::front_intersection::{find_wall_crossing, Edge};
+use super::front_layout::Front;
+use super::multiple_normals::{fan_normals, virtual_segment_count, FanOptions};
+use super::vec2::{self, P2};
+use super::FrontError;
+use crate::formats::{Mesh, Region};
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct NormalsOptions {
+    /// Frame size when the input has no far field: K × the walls' largest extent (default 20).
+    pub farfield: f64,
+    /// Split wall segments longer than this (None: keep the input's spacing).
+    pub max_segment: Option<f64>,
+    pub fan: FanOptions,
+}
+
+impl Default for NormalsOptions {
+    fn default() -> NormalsOptions {
+        NormalsOptions { farfield: 20.0, max_segment: None, fan: FanOptions::default() }
+    }
+}
+
+/// One sharp corner that received virtual segments.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FanCorner {
+    pub position: P2,
+    /// Convex turning angle, radians.
+    pub turn: f64,
+    pub virtual_segments: usize,
+}
+
+/// What the normals stage did, for the binary to report.
+#[derive(Clone, Debug, Default)]
+pub struct NormalsReport {
+    pub loops: usize,
+    pub wall_vertices: usize,
+    pub fans: Vec<FanCorner>,
+    /// Whether the frame was made here (the input had no far field).
+    pub frame_made: bool,
+}
+
+/// Signed convex turning angle at `at`: positive where the fluid-side angle exceeds 180° (convex
+/// corner of a body), in (−π, π].
+pub fn turning_angle(before: P2, at: P2, after: P2) -> f64 {
+    -vec2::signed_angle(vec2::sub(at, before), vec2::sub(after, at))
+}
+
+/// The normals stage. See the module documentation.
+pub fn compute_front(walls: &Mesh, options: &NormalsOptions) -> Result<(Mesh, NormalsReport), FrontError> {
+    let (mut loops, mut carried) = split_boundaries(walls)?;
+    if let Some(l) = options.max_segment {
+        if !(l > 0.0) || !l.is_finite() {
+            return Err(FrontError::new(format!("max_segment must be positive, got {l}")));
+        }
+        loops = loops.iter().map(|w| super::wall_resampling::resample_loop(w, l)).collect();
+    }
+    if !(options.fan.fan_step > 0.0) {
+        return Err(FrontError::new("fan_step must be positive"));
+    }
+    check_walls_disjoint(&loops, &carried)?;
+    check_fluid_side(&loops, &carried)?;
+    let mut report = NormalsReport { loops: loops.len(), ..Default::default() };
+    if carried.is_empty() {
+        add_frame(&loops, options.farfield, &mut carried)?;
+        report.frame_made = true;
+    }
+    let mut columns = Vec::with_capacity(loops.len());
+    for wall in &loops {
+        columns.push(loop_columns(wall, &options.fan, &mut report)?);
+    }
+    let mut front = Front::new(columns, carried);
+    front.boundary_names = walls.boundary_names.clone();
+    front.parameters = walls.parameters.clone();
+    report.wall_vertices = front.column_count() - front.virtual_count();
+    Ok((front.to_mesh(), report))
+}
+
+/// Columns of one loop: (position, normal, is virtual copy, marker of the segment starting there).
+fn loop_columns(
+    wall: &WallLoop,
+    fan: &FanOptions,
+    report: &mut NormalsReport,
+) -> Result<Vec<(P2, P2, bool, i32)>, FrontError> {
+    let n = wall.points.len();
+    let mut columns = Vec::with_capacity(n);
+    for i in 0..n {
+        let (before, at, after) = (wall.points[(i + n - 1) % n], wall.points[i], wall.points[(i + 1) % n]);
+        let (Some(t_in), Some(t_out)) = (vec2::unit(vec2::sub(at, before)), vec2::unit(vec2::sub(after, at))) else {
+            return Err(FrontError::new(format!("zero-length wall segment at ({}, {})", at[0], at[1])));
+        };
+        let rotation = vec2::signed_angle(t_in, t_out);
+        let turn = -rotation;
+        if turn.abs() >= std::f64::consts::PI * (1.0 - 1e-12) {
+            return Err(FrontError::new(format!("the wall folds back on itself (a 180° spike) at ({}, {})", at[0], at[1])));
+        }
+        let k = virtual_segment_count(turn, fan);
+        if k > 0 {
+            report.fans.push(FanCorner { position: at, turn, virtual_segments: k });
+        }
+        let normals = fan_normals(vec2::left_normal(t_in), rotation, k);
+        for (m, normal) in normals.into_iter().enumerate() {
+            // The fan's virtual segments carry the marker of the segment that leaves the corner.
+            columns.push((at, normal, m > 0, wall.markers[i]));
+        }
+    }
+    Ok(columns)
+}
+
+/// Walls must not cross each other or the carried boundaries (after resampling too).
+fn check_walls_disjoint(loops: &[WallLoop], carried: &Carried) -> Result<(), FrontError> {
+    let mut points: Vec<P2> = Vec::new();
+    let mut edges = Vec::new();
+    for wall in loops {
+        let start = points.len();
+        let n = wall.points.len();
+        points.extend_from_slice(&wall.points);
+        edges.extend((0..n).map(|i| Edge { a: start + i, b: start + (i + 1) % n }));
+    }
+    let start = points.len();
+    points.extend_from_slice(&carried.points);
+    edges.extend(carried.lines.iter().map(|l| Edge { a: start + l.a, b: start + l.b }));
+    match find_wall_crossing(&points, &edges) {
+        Some((p, q)) => Err(FrontError::new(format!(
+            "boundary lines cross or touch near ({}, {}) and ({}, {})",
+            points[edges[p].a][0], points[edges[p].a][1], points[edges[q].a][0], points[edges[q].a][1]
+        ))),
+        None => Ok(()),
+    }
+}
+
+fn add_frame(loops: &[WallLoop], k: f64, carried: &mut Carried) -> Result<(), FrontError> {
+    let mut min = [f64::INFINITY; 2];
+    let mut max = [f64::NEG_INFINITY; 2];
+    for p in loops.iter().flat_map(|w| &w.points) {
+        for d in 0..2 {
+            min[d] = min[d].min(p[d]);
+            max[d] = max[d].max(p[d]);
+        }
+    }
+    let frame = frame_around(min, max, k)
+        .ok_or_else(|| FrontError::new(format!("cannot make a far-field frame (farfield {k} must exceed 1)")))?;
+    let n = frame.len();
+    carried.points = frame;
+    carried.lines = (0..n)
+        .map(|i| CarriedLine { a: i, b: (i + 1) % n, region: Region::FarField.code(), marker: 2 })
+        .collect();
+    Ok(())
+}
