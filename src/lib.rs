@@ -10,3 +10,4 @@ pub mod adaptive_height;
 pub mod layer_stack;
 pub mod quality;
 pub mod solver;
+pub mod front2d;
