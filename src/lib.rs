@@ -5,3 +5,7 @@
 //! `bin/`.
 
 pub use blmesh_formats as formats;
+
+pub mod air_mesh_2d;
+pub mod cdt_2d;
+pub mod mesh_cells;
