@@ -11,3 +11,6 @@ pub mod layer_stack;
 pub mod quality;
 pub mod solver;
 pub mod front2d;
+pub mod air_mesh_2d;
+pub mod cdt_2d;
+pub mod mesh_cells;
