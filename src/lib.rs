@@ -14,3 +14,4 @@ pub mod front2d;
 pub mod air_mesh_2d;
 pub mod cdt_2d;
 pub mod mesh_cells;
+pub mod layer_iteration;

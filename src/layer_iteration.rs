@@ -1,0 +1,580 @@
+//! The rigid-mapping iteration of a 2D layered mesh (paper §4, DESIGN.md "Math" and "Decisions"):
+//! the layers and the air mesh form one [`RigidMappingProblem`]; each iteration
+//!
+//! 1. adapts every wall segment's target column height by eq. 2 (first height kept, the growth
+//!    ratio solved for — [`crate::adaptive_height`]) and re-derives the target widths at the new
+//!    heights from the width profile bl-target gave,
+//! 2. resets the air simplices' rest shapes to their current shapes and weighs each air simplex
+//!    η·E_layers/|F_A| (scaffold-mapping style, so the air matters whatever the mesh size),
+//! 3. runs one local/global step with the flip-free line search,
+//! 4. rebuilds the air mesh (CDT of the fronts and the frame at the current positions) when its
+//!    worst triangle has degraded, which redoes the symbolic factorisation.
+//!
+//! Fixed: the wall vertices (level 0) and the frame; every other layer point moves.
+
+use crate::adaptive_height::{adapted_total_height, LayerSpec};
+use crate::air_mesh_2d::{air_quality, air_triangles, AirMeshError, AirTopology};
+use crate::formats::{names, parameter, Array, CellType, Mesh, Region};
+use crate::layer_stack::{layer_stacks, LayerStacks};
+use crate::mesh_cells::{self, CellTags};
+use crate::quality::cell_split::QUAD_CORNER_TRIANGLES;
+use crate::solver::rigid_mapping::rest_inverse_from_points;
+use crate::solver::{IterationReport, Mat, RigidMappingProblem, SolverError, SolverOptions};
+use std::fmt;
+use std::time::Instant;
+
+/// How the layer simplices are weighted in the energy.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LayerWeighting {
+    /// Every simplex counts equally (the paper, §4.2.1).
+    Unweighted,
+    /// The authors' code: (Â^0.3 + Â^−0.3)/2 of the target area normalised by its mean.
+    AreaPower,
+}
+
+/// Tunables of the iteration (bl-iterate's flags).
+#[derive(Clone, Debug, PartialEq)]
+pub struct IterateOptions {
+    pub max_iterations: usize,
+    /// Stop when the relative energy decrease averaged over the last 10 iterations is below this.
+    pub tolerance: f64,
+    /// η: the air mesh weighs η × the layer energy in total.
+    pub air_weight: f64,
+    /// Eq. 2 on (the target height follows the current height) or off (static ideal target).
+    pub adapt_heights: bool,
+    /// Rebuild the air mesh when its worst shape quality falls below this fraction of its value
+    /// right after the last rebuild.
+    pub air_rebuild_ratio: f64,
+    pub layer_weighting: LayerWeighting,
+    pub solver: SolverOptions,
+}
+
+impl Default for IterateOptions {
+    fn default() -> Self {
+        IterateOptions {
+            max_iterations: 1000,
+            tolerance: 1e-4,
+            air_weight: 1e-3,
+            adapt_heights: true,
+            air_rebuild_ratio: 0.5,
+            layer_weighting: LayerWeighting::Unweighted,
+            solver: SolverOptions::default(),
+        }
+    }
+}
+
+/// Window of the convergence test (iterations).
+pub const CONVERGENCE_WINDOW: usize = 10;
+
+/// One iteration, as printed on stderr and written to the `--log` CSV.
+#[derive(Clone, Debug, PartialEq)]
+pub struct IterationRecord {
+    pub iteration: usize,
+    /// Total energy (layers + weighted air) after the step, with this iteration's targets.
+    pub energy: f64,
+    /// Layer energy after the step.
+    pub layer_energy: f64,
+    pub relative_decrease: f64,
+    pub step: f64,
+    pub max_step: f64,
+    /// Smallest det J (current area / target area) over the layer simplices.
+    pub worst_layer_ratio: f64,
+    /// Column heights (top of the regular layers) / ideal: min and median over the segments.
+    pub min_height_ratio: f64,
+    pub median_height_ratio: f64,
+    /// Non-positive simplices after the step (the guarantee: always 0).
+    pub non_positive: usize,
+    pub air_triangles: usize,
+    pub air_rebuilt: bool,
+    pub seconds_local: f64,
+    pub seconds_assembly: f64,
+    pub seconds_factorization: f64,
+    pub seconds_solve: f64,
+    pub seconds_line_search: f64,
+    /// Target update, air weights and rebuild decisions: the driver's own share.
+    pub seconds_driver: f64,
+    pub seconds_total: f64,
+}
+
+impl IterationRecord {
+    pub const CSV_HEADER: &'static str = "iteration,energy,layer_energy,relative_decrease,step,max_step,worst_layer_ratio,min_height_ratio,median_height_ratio,non_positive,air_triangles,air_rebuilt,seconds_local,seconds_assembly,seconds_factorization,seconds_solve,seconds_line_search,seconds_driver,seconds_total";
+
+    pub fn csv_row(&self) -> String {
+        format!(
+            "{},{:e},{:e},{:e},{:e},{:e},{:e},{:.6},{:.6},{},{},{},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6}",
+            self.iteration,
+            self.energy,
+            self.layer_energy,
+            self.relative_decrease,
+            self.step,
+            self.max_step,
+            self.worst_layer_ratio,
+            self.min_height_ratio,
+            self.median_height_ratio,
+            self.non_positive,
+            self.air_triangles,
+            self.air_rebuilt as u8,
+            self.seconds_local,
+            self.seconds_assembly,
+            self.seconds_factorization,
+            self.seconds_solve,
+            self.seconds_line_search,
+            self.seconds_driver,
+            self.seconds_total
+        )
+    }
+}
+
+/// The iterated mesh and how it got there.
+#[derive(Clone, Debug)]
+pub struct IterateOutcome {
+    pub mesh: Mesh,
+    pub history: Vec<IterationRecord>,
+    pub converged: bool,
+    /// Segments whose final target column was lower than N·α, so the first height was scaled.
+    pub segments_with_scaled_first_height: usize,
+    pub air_rebuilds: usize,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub enum IterateError {
+    /// The input lacks what this stage needs (exit 2).
+    BadInput(String),
+    /// The solver failed (exit 1); the positivity guarantee is among these.
+    Solver(SolverError),
+    Air(AirMeshError),
+}
+
+impl fmt::Display for IterateError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            IterateError::BadInput(m) => f.write_str(m),
+            IterateError::Solver(e) => write!(f, "{e}"),
+            IterateError::Air(e) => write!(f, "{e}"),
+        }
+    }
+}
+
+impl std::error::Error for IterateError {}
+
+impl From<SolverError> for IterateError {
+    fn from(e: SolverError) -> Self {
+        IterateError::Solver(e)
+    }
+}
+
+/// The target of one layer simplex: which column cell it belongs to and which corner triangle.
+#[derive(Clone, Copy, Debug)]
+struct LayerSimplex {
+    stack: usize,
+    layer: usize,
+    /// Quad vertex positions used (indices into the trapezoid corners), or the 3 triangle corners.
+    corners: [usize; 3],
+    triangle_cell: bool,
+}
+
+/// Width of a column's target as a function of height above the wall: piecewise linear through
+/// the widths bl-target gave at its level heights.
+#[derive(Clone, Debug)]
+struct WidthProfile {
+    heights: Vec<f64>,
+    widths: Vec<f64>,
+}
+
+impl WidthProfile {
+    fn at(&self, z: f64) -> f64 {
+        let h = &self.heights;
+        let w = &self.widths;
+        let n = h.len();
+        let k = match h.iter().position(|&hk| hk > z) {
+            Some(0) => 1,
+            Some(k) => k,
+            None => n - 1,
+        };
+        let (z0, z1, w0, w1) = (h[k - 1], h[k], w[k - 1], w[k]);
+        let t = if z1 > z0 { (z - z0) / (z1 - z0) } else { 0.0 };
+        (w0 + t * (w1 - w0)).max(0.0)
+    }
+}
+
+/// Runs the iteration to convergence (or `max_iterations`), calling `on_iteration` after each.
+pub fn iterate_layers(
+    input: &Mesh,
+    options: &IterateOptions,
+    on_iteration: &mut dyn FnMut(&IterationRecord),
+) -> Result<IterateOutcome, IterateError> {
+    let bad = |m: String| IterateError::BadInput(m);
+    if input.dimension != 2 {
+        return Err(bad(format!("bl-iterate handles 2D meshes, this one has dimension {}", input.dimension)));
+    }
+    let spec = layer_spec(input)?;
+    let stacks = layer_stacks(input).map_err(bad)?;
+    if stacks.regular_layers != spec.layers {
+        return Err(bad(format!(
+            "the mesh has {} regular layers but its parameters say {}",
+            stacks.regular_layers, spec.layers
+        )));
+    }
+    let profiles = width_profiles(input, &stacks)?;
+    let regions = mesh_cells::cell_regions(input).map_err(bad)?;
+    let topology = AirTopology::from_mesh(input).map_err(IterateError::Air)?;
+
+    let mut x: Vec<[f64; 2]> = input.points.iter().map(|p| [p[0], p[1]]).collect();
+    let layer_simplices = layer_simplices(input, &stacks);
+    let layer_vertex_ids: Vec<[usize; 3]> = layer_simplices
+        .iter()
+        .map(|s| {
+            let cell = input.cell(stacks.stacks[s.stack].cells[s.layer]);
+            s.corners.map(|c| cell[c])
+        })
+        .collect();
+    let mut air: Vec<[usize; 3]> = (0..input.cell_count())
+        .filter(|&c| regions[c] == Some(Region::Air) && input.cell_types[c] == CellType::Triangle)
+        .map(|c| {
+            let v = input.cell(c);
+            [v[0], v[1], v[2]]
+        })
+        .collect();
+    if air.is_empty() {
+        return Err(bad("the mesh has no air triangles (run bl-airmesh first)".into()));
+    }
+    let fixed = fixed_vertices(input, &regions, &layer_vertex_ids, &air)?;
+
+    let ideal_total = spec.ideal_total_height();
+    let mut heights = initial_heights(input, &stacks)?;
+    let base_weights = layer_weights(&layer_simplices, &heights, &profiles, options.layer_weighting);
+    let mut problem = build_problem(&layer_vertex_ids, &air, &layer_simplices, &heights, &profiles, &base_weights, &x, &fixed, options)?;
+    let mut quality_after_rebuild = air_quality(&x, &air).min_shape;
+    let mut history: Vec<IterationRecord> = Vec::new();
+    let mut converged = false;
+    let mut air_rebuilds = 0;
+    let mut scaled = 0;
+    let n_layer = layer_simplices.len();
+
+    for iteration in 1..=options.max_iterations {
+        let started = Instant::now();
+        // 1. targets: eq. 2 per column, widths from the profile at the new heights
+        if options.adapt_heights {
+            scaled = 0;
+            for (s, stack) in stacks.stacks.iter().enumerate() {
+                let current = column_height(input, &x, stack, spec.layers);
+                let (h, was_scaled) = spec.heights_for_total(adapted_total_height(current, ideal_total));
+                scaled += was_scaled as usize;
+                heights[s] = h;
+            }
+            for (f, s) in layer_simplices.iter().enumerate() {
+                let rest = rest_triangle(s, &heights[s.stack], &profiles[s.stack]);
+                problem.set_rest_shape(f, &rest)?;
+            }
+        }
+        // 2. air: rest shape = current shape, weight relative to the layer energy
+        let air_simplices: Vec<usize> = (n_layer..n_layer + air.len()).collect();
+        problem.reset_rest_shapes_to_current(&air_simplices, &x)?;
+        let layer_energy = problem.energy_of(&x, 0..n_layer);
+        let air_each = options.air_weight * layer_energy / air.len() as f64;
+        for &f in &air_simplices {
+            problem.set_weight(f, air_each)?;
+        }
+        let driver_seconds = started.elapsed().as_secs_f64();
+        // 3. one local/global step with the flip-free line search
+        let report: IterationReport = problem.iterate(&mut x)?;
+        if report.non_positive != 0 {
+            return Err(SolverError::PositivityViolated { count: report.non_positive }.into());
+        }
+        // 4. rebuild the air mesh when it has degraded
+        let rebuild_start = Instant::now();
+        let quality = air_quality(&x, &air);
+        let mut air_rebuilt = false;
+        if quality.min_shape < options.air_rebuild_ratio * quality_after_rebuild {
+            air = air_triangles(&x, &topology).map_err(IterateError::Air)?;
+            problem = build_problem(&layer_vertex_ids, &air, &layer_simplices, &heights, &profiles, &base_weights, &x, &fixed, options)?;
+            quality_after_rebuild = air_quality(&x, &air).min_shape;
+            air_rebuilt = true;
+            air_rebuilds += 1;
+        }
+        let (min_ratio, median_ratio) = height_ratios(input, &x, &stacks, spec.layers, ideal_total);
+        let t = &report.timings;
+        let record = IterationRecord {
+            iteration,
+            energy: report.energy_after,
+            layer_energy: problem.energy_of(&x, 0..n_layer),
+            relative_decrease: report.relative_decrease(),
+            step: report.step,
+            max_step: report.max_step,
+            worst_layer_ratio: worst_layer_ratio(&layer_vertex_ids, &layer_simplices, &heights, &profiles, &x),
+            min_height_ratio: min_ratio,
+            median_height_ratio: median_ratio,
+            non_positive: report.non_positive,
+            air_triangles: air.len(),
+            air_rebuilt,
+            seconds_local: t.local_step,
+            seconds_assembly: t.assembly,
+            seconds_factorization: t.factorization,
+            seconds_solve: t.solve,
+            seconds_line_search: t.line_search,
+            seconds_driver: driver_seconds + rebuild_start.elapsed().as_secs_f64(),
+            seconds_total: started.elapsed().as_secs_f64(),
+        };
+        on_iteration(&record);
+        history.push(record);
+        if history.len() >= CONVERGENCE_WINDOW {
+            let window = &history[history.len() - CONVERGENCE_WINDOW..];
+            let mean = window.iter().map(|r| r.relative_decrease).sum::<f64>() / CONVERGENCE_WINDOW as f64;
+            if mean < options.tolerance {
+                converged = true;
+                break;
+            }
+        }
+    }
+
+    let mesh = output_mesh(input, &x, &air, &stacks, &heights, &profiles, &history)?;
+    Ok(IterateOutcome { mesh, history, converged, segments_with_scaled_first_height: scaled, air_rebuilds })
+}
+
+fn layer_spec(mesh: &Mesh) -> Result<LayerSpec, IterateError> {
+    let get = |key: &str| {
+        mesh.parameters.get(key).copied().ok_or_else(|| {
+            IterateError::BadInput(format!("parameter '{key}' missing (run bl-initial first)"))
+        })
+    };
+    let layers = get(parameter::LAYERS)?;
+    let spec = LayerSpec {
+        first_height: get(parameter::FIRST_HEIGHT)?,
+        growth: get(parameter::GROWTH)?,
+        layers: layers as usize,
+        retention: get(parameter::RETENTION)?,
+    };
+    if !(spec.first_height > 0.0) || !(spec.growth >= 1.0) || !(layers >= 1.0) || layers.fract() != 0.0 || !(spec.retention > 0.0) {
+        return Err(IterateError::BadInput(format!(
+            "bad layer parameters: first height {}, growth {}, layers {}, retention {}",
+            spec.first_height, spec.growth, layers, spec.retention
+        )));
+    }
+    Ok(spec)
+}
+
+/// The target heights bl-target stored, per stack and layer (N + 1 values).
+fn initial_heights(mesh: &Mesh, stacks: &LayerStacks) -> Result<Vec<Vec<f64>>, IterateError> {
+    let h = mesh.cell_float(names::TARGET_HEIGHT).ok_or_else(|| {
+        IterateError::BadInput("no 'target_height' cell array (run bl-target first)".into())
+    })?;
+    Ok(stacks.stacks.iter().map(|s| s.cells.iter().map(|&c| h[c]).collect()).collect())
+}
+
+/// Each column's width profile w(z) from bl-target's widths and heights.
+fn width_profiles(mesh: &Mesh, stacks: &LayerStacks) -> Result<Vec<WidthProfile>, IterateError> {
+    let w = mesh.cell_float(names::TARGET_WIDTH).ok_or_else(|| {
+        IterateError::BadInput("no 'target_width' cell array (run bl-target first)".into())
+    })?;
+    let h = mesh.cell_float(names::TARGET_HEIGHT).ok_or_else(|| {
+        IterateError::BadInput("no 'target_height' cell array (run bl-target first)".into())
+    })?;
+    let mut profiles = Vec::with_capacity(stacks.stacks.len());
+    for stack in &stacks.stacks {
+        let mut heights = vec![0.0];
+        let mut widths = vec![w[2 * stack.cells[0]]];
+        for &c in &stack.cells {
+            let (bottom, top, height) = (w[2 * c], w[2 * c + 1], h[c]);
+            if !(height > 0.0) || !(bottom >= 0.0) || !(top > 0.0) || !height.is_finite() || !top.is_finite() {
+                return Err(IterateError::BadInput(format!(
+                    "cell {c} has target width ({bottom}, {top}) and height {height}"
+                )));
+            }
+            // where neighbouring cells disagree on the shared level, take the mean
+            let last = widths.len() - 1;
+            widths[last] = 0.5 * (widths[last] + bottom);
+            heights.push(heights[last] + height);
+            widths.push(top);
+        }
+        profiles.push(WidthProfile { heights, widths });
+    }
+    Ok(profiles)
+}
+
+/// The corner triangles of every layer cell: 4 per quad (both diagonal splits), 1 per virtual
+/// segment's first-layer triangle.
+fn layer_simplices(mesh: &Mesh, stacks: &LayerStacks) -> Vec<LayerSimplex> {
+    let mut out = Vec::new();
+    for (s, stack) in stacks.stacks.iter().enumerate() {
+        for (k, &c) in stack.cells.iter().enumerate() {
+            match mesh.cell_types[c] {
+                CellType::Triangle => {
+                    out.push(LayerSimplex { stack: s, layer: k, corners: [0, 1, 2], triangle_cell: true })
+                }
+                _ => {
+                    for corners in QUAD_CORNER_TRIANGLES {
+                        out.push(LayerSimplex { stack: s, layer: k, corners, triangle_cell: false });
+                    }
+                }
+            }
+        }
+    }
+    out
+}
+
+/// Rest coordinates of a layer simplex: the cell's target trapezoid (bottom width centred on the
+/// origin, top width at height h), restricted to the simplex's corners.
+fn rest_triangle(s: &LayerSimplex, heights: &[f64], profile: &WidthProfile) -> [[f64; 2]; 3] {
+    let z0: f64 = heights[..s.layer].iter().sum();
+    let h = heights[s.layer];
+    let top = profile.at(z0 + h);
+    if s.triangle_cell {
+        // (i_0, j_1, i_1): apex on the wall, the top edge from i_1 (left) to j_1 (right)
+        return [[0.0, 0.0], [0.5 * top, h], [-0.5 * top, h]];
+    }
+    let bottom = profile.at(z0);
+    let corners = [[-0.5 * bottom, 0.0], [0.5 * bottom, 0.0], [0.5 * top, h], [-0.5 * top, h]];
+    s.corners.map(|c| corners[c])
+}
+
+fn layer_weights(
+    simplices: &[LayerSimplex],
+    heights: &[Vec<f64>],
+    profiles: &[WidthProfile],
+    weighting: LayerWeighting,
+) -> Vec<f64> {
+    match weighting {
+        LayerWeighting::Unweighted => vec![1.0; simplices.len()],
+        LayerWeighting::AreaPower => {
+            let areas: Vec<f64> = simplices
+                .iter()
+                .map(|s| {
+                    let [a, b, c] = rest_triangle(s, &heights[s.stack], &profiles[s.stack]);
+                    0.5 * ((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]))
+                })
+                .collect();
+            let mean = areas.iter().sum::<f64>() / areas.len() as f64;
+            areas.iter().map(|a| ((a / mean).powf(0.3) + (a / mean).powf(-0.3)) / 2.0).collect()
+        }
+    }
+}
+
+/// Wall vertices (level 0), frame vertices and points no simplex uses are fixed.
+fn fixed_vertices(
+    mesh: &Mesh,
+    regions: &[Option<Region>],
+    layer: &[[usize; 3]],
+    air: &[[usize; 3]],
+) -> Result<Vec<bool>, IterateError> {
+    let level = mesh
+        .point_int(names::LEVEL)
+        .ok_or_else(|| IterateError::BadInput("no 'level' point array (run bl-initial first)".into()))?;
+    let mut used = vec![false; mesh.point_count()];
+    for t in layer.iter().chain(air) {
+        for &v in t {
+            used[v] = true;
+        }
+    }
+    let mut fixed: Vec<bool> = (0..mesh.point_count()).map(|p| level[p] == 0 || !used[p]).collect();
+    for c in 0..mesh.cell_count() {
+        if matches!(regions[c], Some(Region::FarField | Region::Boundary | Region::Wall)) {
+            for &v in mesh.cell(c) {
+                fixed[v] = true;
+            }
+        }
+    }
+    Ok(fixed)
+}
+
+#[allow(clippy::too_many_arguments)]
+fn build_problem(
+    layer_ids: &[[usize; 3]],
+    air: &[[usize; 3]],
+    layer_simplices: &[LayerSimplex],
+    heights: &[Vec<f64>],
+    profiles: &[WidthProfile],
+    base_weights: &[f64],
+    x: &[[f64; 2]],
+    fixed: &[bool],
+    options: &IterateOptions,
+) -> Result<RigidMappingProblem<2>, IterateError> {
+    let mut simplices: Vec<[usize; 3]> = layer_ids.to_vec();
+    simplices.extend_from_slice(air);
+    let mut rest: Vec<Mat<2>> = Vec::with_capacity(simplices.len());
+    for (f, s) in layer_simplices.iter().enumerate() {
+        let r = rest_triangle(s, &heights[s.stack], &profiles[s.stack]);
+        rest.push(rest_inverse_from_points(&r).ok_or_else(|| {
+            IterateError::BadInput(format!("layer simplex {f} has a degenerate target"))
+        })?);
+    }
+    for (a, t) in air.iter().enumerate() {
+        let r = t.map(|v| x[v]);
+        rest.push(rest_inverse_from_points(&r).ok_or_else(|| {
+            IterateError::Air(AirMeshError::Inverted { triangle: air[a] })
+        })?);
+    }
+    let mut weights = base_weights.to_vec();
+    weights.extend(std::iter::repeat_n(0.0, air.len()));
+    Ok(RigidMappingProblem::new(&simplices, rest, weights, fixed.to_vec(), options.solver)?)
+}
+
+/// V_current of eq. 2: mean distance from the segment's wall vertices to the top of its regular
+/// layers (level N).
+fn column_height(mesh: &Mesh, x: &[[f64; 2]], stack: &crate::layer_stack::Stack, layers: usize) -> f64 {
+    let (wall, top) = stack.wall_and_top(mesh, layers - 1);
+    let d = |a: usize, b: usize| ((x[a][0] - x[b][0]).powi(2) + (x[a][1] - x[b][1]).powi(2)).sqrt();
+    0.5 * (d(wall[0], top[0]) + d(wall[1], top[1]))
+}
+
+fn height_ratios(mesh: &Mesh, x: &[[f64; 2]], stacks: &LayerStacks, layers: usize, ideal: f64) -> (f64, f64) {
+    let mut r: Vec<f64> = stacks.stacks.iter().map(|s| column_height(mesh, x, s, layers) / ideal).collect();
+    r.sort_by(f64::total_cmp);
+    (r[0], r[r.len() / 2])
+}
+
+/// Smallest det J = current area / target area over the layer simplices.
+fn worst_layer_ratio(
+    ids: &[[usize; 3]],
+    simplices: &[LayerSimplex],
+    heights: &[Vec<f64>],
+    profiles: &[WidthProfile],
+    x: &[[f64; 2]],
+) -> f64 {
+    let area = |[a, b, c]: [[f64; 2]; 3]| (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
+    ids.iter()
+        .zip(simplices)
+        .map(|(t, s)| area(t.map(|v| x[v])) / area(rest_triangle(s, &heights[s.stack], &profiles[s.stack])))
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// The input with the iterated positions, the final air mesh and the final targets.
+fn output_mesh(
+    input: &Mesh,
+    x: &[[f64; 2]],
+    air: &[[usize; 3]],
+    stacks: &LayerStacks,
+    heights: &[Vec<f64>],
+    profiles: &[WidthProfile],
+    history: &[IterationRecord],
+) -> Result<Mesh, IterateError> {
+    let mut mesh = input.clone();
+    for (p, q) in mesh.points.iter_mut().zip(x) {
+        *p = [q[0], q[1], 0.0];
+    }
+    if let (Some(w), Some(h)) = (mesh.cell_float(names::TARGET_WIDTH), mesh.cell_float(names::TARGET_HEIGHT)) {
+        let (mut w, mut h) = (w.to_vec(), h.to_vec());
+        for (s, stack) in stacks.stacks.iter().enumerate() {
+            let mut z = 0.0;
+            for (k, &c) in stack.cells.iter().enumerate() {
+                let hk = heights[s][k];
+                w[2 * c] = if mesh.cell_types[c] == CellType::Triangle { 0.0 } else { profiles[s].at(z) };
+                w[2 * c + 1] = profiles[s].at(z + hk);
+                h[c] = hk;
+                z += hk;
+            }
+        }
+        mesh.cell_data.insert(names::TARGET_WIDTH.into(), Array::Float { components: 2, values: w });
+        mesh.cell_data.insert(names::TARGET_HEIGHT.into(), Array::Float { components: 1, values: h });
+    }
+    let regions = mesh_cells::cell_regions(&mesh).map_err(IterateError::BadInput)?;
+    mesh_cells::retain_cells(&mut mesh, |c| regions[c] != Some(Region::Air));
+    for t in air {
+        mesh_cells::push_tagged_cell(&mut mesh, CellType::Triangle, t, CellTags::volume(Region::Air));
+    }
+    let done = mesh.parameters.get(parameter::ITERATION).copied().unwrap_or(0.0);
+    mesh.parameters.insert(parameter::ITERATION.into(), done + history.len() as f64);
+    if let Some(last) = history.last() {
+        mesh.parameters.insert(parameter::ENERGY.into(), last.energy);
+    }
+    Ok(mesh)
+}
