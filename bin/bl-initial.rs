@@ -1,22 +1,96 @@
-//! bl-initial: the thin initial layer mesh along the normals.
+//! bl-initial: the thin initial layer mesh along the marching normals, halved until valid.
+//!
+//! `bl-initial FRONT [-o initial.vtu] --first-height H --growth R [--layers N] [--retention B]
+//! [--initial-height H_ALL]`, or `--yplus Y --reynolds RE --chord C` instead of `--first-height`.
 
 mod common;
 
+use blmesh::formats::parameter;
+use blmesh::front2d::{build_initial_mesh, first_height_from_yplus, InitialOptions};
 use clap::Parser;
+use common::{resolve_parameter, Log, StageError};
 use std::process::ExitCode;
 
-/// the thin initial layer mesh along the normals.
+/// The thin initial layer mesh: one layer along the normals, halved while it folds or intersects,
+/// then split into N layers + the retention layer.
 #[derive(Parser, Debug)]
 #[command(name = "bl-initial", version)]
 struct Args {
     #[command(flatten)]
     io: common::IoArgs,
+    /// First-layer height α
+    #[arg(long, value_name = "H", conflicts_with = "yplus")]
+    first_height: Option<f64>,
+    /// Growth ratio γ between neighbouring layers [default: 1.2]
+    #[arg(long, value_name = "R")]
+    growth: Option<f64>,
+    /// Regular layers N (the retention layer is one more) [default: from the wall spacing]
+    #[arg(long, value_name = "N")]
+    layers: Option<usize>,
+    /// Retention layer height over the layer below it, β [default: 1]
+    #[arg(long, value_name = "BETA")]
+    retention: Option<f64>,
+    /// Start the halving at this total height instead of the ideal one
+    #[arg(long, value_name = "H_ALL")]
+    initial_height: Option<f64>,
+    /// Target y+ of the first layer (with --reynolds and --chord; Schlichting's flat-plate c_f)
+    #[arg(long, value_name = "Y", requires_all = ["reynolds", "chord"])]
+    yplus: Option<f64>,
+    /// Reynolds number based on the chord
+    #[arg(long, value_name = "RE", requires = "yplus")]
+    reynolds: Option<f64>,
+    /// Reference length of the Reynolds number, in input units
+    #[arg(long, value_name = "C", requires = "yplus")]
+    chord: Option<f64>,
 }
 
 fn main() -> ExitCode {
     let args = Args::parse();
-    common::run("bl-initial", || {
-        let _ = &args.io;
-        common::not_built_yet("bl-initial", 3)
-    })
+    common::run("bl-initial", || stage(&args))
+}
+
+fn stage(args: &Args) -> Result<(), StageError> {
+    let log = Log { program: "bl-initial", quiet: args.io.quiet };
+    args.io.check_output()?;
+    let input = args.io.read_single()?;
+    let mut mesh = input.mesh;
+    let first_flag = match (args.yplus, args.reynolds, args.chord) {
+        (Some(y), Some(re), Some(c)) => {
+            let h = first_height_from_yplus(y, re, c).map_err(|e| StageError::usage(e))?;
+            log.info(format!("first height {h:.6e} for y+ {y} at Re {re:e}, chord {c} (Schlichting flat-plate c_f)"));
+            Some(h)
+        }
+        _ => args.first_height,
+    };
+    let first_height = resolve_parameter(log, &mut mesh, parameter::FIRST_HEIGHT, first_flag)
+        .ok_or_else(|| StageError::usage("give --first-height H (or --yplus Y --reynolds RE --chord C)"))?;
+    let growth = resolve_parameter(log, &mut mesh, parameter::GROWTH, args.growth).unwrap_or(1.2);
+    let retention = resolve_parameter(log, &mut mesh, parameter::RETENTION, args.retention).unwrap_or(1.0);
+    let layers = resolve_parameter(log, &mut mesh, parameter::LAYERS, args.layers.map(|n| n as f64));
+    let mut options = InitialOptions::new(first_height, growth);
+    options.retention = retention;
+    options.layers = layers.map(|n| n as usize);
+    options.initial_height = args.initial_height;
+    let (initial, report) = build_initial_mesh(&mesh, &options).map_err(|e| {
+        if e.failed {
+            StageError::failed_on(&input.name, e)
+        } else {
+            StageError::input(&input.name, e)
+        }
+    })?;
+    let n = report.heights.layers;
+    if report.layers_from_spacing {
+        log.info(format!("{n} layers from the wall spacing"));
+    }
+    for h in &report.halvings {
+        log.info(format!("height {:.6e} rejected: {}; halving", h.rejected_height, h.defect));
+    }
+    log.info(format!(
+        "{n} + 1 layers, initial height {:.6e} after {} halving{} (ideal total {:.6e})",
+        report.initial_height,
+        report.halvings.len(),
+        if report.halvings.len() == 1 { "" } else { "s" },
+        report.heights.total_height()
+    ));
+    args.io.write_mesh(&initial)
 }

@@ -1,22 +1,66 @@
 //! bl-normals: marching normals (and virtual fan segments) on the walls.
+//!
+//! `bl-normals WALLS [-o front.vtu] [--farfield K] [--max-segment L] [--fan-angle DEG] [--fan-step DEG]`
 
 mod common;
 
+use blmesh::front2d::{compute_front, FanOptions, NormalsOptions};
 use clap::Parser;
+use common::{Log, StageError};
 use std::process::ExitCode;
 
-/// marching normals (and virtual fan segments) on the walls.
+/// Marching normals (and virtual fan segments at sharp convex corners) on the walls.
 #[derive(Parser, Debug)]
 #[command(name = "bl-normals", version)]
 struct Args {
     #[command(flatten)]
     io: common::IoArgs,
+    /// When the input has no far field: make a square frame K × the walls' largest extent [default: 20]
+    #[arg(long, value_name = "K")]
+    farfield: Option<f64>,
+    /// Split wall segments longer than L (input units)
+    #[arg(long, value_name = "L")]
+    max_segment: Option<f64>,
+    /// Smallest convex turning angle (degrees) that gets extra normals
+    #[arg(long, value_name = "DEG", default_value_t = 60.0)]
+    fan_angle: f64,
+    /// Largest angle (degrees) between neighbouring normals of a fan
+    #[arg(long, value_name = "DEG", default_value_t = 45.0)]
+    fan_step: f64,
 }
 
 fn main() -> ExitCode {
     let args = Args::parse();
-    common::run("bl-normals", || {
-        let _ = &args.io;
-        common::not_built_yet("bl-normals", 3)
-    })
+    common::run("bl-normals", || stage(&args))
+}
+
+fn stage(args: &Args) -> Result<(), StageError> {
+    let log = Log { program: "bl-normals", quiet: args.io.quiet };
+    if !(args.fan_step > 0.0) {
+        return Err(StageError::usage("--fan-step must be positive"));
+    }
+    args.io.check_output()?;
+    let input = args.io.read_single()?;
+    let options = NormalsOptions {
+        farfield: args.farfield.unwrap_or(20.0),
+        max_segment: args.max_segment,
+        fan: FanOptions { fan_angle: args.fan_angle.to_radians(), fan_step: args.fan_step.to_radians() },
+    };
+    let (front, report) = compute_front(&input.mesh, &options).map_err(|e| StageError::input(&input.name, e))?;
+    let virtual_segments: usize = report.fans.iter().map(|f| f.virtual_segments).sum();
+    let turns = report.fans.iter().map(|f| f.turn.to_degrees());
+    let (lo, hi) = turns.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), t| (lo.min(t), hi.max(t)));
+    log.info(format!(
+        "{} wall loops, {} wall vertices, {virtual_segments} virtual segments at {} corners{}",
+        report.loops,
+        report.wall_vertices,
+        report.fans.len(),
+        if report.fans.is_empty() { String::new() } else { format!(" (turning {lo:.1}° to {hi:.1}°)") }
+    ));
+    if report.frame_made {
+        log.info(format!("no far field in the input: made a frame {} × the walls' extent", options.farfield));
+    } else if args.farfield.is_some() {
+        log.info("the input has a far field: --farfield ignored");
+    }
+    args.io.write_mesh(&front)
 }

@@ -98,7 +98,7 @@ pub fn build_initial_from_front(front: &Front, options: &InitialOptions) -> Resu
             Some(defect) => {
                 halvings.push(Halving { rejected_height: height, defect });
                 if halvings.len() >= options.max_halvings {
-                    return Err(FrontError::new(format!(
+                    return Err(FrontError::failed(format!(
                         "no valid initial layer after {} halvings (down to {height:.3e}): {defect}",
                         halvings.len()
                     )));

@@ -10,7 +10,10 @@
 //!   column's marching normal at each end (positive where the front lengthens, i.e. convex; with a
 //!   plain average normal φ = θ/2 of the turning angle θ, so this is H⁰ + z·(θ_a + θ_b)/2), floored
 //!   at `min_width` × H⁰ in concave corners; then smoothed along the front in the spirit of eq. 1:
-//!   W_l = (1 − t)·W(z_l) + t·S[W(z_l)], t = l/(N+1), S = Laplace smoothing along the loop.
+//!   W_l = (1 − t)·W(z_l) + t·S[W(z_l)], S = Laplace smoothing along the loop, with the blend
+//!   t = z_l / z_{N+1} taken in height rather than in layer index (an offset curve smooths in
+//!   proportion to its distance from the wall; by index, the thin first layers would already be
+//!   mostly smoothed and a fan's first triangle would take its neighbours' widths).
 //! - [`WidthRule::Eq1`] (the paper's eq. 1): W_l = (1 − t)·H⁰ + t·H^kmax with H^kmax = S[H⁰] over
 //!   the loop's real segments.
 //!
@@ -100,6 +103,7 @@ pub fn target_widths(segments: &[SegmentGeometry], level_heights: &[f64], option
     let levels = level_heights.len();
     let top = (levels - 1).max(1) as f64;
     let strap = |g: &SegmentGeometry, z: f64| z * g.spread.abs();
+    let z_top = level_heights[levels - 1];
     let mut widths = vec![vec![0.0; levels]; segments.len()];
     match options.width_rule {
         WidthRule::Offset => {
@@ -115,7 +119,7 @@ pub fn target_widths(segments: &[SegmentGeometry], level_heights: &[f64], option
                         }
                     })
                     .collect();
-                let t = l as f64 / top;
+                let t = if z_top > 0.0 { z / z_top } else { 0.0 };
                 let smoothed = if t > 0.0 { smooth(&raw, segments, &all, options.smoothing_passes) } else { raw.clone() };
                 for s in 0..segments.len() {
                     widths[s][l] = (1.0 - t) * raw[s] + t * smoothed[s];

@@ -1,0 +1,598 @@
+//! The 2D front stages on every 2D case (issue 3, "Done when"): normals into the fluid (checked by
+//! the winding number of the input walls at x + ε·n), an initial mesh with no inverted corner
+//! triangle and no front intersection (checked by brute force), fans at the sharp corners, the
+//! halvings reported, and the targets' shape.
+
+use blmesh::formats::{self, names, parameter, Array, CellType, Mesh, Region};
+use blmesh::front2d::{
+    build_initial_mesh, compute_front, compute_targets, InitialOptions, NormalsOptions, TargetOptions, WidthRule,
+};
+use std::collections::{BTreeMap, HashMap};
+
+type P2 = [f64; 2];
+
+const DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/2d/");
+
+// ---------------------------------------------------------------------------------------------
+// Inputs. The shared readers (formats::read + orient) are used when they can read the file; until
+// then the test builds the oriented wall lines itself: the boundary edges of a .wrl
+// triangulation taken in the direction of their counter-clockwise triangle have the fluid on the
+// left; the loop of largest |area| is the far field.
+
+fn line_mesh(loops: &[(Vec<P2>, bool)]) -> Mesh {
+    let mut mesh = Mesh::new(2);
+    let (mut region, mut marker, mut source) = (vec![], vec![], vec![]);
+    for (points, farfield) in loops {
+        let start = mesh.points.len();
+        mesh.points.extend(points.iter().map(|p| [p[0], p[1], 0.0]));
+        for i in 0..points.len() {
+            let id = mesh.push_cell(CellType::Line, &[start + i, start + (i + 1) % points.len()]);
+            region.push(if *farfield { Region::FarField.code() } else { Region::Wall.code() });
+            marker.push(if *farfield { 2 } else { 1 });
+            source.push(id as i32);
+        }
+    }
+    mesh.cell_data.insert(names::REGION.into(), Array::Int { components: 1, values: region });
+    mesh.cell_data.insert(names::MARKER.into(), Array::Int { components: 1, values: marker });
+    mesh.cell_data.insert(names::SOURCE.into(), Array::Int { components: 1, values: source });
+    mesh
+}
+
+fn numbers_after<'a>(text: &'a str, key: &str) -> Vec<&'a str> {
+    let start = text.find(key).expect(key) + key.len();
+    let end = start + text[start..].find(']').expect("]");
+    text[start..end].split(|c: char| c == ',' || c.is_whitespace()).filter(|s| !s.is_empty()).collect()
+}
+
+fn wrl_walls_by_triangles(path: &str) -> Mesh {
+    let text = std::fs::read_to_string(path).unwrap();
+    let coords: Vec<f64> = numbers_after(&text, "point [").iter().map(|s| s.parse().unwrap()).collect();
+    let points: Vec<P2> = coords.chunks(3).map(|c| [c[0], c[1]]).collect();
+    let index: Vec<i64> = numbers_after(&text, "coordIndex [").iter().map(|s| s.parse().unwrap()).collect();
+    let mut directed: HashMap<(usize, usize), u32> = HashMap::new();
+    for tri in index.split(|&i| i < 0).filter(|t| t.len() == 3) {
+        let mut t = [tri[0] as usize, tri[1] as usize, tri[2] as usize];
+        let (a, b, c) = (points[t[0]], points[t[1]], points[t[2]]);
+        if (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]) < 0.0 {
+            t.swap(1, 2);
+        }
+        for k in 0..3 {
+            *directed.entry((t[k], t[(k + 1) % 3])).or_default() += 1;
+        }
+    }
+    let mut next = HashMap::new();
+    for (&(a, b), _) in directed.iter().filter(|(&(a, b), _)| !directed.contains_key(&(b, a))) {
+        assert!(next.insert(a, b).is_none(), "{path}: boundary branches at {a}");
+    }
+    let mut loops: Vec<Vec<P2>> = Vec::new();
+    let mut seen = std::collections::HashSet::new();
+    let mut starts: Vec<usize> = next.keys().copied().collect();
+    starts.sort();
+    for s in starts {
+        if seen.contains(&s) {
+            continue;
+        }
+        let mut lp = vec![];
+        let mut v = s;
+        while seen.insert(v) {
+            lp.push(points[v]);
+            v = next[&v];
+        }
+        loops.push(lp);
+    }
+    let far = (0..loops.len()).max_by(|&a, &b| area(&loops[a]).abs().total_cmp(&area(&loops[b]).abs())).unwrap();
+    line_mesh(&loops.into_iter().enumerate().map(|(i, l)| (l, i == far)).collect::<Vec<_>>())
+}
+
+fn dat_walls_by_hand(path: &str) -> Mesh {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut points: Vec<P2> = text
+        .lines()
+        .skip(1)
+        .filter_map(|l| {
+            let v: Vec<f64> = l.split_whitespace().filter_map(|s| s.parse().ok()).collect();
+            (v.len() == 2).then(|| [v[0], v[1]])
+        })
+        .collect();
+    points.dedup();
+    if points.first() == points.last() {
+        points.pop();
+    }
+    if area(&points) > 0.0 {
+        points.reverse(); // a body: clockwise
+    }
+    line_mesh(&[(points, false)])
+}
+
+/// Walls for a test case: the shared reader when it works, the test's own extraction otherwise.
+fn load(file: &str) -> Mesh {
+    let path = format!("{DATA}{file}");
+    let bytes = std::fs::read(&path).unwrap();
+    let format = formats::Format::from_path(std::path::Path::new(&path)).unwrap();
+    if let Ok(mut mesh) = formats::read(&bytes, format) {
+        if formats::orient::orient_walls(&mut mesh).is_ok() {
+            return mesh;
+        }
+    }
+    if file.ends_with(".dat") {
+        dat_walls_by_hand(&path)
+    } else {
+        wrl_walls_by_triangles(&path)
+    }
+}
+
+fn area(points: &[P2]) -> f64 {
+    let n = points.len();
+    0.5 * (0..n).map(|i| points[i][0] * points[(i + 1) % n][1] - points[(i + 1) % n][0] * points[i][1]).sum::<f64>()
+}
+
+/// One body (a star: convex and concave corners), no far field.
+fn star() -> Mesh {
+    let pts: Vec<P2> = (0..16)
+        .map(|i| {
+            let a = -(i as f64) * std::f64::consts::PI / 8.0; // clockwise
+            let r = if i % 2 == 0 { 1.0 } else { 0.45 };
+            [r * a.cos(), r * a.sin()]
+        })
+        .collect();
+    line_mesh(&[(pts, false)])
+}
+
+/// A ring body (its hole runs counter-clockwise) with a small body inside the hole, no far field.
+fn body_in_hole() -> Mesh {
+    let square = |h: f64, n: usize, ccw: bool| {
+        let c = [[-h, -h], [h, -h], [h, h], [-h, h]];
+        let mut pts = vec![];
+        for s in 0..4 {
+            let (a, b) = (c[s], c[(s + 1) % 4]);
+            for m in 0..n {
+                let t = m as f64 / n as f64;
+                pts.push([a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])]);
+            }
+        }
+        if !ccw {
+            pts.reverse();
+        }
+        pts
+    };
+    let island: Vec<P2> = (0..24)
+        .map(|i| {
+            let a = -(i as f64) * std::f64::consts::PI / 12.0;
+            [0.3 * a.cos() + 0.1, 0.2 * a.sin()]
+        })
+        .collect();
+    line_mesh(&[(square(2.0, 10, false), false), (square(1.0, 8, true), false), (island, false)])
+}
+
+// ---------------------------------------------------------------------------------------------
+// Independent checks.
+
+struct Lines {
+    segments: Vec<(P2, P2)>,
+    has_farfield: bool,
+}
+
+fn lines_of(mesh: &Mesh, regions: &[i32]) -> Vec<(P2, P2)> {
+    let region = mesh.cell_int(names::REGION).unwrap();
+    mesh.cells()
+        .enumerate()
+        .filter(|(i, (k, _))| *k == CellType::Line && regions.contains(&region[*i]))
+        .map(|(_, (_, c))| {
+            let p = |v: usize| [mesh.points[v][0], mesh.points[v][1]];
+            (p(c[0]), p(c[1]))
+        })
+        .collect()
+}
+
+fn boundary_lines(walls: &Mesh) -> Lines {
+    let segments = lines_of(walls, &[5, 7, 8]);
+    let has_farfield = !lines_of(walls, &[7, 8]).is_empty();
+    Lines { segments, has_farfield }
+}
+
+/// Winding number of the oriented boundary lines around q (Sunday's crossing rule).
+fn winding(lines: &Lines, q: P2) -> i32 {
+    let mut w = 0;
+    for &(a, b) in &lines.segments {
+        let side = (b[0] - a[0]) * (q[1] - a[1]) - (q[0] - a[0]) * (b[1] - a[1]);
+        if a[1] <= q[1] {
+            if b[1] > q[1] && side > 0.0 {
+                w += 1;
+            }
+        } else if b[1] <= q[1] && side < 0.0 {
+            w -= 1;
+        }
+    }
+    w
+}
+
+fn in_fluid(lines: &Lines, q: P2) -> bool {
+    winding(lines, q) == if lines.has_farfield { 1 } else { 0 }
+}
+
+fn orient(a: P2, b: P2, c: P2) -> f64 {
+    robust::orient2d(
+        robust::Coord { x: a[0], y: a[1] },
+        robust::Coord { x: b[0], y: b[1] },
+        robust::Coord { x: c[0], y: c[1] },
+    )
+}
+
+fn segments_meet(p: P2, q: P2, r: P2, s: P2) -> bool {
+    let (o1, o2, o3, o4) = (orient(p, q, r), orient(p, q, s), orient(r, s, p), orient(r, s, q));
+    if o1 * o2 < 0.0 && o3 * o4 < 0.0 {
+        return true;
+    }
+    let on = |a: P2, b: P2, c: P2| {
+        c[0] >= a[0].min(b[0]) && c[0] <= a[0].max(b[0]) && c[1] >= a[1].min(b[1]) && c[1] <= a[1].max(b[1])
+    };
+    (o1 == 0.0 && on(p, q, r)) || (o2 == 0.0 && on(p, q, s)) || (o3 == 0.0 && on(r, s, p)) || (o4 == 0.0 && on(r, s, q))
+}
+
+fn turning_deg(a: P2, b: P2, c: P2) -> f64 {
+    let (u, v) = ([b[0] - a[0], b[1] - a[1]], [c[0] - b[0], c[1] - b[1]]);
+    -(u[0] * v[1] - u[1] * v[0]).atan2(u[0] * v[0] + u[1] * v[1]).to_degrees()
+}
+
+/// Convex turning angle (degrees) at every wall vertex of the input, by position.
+fn input_turns(walls: &Mesh) -> Vec<(P2, f64)> {
+    let segs = lines_of(walls, &[5]);
+    let incoming: HashMap<(u64, u64), P2> = segs.iter().map(|&(a, b)| ((b[0].to_bits(), b[1].to_bits()), a)).collect();
+    segs.iter()
+        .map(|&(b, c)| {
+            let a = incoming[&(b[0].to_bits(), b[1].to_bits())];
+            (b, turning_deg(a, b, c))
+        })
+        .collect()
+}
+
+fn key(p: P2) -> (u64, u64) {
+    (p[0].to_bits(), p[1].to_bits())
+}
+
+/// Every normal of the front points into the fluid: x + ε·n is in the fluid by the input's winding
+/// number, with ε a small fraction of the shorter adjacent wall segment.
+fn check_normals(walls: &Mesh, front: &Mesh) -> usize {
+    let lines = boundary_lines(walls);
+    let normal = front.point_float(names::NORMAL).unwrap();
+    let wall_vertex = front.point_int(names::WALL_VERTEX).unwrap();
+    let mut shortest: HashMap<(u64, u64), f64> = HashMap::new();
+    for (a, b) in lines_of(front, &[5]) {
+        let l = ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt();
+        if l > 0.0 {
+            for p in [a, b] {
+                let e = shortest.entry(key(p)).or_insert(f64::INFINITY);
+                *e = e.min(l);
+            }
+        }
+    }
+    let mut checked = 0;
+    for (v, p) in front.points.iter().enumerate() {
+        if wall_vertex[v] == 0 {
+            continue;
+        }
+        let n = [normal[3 * v], normal[3 * v + 1]];
+        assert!(((n[0].powi(2) + n[1].powi(2)).sqrt() - 1.0).abs() < 1e-12, "normal {v} is not unit");
+        let eps = 1e-3 * shortest[&key([p[0], p[1]])];
+        let q = [p[0] + eps * n[0], p[1] + eps * n[1]];
+        assert!(in_fluid(&lines, q), "normal at ({}, {}) points out of the fluid", p[0], p[1]);
+        checked += 1;
+    }
+    checked
+}
+
+/// The initial mesh: every layer cell positive (4 corner triangles of each quad, the triangle),
+/// fronts disjoint from each other, the walls and the far field (O(n²) on purpose), every front
+/// point in the fluid. Returns (layer cells, front segments).
+fn check_initial(walls: &Mesh, mesh: &Mesh) -> (usize, usize) {
+    let region = mesh.cell_int(names::REGION).unwrap();
+    let p = |v: usize| [mesh.points[v][0], mesh.points[v][1]];
+    let mut layer_cells = 0;
+    for (i, (kind, c)) in mesh.cells().enumerate() {
+        if region[i] != 1 && region[i] != 2 {
+            continue;
+        }
+        layer_cells += 1;
+        let n = c.len();
+        assert!(matches!(kind, CellType::Quad | CellType::Triangle));
+        for k in 0..n {
+            let o = orient(p(c[k]), p(c[(k + 1) % n]), p(c[(k + 2) % n]));
+            assert!(o > 0.0, "cell {i} ({}) has a non-positive corner triangle", kind.name());
+        }
+    }
+    let fronts: Vec<(usize, usize)> = mesh
+        .cells()
+        .enumerate()
+        .filter(|(i, _)| region[*i] == Region::Front.code())
+        .map(|(_, (_, c))| (c[0], c[1]))
+        .collect();
+    let fixed = lines_of(mesh, &[5, 7, 8]);
+    for (x, &(a, b)) in fronts.iter().enumerate() {
+        for &(c, d) in &fronts[x + 1..] {
+            if a == c || a == d || b == c || b == d {
+                continue;
+            }
+            assert!(!segments_meet(p(a), p(b), p(c), p(d)), "front segments meet near {:?}", p(a));
+        }
+        for &(c, d) in &fixed {
+            assert!(!segments_meet(p(a), p(b), c, d), "a front segment meets a wall or the far field near {:?}", p(a));
+        }
+    }
+    let lines = boundary_lines(walls);
+    for &(a, _) in &fronts {
+        assert!(in_fluid(&lines, p(a)), "front point {:?} is outside the fluid", p(a));
+    }
+    (layer_cells, fronts.len())
+}
+
+// ---------------------------------------------------------------------------------------------
+
+struct Case {
+    name: &'static str,
+    walls: Mesh,
+    first_height: f64,
+    layers: Option<usize>,
+}
+
+fn cases() -> Vec<Case> {
+    let c = |name, walls, first_height, layers| Case { name, walls, first_height, layers };
+    vec![
+        c("IMR", load("IMR.wrl"), 0.01, Some(29)),
+        c("crmhl", load("crmhl.wrl"), 0.01, Some(18)),
+        c("twocube", load("twocube.wrl"), 0.01, Some(41)),
+        c("sharp", load("sharp.wrl"), 0.01, Some(42)),
+        c("bunny", load("bunny.wrl"), 0.01, None),
+        c("naca2412", load("naca2412.dat"), 0.001, Some(20)),
+        c("star", star(), 0.005, None),
+        c("body-in-hole", body_in_hole(), 0.005, Some(15)),
+    ]
+}
+
+struct Run {
+    front: Mesh,
+    initial: Mesh,
+    target: Mesh,
+}
+
+fn run_case(case: &Case) -> Run {
+    let (front, normals) = compute_front(&case.walls, &NormalsOptions::default()).unwrap();
+    front.validate().unwrap();
+    let checked = check_normals(&case.walls, &front);
+    let mut options = InitialOptions::new(case.first_height, 1.15);
+    options.layers = case.layers;
+    let (initial, report) = build_initial_mesh(&front, &options).unwrap();
+    initial.validate().unwrap();
+    // Halvings are reported and consistent with the height written.
+    let expected = report.start_height / 2f64.powi(report.halvings.len() as i32);
+    assert!((report.initial_height - expected).abs() <= 1e-12 * expected);
+    assert_eq!(initial.parameters[parameter::INITIAL_HEIGHT], report.initial_height);
+    for (i, h) in report.halvings.iter().enumerate() {
+        assert_eq!(h.rejected_height, report.start_height / 2f64.powi(i as i32));
+    }
+    let (cells, front_segments) = check_initial(&case.walls, &initial);
+    let n = report.heights.layers;
+    assert_eq!(cells, front_segments * (n + 1));
+    let target = compute_targets(&initial, &TargetOptions::default()).unwrap();
+    target.validate().unwrap();
+    eprintln!(
+        "{:<13} loops {:>2}  wall vertices {:>4}  virtual {:>2}  normals checked {:>4}  layers {:>2}+1{}  \
+         start height {:.4e}  halvings {:>2}  initial height {:.4e}  frame made {}",
+        case.name,
+        normals.loops,
+        normals.wall_vertices,
+        normals.fans.iter().map(|f| f.virtual_segments).sum::<usize>(),
+        checked,
+        n,
+        if report.layers_from_spacing { " (from spacing)" } else { "" },
+        report.start_height,
+        report.halvings.len(),
+        report.initial_height,
+        normals.frame_made,
+    );
+    Run { front, initial, target }
+}
+
+#[test]
+fn every_case_gets_valid_normals_initial_mesh_and_targets() {
+    for case in cases() {
+        let run = run_case(&case);
+        check_targets(&run);
+    }
+}
+
+/// Target heights α·γ^k, retention β × the layer below, widths positive but for the fan's
+/// first-layer triangles (bottom width 0, top width h·Δθ).
+fn check_targets(run: &Run) {
+    let m = &run.target;
+    let alpha = m.parameters[parameter::FIRST_HEIGHT];
+    let gamma = m.parameters[parameter::GROWTH];
+    let beta = m.parameters[parameter::RETENTION];
+    let n = m.parameters[parameter::LAYERS] as i32;
+    let layer = m.cell_int(names::LAYER).unwrap();
+    let region = m.cell_int(names::REGION).unwrap();
+    let width = m.cell_float(names::TARGET_WIDTH).unwrap();
+    let height = m.cell_float(names::TARGET_HEIGHT).unwrap();
+    for i in 0..m.cell_count() {
+        if region[i] != 1 && region[i] != 2 {
+            continue;
+        }
+        let k = layer[i];
+        let expect = if k < n { alpha * gamma.powi(k) } else { beta * alpha * gamma.powi(n - 1) };
+        assert!((height[i] - expect).abs() <= 1e-12 * expect, "cell {i}: height {} vs {expect}", height[i]);
+        if m.cell_types[i] == CellType::Triangle {
+            assert_eq!(width[2 * i], 0.0);
+            assert!(width[2 * i + 1] > 0.0 && width[2 * i + 1] < 2.0 * alpha);
+        } else {
+            assert!(width[2 * i] > 0.0 && width[2 * i + 1] > 0.0, "cell {i} has a non-positive target width");
+        }
+    }
+    let _ = (&run.front, &run.initial);
+}
+
+#[test]
+fn sharp_corners_get_fans_of_2_2_and_3() {
+    let walls = load("sharp.wrl");
+    let (front, _) = compute_front(&walls, &NormalsOptions::default()).unwrap();
+    let wall_vertex = front.point_int(names::WALL_VERTEX).unwrap();
+    let mut copies: BTreeMap<(u64, u64), usize> = BTreeMap::new();
+    for (v, p) in front.points.iter().enumerate() {
+        if wall_vertex[v] == 2 {
+            *copies.entry(key([p[0], p[1]])).or_default() += 1;
+        }
+    }
+    let mut sharp: Vec<(f64, usize)> = input_turns(&walls)
+        .into_iter()
+        .filter(|(_, t)| *t >= 60.0)
+        .map(|(p, t)| (t, copies.get(&key(p)).copied().unwrap_or(0)))
+        .collect();
+    sharp.sort_by(|a, b| a.0.total_cmp(&b.0));
+    eprintln!("sharp corners (turn°, virtual segments): {sharp:?}");
+    assert_eq!(sharp.len(), 3);
+    for ((turn, k), (want_turn, want_k)) in sharp.iter().zip([(92.5, 2), (95.1, 2), (172.4, 3)]) {
+        assert!((turn - want_turn).abs() < 0.1, "turn {turn}");
+        assert_eq!(*k, want_k, "virtual segments at the {turn}° corner");
+    }
+    assert_eq!(copies.values().sum::<usize>(), 7);
+}
+
+#[test]
+fn imr_m_gets_one_extra_normal_at_its_65_to_68_degree_turns() {
+    let walls = load("IMR.wrl");
+    let (front, _) = compute_front(&walls, &NormalsOptions::default()).unwrap();
+    let wall_vertex = front.point_int(names::WALL_VERTEX).unwrap();
+    let mut copies: HashMap<(u64, u64), usize> = HashMap::new();
+    for (v, p) in front.points.iter().enumerate() {
+        if wall_vertex[v] == 2 {
+            *copies.entry(key([p[0], p[1]])).or_default() += 1;
+        }
+    }
+    let turns = input_turns(&walls);
+    let m_corners: Vec<(P2, f64)> = turns.iter().copied().filter(|(_, t)| (65.0..=68.0).contains(t)).collect();
+    eprintln!("IMR corners turning 65-68°: {}", m_corners.len());
+    assert!(!m_corners.is_empty());
+    for (p, t) in &m_corners {
+        assert_eq!(copies.get(&key(*p)), Some(&1), "corner at {p:?} turning {t}°");
+    }
+    // and no fan anywhere the turn is below the fan angle
+    for (p, t) in &turns {
+        if *t < 60.0 {
+            assert!(!copies.contains_key(&key(*p)), "unexpected fan at {p:?} turning {t}°");
+        }
+    }
+}
+
+#[test]
+fn fan_rule_is_uncapped_and_virtual_triangles_come_first() {
+    // A thin wedge body: its tip turns ~172°.
+    let walls = line_mesh(&[(vec![[0.0, 0.0], [-1.0, -0.06], [-1.0, 0.06]], false)]);
+    let (front, report) = compute_front(&walls, &NormalsOptions::default()).unwrap();
+    let tip = report.fans.iter().find(|f| f.position == [0.0, 0.0]).unwrap();
+    assert_eq!(tip.virtual_segments, (tip.turn / 45f64.to_radians()).ceil() as usize - 1);
+    assert_eq!(tip.virtual_segments, 3);
+    let (initial, _) = build_initial_mesh(&front, &InitialOptions::new(0.001, 1.2)).unwrap();
+    check_initial(&walls, &initial);
+    let layer = initial.cell_int(names::LAYER).unwrap();
+    let triangles = initial.cells().enumerate().filter(|(_, (k, _))| *k == CellType::Triangle).count();
+    assert_eq!(triangles, front.point_int(names::WALL_VERTEX).unwrap().iter().filter(|&&w| w == 2).count());
+    assert!(initial.cells().enumerate().all(|(i, (k, _))| k != CellType::Triangle || layer[i] == 0));
+}
+
+#[test]
+fn resampling_splits_long_segments_and_keeps_corners() {
+    let walls = line_mesh(&[(vec![[0.0, 0.0], [0.0, 1.0], [1.0, 1.0], [1.0, 0.0]], false)]);
+    let options = NormalsOptions { max_segment: Some(0.3), ..Default::default() };
+    let (front, _) = compute_front(&walls, &options).unwrap();
+    let segs = lines_of(&front, &[5]);
+    let real: Vec<f64> = segs.iter().map(|(a, b)| ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt()).filter(|&l| l > 0.0).collect();
+    assert_eq!(real.len(), 16);
+    assert!(real.iter().all(|&l| (l - 0.25).abs() < 1e-12), "square sides stay straight: {real:?}");
+    // the far field was made: a counter-clockwise box 20× the extent
+    let far = lines_of(&front, &[7]);
+    let xs: Vec<f64> = far.iter().map(|(a, _)| a[0]).collect();
+    let span = xs.iter().cloned().fold(f64::MIN, f64::max) - xs.iter().cloned().fold(f64::MAX, f64::min);
+    assert!((span - 20.0).abs() < 1e-9);
+    let poly: Vec<P2> = far.iter().map(|(a, _)| *a).collect();
+    assert!(area(&poly) > 0.0);
+}
+
+#[test]
+fn bad_inputs_are_errors_not_panics() {
+    // clockwise far field
+    let mut mesh = line_mesh(&[(vec![[0.0, 0.0], [0.0, 1.0], [1.0, 1.0], [1.0, 0.0]], false)]);
+    let reversed = line_mesh(&[(vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]], false)]);
+    assert!(compute_front(&reversed, &NormalsOptions::default()).unwrap_err().message.contains("fluid"));
+    // open wall
+    mesh.cell_types.pop();
+    mesh.offsets.pop();
+    mesh.connectivity.truncate(mesh.connectivity.len() - 2);
+    for a in mesh.cell_data.values_mut() {
+        if let Array::Int { values, .. } = a {
+            values.pop();
+        }
+    }
+    assert!(compute_front(&mesh, &NormalsOptions::default()).is_err());
+    // a figure-eight wall crosses itself
+    let eight = line_mesh(&[(vec![[0.0, 0.0], [1.0, 1.0], [1.0, 0.0], [0.0, 1.0]], false)]);
+    assert!(compute_front(&eight, &NormalsOptions::default()).is_err());
+    // initial stage on walls without normals
+    let plain = line_mesh(&[(vec![[0.0, 0.0], [0.0, 1.0], [1.0, 1.0], [1.0, 0.0]], false)]);
+    assert!(build_initial_mesh(&plain, &InitialOptions::new(0.01, 1.2)).unwrap_err().message.contains("bl-normals"));
+    // target stage on a front
+    let (front, _) = compute_front(&plain, &NormalsOptions::default()).unwrap();
+    assert!(compute_targets(&front, &TargetOptions::default()).unwrap_err().message.contains("bl-initial"));
+}
+
+/// Compares the width rules with the lengths the front takes when every column is marched along its
+/// normal to the full ideal height (cells whose march folds are skipped): mean |ln(target / actual)|
+/// of the top widths. This measures fidelity to the wall's own offset geometry, not final mesh
+/// quality (that needs bl-iterate).
+#[test]
+fn width_rules_against_the_marched_front() {
+    for file in ["crmhl.wrl", "IMR.wrl"] {
+        let walls = load(file);
+        let (front, _) = compute_front(&walls, &NormalsOptions::default()).unwrap();
+        let mut options = InitialOptions::new(0.01, 1.15);
+        options.layers = Some(18);
+        let (initial, _) = build_initial_mesh(&front, &options).unwrap();
+        let column = initial.point_int(names::COLUMN).unwrap();
+        let level = initial.point_int(names::LEVEL).unwrap();
+        let normal = initial.point_float(names::NORMAL).unwrap();
+        let total = blmesh::front2d::LayerHeights::new(0.01, 1.15, 18, 1.0).unwrap().total_height();
+        let mut top_of = HashMap::new();
+        for v in 0..initial.point_count() {
+            if level[v] == 0 {
+                let p = initial.points[v];
+                top_of.insert(column[v], [p[0] + total * normal[3 * v], p[1] + total * normal[3 * v + 1]]);
+            }
+        }
+        let mut errors = vec![];
+        let variants = [(WidthRule::Offset, 10), (WidthRule::Offset, 0), (WidthRule::Offset, 40), (WidthRule::Eq1, 10), (WidthRule::Eq1, 0)];
+        for (rule, passes) in variants {
+            let t = compute_targets(&initial, &TargetOptions { width_rule: rule, smoothing_passes: passes, ..Default::default() }).unwrap();
+            let width = t.cell_float(names::TARGET_WIDTH).unwrap();
+            let layer = t.cell_int(names::LAYER).unwrap();
+            let (mut sum, mut count) = (0.0, 0);
+            for (i, (kind, c)) in t.cells().enumerate() {
+                if layer[i] != 18 || kind != CellType::Quad {
+                    continue;
+                }
+                let (a, b) = (top_of[&column[c[0]]], top_of[&column[c[1]]]);
+                let base = |v: usize| [t.points[v][0], t.points[v][1]];
+                let (wa, wb) = (base(c[0]), base(c[1]));
+                let folded = orient(wa, wb, b) <= 0.0 || orient(wb, b, a) <= 0.0 || orient(b, a, wa) <= 0.0 || orient(a, wa, wb) <= 0.0;
+                if folded || (wa == wb) {
+                    continue;
+                }
+                let actual = ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt();
+                sum += (width[2 * i + 1] / actual).ln().abs();
+                count += 1;
+            }
+            errors.push(sum / count as f64);
+        }
+        eprintln!("{file}: mean |ln(target top width / marched top length)| for {variants:?}: {errors:.4?}");
+        // Unsmoothed, the offset rule is the marched front's own length (arc vs chord aside);
+        // smoothing moves away from it by design, eq. 1 ignores the lengthening altogether.
+        assert!(errors[1] < 0.02, "offset rule without smoothing is off the marched front by {}", errors[1]);
+        assert!(errors[1] < errors[4]);
+    }
+}
