@@ -318,6 +318,7 @@ fn check_initial(walls: &Mesh, mesh: &Mesh) -> (usize, usize) {
             assert!(!segments_meet(p(a), p(b), c, d), "a front segment meets a wall or the far field near {:?}", p(a));
         }
     }
+    check_layout(mesh);
     let lines = boundary_lines(walls);
     for &(a, _) in &fronts {
         assert!(in_fluid(&lines, p(a)), "front point {:?} is outside the fluid", p(a));
@@ -594,5 +595,128 @@ fn width_rules_against_the_marched_front() {
         // smoothing moves away from it by design, eq. 1 ignores the lengthening altogether.
         assert!(errors[1] < 0.02, "offset rule without smoothing is off the marched front by {}", errors[1]);
         assert!(errors[1] < errors[4]);
+    }
+}
+
+#[test]
+fn yplus_and_layer_count_formulas() {
+    // Schlichting: c_f(1e6) = (12 − 0.65)^−2.3 = 3.7455e-3, α = 1/(1e6·√(c_f/2)) = 2.3108e-5.
+    let h = blmesh::front2d::first_height_from_yplus(1.0, 1e6, 1.0).unwrap();
+    assert!((h - 2.3108e-5).abs() < 1e-8, "{h}");
+    assert!(blmesh::front2d::first_height_from_yplus(1.0, 10.0, 1.0).is_err());
+    // N = ⌊ln(0.3/0.01)/ln 1.15⌋ + 1 = ⌊24.34⌋ + 1 = 25
+    assert_eq!(blmesh::front2d::layers_from_spacing(0.3, 0.01, 1.15).unwrap(), 25);
+    assert!(blmesh::front2d::layers_from_spacing(0.3, 0.01, 1.0).is_err());
+}
+
+/// A tiny body entirely inside the thick cell of a big body's segment crosses no edge; the
+/// containment test must still reject that layer.
+#[test]
+fn a_swallowed_body_is_an_invalid_layer() {
+    use blmesh::front2d::front_intersection::check_thick_layer;
+    use blmesh::front2d::{Front, LayerDefect};
+    let big = line_mesh(&[(vec![[0.0, 0.0], [0.0, 10.0], [10.0, 10.0], [10.0, 0.0]], false)]);
+    let small = line_mesh(&[(vec![[5.0, 11.0], [4.95, 11.1], [5.05, 11.1]], false)]);
+    let mut both = big.clone();
+    let offset = both.points.len();
+    both.points.extend_from_slice(&small.points);
+    for i in 0..small.cell_count() {
+        let c: Vec<usize> = small.cell(i).iter().map(|v| v + offset).collect();
+        both.push_cell(CellType::Line, &c);
+    }
+    for (name, a) in both.cell_data.iter_mut() {
+        if let (Array::Int { values, .. }, Some(extra)) = (a, small.cell_int(name)) {
+            values.extend_from_slice(extra);
+        }
+    }
+    let (front_mesh, _) = compute_front(&both, &NormalsOptions { fan: blmesh::front2d::FanOptions { fan_angle: 10.0, fan_step: 1.0 }, ..Default::default() }).unwrap();
+    let front = Front::from_mesh(&front_mesh).unwrap();
+    let height = |c: usize| if front.positions[c][1] > 10.5 { 1e-3 } else { 5.0 };
+    let top: Vec<P2> = (0..front.column_count())
+        .map(|c| [front.positions[c][0] + height(c) * front.normals[c][0], front.positions[c][1] + height(c) * front.normals[c][1]])
+        .collect();
+    let defect = check_thick_layer(&front, &top).unwrap_err();
+    assert!(matches!(defect, LayerDefect::Swallowed { .. }), "{defect}");
+    // thin everywhere: valid
+    let thin: Vec<P2> = (0..front.column_count())
+        .map(|c| [front.positions[c][0] + 1e-3 * front.normals[c][0], front.positions[c][1] + 1e-3 * front.normals[c][1]])
+        .collect();
+    check_thick_layer(&front, &thin).unwrap();
+}
+
+/// The checks scale: crmhl resampled to ~10× the vertices still builds in well under a second per
+/// halving (no O(n²) pass).
+#[test]
+fn many_vertices_stay_fast() {
+    let walls = load("crmhl.wrl");
+    let options = NormalsOptions { max_segment: Some(0.002), ..Default::default() };
+    let (front, report) = compute_front(&walls, &options).unwrap();
+    let start = std::time::Instant::now();
+    let mut initial_options = InitialOptions::new(0.0005, 1.15);
+    initial_options.layers = Some(18);
+    let (initial, initial_report) = build_initial_mesh(&front, &initial_options).unwrap();
+    let seconds = start.elapsed().as_secs_f64();
+    eprintln!(
+        "crmhl resampled: {} wall vertices, {} halvings, {:.3} s ({} points)",
+        report.wall_vertices,
+        initial_report.halvings.len(),
+        seconds,
+        initial.point_count()
+    );
+    assert!(report.wall_vertices > 5000);
+    assert!(seconds / ((initial_report.halvings.len() + 1) as f64) < 1.0);
+}
+
+/// SPEC.md §3: each layer cell of segment s (wall line i → j) and layer k is the quad
+/// (i_k, j_k, j_{k+1}, i_{k+1}), or for a virtual segment in layer 0 the triangle (i_0, j_1, i_1);
+/// region 1 below N, 2 at N; wall points carry unit normals and wall_vertex 1/2.
+fn check_layout(mesh: &Mesh) {
+    let column = mesh.point_int(names::COLUMN).unwrap();
+    let level = mesh.point_int(names::LEVEL).unwrap();
+    let wall_vertex = mesh.point_int(names::WALL_VERTEX).unwrap();
+    let normal = mesh.point_float(names::NORMAL).unwrap();
+    let region = mesh.cell_int(names::REGION).unwrap();
+    let layer = mesh.cell_int(names::LAYER).unwrap();
+    let source = mesh.cell_int(names::SOURCE).unwrap();
+    let n = mesh.parameters[parameter::LAYERS] as i32;
+    for key in [parameter::FIRST_HEIGHT, parameter::GROWTH, parameter::RETENTION, parameter::INITIAL_HEIGHT] {
+        assert!(mesh.parameters[key] > 0.0);
+    }
+    assert_eq!(mesh.parameters[parameter::DIMENSION], 2.0);
+    let mut wall_of: HashMap<i32, (i32, i32)> = HashMap::new();
+    for (i, (kind, c)) in mesh.cells().enumerate() {
+        if region[i] == Region::Wall.code() {
+            assert_eq!(kind, CellType::Line);
+            assert_eq!((level[c[0]], level[c[1]]), (0, 0));
+            wall_of.insert(source[i], (column[c[0]], column[c[1]]));
+        }
+    }
+    for (i, (kind, c)) in mesh.cells().enumerate() {
+        if region[i] != 1 && region[i] != 2 {
+            continue;
+        }
+        let k = layer[i];
+        assert_eq!(region[i], if k < n { 1 } else { 2 });
+        let (ci, cj) = wall_of[&source[i]];
+        let cl: Vec<(i32, i32)> = c.iter().map(|&v| (column[v], level[v])).collect();
+        match kind {
+            CellType::Quad => assert_eq!(cl, vec![(ci, k), (cj, k), (cj, k + 1), (ci, k + 1)]),
+            CellType::Triangle => {
+                assert_eq!(k, 0);
+                assert_eq!(cl, vec![(ci, 0), (cj, 1), (ci, 1)]);
+                assert_eq!(wall_vertex.iter().zip(column).find(|(_, &col)| col == cj).map(|(w, _)| *w), Some(2));
+            }
+            _ => panic!("layer cell of type {}", kind.name()),
+        }
+    }
+    for v in 0..mesh.point_count() {
+        let len = (normal[3 * v].powi(2) + normal[3 * v + 1].powi(2)).sqrt();
+        if level[v] == 0 {
+            assert!(wall_vertex[v] == 1 || wall_vertex[v] == 2);
+            assert!((len - 1.0).abs() < 1e-12);
+        } else {
+            assert_eq!(wall_vertex[v], 0);
+            assert_eq!(len, 0.0);
+        }
     }
 }

@@ -85,17 +85,20 @@ pub fn build_initial_from_front(front: &Front, options: &InitialOptions) -> Resu
     let fractions = heights.level_fractions();
     let mut halvings = Vec::new();
     let mut height = start_height;
-    loop {
+    let mut mesh = loop {
         let top: Vec<P2> = (0..front.column_count())
             .map(|c| vec2::add_scaled(front.positions[c], front.normals[c], height))
             .collect();
-        let defect = check_thick_layer(front, &top).err().or_else(|| {
+        let checked = check_thick_layer(front, &top).and_then(|()| {
             let mesh = layer_mesh(front, &heights, &fractions, height);
-            first_folded_cell(front, &mesh, heights.layers).map(|s| LayerDefect::Fold { segment: s, at: front.positions[s] })
+            match first_folded_cell(front, &mesh, heights.layers) {
+                Some(s) => Err(LayerDefect::Fold { segment: s, at: front.positions[s] }),
+                None => Ok(mesh),
+            }
         });
-        match defect {
-            None => break,
-            Some(defect) => {
+        match checked {
+            Ok(mesh) => break mesh,
+            Err(defect) => {
                 halvings.push(Halving { rejected_height: height, defect });
                 if halvings.len() >= options.max_halvings {
                     return Err(FrontError::failed(format!(
@@ -106,8 +109,7 @@ pub fn build_initial_from_front(front: &Front, options: &InitialOptions) -> Resu
                 height *= 0.5;
             }
         }
-    }
-    let mut mesh = layer_mesh(front, &heights, &fractions, height);
+    };
     mesh.parameters.insert(parameter::FIRST_HEIGHT.into(), heights.first_height);
     mesh.parameters.insert(parameter::GROWTH.into(), heights.growth);
     mesh.parameters.insert(parameter::LAYERS.into(), heights.layers as f64);
