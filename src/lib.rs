@@ -5,4 +5,12 @@
 //! `bin/`.
 
 pub use blmesh_formats as formats;
+
+pub mod adaptive_height;
+pub mod layer_stack;
+pub mod quality;
+pub mod solver;
 pub mod front2d;
+pub mod air_mesh_2d;
+pub mod cdt_2d;
+pub mod mesh_cells;
