@@ -9,3 +9,7 @@ pub use blmesh_formats as formats;
 pub mod air_mesh_2d;
 pub mod cdt_2d;
 pub mod mesh_cells;
+pub mod retain;
+pub mod fill_2d;
+pub mod refine_2d;
+pub mod size_field_2d;

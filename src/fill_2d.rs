@@ -1,0 +1,337 @@
+//! bl-fill, 2D (DESIGN.md pipeline): isotropic triangles between the top front of the layers and
+//! the far field, conforming to the front without any vertex added on it.
+//!
+//! Sizes: every boundary vertex carries the mean length of its boundary edges; the size at x is
+//! the graded minimum over them (`size_field_2d`, growth `gradation` per element). The outer
+//! boundary (far field and other boundaries without layers) may be split: its edges are first
+//! divided to follow the size field, then never split again. The front is never split. The
+//! triangles come from Delaunay refinement that treats every boundary edge as unsplittable
+//! (`refine_2d`), within an explicit vertex budget.
+//!
+//! Output (SPEC.md §5): the layers, wall lines and outer-boundary lines (split, each piece with the
+//! marker and `source` of the line it comes from), plus the fill triangles (region 4, layer and
+//! source -1, marker 0). The front lines are dropped: they are internal interfaces, not boundaries
+//! a solver should see.
+
+use crate::cdt_2d::{self, CdtError};
+use crate::formats::{names, CellType, Mesh, Region};
+use crate::mesh_cells::{self, CellTags};
+use crate::refine_2d::{self, RefineInput};
+use crate::size_field_2d::SizeField;
+use std::collections::HashMap;
+use std::fmt;
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct FillOptions {
+    /// Size growth per element away from the boundary (> 1).
+    pub gradation: f64,
+    /// Smallest angle required of the fill triangles, degrees (20 by default).
+    pub min_angle_deg: f64,
+    /// Front (and outer-boundary) corners whose domain-side angle is below this are exempt.
+    pub exempt_below_deg: f64,
+    /// Angle the refinement aims at (above `min_angle_deg` for a margin).
+    pub target_angle_deg: f64,
+    /// Vertex budget for the refinement; None = 50 per boundary vertex + 10 000.
+    pub max_steiner: Option<usize>,
+}
+
+impl Default for FillOptions {
+    fn default() -> Self {
+        FillOptions { gradation: 1.2, min_angle_deg: 20.0, exempt_below_deg: 40.0, target_angle_deg: 25.0, max_steiner: None }
+    }
+}
+
+/// What the fill did, measured on its output.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FillReport {
+    pub triangles: usize,
+    /// Vertices added inside the cavity.
+    pub interior_points: usize,
+    /// Vertices added on the outer boundary by the size-driven split.
+    pub outer_points: usize,
+    pub vertex_budget: usize,
+    /// Refinement finished within the budget.
+    pub refinement_complete: bool,
+    /// Smallest angle of any fill triangle, degrees.
+    pub min_angle_deg: f64,
+    /// Smallest angle not at an exempt corner, degrees.
+    pub min_angle_non_exempt_deg: f64,
+    /// Angles below `min_angle_deg` that are not at an exempt corner.
+    pub angles_below_min: usize,
+    /// Boundary corners (point index, domain-side angle in degrees) exempt from the angle bound.
+    pub exempt_corners: Vec<(usize, f64)>,
+    pub refinement_rounds: usize,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum FillError {
+    NotTwoDimensional(usize),
+    /// Missing front or far field: which stage should have produced it.
+    MissingInput(String),
+    BadOption(String),
+    Triangulation(CdtError),
+    /// The budget ran out before refinement finished.
+    VertexBudget { budget: usize },
+    /// Internal check failed (non-positive triangle, front edge not matched).
+    Check(String),
+}
+
+impl fmt::Display for FillError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            FillError::NotTwoDimensional(d) => write!(f, "the 2D fill needs a 2D mesh, got dimension {d}"),
+            FillError::MissingInput(why) => write!(f, "{why}"),
+            FillError::BadOption(why) => write!(f, "{why}"),
+            FillError::Triangulation(e) => write!(f, "fill: {e}"),
+            FillError::VertexBudget { budget } => {
+                write!(f, "fill refinement did not finish within its budget of {budget} vertices")
+            }
+            FillError::Check(why) => write!(f, "fill check failed: {why}"),
+        }
+    }
+}
+
+impl std::error::Error for FillError {}
+
+/// The cavity of a retained mesh: front edges, outer boundary lines, all as mesh point indices.
+#[derive(Clone, Debug)]
+pub struct Cavity {
+    /// Front edges (region 6 lines), cavity on the left.
+    pub front: Vec<[usize; 2]>,
+    /// Outer boundary lines (region 7 and 8): (edge, region, marker, source).
+    pub outer: Vec<([usize; 2], Region, i32, i32)>,
+}
+
+impl Cavity {
+    pub fn from_mesh(mesh: &Mesh) -> Result<Cavity, FillError> {
+        if mesh.dimension != 2 {
+            return Err(FillError::NotTwoDimensional(mesh.dimension));
+        }
+        let regions = mesh_cells::cell_regions(mesh).map_err(FillError::MissingInput)?;
+        let marker = mesh.cell_int(names::MARKER);
+        let source = mesh.cell_int(names::SOURCE);
+        let mut front = Vec::new();
+        let mut outer = Vec::new();
+        for i in 0..mesh.cell_count() {
+            if mesh.cell_types[i] != CellType::Line {
+                continue;
+            }
+            let c = mesh.cell(i);
+            match regions[i] {
+                Some(Region::Front) => front.push([c[0], c[1]]),
+                Some(r @ (Region::FarField | Region::Boundary)) => {
+                    let m = marker.map_or(if r == Region::FarField { 2 } else { 0 }, |m| m[i]);
+                    outer.push(([c[0], c[1]], r, m, source.map_or(-1, |s| s[i])))
+                }
+                _ => {}
+            }
+        }
+        if front.is_empty() {
+            return Err(FillError::MissingInput("the mesh has no front lines (region 6): run bl-retain first".into()));
+        }
+        if outer.is_empty() {
+            return Err(FillError::MissingInput(
+                "the mesh carries no far-field lines (region 7): run bl-normals with --farfield".into(),
+            ));
+        }
+        Ok(Cavity { front, outer })
+    }
+}
+
+/// Fills the cavity of a retained mesh (bl-retain's output). Errors when refinement runs out of
+/// its vertex budget; the angle bound is reported, not enforced (see `FillReport`).
+pub fn fill(mesh: &Mesh, gradation: f64, options: &FillOptions) -> Result<(Mesh, FillReport), FillError> {
+    if !(gradation.is_finite() && gradation >= 1.0) {
+        return Err(FillError::BadOption(format!("gradation {gradation} must be a number ≥ 1")));
+    }
+    let cavity = Cavity::from_mesh(mesh)?;
+    let pos = |i: usize| mesh_cells::xy(mesh, i);
+
+    // Boundary vertices, in CDT order, and their sizes (mean adjacent boundary edge length).
+    let mut local: HashMap<usize, usize> = HashMap::new();
+    let mut global: Vec<usize> = Vec::new();
+    let mut length_sum: Vec<(f64, usize)> = Vec::new();
+    let id = |g: usize, local: &mut HashMap<usize, usize>, global: &mut Vec<usize>, sums: &mut Vec<(f64, usize)>| {
+        *local.entry(g).or_insert_with(|| {
+            global.push(g);
+            sums.push((0.0, 0));
+            global.len() - 1
+        })
+    };
+    let all_edges = cavity.front.iter().copied().chain(cavity.outer.iter().map(|o| o.0));
+    for e in all_edges {
+        let l = dist(pos(e[0]), pos(e[1]));
+        for v in e {
+            let k = id(v, &mut local, &mut global, &mut length_sum);
+            length_sum[k].0 += l;
+            length_sum[k].1 += 1;
+        }
+    }
+    let sources: Vec<([f64; 2], f64)> =
+        global.iter().zip(&length_sum).map(|(&g, &(s, n))| (pos(g), s / n.max(1) as f64)).collect();
+    if let Some((_, h)) = sources.iter().find(|s| !(s.1 > 0.0)) {
+        return Err(FillError::Check(format!("a boundary edge has length {h}")));
+    }
+    let sizes = SizeField::new(sources, gradation);
+
+    // Outer edges divided to follow the size field.
+    let mut points: Vec<[f64; 2]> = global.iter().map(|&g| pos(g)).collect();
+    let mut edges: Vec<[usize; 2]> = cavity.front.iter().map(|e| [local[&e[0]], local[&e[1]]]).collect();
+    let front_count = edges.len();
+    let mut outer_pieces: Vec<(usize, usize)> = Vec::new(); // (edge index, index into cavity.outer)
+    let first_outer_new = points.len();
+    for (k, (e, ..)) in cavity.outer.iter().enumerate() {
+        let (a, b) = (pos(e[0]), pos(e[1]));
+        let mut chain = vec![local[&e[0]]];
+        for t in split_parameters(a, b, &sizes) {
+            points.push([a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])]);
+            chain.push(points.len() - 1);
+        }
+        chain.push(local[&e[1]]);
+        for w in chain.windows(2) {
+            outer_pieces.push((edges.len(), k));
+            edges.push([w[0], w[1]]);
+        }
+    }
+    let outer_points = points.len() - first_outer_new;
+
+    let corners = corner_angles(&points, &edges);
+    let exempt: Vec<bool> = corners.iter().map(|&a| a < options.exempt_below_deg).collect();
+    let budget = options.max_steiner.unwrap_or(50 * points.len() + 10_000);
+    let refined = refine_2d::refine(&RefineInput {
+        points: &points,
+        edges: &edges,
+        sizes: &sizes,
+        exempt: &exempt,
+        target_angle_deg: options.target_angle_deg.max(options.min_angle_deg),
+        max_steiner: budget,
+    })
+    .map_err(FillError::Triangulation)?;
+    if !refined.complete {
+        return Err(FillError::VertexBudget { budget });
+    }
+
+    // Assemble: drop the front lines and the outer lines (re-added split), append new points.
+    let mut out = mesh.clone();
+    let regions = mesh_cells::cell_regions(&out).map_err(FillError::MissingInput)?;
+    mesh_cells::retain_cells(&mut out, |i| {
+        !(out_line(&regions, mesh, i) || matches!(regions[i], Some(Region::Fill | Region::Air)))
+    });
+    let mut to_mesh: Vec<usize> = global.clone();
+    for p in points[first_outer_new..].iter().chain(&refined.steiner) {
+        to_mesh.push(mesh_cells::push_plain_point(&mut out, [p[0], p[1], 0.0]));
+    }
+    for &(edge, k) in &outer_pieces {
+        let (_, region, marker, source) = cavity.outer[k];
+        let e = edges[edge].map(|l| to_mesh[l]);
+        mesh_cells::push_tagged_cell(&mut out, CellType::Line, &e, CellTags { region, layer: -1, source, marker });
+    }
+    let all_points: Vec<[f64; 2]> = points.iter().chain(&refined.steiner).copied().collect();
+    let mut report = FillReport {
+        triangles: refined.triangles.len(),
+        interior_points: refined.steiner.len(),
+        outer_points,
+        vertex_budget: budget,
+        refinement_complete: refined.complete,
+        min_angle_deg: 180.0,
+        min_angle_non_exempt_deg: 180.0,
+        angles_below_min: 0,
+        exempt_corners: (0..points.len())
+            .filter(|&l| exempt[l])
+            .map(|l| (to_mesh[l], corners[l]))
+            .collect(),
+        refinement_rounds: refined.rounds,
+    };
+    for t in &refined.triangles {
+        let p = t.map(|l| all_points[l]);
+        if cdt_2d::orient(p[0], p[1], p[2]) <= 0.0 {
+            return Err(FillError::Check(format!("fill triangle {:?} is not counter-clockwise", t.map(|l| to_mesh[l]))));
+        }
+        let angles = cdt_2d::angles_deg(p[0], p[1], p[2]);
+        for k in 0..3 {
+            report.min_angle_deg = report.min_angle_deg.min(angles[k]);
+            if t[k] >= points.len() || !exempt[t[k]] {
+                report.min_angle_non_exempt_deg = report.min_angle_non_exempt_deg.min(angles[k]);
+                if angles[k] < options.min_angle_deg {
+                    report.angles_below_min += 1;
+                }
+            }
+        }
+        mesh_cells::push_tagged_cell(&mut out, CellType::Triangle, &t.map(|l| to_mesh[l]), CellTags::volume(Region::Fill));
+    }
+    check_front_used(&refined.triangles, &edges[..front_count])?;
+    Ok((out, report))
+}
+
+fn out_line(regions: &[Option<Region>], mesh: &Mesh, i: usize) -> bool {
+    mesh.cell_types[i] == CellType::Line
+        && matches!(regions[i], Some(Region::Front | Region::FarField | Region::Boundary))
+}
+
+/// Every front edge is an edge of exactly one fill triangle, in the same direction.
+fn check_front_used(triangles: &[[usize; 3]], front: &[[usize; 2]]) -> Result<(), FillError> {
+    let mut count: HashMap<[usize; 2], usize> = HashMap::new();
+    for t in triangles {
+        for k in 0..3 {
+            *count.entry([t[k], t[(k + 1) % 3]]).or_default() += 1;
+        }
+    }
+    match front.iter().find(|e| count.get(*e).copied().unwrap_or(0) != 1) {
+        Some(e) => Err(FillError::Check(format!("front edge {e:?} is not the side of exactly one fill triangle"))),
+        None => Ok(()),
+    }
+}
+
+fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
+    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt()
+}
+
+/// Interior split parameters of segment ab so that pieces follow the size field: n pieces with
+/// n = round(∫ ds / h), at equal increments of that integral.
+fn split_parameters(a: [f64; 2], b: [f64; 2], sizes: &SizeField) -> Vec<f64> {
+    const SAMPLES: usize = 64;
+    let length = dist(a, b);
+    let at = |t: f64| sizes.at([a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])]);
+    let mut cumulative = vec![0.0];
+    let mut previous = 1.0 / at(0.0);
+    for s in 1..=SAMPLES {
+        let t = s as f64 / SAMPLES as f64;
+        let here = 1.0 / at(t);
+        let last = *cumulative.last().unwrap_or(&0.0);
+        cumulative.push(last + 0.5 * (previous + here) * length / SAMPLES as f64);
+        previous = here;
+    }
+    let total = *cumulative.last().unwrap_or(&0.0);
+    let pieces = total.round().max(1.0) as usize;
+    (1..pieces)
+        .map(|k| {
+            let goal = total * k as f64 / pieces as f64;
+            let s = cumulative.partition_point(|&c| c < goal).clamp(1, SAMPLES);
+            let (c0, c1) = (cumulative[s - 1], cumulative[s]);
+            ((s - 1) as f64 + (goal - c0) / (c1 - c0).max(f64::MIN_POSITIVE)) / SAMPLES as f64
+        })
+        .collect()
+}
+
+/// Domain-side angle (degrees, in (0, 360)) at every boundary vertex of closed loops oriented with
+/// the domain on the left; 360 for points on no edge.
+pub fn corner_angles(points: &[[f64; 2]], edges: &[[usize; 2]]) -> Vec<f64> {
+    let mut incoming = vec![None; points.len()];
+    let mut outgoing = vec![None; points.len()];
+    for e in edges {
+        outgoing[e[0]] = Some(e[1]);
+        incoming[e[1]] = Some(e[0]);
+    }
+    (0..points.len())
+        .map(|v| match (incoming[v], outgoing[v]) {
+            (Some(u), Some(w)) => {
+                let (p, a, b) = (points[v], points[w], points[u]);
+                let da = [a[0] - p[0], a[1] - p[1]];
+                let db = [b[0] - p[0], b[1] - p[1]];
+                let angle = (da[0] * db[1] - da[1] * db[0]).atan2(da[0] * db[0] + da[1] * db[1]).to_degrees();
+                if angle <= 0.0 { angle + 360.0 } else { angle }
+            }
+            _ => 360.0,
+        })
+        .collect()
+}

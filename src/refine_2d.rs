@@ -1,0 +1,350 @@
+//! Delaunay refinement of the region enclosed by closed boundary loops whose edges must never be
+//! split (a split front edge would leave a hanging node on a quad).
+//!
+//! The scheme is Ruppert's (J. Algorithms 18, 1995; Shewchuk, "Delaunay refinement algorithms for
+//! triangular mesh generation", CGTA 22, 2002): repeatedly insert the circumcentre of a triangle
+//! whose smallest angle is below the target or whose circumradius exceeds the local size. Where
+//! Ruppert would split a boundary edge — the circumcentre is hidden behind it or lies inside its
+//! diametral circle — this inserts instead the apex of the equilateral triangle standing on that
+//! edge on its fluid side (each edge's ideal partner), provided the apex is itself in the domain,
+//! encroaches nothing and keeps clear of existing vertices; otherwise the triangle is given up and
+//! reported. Input angles below the exemption keep whatever angle they have (as in Ruppert's
+//! treatment of small input angles). The number of inserted vertices is bounded by an explicit
+//! budget, and whether refinement finished within it is reported.
+//!
+//! Boundary edges must be oriented with the domain on their left (SPEC.md §2).
+
+use crate::cdt_2d::{self, Cdt, CdtError};
+use crate::size_field_2d::SizeField;
+use spade::handles::FixedVertexHandle;
+use spade::{Point2, PositionInTriangulation, Triangulation};
+use std::collections::{HashMap, HashSet};
+
+/// A triangle is too large when its circumradius exceeds this multiple of the local size
+/// (an equilateral triangle of edge h has circumradius h/√3 ≈ 0.577 h).
+const SIZE_RATIO: f64 = 0.75;
+
+pub struct RefineInput<'a> {
+    /// Boundary points: the triangulation's first vertices, in this order.
+    pub points: &'a [[f64; 2]],
+    /// Boundary edges (closed loops, domain on the left), never split.
+    pub edges: &'a [[usize; 2]],
+    pub sizes: &'a SizeField,
+    /// Per boundary point: its angles are exempt from the angle target.
+    pub exempt: &'a [bool],
+    /// Refinement target for the smallest angle, degrees.
+    pub target_angle_deg: f64,
+    /// At most this many vertices are added.
+    pub max_steiner: usize,
+}
+
+pub struct Refined {
+    /// Added vertices; triangle index `points.len() + k` is `steiner[k]`.
+    pub steiner: Vec<[f64; 2]>,
+    /// Domain triangles, counter-clockwise.
+    pub triangles: Vec<[usize; 3]>,
+    /// True when refinement stopped because no treatable triangle was left, false when the
+    /// vertex budget ran out first.
+    pub complete: bool,
+    /// Triangles still below the targets that could not be treated without splitting the boundary.
+    pub given_up: usize,
+    pub rounds: usize,
+}
+
+pub fn refine(input: &RefineInput) -> Result<Refined, CdtError> {
+    let mut cdt = cdt_2d::triangulate(input.points, input.edges)?;
+    let domain = EvenOdd::new(input.points, input.edges);
+    let guard = DiametralDisks::new(input.points, input.edges);
+    let oriented: HashMap<(usize, usize), [usize; 2]> =
+        input.edges.iter().map(|e| ((e[0].min(e[1]), e[0].max(e[1])), *e)).collect();
+    let mut size: Vec<f64> = input.points.iter().map(|&p| input.sizes.at(p)).collect();
+    let mut exempt = input.exempt.to_vec();
+    exempt.resize(input.points.len(), false);
+    let mut given_up: HashSet<[usize; 3]> = HashSet::new();
+    let mut steiner = 0usize;
+    let mut rounds = 0usize;
+    let complete = loop {
+        rounds += 1;
+        let bad = bad_triangles(&cdt, &size, &exempt, input.target_angle_deg, &given_up)?;
+        if bad.is_empty() {
+            break true;
+        }
+        if steiner >= input.max_steiner {
+            break false;
+        }
+        let mut inserted = 0;
+        for (_, tri) in bad {
+            if steiner >= input.max_steiner {
+                break;
+            }
+            if !face_exists(&cdt, tri) {
+                continue;
+            }
+            let refiner = Refiner { cdt: &cdt, domain: &domain, guard: &guard, oriented: &oriented };
+            match refiner.choose_point(tri) {
+                Some(p) => {
+                    let handle = cdt.insert(Point2::new(p[0], p[1])).map_err(|_| CdtError::BadCoordinate { point: 0 })?;
+                    if handle.index() != size.len() {
+                        // Landed on an existing vertex: nothing was added.
+                        given_up.insert(sorted(tri));
+                        continue;
+                    }
+                    size.push(input.sizes.at(p));
+                    exempt.push(false);
+                    steiner += 1;
+                    inserted += 1;
+                }
+                None => {
+                    given_up.insert(sorted(tri));
+                }
+            }
+        }
+        if inserted == 0 {
+            break true;
+        }
+    };
+    let remaining = bad_triangles(&cdt, &size, &exempt, input.target_angle_deg, &HashSet::new())?;
+    let triangles = cdt_2d::odd_faces(&cdt)?;
+    let steiner_points = cdt.vertices().skip(input.points.len()).map(|v| [v.position().x, v.position().y]).collect();
+    Ok(Refined { steiner: steiner_points, triangles, complete, given_up: remaining.len(), rounds })
+}
+
+fn sorted(mut t: [usize; 3]) -> [usize; 3] {
+    t.sort_unstable();
+    t
+}
+
+fn face_exists(cdt: &Cdt, t: [usize; 3]) -> bool {
+    let (a, b) = (FixedVertexHandle::from_index(t[0]), FixedVertexHandle::from_index(t[1]));
+    cdt.get_edge_from_neighbors(a, b)
+        .and_then(|e| e.opposite_vertex())
+        .is_some_and(|v| v.fix().index() == t[2])
+}
+
+/// Domain triangles below the angle target (ignoring exempt corners) or above the size, worst
+/// first: angle violations by increasing angle, then size violations by decreasing ratio.
+fn bad_triangles(
+    cdt: &Cdt,
+    size: &[f64],
+    exempt: &[bool],
+    target_angle_deg: f64,
+    skip: &HashSet<[usize; 3]>,
+) -> Result<Vec<(f64, [usize; 3])>, CdtError> {
+    let parity = cdt_2d::face_parity(cdt)?;
+    let mut bad = Vec::new();
+    for face in cdt.inner_faces() {
+        if !parity[face.fix().index()] {
+            continue;
+        }
+        let v = face.vertices();
+        let ids = v.map(|h| h.fix().index());
+        let p = v.map(|h| [h.position().x, h.position().y]);
+        let angles = cdt_2d::angles_deg(p[0], p[1], p[2]);
+        let min_angle = (0..3).filter(|&k| !exempt[ids[k]]).map(|k| angles[k]).fold(180.0, f64::min);
+        let (_, r2) = face.circumcircle();
+        let local = ids.iter().map(|&i| size[i]).fold(f64::INFINITY, f64::min);
+        let ratio = r2.sqrt() / (SIZE_RATIO * local);
+        let key = if min_angle < target_angle_deg {
+            min_angle - 1000.0
+        } else if ratio > 1.0 {
+            -ratio
+        } else {
+            continue;
+        };
+        if !skip.contains(&sorted(ids)) {
+            bad.push((key, ids));
+        }
+    }
+    bad.sort_by(|a, b| a.0.total_cmp(&b.0));
+    Ok(bad)
+}
+
+struct Refiner<'a> {
+    cdt: &'a Cdt,
+    domain: &'a EvenOdd,
+    guard: &'a DiametralDisks,
+    oriented: &'a HashMap<(usize, usize), [usize; 2]>,
+}
+
+impl Refiner<'_> {
+    /// The point to insert for a bad triangle, or None when it must be given up.
+    fn choose_point(&self, tri: [usize; 3]) -> Option<[f64; 2]> {
+        let p = tri.map(|i| self.position(i));
+        let centroid = [(p[0][0] + p[1][0] + p[2][0]) / 3.0, (p[0][1] + p[1][1] + p[2][1]) / 3.0];
+        let c = circumcenter(p[0], p[1], p[2])?;
+        // Hidden behind a boundary edge: that edge is in the way.
+        if let Some(edge) = self.first_blocking_edge(centroid, c) {
+            return self.apex_of(edge);
+        }
+        if !self.domain.contains(c) {
+            return None;
+        }
+        if let Some(edge) = self.guard.encroached(c) {
+            return self.apex_of(edge);
+        }
+        self.insertable(c, 0.0).then_some(c)
+    }
+
+    fn position(&self, i: usize) -> [f64; 2] {
+        let v = self.cdt.vertex(FixedVertexHandle::from_index(i));
+        [v.position().x, v.position().y]
+    }
+
+    fn first_blocking_edge(&self, from: [f64; 2], to: [f64; 2]) -> Option<[usize; 2]> {
+        let e = self
+            .cdt
+            .get_conflicting_edges_between_points(Point2::new(from[0], from[1]), Point2::new(to[0], to[1]))
+            .next()?;
+        let (a, b) = (e.from().fix().index(), e.to().fix().index());
+        self.oriented.get(&(a.min(b), a.max(b))).copied()
+    }
+
+    /// The apex of the equilateral triangle on `edge`'s domain side, if it can be inserted.
+    fn apex_of(&self, edge: [usize; 2]) -> Option<[f64; 2]> {
+        let (a, b) = (self.position(edge[0]), self.position(edge[1]));
+        let d = [b[0] - a[0], b[1] - a[1]];
+        let h = 0.5 * 3f64.sqrt();
+        let apex = [0.5 * (a[0] + b[0]) - h * d[1], 0.5 * (a[1] + b[1]) + h * d[0]];
+        let length = (d[0] * d[0] + d[1] * d[1]).sqrt();
+        let just_inside = [0.5 * (a[0] + b[0]) - 1e-3 * d[1], 0.5 * (a[1] + b[1]) + 1e-3 * d[0]];
+        if !self.domain.contains(apex) || self.guard.encroached(apex).is_some() {
+            return None;
+        }
+        if self.first_blocking_edge(just_inside, apex).is_some() {
+            return None;
+        }
+        self.insertable(apex, 0.5 * length).then_some(apex)
+    }
+
+    /// Inside the triangulation, not on a boundary edge or vertex, and at least `clearance` from
+    /// the vertices of the triangle containing it.
+    fn insertable(&self, p: [f64; 2], clearance: f64) -> bool {
+        match self.cdt.locate(Point2::new(p[0], p[1])) {
+            PositionInTriangulation::OnFace(face) => {
+                let face = self.cdt.face(face);
+                face.vertices().iter().all(|v| {
+                    let q = v.position();
+                    ((q.x - p[0]).powi(2) + (q.y - p[1]).powi(2)).sqrt() >= clearance
+                })
+            }
+            PositionInTriangulation::OnEdge(edge) => {
+                let edge = self.cdt.directed_edge(edge);
+                !edge.is_constraint_edge()
+                    && edge.vertices().iter().all(|v| {
+                        let q = v.position();
+                        ((q.x - p[0]).powi(2) + (q.y - p[1]).powi(2)).sqrt() >= clearance
+                    })
+            }
+            _ => false,
+        }
+    }
+}
+
+fn circumcenter(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> Option<[f64; 2]> {
+    let (bx, by) = (b[0] - a[0], b[1] - a[1]);
+    let (cx, cy) = (c[0] - a[0], c[1] - a[1]);
+    let d = 2.0 * (bx * cy - by * cx);
+    if d == 0.0 {
+        return None;
+    }
+    let (b2, c2) = (bx * bx + by * by, cx * cx + cy * cy);
+    let p = [a[0] + (cy * b2 - by * c2) / d, a[1] + (bx * c2 - cx * b2) / d];
+    p.iter().all(|v| v.is_finite()).then_some(p)
+}
+
+/// Point-in-domain by the even-odd rule over the boundary edges (horizontal ray, half-open rule),
+/// with the edges bucketed in horizontal bands.
+pub struct EvenOdd {
+    segments: Vec<[[f64; 2]; 2]>,
+    bands: Vec<Vec<usize>>,
+    y0: f64,
+    dy: f64,
+}
+
+impl EvenOdd {
+    pub fn new(points: &[[f64; 2]], edges: &[[usize; 2]]) -> EvenOdd {
+        let segments: Vec<[[f64; 2]; 2]> = edges.iter().map(|e| [points[e[0]], points[e[1]]]).collect();
+        let (mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY);
+        for s in &segments {
+            y0 = y0.min(s[0][1]).min(s[1][1]);
+            y1 = y1.max(s[0][1]).max(s[1][1]);
+        }
+        let count = ((segments.len() as f64).sqrt().ceil() as usize).clamp(1, 4096);
+        let dy = ((y1 - y0) / count as f64).max(f64::MIN_POSITIVE);
+        let mut bands = vec![Vec::new(); count];
+        for (i, s) in segments.iter().enumerate() {
+            let lo = (((s[0][1].min(s[1][1]) - y0) / dy).floor() as usize).min(count - 1);
+            let hi = (((s[0][1].max(s[1][1]) - y0) / dy).floor() as usize).min(count - 1);
+            for band in &mut bands[lo..=hi] {
+                band.push(i);
+            }
+        }
+        EvenOdd { segments, bands, y0, dy }
+    }
+
+    pub fn contains(&self, p: [f64; 2]) -> bool {
+        if self.segments.is_empty() || !p[1].is_finite() || !p[0].is_finite() {
+            return false;
+        }
+        let band = (p[1] - self.y0) / self.dy;
+        if band < 0.0 || band >= self.bands.len() as f64 + 1.0 {
+            return false;
+        }
+        let band = (band.floor() as usize).min(self.bands.len() - 1);
+        let mut inside = false;
+        for &i in &self.bands[band] {
+            let [a, b] = self.segments[i];
+            if (a[1] > p[1]) != (b[1] > p[1]) {
+                let x = a[0] + (p[1] - a[1]) * (b[0] - a[0]) / (b[1] - a[1]);
+                if x > p[0] {
+                    inside = !inside;
+                }
+            }
+        }
+        inside
+    }
+}
+
+/// The boundary edges' diametral disks in a uniform grid: which edge a point encroaches upon.
+struct DiametralDisks {
+    disks: Vec<([f64; 2], f64, [usize; 2])>,
+    grid: HashMap<(i64, i64), Vec<usize>>,
+    cell: f64,
+}
+
+impl DiametralDisks {
+    fn new(points: &[[f64; 2]], edges: &[[usize; 2]]) -> DiametralDisks {
+        let disks: Vec<([f64; 2], f64, [usize; 2])> = edges
+            .iter()
+            .map(|e| {
+                let (a, b) = (points[e[0]], points[e[1]]);
+                let r = 0.5 * ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt();
+                ([0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1])], r, *e)
+            })
+            .collect();
+        let mut radii: Vec<f64> = disks.iter().map(|d| d.1).collect();
+        radii.sort_by(f64::total_cmp);
+        let cell = (2.0 * radii.get(radii.len() / 2).copied().unwrap_or(1.0)).max(f64::MIN_POSITIVE);
+        let mut grid: HashMap<(i64, i64), Vec<usize>> = HashMap::new();
+        for (i, (m, r, _)) in disks.iter().enumerate() {
+            let (x0, y0) = (((m[0] - r) / cell).floor() as i64, ((m[1] - r) / cell).floor() as i64);
+            let (x1, y1) = (((m[0] + r) / cell).floor() as i64, ((m[1] + r) / cell).floor() as i64);
+            for x in x0..=x1 {
+                for y in y0..=y1 {
+                    grid.entry((x, y)).or_default().push(i);
+                }
+            }
+        }
+        DiametralDisks { disks, grid, cell }
+    }
+
+    /// A boundary edge whose open diametral disk contains p.
+    fn encroached(&self, p: [f64; 2]) -> Option<[usize; 2]> {
+        let key = ((p[0] / self.cell).floor() as i64, (p[1] / self.cell).floor() as i64);
+        self.grid.get(&key)?.iter().find_map(|&i| {
+            let (m, r, e) = self.disks[i];
+            let d2 = (p[0] - m[0]).powi(2) + (p[1] - m[1]).powi(2);
+            (d2 < r * r * (1.0 - 1e-9)).then_some(e)
+        })
+    }
+}

@@ -1,0 +1,328 @@
+//! bl-retain (DESIGN.md pipeline; paper §4: the retention layer only protects the layers during
+//! the iterations and is discarded): drops the air mesh and the retention layer, merges the
+//! coincident virtual copies of wall vertices, and writes the cavity boundary — the top of the
+//! remaining layers — as front lines. Also the narrowest passage between fronts, the width the
+//! fill has to mesh.
+
+use crate::formats::{names, CellType, Mesh, Region};
+use crate::mesh_cells::{self, CellTags};
+use std::collections::{BTreeMap, HashMap};
+use std::fmt;
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum RetainError {
+    NotTwoDimensional(usize),
+    /// A required array is missing or no layer cell is present.
+    NotLayered(String),
+    /// The top of the layers does not form closed loops.
+    OpenFront(String),
+}
+
+impl fmt::Display for RetainError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            RetainError::NotTwoDimensional(d) => write!(f, "bl-retain needs a 2D mesh, got dimension {d}"),
+            RetainError::NotLayered(why) => write!(f, "not a layered mesh ({why}): run bl-initial/bl-iterate first"),
+            RetainError::OpenFront(why) => write!(f, "the top of the layers is not a set of closed loops: {why}"),
+        }
+    }
+}
+
+impl std::error::Error for RetainError {}
+
+/// The layers without the air and the retention layer, coincident wall copies merged, with front
+/// lines (region 6, fluid on the left, `source` = the wall segment, marker 0) along the top of the
+/// remaining layers. Points only the dropped cells used are removed (indices renumbered).
+pub fn retain(mesh: &Mesh) -> Result<Mesh, RetainError> {
+    if mesh.dimension != 2 {
+        return Err(RetainError::NotTwoDimensional(mesh.dimension));
+    }
+    let regions = mesh_cells::cell_regions(mesh).map_err(RetainError::NotLayered)?;
+    let layer = mesh.cell_int(names::LAYER).ok_or_else(|| RetainError::NotLayered("no 'layer' cell array".into()))?;
+    let source = mesh.cell_int(names::SOURCE).ok_or_else(|| RetainError::NotLayered("no 'source' cell array".into()))?;
+
+    let mut out = mesh.clone();
+    mesh_cells::retain_cells(&mut out, |i| {
+        !matches!(regions[i], Some(Region::Air | Region::Retention | Region::Front | Region::Fill))
+    });
+    merge_wall_copies(&mut out);
+
+    // The top cell of every column of cells (one per wall segment) gives a front edge.
+    let regions = mesh_cells::cell_regions(&out).map_err(RetainError::NotLayered)?;
+    let layer_out = out.cell_int(names::LAYER).unwrap_or(layer).to_vec();
+    let source_out = out.cell_int(names::SOURCE).unwrap_or(source).to_vec();
+    let mut top_of_segment: BTreeMap<i32, usize> = BTreeMap::new();
+    for i in 0..out.cell_count() {
+        if regions[i] != Some(Region::WallLayer) {
+            continue;
+        }
+        let best = top_of_segment.entry(source_out[i]).or_insert(i);
+        if layer_out[i] > layer_out[*best] {
+            *best = i;
+        }
+    }
+    if top_of_segment.is_empty() {
+        return Err(RetainError::NotLayered("no wall-layer cells below the retention layer".into()));
+    }
+    let mut front = Vec::with_capacity(top_of_segment.len());
+    for (&segment, &cell) in &top_of_segment {
+        let c = out.cell(cell);
+        let edge = match out.cell_types[cell] {
+            CellType::Quad => [c[3], c[2]],
+            CellType::Triangle => [c[2], c[1]],
+            kind => return Err(RetainError::NotLayered(format!("layer cell {cell} is a {}", kind.name()))),
+        };
+        front.push((segment, edge));
+    }
+    check_closed(&front.iter().map(|f| f.1).collect::<Vec<_>>())?;
+    for (segment, edge) in front {
+        let tags = CellTags { region: Region::Front, layer: -1, source: segment, marker: 0 };
+        mesh_cells::push_tagged_cell(&mut out, CellType::Line, &edge, tags);
+    }
+    mesh_cells::drop_unused_points(&mut out);
+    Ok(out)
+}
+
+/// Merges wall points at exactly the same position (a vertex and its virtual fan copies) into the
+/// real wall vertex (`wall_vertex` = 1, else the lowest index), then drops the cells that became
+/// degenerate (zero-length wall lines) and turns quads with a repeated vertex into triangles.
+fn merge_wall_copies(mesh: &mut Mesh) {
+    let regions = mesh.regions().unwrap_or_default();
+    let wall_vertex = mesh.point_int(names::WALL_VERTEX).map(<[i32]>::to_vec);
+    let mut candidate = vec![false; mesh.point_count()];
+    if let Some(w) = &wall_vertex {
+        for (i, &flag) in w.iter().enumerate() {
+            candidate[i] |= flag >= 1;
+        }
+    }
+    for i in 0..mesh.cell_count() {
+        if regions.get(i) == Some(&Some(Region::Wall)) {
+            for &v in mesh.cell(i) {
+                candidate[v] = true;
+            }
+        }
+    }
+    let mut by_position: HashMap<[u64; 2], usize> = HashMap::new();
+    let mut target: Vec<usize> = (0..mesh.point_count()).collect();
+    let is_real = |i: usize| wall_vertex.as_ref().is_none_or(|w| w[i] == 1);
+    for i in (0..mesh.point_count()).filter(|&i| candidate[i]) {
+        let p = mesh.points[i];
+        let key = [(p[0] + 0.0).to_bits(), (p[1] + 0.0).to_bits()];
+        let rep = *by_position.entry(key).or_insert(i);
+        if rep != i && is_real(i) && !is_real(rep) {
+            // Prefer the real wall vertex as the representative.
+            by_position.insert(key, i);
+        }
+    }
+    for i in (0..mesh.point_count()).filter(|&i| candidate[i]) {
+        let p = mesh.points[i];
+        target[i] = by_position[&[(p[0] + 0.0).to_bits(), (p[1] + 0.0).to_bits()]];
+    }
+    if target.iter().enumerate().all(|(i, &t)| i == t) {
+        return;
+    }
+    for v in mesh.connectivity.iter_mut() {
+        *v = target[*v];
+    }
+    // Rebuild cells without repeated vertices.
+    let mut cleaned = Vec::with_capacity(mesh.cell_count());
+    for i in 0..mesh.cell_count() {
+        let c = mesh.cell(i);
+        let mut distinct: Vec<usize> = Vec::with_capacity(c.len());
+        for (k, &v) in c.iter().enumerate() {
+            if v != c[(k + c.len() - 1) % c.len()] {
+                distinct.push(v);
+            }
+        }
+        let kind = match (mesh.cell_types[i], distinct.len()) {
+            (CellType::Quad, 3) => Some(CellType::Triangle),
+            (kind, n) if n == kind.vertex_count() && c.len() == n => Some(kind),
+            _ => None,
+        };
+        cleaned.push(kind.map(|k| (k, distinct)));
+    }
+    let keep: Vec<bool> = cleaned.iter().map(Option::is_some).collect();
+    let mut rebuilt = mesh.clone();
+    rebuilt.cell_types.clear();
+    rebuilt.connectivity.clear();
+    rebuilt.offsets = vec![0];
+    for (kind, vertices) in cleaned.iter().flatten() {
+        rebuilt.push_cell(*kind, vertices);
+    }
+    let kept: Vec<usize> = (0..keep.len()).filter(|&i| keep[i]).collect();
+    for (name, array) in &mesh.cell_data {
+        rebuilt.cell_data.insert(name.clone(), mesh_cells::select_tuples(array, &kept));
+    }
+    *mesh = rebuilt;
+}
+
+/// Every vertex of the directed edges starts exactly one edge and ends exactly one.
+fn check_closed(edges: &[[usize; 2]]) -> Result<(), RetainError> {
+    let mut out_degree: HashMap<usize, i32> = HashMap::new();
+    let mut in_degree: HashMap<usize, i32> = HashMap::new();
+    for e in edges {
+        *out_degree.entry(e[0]).or_default() += 1;
+        *in_degree.entry(e[1]).or_default() += 1;
+    }
+    for (&v, &d) in out_degree.iter().chain(in_degree.iter()) {
+        let (o, i) = (out_degree.get(&v).copied().unwrap_or(0), in_degree.get(&v).copied().unwrap_or(0));
+        if o != 1 || i != 1 {
+            return Err(RetainError::OpenFront(format!("point {v} starts {o} and ends {i} front edges ({d})")));
+        }
+    }
+    Ok(())
+}
+
+/// The narrowest passage between fronts and the front lines that realise it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Passage {
+    pub distance: f64,
+    /// Cell indices of the two front lines.
+    pub cells: [usize; 2],
+}
+
+/// Minimum distance between front edges (region 6 lines) that face each other across the fluid:
+/// edges sharing no vertex and, on the same loop, further apart along the front than twice their
+/// distance (otherwise the closest "passage" would be two edges around one fan corner, a distance
+/// of the fan's own edge length). Infinity when there is no such pair.
+pub fn narrowest_passage(mesh: &Mesh) -> f64 {
+    narrowest_front_pair(mesh).map_or(f64::INFINITY, |p| p.distance)
+}
+
+/// The narrowest passage and the front lines that realise it.
+pub fn narrowest_front_pair(mesh: &Mesh) -> Option<Passage> {
+    let regions = mesh.regions()?;
+    let cells: Vec<usize> = (0..mesh.cell_count())
+        .filter(|&i| regions[i] == Some(Region::Front) && mesh.cell_types[i] == CellType::Line)
+        .collect();
+    let edges: Vec<[usize; 2]> = cells.iter().map(|&i| [mesh.cell(i)[0], mesh.cell(i)[1]]).collect();
+    let points: Vec<[f64; 2]> = mesh.points.iter().map(|p| [p[0], p[1]]).collect();
+    closest_facing(&points, &edges).map(|(distance, a, b)| Passage { distance, cells: [cells[a], cells[b]] })
+}
+
+/// Position of each edge along its loop: (loop id, arc length at its start, loop perimeter);
+/// edges on no closed loop get their own loop id.
+fn along_loops(points: &[[f64; 2]], edges: &[[usize; 2]]) -> Vec<(usize, f64, f64)> {
+    let starting: HashMap<usize, usize> = edges.iter().enumerate().map(|(i, e)| (e[0], i)).collect();
+    let mut result = vec![(usize::MAX, 0.0, 0.0); edges.len()];
+    let mut loop_id = 0;
+    for first in 0..edges.len() {
+        if result[first].0 != usize::MAX {
+            continue;
+        }
+        let mut members = Vec::new();
+        let mut arc = 0.0;
+        let mut e = first;
+        loop {
+            result[e] = (loop_id, arc, 0.0);
+            members.push(e);
+            arc += dist(points[edges[e][0]], points[edges[e][1]]);
+            match starting.get(&edges[e][1]) {
+                Some(&next) if result[next].0 == usize::MAX => e = next,
+                _ => break,
+            }
+        }
+        for m in members {
+            result[m].2 = arc;
+        }
+        loop_id += 1;
+    }
+    result
+}
+
+/// Closest pair of segments that face each other (see [`narrowest_passage`]): uniform-grid broad
+/// phase with cell size r, doubled until a pair within r is found (any pair closer than r has
+/// overlapping r-expanded boxes). Returns (distance, edge index, edge index).
+pub fn closest_facing(points: &[[f64; 2]], edges: &[[usize; 2]]) -> Option<(f64, usize, usize)> {
+    if edges.len() < 2 {
+        return None;
+    }
+    let along = along_loops(points, edges);
+    let length: Vec<f64> = edges.iter().map(|e| dist(points[e[0]], points[e[1]])).collect();
+    let facing = |i: usize, j: usize, d: f64| {
+        let (e, f) = (edges[i], edges[j]);
+        if e[0] == f[0] || e[0] == f[1] || e[1] == f[0] || e[1] == f[1] {
+            return false;
+        }
+        let ((li, si, perimeter), (lj, sj, _)) = (along[i], along[j]);
+        if li != lj {
+            return true;
+        }
+        let forward = (sj - (si + length[i])).rem_euclid(perimeter);
+        let backward = (si - (sj + length[j])).rem_euclid(perimeter);
+        forward.min(backward) > 2.0 * d
+    };
+    let boxes: Vec<[f64; 4]> = edges
+        .iter()
+        .map(|e| {
+            let (a, b) = (points[e[0]], points[e[1]]);
+            [a[0].min(b[0]), a[1].min(b[1]), a[0].max(b[0]), a[1].max(b[1])]
+        })
+        .collect();
+    let mut lo = [f64::INFINITY; 2];
+    let mut hi = [f64::NEG_INFINITY; 2];
+    for b in &boxes {
+        lo = [lo[0].min(b[0]), lo[1].min(b[1])];
+        hi = [hi[0].max(b[2]), hi[1].max(b[3])];
+    }
+    let diagonal = ((hi[0] - lo[0]).powi(2) + (hi[1] - lo[1]).powi(2)).sqrt();
+    let mean_length = length.iter().sum::<f64>() / edges.len() as f64;
+    let mut r = mean_length.max(diagonal * 1e-9).max(f64::MIN_POSITIVE);
+    loop {
+        let cell_of = |x: f64, y: f64| (((x - lo[0]) / r).floor() as i64, ((y - lo[1]) / r).floor() as i64);
+        let mut grid: HashMap<(i64, i64), Vec<usize>> = HashMap::new();
+        for (i, b) in boxes.iter().enumerate() {
+            let (x0, y0) = cell_of(b[0], b[1]);
+            let (x1, y1) = cell_of(b[2], b[3]);
+            for x in x0..=x1 {
+                for y in y0..=y1 {
+                    grid.entry((x, y)).or_default().push(i);
+                }
+            }
+        }
+        let mut best: Option<(f64, usize, usize)> = None;
+        for (i, b) in boxes.iter().enumerate() {
+            let (x0, y0) = cell_of(b[0] - r, b[1] - r);
+            let (x1, y1) = cell_of(b[2] + r, b[3] + r);
+            for x in x0..=x1 {
+                for y in y0..=y1 {
+                    let Some(list) = grid.get(&(x, y)) else { continue };
+                    for &j in list.iter().filter(|&&j| j > i) {
+                        let (e, f) = (edges[i], edges[j]);
+                        let d = segment_distance(points[e[0]], points[e[1]], points[f[0]], points[f[1]]);
+                        if best.is_none_or(|b| d < b.0) && facing(i, j, d) {
+                            best = Some((d, i, j));
+                        }
+                    }
+                }
+            }
+        }
+        match best {
+            Some(b) if b.0 <= r => return Some(b),
+            _ if r > 2.0 * diagonal => return best,
+            _ => r *= 2.0,
+        }
+    }
+}
+
+fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
+    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt()
+}
+
+fn point_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
+    let d = [b[0] - a[0], b[1] - a[1]];
+    let l2 = d[0] * d[0] + d[1] * d[1];
+    let t = if l2 > 0.0 { (((p[0] - a[0]) * d[0] + (p[1] - a[1]) * d[1]) / l2).clamp(0.0, 1.0) } else { 0.0 };
+    dist(p, [a[0] + t * d[0], a[1] + t * d[1]])
+}
+
+/// Distance between segments ab and cd (0 when they cross, by exact orientation).
+pub fn segment_distance(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2]) -> f64 {
+    use crate::cdt_2d::orient;
+    let (o1, o2) = (orient(a, b, c), orient(a, b, d));
+    let (o3, o4) = (orient(c, d, a), orient(c, d, b));
+    if o1 * o2 < 0.0 && o3 * o4 < 0.0 {
+        return 0.0;
+    }
+    point_segment(a, c, d).min(point_segment(b, c, d)).min(point_segment(c, a, b)).min(point_segment(d, a, b))
+}
