@@ -15,3 +15,7 @@ pub mod air_mesh_2d;
 pub mod cdt_2d;
 pub mod mesh_cells;
 pub mod layer_iteration;
+pub mod retain;
+pub mod fill_2d;
+pub mod refine_2d;
+pub mod size_field_2d;
