@@ -49,7 +49,7 @@ fn contact(points: &[[f64; 3]], s: [usize; 2], t: [usize; 2]) -> Option<Contact>
             if orient2d(coord(pv), coord(pp), coord(pq)) != 0.0 {
                 return None;
             }
-            let same_side = |k: usize| (pp[k] - pv[k]).signum() * (pq[k] - pv[k]).signum() > 0.0;
+            let same_side = |k: usize| (pp[k] > pv[k] && pq[k] > pv[k]) || (pp[k] < pv[k] && pq[k] < pv[k]);
             (same_side(0) || same_side(1)).then_some(Contact { crossing: true, at: pv })
         }
         _ => {

@@ -145,6 +145,9 @@ fn parse(text: &str) -> Result<Scene, FormatError> {
                 base = scene.points.len();
                 while p.peek() != Some("}") {
                     let field = p.next("'}' closing Coordinate3")?;
+                    if matches!(field.text, "[" | "]" | "{") {
+                        crate::bail!("line {}: unexpected '{}' in Coordinate3", field.line, field.text);
+                    }
                     if field.text != "point" {
                         p.skip_value()?;
                         continue;
@@ -168,6 +171,9 @@ fn parse(text: &str) -> Result<Scene, FormatError> {
                 p.expect("{")?;
                 while p.peek() != Some("}") {
                     let field = p.next("'}' closing IndexedFaceSet")?;
+                    if matches!(field.text, "[" | "]" | "{") {
+                        crate::bail!("line {}: unexpected '{}' in IndexedFaceSet", field.line, field.text);
+                    }
                     if field.text != "coordIndex" {
                         p.skip_value()?;
                         continue;
