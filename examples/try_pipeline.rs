@@ -19,7 +19,8 @@ fn main() {
     let target = compute_targets(&initial, &TargetOptions::default()).unwrap();
     let air = blmesh::air_mesh_2d::build_air_mesh(&target).unwrap();
     println!("prep {:.2}s, cells {}", t0.elapsed().as_secs_f64(), air.cell_count());
-    let o = IterateOptions { max_iterations: iters, ..Default::default() };
+    let env = |k: &str, d: f64| std::env::var(k).ok().map(|v| v.parse().unwrap()).unwrap_or(d);
+    let o = IterateOptions { max_iterations: iters, air_rebuild_ratio: env("RB", 0.5), air_weight: env("AW", 1e-3), tolerance: env("TOL", 1e-4), ..Default::default() };
     let out = iterate_layers(&air, &o, &mut |r| {
         if r.iteration % 10 == 1 || r.iteration < 5 {
             println!("{} E={:.4e} dec={:.2e} t={:.2e} tmax={:.2e} worst={:.2e} h={:.3}/{:.3} air={} rb={} tot={:.3}s loc={:.3} asm={:.3} fac={:.3} sol={:.3} ls={:.3} drv={:.3}",
@@ -28,6 +29,10 @@ fn main() {
         }
     }).unwrap();
     println!("converged {} its {} rebuilds {} total {:.2}s", out.converged, out.history.len(), out.air_rebuilds, t0.elapsed().as_secs_f64());
+    let rooms = blmesh::available_height::segment_rooms(&out.mesh).unwrap();
+    let mut r: Vec<f64> = rooms.iter().map(|s| s.reached / s.available).collect();
+    r.sort_by(f64::total_cmp);
+    println!("reached/available: min {:.3} p5 {:.3} median {:.3}; A<ideal on {}", r[0], r[r.len()/20], r[r.len()/2], rooms.iter().filter(|s| s.available < 3.77).count());
     let q = blmesh::quality::measure(&out.mesh).unwrap();
     println!("{}", serde_json::to_string(&q).unwrap().chars().take(3000).collect::<String>());
     if let Some(o) = args.get(4) { std::fs::write(o, formats::write(&out.mesh, Format::Vtu).unwrap()).unwrap(); }
