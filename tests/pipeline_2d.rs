@@ -1,0 +1,173 @@
+//! End to end on the real 2D cases: every stage binary in turn (files between them, as the
+//! pipelines/Makefile runs them), each output validated by tests/check.py (pyvista) and measured
+//! by bl-quality; the final mesh checked for conformity and for areas adding up.
+
+mod support;
+
+use blmesh::formats::{self, CellType, Format, Mesh, Region};
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use support::*;
+
+struct Case {
+    file: &'static str,
+    /// `--layers` (None: from the wall spacing).
+    layers: Option<usize>,
+    /// The case's largest admissible max quad skewness after iterating (issue 4:
+    /// max(0.85, (90 − φ/2)/90 + 0.03), φ = smallest fluid-side wall corner angle).
+    max_skewness: f64,
+}
+
+struct Stages {
+    dir: PathBuf,
+}
+
+impl Stages {
+    fn path(&self, name: &str) -> PathBuf {
+        self.dir.join(name)
+    }
+    fn s(&self, name: &str) -> String {
+        self.path(name).to_str().unwrap().to_string()
+    }
+}
+
+fn read(path: &Path) -> Mesh {
+    formats::read(&std::fs::read(path).unwrap(), Format::from_path(path).unwrap()).unwrap()
+}
+
+fn signed_area(points: &[[f64; 3]], cell: &[usize]) -> f64 {
+    let n = cell.len();
+    (0..n)
+        .map(|k| {
+            let (a, b) = (points[cell[k]], points[cell[(k + 1) % n]]);
+            a[0] * b[1] - a[1] * b[0]
+        })
+        .sum::<f64>()
+        * 0.5
+}
+
+/// Every edge of the 2D cells is shared by two cells, except boundary edges (walls, far field),
+/// which have exactly one; returns the summed cell area.
+fn assert_conforming(mesh: &Mesh) -> f64 {
+    let mut edges: HashMap<(usize, usize), usize> = HashMap::new();
+    let mut boundary: HashMap<(usize, usize), usize> = HashMap::new();
+    let mut area = 0.0;
+    let key = |a: usize, b: usize| (a.min(b), a.max(b));
+    let regions = mesh.regions().unwrap();
+    for (c, (kind, cell)) in mesh.cells().enumerate() {
+        match kind {
+            CellType::Triangle | CellType::Quad => {
+                area += signed_area(&mesh.points, cell);
+                for k in 0..cell.len() {
+                    *edges.entry(key(cell[k], cell[(k + 1) % cell.len()])).or_default() += 1;
+                }
+            }
+            CellType::Line if matches!(regions[c], Some(Region::Wall | Region::FarField | Region::Boundary)) => {
+                *boundary.entry(key(cell[0], cell[1])).or_default() += 1;
+            }
+            _ => {}
+        }
+    }
+    for (e, n) in &edges {
+        let expected = if boundary.contains_key(e) { 1 } else { 2 };
+        assert_eq!(*n, expected, "edge {e:?} is used by {n} cells (expected {expected})");
+    }
+    for e in boundary.keys() {
+        assert!(edges.contains_key(e) || e.0 == e.1, "boundary edge {e:?} has no cell");
+    }
+    area
+}
+
+/// Fluid area from the input walls: far field minus bodies (signed loop areas, fluid on the left).
+fn fluid_area(walls: &Mesh) -> f64 {
+    walls
+        .cells()
+        .filter(|(k, _)| *k == CellType::Line)
+        .map(|(_, c)| {
+            let (a, b) = (walls.points[c[0]], walls.points[c[1]]);
+            0.5 * (a[0] * b[1] - a[1] * b[0])
+        })
+        .sum()
+}
+
+fn run_case(case: &Case) {
+    let input = case(case.file);
+    let tmp = tempfile::tempdir().unwrap();
+    let st = Stages { dir: tmp.path().to_path_buf() };
+    let inp = input.to_str().unwrap();
+
+    run_ok(env!("CARGO_BIN_EXE_bl-normals"), &[inp, "-q", "-o", &st.s("normals.vtu")]);
+    check_stage_file(&st.path("normals.vtu"), "normals");
+
+    let layers = case.layers.map(|n| n.to_string());
+    let mut args = vec![st.s("normals.vtu"), "-q".into(), "--first-height".into(), "0.01".into(), "--growth".into(), "1.15".into()];
+    if let Some(n) = &layers {
+        args.extend(["--layers".into(), n.clone()]);
+    }
+    args.extend(["-o".into(), st.s("initial.vtu")]);
+    run_ok(env!("CARGO_BIN_EXE_bl-initial"), &args.iter().map(String::as_str).collect::<Vec<_>>());
+    check_stage_file(&st.path("initial.vtu"), "initial");
+    let q = quality(&st.path("initial.vtu"), tmp.path());
+    assert_eq!(num(&q, "/inverted/total"), 0.0);
+
+    run_ok(env!("CARGO_BIN_EXE_bl-target"), &[&st.s("initial.vtu"), "-q", "-o", &st.s("target.vtu")]);
+    check_stage_file(&st.path("target.vtu"), "target");
+
+    run_ok(env!("CARGO_BIN_EXE_bl-airmesh"), &[&st.s("target.vtu"), "-q", "-o", &st.s("airmesh.vtu")]);
+    check_stage_file(&st.path("airmesh.vtu"), "airmesh");
+
+    let log = st.s("iterate.csv");
+    run_ok(env!("CARGO_BIN_EXE_bl-iterate"), &[&st.s("airmesh.vtu"), "-q", "-o", &st.s("iterated.vtu"), "--log", &log]);
+    check_stage_file(&st.path("iterated.vtu"), "iterate");
+    let q = quality(&st.path("iterated.vtu"), tmp.path());
+    let iterated = read(&st.path("iterated.vtu"));
+    let n = iterated.parameters["layers"] as f64;
+    assert_eq!(num(&q, "/inverted/total"), 0.0, "inverted cells after iterating");
+    assert_eq!(num(&q, "/layers/layers_reached/min"), n, "a segment lost layers");
+    assert_eq!(num(&q, "/layers/layers_reached/max"), n);
+    let skew = num(&q, "/skewness/quad/max");
+    assert!(skew <= case.max_skewness, "{}: max quad skewness {skew} > {}", case.file, case.max_skewness);
+    // every iteration of the log kept every simplex positive
+    let csv = std::fs::read_to_string(&log).unwrap();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let col = header.iter().position(|h| *h == "non_positive").unwrap();
+    assert!(csv.lines().skip(1).all(|l| l.split(',').nth(col) == Some("0")));
+
+    run_ok(env!("CARGO_BIN_EXE_bl-retain"), &[&st.s("iterated.vtu"), "-q", "-o", &st.s("retained.vtu")]);
+    check_stage_file(&st.path("retained.vtu"), "retain");
+
+    run_ok(env!("CARGO_BIN_EXE_bl-fill"), &[&st.s("retained.vtu"), "-q", "-o", &st.s("mesh.vtu")]);
+    check_stage_file(&st.path("mesh.vtu"), "fill");
+    let q = quality(&st.path("mesh.vtu"), tmp.path());
+    assert_eq!(num(&q, "/inverted/total"), 0.0, "inverted cells in the final mesh");
+    let mesh = read(&st.path("mesh.vtu"));
+    let area = assert_conforming(&mesh);
+    let normals = read(&st.path("normals.vtu"));
+    let fluid = fluid_area(&normals);
+    assert!((area - fluid).abs() <= 1e-9 * fluid, "{}: cells cover {area}, the fluid is {fluid}", case.file);
+}
+
+#[test]
+fn imr() {
+    run_case(&Case { file: "2d/IMR.wrl", layers: Some(29), max_skewness: 0.90 });
+}
+
+#[test]
+fn crmhl() {
+    run_case(&Case { file: "2d/crmhl.wrl", layers: Some(18), max_skewness: 0.90 });
+}
+
+#[test]
+fn twocube() {
+    run_case(&Case { file: "2d/twocube.wrl", layers: Some(41), max_skewness: 0.90 });
+}
+
+#[test]
+fn sharp() {
+    run_case(&Case { file: "2d/sharp.wrl", layers: Some(42), max_skewness: 0.90 });
+}
+
+#[test]
+fn bunny() {
+    run_case(&Case { file: "2d/bunny.wrl", layers: None, max_skewness: 0.90 });
+}
