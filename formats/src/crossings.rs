@@ -10,10 +10,15 @@ use std::collections::HashMap;
 /// Fails with the location of the first crossing or touching pair of segments.
 /// `loop_of[s]` is the loop segment `s` belongs to (for the message).
 pub fn check(points: &[[f64; 3]], segments: &[[usize; 2]], loop_of: &[usize]) -> Result<(), FormatError> {
-    let mut pairs = candidate_pairs(points, segments);
-    pairs.sort_unstable();
-    pairs.dedup();
-    for (i, j) in pairs {
+    // Every candidate pair is tested (a pair sharing several cells more than once); the smallest
+    // failing pair is reported, so the message does not depend on hash order.
+    let mut first: Option<(usize, usize)> = None;
+    for_each_candidate_pair(points, segments, |i, j| {
+        if first.is_none_or(|f| (i, j) < f) && contact(points, segments[i], segments[j]).is_some() {
+            first = Some((i, j));
+        }
+    });
+    if let Some((i, j)) = first {
         if let Some(contact) = contact(points, segments[i], segments[j]) {
             let (x, y) = (contact.at[0], contact.at[1]);
             let what = if loop_of[i] == loop_of[j] {
@@ -97,11 +102,11 @@ fn first_on(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3]) -> [f64; 3] {
     [c, d].into_iter().find(|&p| on_segment(a, b, p)).unwrap_or(a)
 }
 
-/// Pairs (i < j) of segments that share a grid cell.
-fn candidate_pairs(points: &[[f64; 3]], segments: &[[usize; 2]]) -> Vec<(usize, usize)> {
+/// Calls `test(i, j)`, i < j, for the segments that share a grid cell.
+fn for_each_candidate_pair(points: &[[f64; 3]], segments: &[[usize; 2]], mut test: impl FnMut(usize, usize)) {
     let n = segments.len();
     if n < 2 {
-        return Vec::new();
+        return;
     }
     let length = |s: &[usize; 2]| {
         let (a, b) = (points[s[0]], points[s[1]]);
@@ -117,11 +122,15 @@ fn candidate_pairs(points: &[[f64; 3]], segments: &[[usize; 2]]) -> Vec<(usize, 
         cell = 1.0;
     }
     let mut origin = [f64::INFINITY; 2];
+    let mut top = [f64::NEG_INFINITY; 2];
     for s in segments {
         for &v in s {
             origin = [origin[0].min(points[v][0]), origin[1].min(points[v][1])];
+            top = [top[0].max(points[v][0]), top[1].max(points[v][1])];
         }
     }
+    // Far-apart tiny loops: keep cell indices small (2^40 cells across at most).
+    cell = cell.max((top[0] - origin[0]).max(top[1] - origin[1]) / (1u64 << 40) as f64);
     let index = |x: f64, o: f64| ((x - o) / cell).floor() as i64;
     let mut grid: HashMap<(i64, i64), Vec<usize>> = HashMap::new();
     for (s, seg) in segments.iter().enumerate() {
@@ -147,13 +156,13 @@ fn candidate_pairs(points: &[[f64; 3]], segments: &[[usize; 2]]) -> Vec<(usize, 
             }
         }
     }
-    let mut pairs = Vec::new();
     for members in grid.values() {
         for (k, &i) in members.iter().enumerate() {
             for &j in &members[k + 1..] {
-                pairs.push((i.min(j), i.max(j)));
+                if i != j {
+                    test(i.min(j), i.max(j));
+                }
             }
         }
     }
-    pairs
 }

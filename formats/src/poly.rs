@@ -44,8 +44,8 @@ pub fn read(bytes: &[u8]) -> Result<Mesh, FormatError> {
         let number = line.integer(0, "vertex number")?;
         if i == 0 {
             first_number = number;
-        } else if number != first_number + i as i64 {
-            crate::bail!("line {}: vertex number {number}, expected {} (vertices are numbered consecutively)", line.number, first_number + i as i64);
+        } else if number.checked_sub(first_number) != Some(i as i64) {
+            crate::bail!("line {}: vertex number {number}, expected {} (vertices are numbered consecutively)", line.number, first_number.saturating_add(i as i64));
         }
         let x = parse_finite(line.tokens[1], || format!("line {}: x of vertex {number}", line.number))?;
         let y = parse_finite(line.tokens[2], || format!("line {}: y of vertex {number}", line.number))?;

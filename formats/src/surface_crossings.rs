@@ -15,14 +15,16 @@ fn c3(p: P) -> Coord3D<f64> {
 
 /// Fails with the location of the first pair of triangles that intersect.
 pub fn check(points: &[P], triangles: &[[usize; 3]]) -> Result<(), FormatError> {
-    let mut pairs = candidate_pairs(points, triangles);
-    pairs.sort_unstable();
-    pairs.dedup();
-    for (i, j) in pairs {
-        if triangles_meet(points, triangles[i], triangles[j]) {
-            let p = points[triangles[i][0]];
-            crate::bail!("self-intersecting surface: triangles {i} and {j} intersect near ({}, {}, {})", p[0], p[1], p[2]);
+    // The smallest intersecting pair is reported, so the message does not depend on hash order.
+    let mut first: Option<(usize, usize)> = None;
+    for_each_candidate_pair(points, triangles, |i, j| {
+        if first.is_none_or(|f| (i, j) < f) && triangles_meet(points, triangles[i], triangles[j]) {
+            first = Some((i, j));
         }
+    });
+    if let Some((i, j)) = first {
+        let p = points[triangles[i][0]];
+        crate::bail!("self-intersecting surface: triangles {i} and {j} intersect near ({}, {}, {})", p[0], p[1], p[2]);
     }
     Ok(())
 }
@@ -118,11 +120,11 @@ fn segments_meet_2d(a: Coord<f64>, b: Coord<f64>, c: Coord<f64>, d: Coord<f64>) 
     (o1 == 0.0 && within(a, b, c)) || (o2 == 0.0 && within(a, b, d)) || (o3 == 0.0 && within(c, d, a)) || (o4 == 0.0 && within(c, d, b))
 }
 
-/// Pairs (i < j) of triangles whose bounding boxes share a grid cell.
-fn candidate_pairs(points: &[P], triangles: &[[usize; 3]]) -> Vec<(usize, usize)> {
+/// Calls `test(i, j)`, i < j, once for each pair of triangles whose bounding boxes overlap.
+fn for_each_candidate_pair(points: &[P], triangles: &[[usize; 3]], mut test: impl FnMut(usize, usize)) {
     let n = triangles.len();
     if n < 2 {
-        return Vec::new();
+        return;
     }
     let boxes: Vec<[P; 2]> = triangles
         .iter()
@@ -146,11 +148,15 @@ fn candidate_pairs(points: &[P], triangles: &[[usize; 3]]) -> Vec<(usize, usize)
         cell = 1.0;
     }
     let mut origin = [f64::INFINITY; 3];
+    let mut top = [f64::NEG_INFINITY; 3];
     for b in &boxes {
         for k in 0..3 {
             origin[k] = origin[k].min(b[0][k]);
+            top[k] = top[k].max(b[1][k]);
         }
     }
+    // Far-apart tiny bodies: keep cell indices small (2^40 cells across at most).
+    cell = cell.max((0..3).map(|k| top[k] - origin[k]).fold(0.0, f64::max) / (1u64 << 40) as f64);
     let pad = 1e-9 * cell;
     let index = |x: f64, k: usize| ((x - origin[k]) / cell).floor() as i64;
     let mut grid: HashMap<[i64; 3], Vec<usize>> = HashMap::new();
@@ -174,18 +180,30 @@ fn candidate_pairs(points: &[P], triangles: &[[usize; 3]]) -> Vec<(usize, usize)
         }
     }
     let overlap = |i: usize, j: usize| (0..3).all(|k| boxes[i][0][k] <= boxes[j][1][k] && boxes[j][0][k] <= boxes[i][1][k]);
-    let mut pairs = Vec::new();
+    let is_large = {
+        let mut flags = vec![false; n];
+        for &t in &large {
+            flags[t] = true;
+        }
+        flags
+    };
     for &i in &large {
-        pairs.extend((0..n).filter(|&j| j != i && overlap(i, j)).map(|j| (i.min(j), i.max(j))));
+        for j in (0..n).filter(|&j| j != i && !(is_large[j] && j < i) && overlap(i, j)) {
+            test(i.min(j), i.max(j));
+        }
     }
-    for members in grid.values() {
+    for (cell_key, members) in &grid {
         for (k, &i) in members.iter().enumerate() {
             for &j in &members[k + 1..] {
-                if overlap(i, j) {
-                    pairs.push((i.min(j), i.max(j)));
+                if !overlap(i, j) {
+                    continue;
+                }
+                // Test each pair in one cell only: the one holding the low corner of the overlap of
+                // their boxes (both boxes cover that cell).
+                if (0..3).all(|a| index(boxes[i][0][a].max(boxes[j][0][a]), a) == cell_key[a]) {
+                    test(i.min(j), i.max(j));
                 }
             }
         }
     }
-    pairs
 }

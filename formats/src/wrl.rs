@@ -82,10 +82,10 @@ impl<'a> Parser<'a> {
         }
         Ok(t)
     }
-    /// The values of a field: `[ v, v, ... ]` or a single value.
-    fn values(&mut self, field: &str) -> Result<Vec<Token<'a>>, FormatError> {
+    /// The values of a field: `[ v, v, ... ]` or a single value of `arity` tokens.
+    fn values(&mut self, field: &str, arity: usize) -> Result<Vec<Token<'a>>, FormatError> {
         if self.peek() != Some("[") {
-            return Ok(vec![self.next(&format!("a value of '{field}'"))?]);
+            return (0..arity).map(|_| self.next(&format!("a value of '{field}'"))).collect();
         }
         let open = self.expect("[")?;
         let mut values = Vec::new();
@@ -152,7 +152,7 @@ fn parse(text: &str) -> Result<Scene, FormatError> {
                         p.skip_value()?;
                         continue;
                     }
-                    let values = p.values("point")?;
+                    let values = p.values("point", 3)?;
                     if values.len() % 3 != 0 {
                         crate::bail!("line {}: {} point coordinates, not a multiple of 3", field.line, values.len());
                     }
@@ -179,7 +179,7 @@ fn parse(text: &str) -> Result<Scene, FormatError> {
                         continue;
                     }
                     let mut face = Vec::new();
-                    for v in p.values("coordIndex")? {
+                    for v in p.values("coordIndex", 1)? {
                         let index: i64 = v.text.parse().map_err(|_| FormatError::new(format!("line {}: '{}' is not a vertex index", v.line, shorten(v.text))))?;
                         if index == -1 {
                             scene.add_face(std::mem::take(&mut face), v.line)?;

@@ -707,3 +707,103 @@ fn corrupted_cases_never_panic() {
     bytes[84 + 12] = 0xff;
     let _ = read_as(&bytes, "stl");
 }
+
+/// Structured mutations (tokens swapped for troublesome ones, lines dropped or repeated,
+/// truncations, byte flips) of every case and of the bad-input corpus; any panic fails.
+/// `ROUNDS=20000 cargo test --release -p blmesh-formats --test readers mutations -- --ignored`
+#[test]
+#[ignore]
+fn mutations_never_panic() {
+    let rounds: usize = std::env::var("ROUNDS").ok().and_then(|r| r.parse().ok()).unwrap_or(2000);
+    let mut inputs: Vec<(Vec<u8>, String)> = [
+        ("2d/sharp.wrl", "wrl"),
+        ("2d/naca2412.dat", "dat"),
+        ("3d/box.gltf", "gltf"),
+        ("3d/spot.obj", "obj"),
+        ("3d/ushape.stl", "stl"),
+    ]
+    .iter()
+    .map(|(p, e)| (data(p), e.to_string()))
+    .collect();
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/bad_input");
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        if let Some(e) = path.extension().and_then(|e| e.to_str()).filter(|e| *e != "txt") {
+            inputs.push((std::fs::read(&path).unwrap(), e.to_string()));
+        }
+    }
+    let mut seed = 0x2545f4914f6cdd1du64;
+    let mut random = move |n: usize| {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed % n.max(1) as u64) as usize
+    };
+    let nasty = ["nan", "inf", "-1", "0", "1e400", "-0", "{", "}", "[", "]", "4294967296", "999999999999", "", "solid", "f 1 2", "-1,", "#"];
+    std::panic::set_hook(Box::new(|_| {}));
+    for round in 0..rounds {
+        let (bytes, extension) = &inputs[random(inputs.len())];
+        let mutated: Vec<u8> = match random(4) {
+            0 => bytes[..random(bytes.len() + 1)].to_vec(),
+            1 => {
+                let mut b = bytes.clone();
+                for _ in 0..1 + random(8) {
+                    if !b.is_empty() {
+                        let at = random(b.len());
+                        b[at] = random(256) as u8;
+                    }
+                }
+                b
+            }
+            _ => {
+                let text = String::from_utf8_lossy(bytes);
+                let mut lines: Vec<String> = text.lines().map(String::from).collect();
+                for _ in 0..1 + random(4) {
+                    if lines.is_empty() {
+                        break;
+                    }
+                    let l = random(lines.len());
+                    match random(3) {
+                        0 => {
+                            lines.remove(l);
+                        }
+                        1 => {
+                            let copy = lines[l].clone();
+                            lines.insert(random(lines.len()), copy);
+                        }
+                        _ => {
+                            let mut words: Vec<String> = lines[l].split_whitespace().map(String::from).collect();
+                            if !words.is_empty() {
+                                let w = random(words.len());
+                                words[w] = nasty[random(nasty.len())].to_string();
+                            }
+                            lines[l] = words.join(" ");
+                        }
+                    }
+                }
+                lines.join("\n").into_bytes()
+            }
+        };
+        let outcome = std::panic::catch_unwind(|| read_as(&mutated, extension));
+        if outcome.is_err() {
+            let path = std::env::temp_dir().join(format!("blmesh-panic-{round}.{extension}"));
+            std::fs::write(&path, &mutated).unwrap();
+            let _ = std::panic::take_hook();
+            panic!("round {round}: a panic reading .{extension}, input saved to {}", path.display());
+        }
+    }
+    let _ = std::panic::take_hook();
+}
+
+#[test]
+#[ignore]
+fn print_bad_input_messages() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/bad_input");
+    let manifest = std::fs::read_to_string(dir.join("expected.txt")).unwrap();
+    for line in manifest.lines().filter(|l| !l.starts_with('#')) {
+        let (file, _) = line.split_once('\t').unwrap();
+        let bytes = std::fs::read(dir.join(file)).unwrap();
+        let extension = Path::new(file).extension().unwrap().to_str().unwrap();
+        println!("{file}: {:?}", read_as(&bytes, extension).err());
+    }
+}
