@@ -31,7 +31,8 @@ fn case(path: &str) -> Mesh {
 
 // ---------------------------------------------------------------- 2D helpers (independent)
 
-/// The loops as vertex cycles following the cells' directions, each with its marker.
+/// The loops as vertex cycles following the cells' directions, each with 2 if it bounds the
+/// domain (any far-field or named-boundary cell), else 1.
 fn directed_loops(mesh: &Mesh) -> Vec<(Vec<usize>, i32)> {
     let markers = mesh.cell_int(names::MARKER).expect("marker array");
     let mut next: HashMap<usize, (usize, usize)> = HashMap::new();
@@ -49,11 +50,15 @@ fn directed_loops(mesh: &Mesh) -> Vec<(Vec<usize>, i32)> {
         let start = mesh.cell(c)[0];
         let mut cycle = vec![start];
         let mut at = start;
-        let marker = markers[c];
+        // A loop with any non-wall cell bounds the domain (marker 2 here, for the census).
+        let mut marker = 1;
         loop {
             let (b, cell) = next[&at];
             assert!(!seen[cell]);
             seen[cell] = true;
+            if markers[cell] != 1 {
+                marker = 2;
+            }
             if b == start {
                 break;
             }
@@ -96,10 +101,31 @@ fn in_fluid(points: &[[f64; 3]], loops: &[(Vec<usize>, i32)], x: f64, y: f64) ->
     far_ok && walls % 2 == 0
 }
 
-/// For every edge: just left of its midpoint is fluid, just right is not.
+/// Total winding number of the directed loops around (x, y).
+fn winding(points: &[[f64; 3]], loops: &[(Vec<usize>, i32)], x: f64, y: f64) -> i32 {
+    let mut w = 0;
+    for (cycle, _) in loops {
+        let n = cycle.len();
+        for i in 0..n {
+            let (p, q) = (points[cycle[i]], points[cycle[(i + 1) % n]]);
+            let side = (q[0] - p[0]) * (y - p[1]) - (x - p[0]) * (q[1] - p[1]);
+            if p[1] <= y && q[1] > y && side > 0.0 {
+                w += 1;
+            } else if p[1] > y && q[1] <= y && side < 0.0 {
+                w -= 1;
+            }
+        }
+    }
+    w
+}
+
+/// For every edge: just left of its midpoint is fluid, just right is not. With fluid-on-left
+/// loops the total winding number is 1 in the fluid of a bounded domain (0 of an unbounded one)
+/// and one less in the solid.
 fn assert_fluid_on_left(mesh: &Mesh) {
     let loops = directed_loops(mesh);
     let points = &mesh.points;
+    let fluid_winding = if loops.iter().any(|l| l.1 == 2) { 1 } else { 0 };
     for c in 0..mesh.cell_count() {
         let (a, b) = (points[mesh.cell(c)[0]], points[mesh.cell(c)[1]]);
         let (tx, ty) = (b[0] - a[0], b[1] - a[1]);
@@ -109,6 +135,8 @@ fn assert_fluid_on_left(mesh: &Mesh) {
         let (nx, ny) = (-ty / len, tx / len);
         assert!(in_fluid(points, &loops, mx + eps * nx, my + eps * ny), "edge {c}: left of it is not fluid");
         assert!(!in_fluid(points, &loops, mx - eps * nx, my - eps * ny), "edge {c}: right of it is fluid");
+        assert_eq!(winding(points, &loops, mx + eps * nx, my + eps * ny), fluid_winding, "edge {c}: winding left");
+        assert_eq!(winding(points, &loops, mx - eps * nx, my - eps * ny), fluid_winding - 1, "edge {c}: winding right");
     }
 }
 
@@ -630,6 +658,34 @@ fn ascii_stl_inward_file_is_flipped_outward() {
     s += "endsolid t\n";
     let mesh = read_as(s.as_bytes(), "stl").unwrap();
     assert!((volume(&mesh) - 1.0 / 6.0).abs() < 1e-12);
+}
+
+#[test]
+fn large_torus_scales() {
+    // A 400 × 250 torus (200,000 triangles, genus 1), written inward, as binary STL.
+    let (nu, nv, big, small) = (400usize, 250usize, 3.0f64, 1.0f64);
+    let at = |i: usize, j: usize| {
+        let (u, v) = (std::f64::consts::TAU * (i % nu) as f64 / nu as f64, std::f64::consts::TAU * (j % nv) as f64 / nv as f64);
+        let r = big + small * v.cos();
+        [(r * u.cos()) as f32, (r * u.sin()) as f32, (small * v.sin()) as f32]
+    };
+    let mut tris = Vec::with_capacity(2 * nu * nv);
+    for i in 0..nu {
+        for j in 0..nv {
+            let (a, b, c, d) = (at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1));
+            tris.push([a, c, b]);
+            tris.push([a, d, c]);
+        }
+    }
+    let bytes = binary_stl(b"torus", &tris);
+    let start = std::time::Instant::now();
+    let mesh = read_as(&bytes, "stl").unwrap();
+    let elapsed = start.elapsed();
+    assert_eq!((mesh.point_count(), mesh.cell_count()), (nu * nv, 2 * nu * nv));
+    let exact = 2.0 * std::f64::consts::PI.powi(2) * big * small * small;
+    assert!((volume(&mesh) - exact).abs() < 1e-3 * exact, "volume {} vs {exact}", volume(&mesh));
+    assert!(elapsed.as_secs_f64() < 20.0, "read + orient took {elapsed:?}");
+    eprintln!("large_torus_scales: {} triangles read and oriented in {elapsed:?}", mesh.cell_count());
 }
 
 // ---------------------------------------------------------------- malformed input
