@@ -146,34 +146,35 @@ fn markers_of(mesh: &Mesh) -> Vec<i32> {
 }
 
 /// Merges points at exactly one position, drops unused points and the cells that collapse,
-/// refuses cells that repeat a vertex. Returns the markers of the kept cells.
+/// refuses cells that repeat a vertex. Kept points stay in their order (so that orienting twice
+/// changes nothing). Returns the markers of the kept cells.
 fn weld(mesh: &mut Mesh, markers: Vec<i32>) -> Result<Vec<i32>, FormatError> {
-    let mut new_index: HashMap<[u64; 3], usize> = HashMap::new();
-    let mut map = vec![usize::MAX; mesh.points.len()];
-    let mut first_of_new: Vec<usize> = Vec::new();
-    let mut keep = Vec::with_capacity(mesh.cell_count());
-    let mut connectivity = Vec::with_capacity(mesh.connectivity.len());
-    let mut offsets = vec![0];
+    let mut used = vec![false; mesh.points.len()];
     for c in 0..mesh.cell_count() {
         let cell = mesh.cell(c);
         if (0..cell.len()).any(|i| cell[i + 1..].contains(&cell[i])) {
             let p = mesh.points[cell[0]];
             crate::bail!("degenerate cell {c}: it repeats a vertex at ({}, {}, {})", p[0], p[1], p[2]);
         }
-        let mapped: Vec<usize> = cell
-            .iter()
-            .map(|&v| {
-                if map[v] == usize::MAX {
-                    let p = mesh.points[v];
-                    let key = p.map(|x| if x == 0.0 { 0 } else { x.to_bits() });
-                    map[v] = *new_index.entry(key).or_insert_with(|| {
-                        first_of_new.push(v);
-                        first_of_new.len() - 1
-                    });
-                }
-                map[v]
-            })
-            .collect();
+        for &v in cell {
+            used[v] = true;
+        }
+    }
+    let mut new_index: HashMap<[u64; 3], usize> = HashMap::new();
+    let mut map = vec![usize::MAX; mesh.points.len()];
+    let mut first_of_new: Vec<usize> = Vec::new();
+    for v in (0..mesh.points.len()).filter(|&v| used[v]) {
+        let key = mesh.points[v].map(|x| if x == 0.0 { 0 } else { x.to_bits() });
+        map[v] = *new_index.entry(key).or_insert_with(|| {
+            first_of_new.push(v);
+            first_of_new.len() - 1
+        });
+    }
+    let mut keep = Vec::with_capacity(mesh.cell_count());
+    let mut connectivity = Vec::with_capacity(mesh.connectivity.len());
+    let mut offsets = vec![0];
+    for c in 0..mesh.cell_count() {
+        let mapped: Vec<usize> = mesh.cell(c).iter().map(|&v| map[v]).collect();
         if (0..mapped.len()).any(|i| mapped[i + 1..].contains(&mapped[i])) {
             continue; // exact duplicate positions: the cell vanishes
         }

@@ -688,6 +688,73 @@ fn large_torus_scales() {
     eprintln!("large_torus_scales: {} triangles read and oriented in {elapsed:?}", mesh.cell_count());
 }
 
+#[test]
+fn wrl_syntax_variants() {
+    // A square domain with a square hole, written with comments, no commas, several values per
+    // line, a polygon face (a quad) and an unknown node: 1 far field + 1 wall.
+    let text = "#VRML V1.0 ascii\n# comment line\nSeparator { # inline comment\n  Material { diffuseColor [ 1 0 0 ] }\n\
+        Coordinate3 { point [ 0 0 0  4 0 0  4 4 0  0 4 0 # the box\n 1 1 0 3 1 0 3 3 0 1 3 0 ] }\n\
+        IndexedFaceSet { coordIndex [ 0 1 5 4 -1  1 2 6 -1 1 6 5 -1 2 3 7 -1 2 7 6 -1 3 0 4 -1 3 4 7 ] }\n}\n";
+    let mesh = read_as(text.as_bytes(), "wrl").unwrap();
+    let (far, walls, sizes) = loop_census(&mesh);
+    assert_eq!((far, walls, sizes), (1, 1, vec![4, 4]));
+    assert_fluid_on_left(&mesh);
+}
+
+#[test]
+fn poly_zero_based_without_markers() {
+    // 0-based vertices, no segment markers: every segment is a wall (a body in free flow).
+    let text = "4 2 0 0\n0 0 0\n1 1 0\n2 1 1\n3 0 1\n4 0\n0 0 1\n1 1 2\n2 3 2\n3 3 0\n0\n";
+    let mesh = read_as(text.as_bytes(), "poly").unwrap();
+    assert_eq!(mesh.cell_count(), 4);
+    assert!(mesh.cell_int(names::MARKER).unwrap().iter().all(|&m| m == 1));
+    let loops = directed_loops(&mesh);
+    assert!(area(&mesh.points, &loops[0].0) < 0.0);
+    assert_fluid_on_left(&mesh);
+}
+
+#[test]
+fn obj_quads_and_objects_are_triangulated_and_welded() {
+    // A unit cube as two objects with quad faces, normals and texture indices.
+    let text = "# cube\nmtllib missing.mtl\no top\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nv 1 0 1\nv 1 1 1\nv 0 1 1\n\
+        vn 0 0 1\nvt 0 0\nf 5/1/1 6/1/1 7/1/1 8/1/1\nf 1 4 3 2\nf 1 2 6 5\no rest\nf 2 3 7 6\nf 3 4 8 7\nf 4 1 5 8\n";
+    let mesh = read_as(text.as_bytes(), "obj").unwrap();
+    assert_eq!((mesh.point_count(), mesh.cell_count()), (8, 12));
+    assert!((volume(&mesh) - 1.0).abs() < 1e-12);
+    assert_outward(&mesh, 1);
+}
+
+#[test]
+fn ascii_stl_with_two_solids() {
+    let mut s = String::new();
+    for (name, offset, scale) in [("big", 0.0, 10.0), ("far", 20.0, 1.0)] {
+        s += &format!("solid {name}\n");
+        for t in tetrahedron_triangles(offset, scale) {
+            s += "  facet normal 0 0 0\n    outer loop\n";
+            for p in t {
+                s += &format!("      vertex {:e} {:e} {:e}\n", p[0], p[1], p[2]);
+            }
+            s += "    endloop\n  endfacet\n";
+        }
+        s += &format!("endsolid {name}\n");
+    }
+    let mesh = read_as(s.as_bytes(), "stl").unwrap();
+    assert_eq!((mesh.point_count(), mesh.cell_count()), (8, 8));
+    // Two separate bodies, both outward.
+    assert!((volume(&mesh) - (1000.0 + 1.0) / 6.0).abs() < 1e-9);
+}
+
+#[test]
+fn reading_is_deterministic_and_orienting_idempotent() {
+    for path in ["2d/IMR.wrl", "3d/spot.obj", "3d/ushape.stl"] {
+        let once = case(path);
+        assert!(once == case(path), "{path}: two reads differ");
+        let mut twice = once.clone();
+        orient::orient_walls(&mut twice).unwrap();
+        assert!(once == twice, "{path}: orienting an oriented input changed it");
+    }
+}
+
 // ---------------------------------------------------------------- malformed input
 
 #[test]
