@@ -74,14 +74,16 @@ fn read_inner(c: &mut Cursor) -> Result<Grid, FormatError> {
             "METADATA" => c.skip_metadata(),
             "FIELD" => {
                 let arrays = count(2)?;
-                for _ in 0..arrays {
+                let mut done = 0;
+                while done < arrays {
                     let Some(header) = c.header_line() else { crate::bail!("FIELD block is truncated") };
                     let w: Vec<&str> = header.split_ascii_whitespace().collect();
-                    if w[0].eq_ignore_ascii_case("NULL_ARRAY") {
+                    if w[0].eq_ignore_ascii_case("METADATA") {
+                        c.skip_metadata(); // belongs to the previous array
                         continue;
                     }
-                    if w[0].eq_ignore_ascii_case("METADATA") {
-                        c.skip_metadata();
+                    done += 1;
+                    if w[0].eq_ignore_ascii_case("NULL_ARRAY") {
                         continue;
                     }
                     if w.len() < 4 {

@@ -1,0 +1,112 @@
+"""pyvista's view of blmesh's .vtu/.vtk files, and files pyvista writes for blmesh to read back.
+
+Usage: python tests/python/test_formats.py DIR
+
+DIR holds samples written by blmesh (`<tag>.vtu`, `<tag>.vtk`) and `<tag>.json` describing what
+they contain (written by formats/tests/roundtrip.rs, which runs this script). The script checks
+that pyvista sees the same counts, cell types, arrays (with components and integer/float kind) and
+FieldData, then writes DIR/pv/<tag>_<variant>.<ext> with pyvista/VTK in every encoding VTK offers
+for blmesh to read back: XML inline binary (zlib), XML ascii, XML appended raw (ParaView's
+default), XML appended base64, legacy binary, legacy ascii, and a variant with arrays converted to
+Int64 / UInt8 / Float32. Prints one line per problem; exits 1 on any.
+"""
+
+import json
+import os
+import sys
+
+import numpy as np
+import pyvista as pv
+import vtk
+
+problems = []
+
+
+def check(condition, message):
+    if not condition:
+        problems.append(message)
+
+
+def check_sample(path, expect):
+    mesh = pv.read(path)
+    name = os.path.basename(path)
+    check(mesh.n_points == expect["points"], f"{name}: {mesh.n_points} points, expected {expect['points']}")
+    check(mesh.n_cells == expect["cells"], f"{name}: {mesh.n_cells} cells, expected {expect['cells']}")
+    types, counts = np.unique(np.asarray(mesh.celltypes), return_counts=True)
+    seen = {str(int(t)): int(c) for t, c in zip(types, counts)}
+    check(seen == expect["cell_types"], f"{name}: cell types {seen}, expected {expect['cell_types']}")
+    for where, data in (("cell", mesh.cell_data), ("point", mesh.point_data)):
+        for array, (components, kind) in expect[where].items():
+            if array not in data:
+                problems.append(f"{name}: {where} array '{array}' missing")
+                continue
+            values = np.asarray(data[array])
+            got = 1 if values.ndim == 1 else values.shape[1]
+            check(got == components, f"{name}: {where} array '{array}' has {got} components, expected {components}")
+            want = np.int32 if kind == "int" else np.float64
+            check(values.dtype == want, f"{name}: {where} array '{array}' is {values.dtype}, expected {want.__name__}")
+    for key, value in expect["field"].items():
+        if key not in mesh.field_data:
+            problems.append(f"{name}: field data '{key}' missing")
+            continue
+        got = np.asarray(mesh.field_data[key]).ravel()
+        check(got.size == 1 and got[0] == value, f"{name}: field data '{key}' = {got.tolist()}, expected {value}")
+    points = np.asarray(mesh.points)
+    check(points.dtype == np.float64, f"{name}: points are {points.dtype}, expected float64")
+    return mesh
+
+
+def xml_writer(mesh, path, mode, encode_raw=True):
+    writer = vtk.vtkXMLUnstructuredGridWriter()
+    writer.SetFileName(path)
+    writer.SetInputData(mesh)
+    if mode == "appended":
+        writer.SetDataModeToAppended()
+        writer.SetEncodeAppendedData(not encode_raw)
+    writer.Write()
+
+
+def resave(mesh, tag, out):
+    mesh.save(os.path.join(out, f"{tag}_bin.vtu"))
+    mesh.save(os.path.join(out, f"{tag}_ascii.vtu"), binary=False)
+    mesh.save(os.path.join(out, f"{tag}_nozlib.vtu"), compression=None)
+    xml_writer(mesh, os.path.join(out, f"{tag}_appraw.vtu"), "appended", encode_raw=True)
+    xml_writer(mesh, os.path.join(out, f"{tag}_app64.vtu"), "appended", encode_raw=False)
+    mesh.save(os.path.join(out, f"{tag}_bin.vtk"))
+    mesh.save(os.path.join(out, f"{tag}_ascii.vtk"), binary=False)
+    # Other numeric types blmesh must accept: Int64, UInt8 and Float32 arrays.
+    typed = mesh.copy()
+    typed.cell_data["as_int64"] = np.arange(mesh.n_cells, dtype=np.int64) - 3
+    typed.cell_data["as_uint8"] = (np.arange(mesh.n_cells) % 250).astype(np.uint8)
+    typed.point_data["as_float32"] = np.linspace(0, 1, mesh.n_points).astype(np.float32)
+    typed.save(os.path.join(out, f"{tag}_typed.vtu"))
+    typed.save(os.path.join(out, f"{tag}_typed.vtk"))
+
+
+def main():
+    if len(sys.argv) != 2:
+        print(__doc__)
+        return 2
+    directory = sys.argv[1]
+    out = os.path.join(directory, "pv")
+    os.makedirs(out, exist_ok=True)
+    tags = sorted(f[:-5] for f in os.listdir(directory) if f.endswith(".json"))
+    if not tags:
+        print(f"no <tag>.json in {directory}")
+        return 1
+    for tag in tags:
+        with open(os.path.join(directory, f"{tag}.json")) as f:
+            expect = json.load(f)
+        check_sample(os.path.join(directory, f"{tag}.vtk"), expect)
+        mesh = check_sample(os.path.join(directory, f"{tag}.vtu"), expect)
+        resave(mesh, tag, out)
+    for p in problems:
+        print(p)
+    if problems:
+        return 1
+    print(f"pyvista {pv.__version__} (VTK {vtk.vtkVersion.GetVTKVersion()}): {len(tags)} samples read and re-saved")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
