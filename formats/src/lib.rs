@@ -12,6 +12,7 @@ mod gltf;
 mod msh;
 mod obj;
 mod poly;
+mod solver_mesh;
 mod stl;
 mod su2;
 mod vtk;
