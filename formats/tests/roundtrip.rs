@@ -303,3 +303,23 @@ fn pyvista_reads_ours_and_we_read_pyvistas() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn check_py_accepts_our_samples_and_its_self_test_passes() {
+    let python = common::venv_python();
+    let root = common::repo_root();
+    let dir = common::temp_dir("checkpy");
+    for (tag, mesh) in [("mesh2d", common::mesh_2d()), ("mesh3d", common::mesh_3d())] {
+        for format in FORMATS {
+            let path = dir.join(format!("{tag}.{}", format.name()));
+            std::fs::write(&path, write(&mesh, format).unwrap()).unwrap();
+            let out = std::process::Command::new(&python).arg(root.join("tests/check.py")).arg(&path).output().unwrap();
+            let text = String::from_utf8_lossy(&out.stdout);
+            assert!(out.status.success() && text.contains("none inverted"), "check.py on {}: {text}", path.display());
+            assert!(text.contains(&format!("{}D", mesh.dimension)), "{text}");
+        }
+    }
+    let out = std::process::Command::new(&python).arg(root.join("tests/python/test_check.py")).output().unwrap();
+    assert!(out.status.success(), "test_check.py: {}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+    let _ = std::fs::remove_dir_all(&dir);
+}

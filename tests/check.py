@@ -1,0 +1,212 @@
+#!/usr/bin/env python3
+"""Validates a blmesh stage file with pyvista, independently of the Rust code.
+
+Usage: python tests/check.py FILE [--stage STAGE] [--dimension 2|3]
+
+Loads FILE (.vtu or .vtk), checks that it holds only the cell types of the format (line, triangle,
+quad, tetra, wedge), that no cell is degenerate or inverted, and that the arrays the stage promises
+are there (formats/SPEC.md, "Stages"). Inverted means:
+  - 2D triangle: signed area in xy <= 0 (cells are counter-clockwise);
+  - 2D quad: any of its 4 corner triangles (both diagonal splits) has signed area <= 0;
+  - tetra: signed volume <= 0;
+  - wedge: any of the 18 tets of its 6 splits into 3 tets has signed volume <= 0 (bottom 0 1 2
+    turns counter-clockwise seen from the top 3 4 5);
+  - boundary cells (lines in 2D, triangles/quads in 3D) and 3D quads: zero length or area, or a
+    3D quad whose corner triangles disagree with its mean normal.
+Prints one line per problem and exits 1 on any; exits 0 with a one-line summary otherwise.
+The dimension comes from --dimension, else the file's `blmesh_dimension` field data, else 3 if the
+mesh has volume cells or leaves z = 0.
+"""
+
+import argparse
+import itertools
+import sys
+
+import numpy as np
+
+# Stage -> what its output promises (keep in step with formats/SPEC.md, "Stages").
+# Each stage promises what the one before it does, plus its own entries.
+#   point/cell: arrays that must be present; cell_2d: required in 2D only;
+#   regions: region codes that must occur; no_regions: region codes that must not occur.
+STAGES = {
+    "normals": {"point": ["normal", "wall_vertex"], "cell": ["region", "marker"]},
+    "initial": {"after": "normals", "point": ["column", "level"], "cell": ["layer", "source"], "regions": [1, 2]},
+    "target": {"after": "initial", "cell": ["target_height"], "cell_2d": ["target_width"]},
+    "airmesh": {"after": "target", "regions": [3]},
+    "iterate": {"after": "airmesh"},
+    "retain": {"after": "target", "no_regions": [2, 3]},
+    "fill": {"after": "retain", "regions": [4], "no_regions": [2, 3]},
+}
+REGION_NAMES = {1: "wall layer", 2: "retention", 3: "air", 4: "fill", 5: "wall", 6: "front", 7: "far field", 8: "boundary"}
+CELL_NAMES = {3: "line", 5: "triangle", 9: "quad", 10: "tetra", 13: "wedge"}
+MAX_LINES_PER_KIND = 10
+
+
+def promises(stage):
+    """The accumulated promises of `stage` and the stages before it."""
+    merged = {"point": [], "cell": [], "cell_2d": [], "regions": [], "no_regions": []}
+    chain = []
+    while stage:
+        chain.append(STAGES[stage])
+        stage = STAGES[stage].get("after")
+    for entry in reversed(chain):
+        for key in merged:
+            merged[key] += [v for v in entry.get(key, []) if v not in merged[key]]
+    # A later stage may remove what an earlier one required (retain drops retention and air).
+    merged["regions"] = [r for r in merged["regions"] if r not in merged["no_regions"]]
+    return merged
+
+
+def tet_volumes(p, cells):
+    a, b, c, d = (p[cells[:, i]] for i in range(4))
+    return np.einsum("ij,ij->i", np.cross(b - a, c - a), d - a) / 6.0
+
+
+def wedge_tets():
+    """The 18 tets (vertex index quadruples) of the 6 splits of a wedge into 3 tets, each
+    ordered to be positive on the reference wedge."""
+    tets = []
+    for p, q, r in itertools.permutations(range(3)):
+        # Staircase split for the vertex order (p, q, r): bottom a_i = i, top b_i = i + 3.
+        tets += [(p, q, r, r + 3), (p, q, q + 3, r + 3), (p, p + 3, q + 3, r + 3)]
+    ref = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1], [1, 0, 1], [0, 1, 1]], float)
+    oriented = []
+    for t in tets:
+        t = list(t)
+        if tet_volumes(ref, np.array([t]))[0] < 0:
+            t[2], t[3] = t[3], t[2]
+        assert tet_volumes(ref, np.array([t]))[0] > 0
+        oriented.append(t)
+    return np.array(oriented)
+
+
+WEDGE_TETS = wedge_tets()
+QUAD_CORNERS = np.array([[0, 1, 2], [0, 2, 3], [0, 1, 3], [1, 2, 3]])
+
+
+def signed_areas_xy(p, tris):
+    a, b, c = (p[tris[:, i]] for i in range(3))
+    u, v = b - a, c - a
+    return 0.5 * (u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0])
+
+
+def geometry_problems(points, types, cells, dimension):
+    """(cell index, message) for every degenerate or inverted cell."""
+    out = []
+    for vtk_type, name in CELL_NAMES.items():
+        idx = np.flatnonzero(types == vtk_type)
+        if idx.size == 0:
+            continue
+        conn = np.array([cells[i] for i in idx])
+        if vtk_type == 3:
+            length = np.linalg.norm(points[conn[:, 1]] - points[conn[:, 0]], axis=1)
+            out += [(i, "line of zero length") for i in idx[length <= 0]]
+        elif vtk_type == 5 and dimension == 2:
+            area = signed_areas_xy(points, conn)
+            out += [(i, f"triangle with signed area {a:.3g} (inverted or degenerate)") for i, a in zip(idx, area) if a <= 0]
+        elif vtk_type == 5:
+            a, b, c = (points[conn[:, k]] for k in range(3))
+            area = 0.5 * np.linalg.norm(np.cross(b - a, c - a), axis=1)
+            out += [(i, "triangle of zero area") for i in idx[area <= 0]]
+        elif vtk_type == 9 and dimension == 2:
+            worst = np.min([signed_areas_xy(points, conn[:, corner]) for corner in QUAD_CORNERS], axis=0)
+            out += [(i, f"quad with a corner triangle of signed area {a:.3g} (inverted or non-convex)") for i, a in zip(idx, worst) if a <= 0]
+        elif vtk_type == 9:
+            q = points[conn]
+            normal = np.cross(q[:, 2] - q[:, 0], q[:, 3] - q[:, 1])  # mean normal of the quad
+            worst = np.min(
+                [np.einsum("ij,ij->i", np.cross(q[:, c[1]] - q[:, c[0]], q[:, c[2]] - q[:, c[0]]), normal) for c in QUAD_CORNERS],
+                axis=0,
+            )
+            out += [(i, "3D quad that is degenerate or folded") for i in idx[worst <= 0]]
+        elif vtk_type == 10:
+            vol = tet_volumes(points, conn)
+            out += [(i, f"tetra with signed volume {v:.3g} (inverted or degenerate)") for i, v in zip(idx, vol) if v <= 0]
+        elif vtk_type == 13:
+            worst = np.min([tet_volumes(points, conn[:, t]) for t in WEDGE_TETS], axis=0)
+            out += [(i, f"wedge with a split tet of signed volume {v:.3g} (inverted or degenerate)") for i, v in zip(idx, worst) if v <= 0]
+    return out
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("file")
+    parser.add_argument("--stage", choices=list(STAGES))
+    parser.add_argument("--dimension", type=int, choices=[2, 3])
+    args = parser.parse_args()
+
+    import pyvista as pv
+
+    problems = []
+    try:
+        mesh = pv.read(args.file)
+    except Exception as e:  # noqa: BLE001 - any reader failure is a problem with the file
+        print(f"{args.file}: cannot read: {str(e).splitlines()[0] if str(e) else type(e).__name__}")
+        return 1
+    if not isinstance(mesh, pv.UnstructuredGrid):
+        print(f"{args.file}: holds a {type(mesh).__name__}, expected an unstructured grid")
+        return 1
+    points = np.asarray(mesh.points, dtype=float)
+    types = np.asarray(mesh.celltypes, dtype=int)
+    offsets = np.asarray(mesh.cell_offsets if hasattr(type(mesh), "cell_offsets") else mesh.offset)
+    connectivity = np.asarray(mesh.cell_connectivity)
+    cells = [connectivity[offsets[i]:offsets[i + 1]] for i in range(mesh.n_cells)]
+
+    if args.dimension:
+        dimension = args.dimension
+    elif "blmesh_dimension" in mesh.field_data:
+        dimension = int(np.asarray(mesh.field_data["blmesh_dimension"]).ravel()[0])
+    else:
+        volume = np.isin(types, [10, 13]).any()
+        dimension = 3 if volume or (points.size and np.any(points[:, 2] != 0)) else 2
+
+    if not np.all(np.isfinite(points)):
+        problems.append(f"{np.count_nonzero(~np.isfinite(points).all(axis=1))} points have non-finite coordinates")
+    if dimension == 2 and points.size and np.any(points[:, 2] != 0):
+        problems.append("a 2D mesh with points off z = 0")
+    unknown = sorted(set(types.tolist()) - set(CELL_NAMES))
+    for t in unknown:
+        problems.append(f"{np.count_nonzero(types == t)} cells of VTK type {t}, not one of {sorted(CELL_NAMES)}")
+    if dimension == 2 and np.isin(types, [10, 13]).any():
+        problems.append("a 2D mesh with tetras or wedges")
+
+    known = np.isin(types, list(CELL_NAMES))
+    by_kind = {}
+    for i, message in geometry_problems(points, np.where(known, types, -1), cells, dimension):
+        by_kind.setdefault(message.split(" with ")[0].split(" of ")[0].split(" that ")[0], []).append((i, message))
+    for kind, found in by_kind.items():
+        for i, message in found[:MAX_LINES_PER_KIND]:
+            problems.append(f"cell {i}: {message}")
+        if len(found) > MAX_LINES_PER_KIND:
+            problems.append(f"... and {len(found) - MAX_LINES_PER_KIND} more bad {kind}s ({len(found)} in all)")
+
+    region = np.asarray(mesh.cell_data["region"]) if "region" in mesh.cell_data else None
+    if args.stage:
+        need = promises(args.stage)
+        for name in need["point"]:
+            if name not in mesh.point_data:
+                problems.append(f"stage {args.stage}: point array '{name}' is missing")
+        for name in need["cell"] + (need["cell_2d"] if dimension == 2 else []):
+            if name not in mesh.cell_data:
+                problems.append(f"stage {args.stage}: cell array '{name}' is missing")
+        if region is not None:
+            for code in need["regions"]:
+                if not np.any(region == code):
+                    problems.append(f"stage {args.stage}: no {REGION_NAMES[code]} cells (region {code})")
+            for code in need["no_regions"]:
+                n = np.count_nonzero(region == code)
+                if n:
+                    problems.append(f"stage {args.stage}: {n} {REGION_NAMES[code]} cells (region {code}) remain")
+
+    for p in problems:
+        print(f"{args.file}: {p}")
+    if problems:
+        return 1
+    counts = ", ".join(f"{np.count_nonzero(types == t)} {CELL_NAMES[t]}" for t in CELL_NAMES if np.any(types == t))
+    stage = f", stage {args.stage} arrays present" if args.stage else ""
+    print(f"{args.file}: ok: {dimension}D, {mesh.n_points} points, {mesh.n_cells} cells ({counts or 'none'}), none inverted{stage}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
