@@ -1,8 +1,9 @@
 //! The intermediate format: VTK XML `.vtu` and legacy `.vtk` (SPEC.md, "Encoding").
 //!
-//! Writing goes through vtkio 0.7.0-rc2 (`write`); the dataset-level FieldData that carries the
-//! format version, the dimension, the parameters and the boundary names is spliced in by us because
-//! vtkio cannot write it. Reading is our own (`xml_read`, `legacy_read`): vtkio 0.7 drops FieldData,
+//! Legacy writing goes through vtkio 0.7.0-rc2 (`write`), with the dataset-level FieldData that
+//! carries the format version, the dimension, the parameters and the boundary names spliced in,
+//! since vtkio cannot write it. XML writing is our own (`xml_write`: vtkio's is ~10× slower and
+//! mis-blocks arrays of a multiple of 32 KiB). Reading is our own (`xml_read`, `legacy_read`): vtkio 0.7 drops FieldData,
 //! cannot read appended data (ParaView's default), silently skips arrays it fails to decode, panics
 //! on some malformed binary payloads, and its legacy parser knows neither `vtktypeint64` arrays nor
 //! the dataset-level FIELD block that VTK 9 and pyvista write.
@@ -12,11 +13,13 @@ mod legacy_read;
 mod numbers;
 mod write;
 mod xml_read;
+mod xml_write;
 
 use crate::{Array, CellType, FormatError, Mesh};
 use numbers::Numbers;
 
-pub use write::{write_legacy, write_xml};
+pub use write::write_legacy;
+pub use xml_write::write_xml;
 
 /// Version of the blmesh conventions on top of VTK (SPEC.md); stored as `blmesh_format_version`.
 pub const FORMAT_VERSION: i32 = 1;

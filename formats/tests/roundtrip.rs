@@ -259,7 +259,7 @@ fn assert_close(a: &Mesh, b: &Mesh, rel: f64, what: &str) {
 fn pyvista_reads_ours_and_we_read_pyvistas() {
     let python = common::venv_python();
     let dir = common::temp_dir("pyvista");
-    let samples = [("mesh2d", common::mesh_2d()), ("mesh3d", common::mesh_3d())];
+    let samples = [("mesh2d", common::mesh_2d()), ("mesh3d", common::mesh_3d()), ("blocks", block_multiple_mesh())];
     for (tag, mesh) in &samples {
         for format in FORMATS {
             std::fs::write(dir.join(format!("{tag}.{}", format.name())), write(mesh, format).unwrap()).unwrap();
@@ -322,4 +322,83 @@ fn check_py_accepts_our_samples_and_its_self_test_passes() {
     let out = std::process::Command::new(&python).arg(root.join("tests/python/test_check.py")).output().unwrap();
     assert!(out.status.success(), "test_check.py: {}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Sizes and times of a 1M-cell mesh in both encodings (run with `--ignored --nocapture`).
+#[test]
+#[ignore]
+fn measure_a_million_cells() {
+    let n = 1000;
+    let mut m = Mesh::new(2);
+    for j in 0..=n {
+        for i in 0..=n {
+            m.points.push([i as f64 / n as f64 + 1e-3 * (j as f64).sin(), j as f64 / n as f64, 0.0]);
+        }
+    }
+    for j in 0..n {
+        for i in 0..n {
+            let p = j * (n + 1) + i;
+            m.push_cell(CellType::Quad, &[p, p + 1, p + n + 2, p + n + 1]);
+        }
+    }
+    let cells = m.cell_count() as i32;
+    m.cell_data.insert("region".into(), Array::Int { components: 1, values: vec![1; cells as usize] });
+    m.cell_data.insert("layer".into(), Array::Int { components: 1, values: (0..cells).map(|c| c / 1000).collect() });
+    m.cell_data.insert("source".into(), Array::Int { components: 1, values: (0..cells).map(|c| c % 1000).collect() });
+    m.cell_data.insert("target_height".into(), Array::Float { components: 1, values: (0..cells).map(|c| 1e-5 * 1.01f64.powi(c / 1000)).collect() });
+    let np = m.point_count();
+    m.point_data.insert("normal".into(), Array::Float { components: 3, values: (0..np).flat_map(|k| [0.0, (k % 7) as f64 / 7.0, 0.0]).collect() });
+    for format in FORMATS {
+        let t = std::time::Instant::now();
+        let bytes = write(&m, format).unwrap();
+        let tw = t.elapsed();
+        let t = std::time::Instant::now();
+        let back = read(&bytes, format).unwrap();
+        let tr = t.elapsed();
+        assert_eq!(back, m);
+        eprintln!(".{}: {} cells, {:.1} MB, write {:.2} s, read {:.2} s", format.name(), m.cell_count(), bytes.len() as f64 / 1e6, tw.as_secs_f64(), tr.as_secs_f64());
+    }
+}
+
+/// 8192 Int32 values = exactly one 32 KiB zlib block: the block-count edge case.
+fn block_multiple_mesh() -> Mesh {
+    let mut m = Mesh::new(2);
+    m.points = vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0]];
+    for _ in 0..8192 {
+        m.push_cell(CellType::Line, &[0, 1]);
+    }
+    m.cell_data.insert("region".into(), Array::Int { components: 1, values: (0..8192).collect() });
+    m
+}
+
+#[test]
+fn arrays_of_exactly_one_zlib_block_round_trip() {
+    let m = block_multiple_mesh();
+    assert_eq!(roundtrip(&m, Format::Vtu), m);
+}
+
+#[test]
+fn reads_what_vtkio_writes_including_its_extra_empty_block() {
+    use vtkio::model::*;
+    let m = block_multiple_mesh();
+    let vertices: Vec<u32> = (0..8192).flat_map(|_| [2, 0, 1]).collect();
+    let vtk = Vtk {
+        version: Version::new_xml(1, 0),
+        title: "t".into(),
+        byte_order: ByteOrder::LittleEndian,
+        file_path: None,
+        data: DataSet::inline(UnstructuredGridPiece {
+            points: IOBuffer::F64(vec![0.0, 0.0, 0.0, 1.0, 0.0, 0.0]),
+            cells: Cells { cell_verts: VertexNumbers::Legacy { num_cells: 8192, vertices }, types: vec![vtkio::model::CellType::Line; 8192] },
+            data: Attributes {
+                point: vec![],
+                cell: vec![Attribute::DataArray(DataArray { name: "region".into(), elem: ElementType::Generic(1), data: IOBuffer::I32((0..8192).collect()) })],
+            },
+        }),
+    };
+    for (compressor, level) in [(vtkio::xml::Compressor::ZLib, 6), (vtkio::xml::Compressor::None, 0)] {
+        let mut bytes = Vec::new();
+        vtk.clone().try_into_xml_format(compressor, level).unwrap().write(&mut bytes).unwrap();
+        assert_eq!(read(&bytes, Format::Vtu).unwrap(), m, "vtkio output with {compressor:?}");
+    }
 }

@@ -153,8 +153,12 @@ fn payload(bytes: &[u8], layout: Layout, expected: usize) -> Result<Vec<u8>, For
     let blocks = layout.header_number(bytes, 0)?;
     let block_size = layout.header_number(bytes, 1)?;
     let last_size = layout.header_number(bytes, 2)?;
+    // vtkio 0.7 writes an empty extra block with np = 0 when the size is a multiple of the block
+    // size (VTK reads np = 0 as "the last block is full"); accept both readings.
+    let empty_last = blocks > 0 && last_size == 0 && (blocks - 1).checked_mul(block_size) == Some(expected);
     let total = match blocks {
         0 => 0,
+        _ if empty_last => expected,
         _ => {
             let last = if last_size == 0 { block_size } else { last_size };
             (blocks - 1)
@@ -175,7 +179,11 @@ fn payload(bytes: &[u8], layout: Layout, expected: usize) -> Result<Vec<u8>, For
             .and_then(|end| bytes.get(at..end))
             .ok_or_else(|| FormatError::new("compressed data array is truncated"))?;
         at += compressed;
-        let size = if i + 1 == blocks && last_size != 0 { last_size } else { block_size };
+        let size = match (i + 1 == blocks, empty_last) {
+            (true, true) => 0,
+            (true, false) if last_size != 0 => last_size,
+            _ => block_size,
+        };
         let before = out.len();
         flate2::read::ZlibDecoder::new(block)
             .take(size as u64)

@@ -1,6 +1,6 @@
-//! Writing the intermediate format through vtkio, plus the dataset-level FieldData (format
-//! version, dimension, parameters, boundary names) that vtkio cannot write: we splice it in as text
-//! (XML) or as a `FIELD FieldData` block (legacy) where VTK itself puts it.
+//! The FieldData entries of SPEC.md (format version, dimension, parameters, boundary names), and
+//! the legacy `.vtk` writer: through vtkio, with the `FIELD FieldData` block that vtkio cannot
+//! write spliced in where VTK itself puts it (right after the DATASET line).
 //!
 //! Output is deterministic: the same `Mesh` gives the same bytes (BTreeMaps fix the array order,
 //! zlib is deterministic, no time stamps).
@@ -11,42 +11,13 @@ use vtkio::model::{
     Attribute, Attributes, ByteOrder, CellType as VtkCellType, Cells, DataArray, DataSet, ElementType, IOBuffer,
     UnstructuredGridPiece, Version, VertexNumbers, Vtk,
 };
-use vtkio::xml::Compressor;
 
-/// zlib level of `.vtu` output: 1 is ~2× faster to write than 6 and within ~10% in size on meshes.
-const ZLIB_LEVEL: u32 = 1;
 const TITLE: &str = "blmesh intermediate format";
 
 /// One FieldData entry: an Int32 or Float64 1-tuple.
-enum Value {
+pub(super) enum Value {
     Int(i32),
     Float(f64),
-}
-
-pub fn write_xml(mesh: &Mesh) -> Result<Vec<u8>, FormatError> {
-    let fields = field_entries(mesh)?;
-    let vtk = to_vtk(mesh, ByteOrder::LittleEndian, Version::new_xml(1, 0))?;
-    let file = vtk
-        .try_into_xml_format(Compressor::ZLib, ZLIB_LEVEL)
-        .map_err(|e| FormatError::new(format!("VTK XML: {e}")))?;
-    let mut out = Vec::new();
-    file.write(&mut out).map_err(|e| FormatError::new(format!("VTK XML: {e}")))?;
-
-    let mut block = String::from("<FieldData>");
-    for (name, value) in &fields {
-        let (kind, text) = match value {
-            Value::Int(i) => ("Int32", i.to_string()),
-            // `{:e}` is Rust's shortest representation that reads back to the same f64.
-            Value::Float(x) => ("Float64", format!("{x:e}")),
-        };
-        block.push_str(&format!(
-            "<DataArray type=\"{kind}\" Name=\"{name}\" NumberOfTuples=\"1\" format=\"ascii\">{text}</DataArray>"
-        ));
-    }
-    block.push_str("</FieldData>");
-    splice(&mut out, b"<UnstructuredGrid>", block.as_bytes())?;
-    out.push(b'\n');
-    Ok(out)
 }
 
 pub fn write_legacy(mesh: &Mesh) -> Result<Vec<u8>, FormatError> {
@@ -86,7 +57,7 @@ fn splice(out: &mut Vec<u8>, after: &[u8], block: &[u8]) -> Result<(), FormatErr
 }
 
 /// The FieldData entries of SPEC.md in a fixed order.
-fn field_entries(mesh: &Mesh) -> Result<Vec<(String, Value)>, FormatError> {
+pub(super) fn field_entries(mesh: &Mesh) -> Result<Vec<(String, Value)>, FormatError> {
     if mesh.dimension != 2 && mesh.dimension != 3 {
         crate::bail!("mesh dimension {} (expected 2 or 3)", mesh.dimension);
     }
@@ -112,8 +83,20 @@ fn field_entries(mesh: &Mesh) -> Result<Vec<(String, Value)>, FormatError> {
     Ok(fields)
 }
 
-fn to_vtk(mesh: &Mesh, byte_order: ByteOrder, version: Version) -> Result<Vtk, FormatError> {
+/// A mesh is written only when it is valid and each array is a whole number of tuples.
+pub(super) fn check_mesh(mesh: &Mesh) -> Result<(), FormatError> {
     mesh.validate().map_err(|e| FormatError::new(format!("cannot write an invalid mesh: {e}")))?;
+    for (name, array) in &mesh.point_data {
+        check_array("point", name, array, mesh.point_count())?;
+    }
+    for (name, array) in &mesh.cell_data {
+        check_array("cell", name, array, mesh.cell_count())?;
+    }
+    Ok(())
+}
+
+fn to_vtk(mesh: &Mesh, byte_order: ByteOrder, version: Version) -> Result<Vtk, FormatError> {
+    check_mesh(mesh)?;
     let mut vertices = Vec::with_capacity(mesh.connectivity.len() + mesh.cell_count());
     for (_, cell) in mesh.cells() {
         vertices.push(cell.len() as u32);
@@ -127,11 +110,9 @@ fn to_vtk(mesh: &Mesh, byte_order: ByteOrder, version: Version) -> Result<Vtk, F
     };
     let mut data = Attributes::new();
     for (name, array) in &mesh.point_data {
-        check_array("point", name, array, mesh.point_count())?;
         data.point.push(attribute(name, array));
     }
     for (name, array) in &mesh.cell_data {
-        check_array("cell", name, array, mesh.cell_count())?;
         data.cell.push(attribute(name, array));
     }
     let points: Vec<f64> = mesh.points.iter().flatten().copied().collect();
