@@ -14,6 +14,7 @@ mod loops;
 mod msh;
 mod obj;
 mod poly;
+mod solver_mesh;
 mod stl;
 mod su2;
 mod surface;
