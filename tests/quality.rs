@@ -652,3 +652,71 @@ fn passage_search_is_fast_on_a_large_convex_front() {
     assert!(start.elapsed().as_secs_f64() < 5.0, "{:?}", start.elapsed());
     eprintln!("20k-edge convex front: {:?}", start.elapsed());
 }
+
+// ---------- the bl-quality binary ----------
+
+fn bl_quality(args: &[&str], stdin: Option<&[u8]>) -> std::process::Output {
+    use std::io::Write;
+    use std::process::{Command, Stdio};
+    let mut child = Command::new(env!("CARGO_BIN_EXE_bl-quality"))
+        .args(args)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("bl-quality runs");
+    let mut pipe = child.stdin.take().unwrap();
+    pipe.write_all(stdin.unwrap_or_default()).unwrap();
+    drop(pipe);
+    child.wait_with_output().unwrap()
+}
+
+fn write_vtu(dir: &std::path::Path, name: &str, m: &Mesh) -> String {
+    let bytes = blmesh::formats::write(m, blmesh::formats::Format::Vtu).expect("the .vtu writer works");
+    let path = dir.join(name);
+    std::fs::write(&path, bytes).unwrap();
+    path.display().to_string()
+}
+
+#[test]
+fn bl_quality_writes_json_and_fails_on_inverted() {
+    let dir = tempfile::tempdir().unwrap();
+    let good = write_vtu(dir.path(), "wall.vtu", &straight_wall());
+    let json = dir.path().join("q.json");
+    let out = bl_quality(&[&good, "--json", json.to_str().unwrap(), "--fail-on-inverted", "-q"], None);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let table = String::from_utf8(out.stdout).unwrap();
+    assert!(table.contains("inverted: 0") && table.contains("layers:"), "{table}");
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(v["layers"]["segments"], 3);
+    assert_eq!(v["inverted"]["total"], 0);
+
+    // An inverted quad: exit 1 with one line naming the file; the report is still written.
+    let bad = mesh_of(2, &[[0., 0., 0.], [0., 1., 0.], [1., 1., 0.], [1., 0., 0.]], &[(CellType::Quad, &[0, 1, 2, 3])]);
+    let bad = write_vtu(dir.path(), "bad.vtu", &bad);
+    let json2 = dir.path().join("bad.json");
+    let out = bl_quality(&[&bad, "--json", json2.to_str().unwrap(), "--fail-on-inverted"], None);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.starts_with(&format!("bl-quality: {bad}: 1 inverted")), "{err}");
+    assert!(json2.exists());
+    // Without the flag an inverted mesh is only reported.
+    assert!(bl_quality(&[&bad], None).status.success());
+}
+
+#[test]
+fn bl_quality_reads_stdin_and_rejects_garbage() {
+    let bytes = blmesh::formats::write(&straight_wall(), blmesh::formats::Format::Vtu).expect("the .vtu writer works");
+    let out = bl_quality(&["--json", "-"], Some(&bytes));
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["report_version"], 1);
+
+    let out = bl_quality(&[], Some(b"\x00\x01garbage"));
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(err.starts_with("bl-quality: <stdin>: ") && err.lines().count() == 1, "{err}");
+    let out = bl_quality(&["/nonexistent/mesh.vtu"], None);
+    assert_eq!(out.status.code(), Some(2));
+}
