@@ -695,7 +695,7 @@ fn bl_quality_writes_json_and_fails_on_inverted() {
     let bad = mesh_of(2, &[[0., 0., 0.], [0., 1., 0.], [1., 1., 0.], [1., 0., 0.]], &[(CellType::Quad, &[0, 1, 2, 3])]);
     let bad = write_vtu(dir.path(), "bad.vtu", &bad);
     let json2 = dir.path().join("bad.json");
-    let out = bl_quality(&[&bad, "--json", json2.to_str().unwrap(), "--fail-on-inverted"], None);
+    let out = bl_quality(&[&bad, "--json", json2.to_str().unwrap(), "--fail-on-inverted", "-q"], None);
     assert_eq!(out.status.code(), Some(1));
     let err = String::from_utf8(out.stderr).unwrap();
     assert_eq!(err.lines().count(), 1, "{err}");
