@@ -4,10 +4,12 @@
 //! `bl-quality [INPUT] [--json FILE] [--fail-on-inverted] [-q]` prints a short table on stdout;
 //! `--json FILE` writes the report (`--json -`: the JSON on stdout instead of the table);
 //! `--fail-on-inverted` exits 1 when any cell is inverted, after writing the report.
+//! Pictures (2D): `--png FILE` the mesh, whole or `--window X0 Y0 X1 Y1`, coloured by
+//! `--color region|skewness`, `--width` pixels wide; `--hist FILE` the skewness histogram.
 
 mod common;
 
-use blmesh::quality;
+use blmesh::quality::{self, picture};
 use clap::Parser;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -24,12 +26,33 @@ struct Args {
     /// Write the report as JSON to FILE (`-` = stdout, replacing the table).
     #[arg(long, value_name = "FILE")]
     json: Option<PathBuf>,
+    /// Write a PNG picture of the (2D) mesh to FILE.
+    #[arg(long, value_name = "FILE")]
+    png: Option<PathBuf>,
+    /// Picture only this window of the mesh.
+    #[arg(long, num_args = 4, value_names = ["X0", "Y0", "X1", "Y1"], allow_negative_numbers = true)]
+    window: Option<Vec<f64>>,
+    /// Colour the picture's cells by region or by equiangle skewness (inverted cells: magenta).
+    #[arg(long, value_enum, default_value_t = ColorBy::Region)]
+    color: ColorBy,
+    /// Picture width in pixels (the height follows the window's aspect ratio).
+    #[arg(long, default_value_t = 1600)]
+    width: u32,
+    /// Write a PNG histogram of the skewness per cell type to FILE.
+    #[arg(long, value_name = "FILE")]
+    hist: Option<PathBuf>,
     /// Exit 1 when any cell is inverted.
     #[arg(long)]
     fail_on_inverted: bool,
     /// No notices on stderr.
     #[arg(short, long)]
     quiet: bool,
+}
+
+#[derive(clap::ValueEnum, Clone, Copy, Debug)]
+enum ColorBy {
+    Region,
+    Skewness,
 }
 
 fn main() -> ExitCode {
@@ -54,6 +77,25 @@ fn main() -> ExitCode {
                 log.info(format!("report written to {}", path.display()));
             }
             None => {}
+        }
+        if let Some(path) = &args.png {
+            let options = picture::PictureOptions {
+                width: args.width,
+                window: args.window.as_ref().map(|w| [w[0], w[1], w[2], w[3]]),
+                coloring: match args.color {
+                    ColorBy::Region => picture::Coloring::Region,
+                    ColorBy::Skewness => picture::Coloring::Skewness,
+                },
+            };
+            let png = picture::mesh_png(&input.mesh, &options).map_err(|e| common::StageError::input(&input.name, e))?;
+            common::write_atomically(path, &png)?;
+            log.info(format!("picture written to {}", path.display()));
+        }
+        if let Some(path) = &args.hist {
+            let png = quality::histogram::skewness_histogram_png(&report, 900, 500)
+                .map_err(|e| common::StageError::input(&input.name, e))?;
+            common::write_atomically(path, &png)?;
+            log.info(format!("histogram written to {}", path.display()));
         }
         if !json_to_stdout {
             print!("{}", report.table());

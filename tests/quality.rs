@@ -720,3 +720,108 @@ fn bl_quality_reads_stdin_and_rejects_garbage() {
     let out = bl_quality(&["/nonexistent/mesh.vtu"], None);
     assert_eq!(out.status.code(), Some(2));
 }
+
+// ---------- pictures ----------
+
+fn decode_png(bytes: &[u8]) -> (u32, u32, Vec<u8>) {
+    let decoder = png::Decoder::new(std::io::Cursor::new(bytes));
+    let mut reader = decoder.read_info().expect("a PNG");
+    let mut buf = vec![0; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut buf).expect("one frame");
+    assert_eq!(info.color_type, png::ColorType::Rgb);
+    buf.truncate(info.buffer_size());
+    (info.width, info.height, buf)
+}
+
+fn pixel(img: &(u32, u32, Vec<u8>), x: u32, y: u32) -> [u8; 3] {
+    let k = 3 * (y * img.0 + x) as usize;
+    [img.2[k], img.2[k + 1], img.2[k + 2]]
+}
+
+/// Two layered annuli and, apart, one clockwise (inverted) layer quad.
+fn picture_mesh() -> Mesh {
+    let mut m = annuli(&[0.0, 4.0], 64, 5);
+    let first = m.points.len();
+    m.points.extend([[4.5, -0.5, 0.0], [4.5, 0.5, 0.0], [5.5, 0.5, 0.0], [5.5, -0.5, 0.0]].map(|p| [p[0] + 1.5, p[1], p[2]]));
+    m.push_cell(CellType::Quad, &[first, first + 1, first + 2, first + 3]);
+    for (name, v) in [(names::REGION, Region::WallLayer.code()), (names::LAYER, 0), (names::SOURCE, 999)] {
+        if let Some(Array::Int { values, .. }) = m.cell_data.get_mut(name) {
+            values.push(v);
+        }
+    }
+    m
+}
+
+#[test]
+fn mesh_picture_colours_regions_skewness_and_inverted_cells() {
+    use blmesh::quality::picture::{mesh_png, skewness_color, Coloring, PictureOptions};
+    let m = picture_mesh();
+    let out_dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR"));
+    // Window 8 × 4 at 800 px: 0.01 per pixel, (x, y) → ((x + 2) 100, (2 − y) 100).
+    let window = Some([-2.0, -2.0, 8.0, 3.0]);
+    let options = PictureOptions { width: 1000, window, coloring: Coloring::Region };
+    let bytes = mesh_png(&m, &options).unwrap();
+    std::fs::write(out_dir.join("annuli-region.png"), &bytes).unwrap();
+    let img = decode_png(&bytes);
+    assert_eq!((img.0, img.1), (1000, 500));
+    let at = |x: f64, y: f64| (((x + 2.0) * 100.0).round() as u32, ((3.0 - y) * 100.0).round() as u32);
+    // Inside a layer cell of the left body (between columns and levels): the layer colour.
+    let a = 92.8f64.to_radians();
+    let (px, py) = at(1.29 * a.cos(), 1.29 * a.sin());
+    assert_eq!(pixel(&img, px, py), [107, 174, 214]);
+    // Inside the body: nothing drawn. In the retention layer: its colour.
+    let (px, py) = at(0.0, 0.0);
+    assert_eq!(pixel(&img, px, py), [255, 255, 255]);
+    let (px, py) = at(1.87 * a.cos(), 1.87 * a.sin());
+    assert_eq!(pixel(&img, px, py), [253, 174, 107]);
+    // The inverted quad centred at (6.5, 0): magenta.
+    let (px, py) = at(6.5, 0.0);
+    assert_eq!(pixel(&img, px, py), [255, 0, 255]);
+    // The wall circle r = 1 is drawn in black near (cos 2.8°, sin 2.8°).
+    let b = 2.8f64.to_radians();
+    let (px, py) = at(b.cos(), b.sin());
+    let dark = (px - 2..=px + 2).any(|x| (py - 2..=py + 2).any(|y| pixel(&img, x, y) == [0, 0, 0]));
+    assert!(dark, "no wall line near ({px}, {py})");
+
+    // Coloured by skewness: every annulus quad has skewness (180/64)/90.
+    let options = PictureOptions { coloring: Coloring::Skewness, ..options };
+    let bytes = mesh_png(&m, &options).unwrap();
+    std::fs::write(out_dir.join("annuli-skewness.png"), &bytes).unwrap();
+    let img = decode_png(&bytes);
+    let (px, py) = at(1.29 * a.cos(), 1.29 * a.sin());
+    let c = skewness_color(2.0 / 64.0);
+    assert_eq!(pixel(&img, px, py), [c.0, c.1, c.2]);
+
+    // A deep zoom into the gap between the two bodies: pixels of both, nothing outside.
+    let zoom = PictureOptions { width: 400, window: Some([1.6, -0.2, 2.4, 0.2]), coloring: Coloring::Region };
+    let bytes = mesh_png(&m, &zoom).unwrap();
+    std::fs::write(out_dir.join("annuli-gap.png"), &bytes).unwrap();
+    let img = decode_png(&bytes);
+    assert_eq!((img.0, img.1), (400, 200));
+    // x = 1.6 … 2.4: the left body's retention layer ends at 1.993·cos(small), the right one's
+    // starts at 4 − 1.993: the middle of the picture (x = 2) is empty.
+    assert_eq!(pixel(&img, 200, 100), [255, 255, 255]);
+    assert_eq!(pixel(&img, 150, 140), [253, 174, 107]);
+    assert_eq!(pixel(&img, 20, 140), [107, 174, 214]);
+
+    // Errors, not panics: a 3D mesh, an empty window.
+    let m3 = mesh_of(3, &[[0., 0., 0.], [1., 0., 0.], [0., 1., 0.], [0., 0., 1.]], &[(CellType::Tetra, &[0, 1, 2, 3])]);
+    assert!(mesh_png(&m3, &PictureOptions::default()).is_err());
+    let flat = PictureOptions { window: Some([0.0, 0.0, 0.0, 1.0]), ..PictureOptions::default() };
+    assert!(mesh_png(&m, &flat).is_err());
+}
+
+#[test]
+fn skewness_histogram_picture() {
+    use blmesh::quality::histogram::skewness_histogram_png;
+    let r = report(&straight_wall());
+    let bytes = skewness_histogram_png(&r, 900, 500).unwrap();
+    std::fs::write(std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("histogram.png"), &bytes).unwrap();
+    let img = decode_png(&bytes);
+    assert_eq!((img.0, img.1), (900, 500));
+    // Not blank: some bar colour drawn.
+    assert!(img.2.chunks(3).any(|p| p != [255, 255, 255]));
+    // A mesh without measured cells has no histogram.
+    let lines = mesh_of(2, &[[0., 0., 0.], [1., 0., 0.]], &[(CellType::Line, &[0, 1])]);
+    assert!(skewness_histogram_png(&report(&lines), 900, 500).is_err());
+}

@@ -5,11 +5,14 @@
 //! Figures whose inputs a stage has not produced yet (the `region`, `layer`, `source` arrays, the
 //! run's parameters) are absent, never an error; only a structurally broken mesh is refused.
 
+pub mod canvas;
 pub mod cell_split;
 pub mod geometry;
+pub mod histogram;
 pub mod inverted;
 pub mod layers;
 pub mod passage;
+pub mod picture;
 pub mod report;
 pub mod skewness;
 pub mod stats;

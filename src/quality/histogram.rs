@@ -1,0 +1,73 @@
+//! A PNG bar chart of the report's skewness histograms: for every measured cell type, the share of
+//! its cells in each of the 10 skewness bins (shares, so that types of very different counts
+//! compare), bars coloured like the skewness picture's cells.
+
+use super::canvas::{blank, encode_png, text_available};
+use super::picture::skewness_color;
+use super::report::QualityReport;
+use super::stats::HISTOGRAM_BINS;
+use plotters::prelude::*;
+
+/// PNG bytes of the skewness histogram.
+pub fn skewness_histogram_png(report: &QualityReport, width: u32, height: u32) -> Result<Vec<u8>, String> {
+    let (width, height) = (width.clamp(200, 4096), height.clamp(150, 4096));
+    let types: Vec<(&String, &super::stats::UnitDistribution)> = report.skewness.iter().filter(|(_, d)| d.count > 0).collect();
+    if types.is_empty() {
+        return Err("no measured cells: nothing to draw a skewness histogram of".into());
+    }
+    let shares: Vec<Vec<f64>> = types
+        .iter()
+        .map(|(_, d)| d.histogram.iter().map(|&n| 100.0 * n as f64 / d.count as f64).collect())
+        .collect();
+    let top = shares.iter().flatten().copied().fold(0.0, f64::max).max(1.0) * 1.08;
+    let text = text_available();
+
+    let mut buffer = blank(width, height);
+    {
+        let root = BitMapBackend::with_buffer(&mut buffer, (width, height)).into_drawing_area();
+        let err = |e: DrawingAreaErrorKind<_>| format!("drawing: {e}");
+        let mut builder = ChartBuilder::on(&root);
+        builder.margin(12);
+        if text {
+            builder.caption("equiangle skewness", ("sans-serif", 20)).x_label_area_size(40).y_label_area_size(56);
+        }
+        let mut chart = builder.build_cartesian_2d(0.0..1.0, 0.0..top).map_err(err)?;
+        if text {
+            chart
+                .configure_mesh()
+                .disable_x_mesh()
+                .x_labels(11)
+                .x_desc("skewness")
+                .y_desc("% of cells of the type")
+                .draw()
+                .map_err(err)?;
+        }
+        let bin = 1.0 / HISTOGRAM_BINS as f64;
+        let slot = bin / types.len() as f64;
+        for (t, ((name, d), share)) in types.iter().zip(&shares).enumerate() {
+            for (k, &value) in share.iter().enumerate() {
+                let x0 = k as f64 * bin + t as f64 * slot + 0.1 * slot;
+                let x1 = x0 + 0.8 * slot;
+                let color = skewness_color((k as f64 + 0.5) * bin);
+                chart.draw_series(std::iter::once(Rectangle::new([(x0, 0.0), (x1, value)], color.filled()))).map_err(err)?;
+                chart
+                    .draw_series(std::iter::once(Rectangle::new([(x0, 0.0), (x1, value)], BLACK.stroke_width(1))))
+                    .map_err(err)?;
+            }
+            if text {
+                // Label each type once, above its tallest bar.
+                let (k, &value) = share.iter().enumerate().fold((0, &0.0), |b, c| if c.1 > b.1 { c } else { b });
+                let x = k as f64 * bin + t as f64 * slot;
+                chart
+                    .draw_series(std::iter::once(Text::new(
+                        format!("{name} ({}, max {:.3})", d.count, d.max),
+                        (x, value + 0.02 * top),
+                        ("sans-serif", 14).into_font(),
+                    )))
+                    .map_err(err)?;
+            }
+        }
+        root.present().map_err(err)?;
+    }
+    encode_png(&buffer, width, height)
+}

@@ -1,0 +1,259 @@
+//! A PNG picture of a 2D mesh, whole or a window of it, cells coloured by region or by equiangle
+//! skewness (issue 5, "Pictures from bl-quality"). Inverted cells are magenta whatever the
+//! colouring; boundary lines are drawn over the cells (wall black, front blue, far field grey).
+//!
+//! Cells are clipped to the window (Sutherland–Hodgman) before plotters fills them, so a deep zoom
+//! never hands the rasteriser coordinates far outside the picture.
+
+use super::canvas::{blank, encode_png, text_available};
+use super::inverted::cell_is_inverted;
+use super::skewness::cell_shape;
+use crate::formats::{CellType, Mesh, Region};
+use plotters::prelude::*;
+
+/// What decides a cell's colour.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Coloring {
+    Region,
+    Skewness,
+}
+
+/// What to draw.
+#[derive(Clone, Debug)]
+pub struct PictureOptions {
+    /// Width in pixels; the height follows the window's aspect ratio.
+    pub width: u32,
+    /// [x0, y0, x1, y1]; `None` = the whole mesh with a small margin.
+    pub window: Option<[f64; 4]>,
+    pub coloring: Coloring,
+}
+
+impl Default for PictureOptions {
+    fn default() -> Self {
+        PictureOptions { width: 1600, window: None, coloring: Coloring::Region }
+    }
+}
+
+const MAX_SIDE: u32 = 8192;
+const INVERTED: RGBColor = RGBColor(255, 0, 255);
+
+fn region_color(region: Option<Region>) -> RGBColor {
+    match region {
+        Some(Region::WallLayer) => RGBColor(107, 174, 214),
+        Some(Region::Retention) => RGBColor(253, 174, 107),
+        Some(Region::Air) => RGBColor(220, 220, 220),
+        Some(Region::Fill) => RGBColor(161, 217, 155),
+        _ => RGBColor(250, 250, 250),
+    }
+}
+
+/// Green (0) → yellow (0.5) → orange (0.8) → red (0.95) → dark red (1), following the
+/// good/acceptable/bad thresholds of DESIGN.md's quality measures.
+pub fn skewness_color(skew: f64) -> RGBColor {
+    const STOPS: [(f64, [f64; 3]); 5] = [
+        (0.0, [26.0, 152.0, 80.0]),
+        (0.5, [254.0, 224.0, 139.0]),
+        (0.8, [244.0, 109.0, 67.0]),
+        (0.95, [215.0, 48.0, 39.0]),
+        (1.0, [110.0, 0.0, 20.0]),
+    ];
+    let s = skew.clamp(0.0, 1.0);
+    let k = STOPS.iter().position(|&(v, _)| v >= s).unwrap_or(STOPS.len() - 1).max(1);
+    let ((v0, c0), (v1, c1)) = (STOPS[k - 1], STOPS[k]);
+    let t = if v1 > v0 { (s - v0) / (v1 - v0) } else { 0.0 };
+    let mix = |i: usize| (c0[i] + t * (c1[i] - c0[i])).round() as u8;
+    RGBColor(mix(0), mix(1), mix(2))
+}
+
+fn darker(c: RGBColor) -> RGBColor {
+    RGBColor((c.0 as f64 * 0.55) as u8, (c.1 as f64 * 0.55) as u8, (c.2 as f64 * 0.55) as u8)
+}
+
+/// Clips a polygon to an axis-aligned rectangle [x0, y0, x1, y1].
+fn clip_polygon(poly: &[[f64; 2]], rect: [f64; 4]) -> Vec<[f64; 2]> {
+    let mut out = poly.to_vec();
+    // Each edge of the rectangle as (axis, bound, keep-if-greater).
+    for (axis, bound, greater) in [(0, rect[0], true), (0, rect[2], false), (1, rect[1], true), (1, rect[3], false)] {
+        if out.is_empty() {
+            break;
+        }
+        let inside = |p: &[f64; 2]| if greater { p[axis] >= bound } else { p[axis] <= bound };
+        let input = std::mem::take(&mut out);
+        for k in 0..input.len() {
+            let (a, b) = (input[k], input[(k + 1) % input.len()]);
+            let cross = |a: [f64; 2], b: [f64; 2]| {
+                let t = (bound - a[axis]) / (b[axis] - a[axis]);
+                [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])]
+            };
+            match (inside(&a), inside(&b)) {
+                (true, true) => out.push(b),
+                (true, false) => out.push(cross(a, b)),
+                (false, true) => {
+                    out.push(cross(a, b));
+                    out.push(b);
+                }
+                (false, false) => {}
+            }
+        }
+    }
+    out
+}
+
+/// The window to draw and the picture size, the window widened to the picture's aspect ratio.
+fn frame(mesh: &Mesh, options: &PictureOptions) -> Result<([f64; 4], u32, u32), String> {
+    let window = match options.window {
+        Some(w) => w,
+        None => {
+            let mut w = [f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY];
+            for p in &mesh.points {
+                w = [w[0].min(p[0]), w[1].min(p[1]), w[2].max(p[0]), w[3].max(p[1])];
+            }
+            let margin = 0.02 * (w[2] - w[0]).max(w[3] - w[1]);
+            [w[0] - margin, w[1] - margin, w[2] + margin, w[3] + margin]
+        }
+    };
+    let (dx, dy) = (window[2] - window[0], window[3] - window[1]);
+    if !(dx > 0.0 && dy > 0.0 && dx.is_finite() && dy.is_finite()) {
+        return Err(format!("empty picture window {window:?} (x0 < x1 and y0 < y1 needed)"));
+    }
+    let width = options.width.clamp(16, MAX_SIDE);
+    let height = ((width as f64 * dy / dx).round() as u32).clamp(16, MAX_SIDE);
+    // Widen the window so that one pixel has the same size on both axes.
+    let scale = (dx / width as f64).max(dy / height as f64);
+    let (cx, cy) = (0.5 * (window[0] + window[2]), 0.5 * (window[1] + window[3]));
+    let (hx, hy) = (0.5 * scale * width as f64, 0.5 * scale * height as f64);
+    Ok(([cx - hx, cy - hy, cx + hx, cy + hy], width, height))
+}
+
+/// PNG bytes of a picture of a 2D mesh.
+pub fn mesh_png(mesh: &Mesh, options: &PictureOptions) -> Result<Vec<u8>, String> {
+    mesh.validate()?;
+    if mesh.dimension != 2 {
+        return Err("pictures are of 2D meshes only".into());
+    }
+    let (window, width, height) = frame(mesh, options)?;
+    let to_pixel = |p: [f64; 2]| -> (i32, i32) {
+        let x = (p[0] - window[0]) / (window[2] - window[0]) * width as f64;
+        let y = (window[3] - p[1]) / (window[3] - window[1]) * height as f64;
+        (x.round() as i32, y.round() as i32)
+    };
+    // Clip a little outside the picture so that edges on its border are drawn whole.
+    let pad = 2.0 * (window[2] - window[0]) / width as f64;
+    let clip_rect = [window[0] - pad, window[1] - pad, window[2] + pad, window[3] + pad];
+    let regions = mesh.regions();
+    let region_of = |i: usize| regions.as_ref().and_then(|r| r[i]);
+
+    let mut buffer = blank(width, height);
+    {
+        let root = BitMapBackend::with_buffer(&mut buffer, (width, height)).into_drawing_area();
+        let draw_err = |e: DrawingAreaErrorKind<_>| format!("drawing: {e}");
+        // Cells first, then boundary lines over them.
+        for pass in [2usize, 1] {
+            for i in 0..mesh.cell_count() {
+                let kind = mesh.cell_types[i];
+                if kind.dimension() != pass {
+                    continue;
+                }
+                let poly: Vec<[f64; 2]> = mesh.cell(i).iter().map(|&v| [mesh.points[v][0], mesh.points[v][1]]).collect();
+                let (lo_x, hi_x) = poly.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p[0]), b.max(p[0])));
+                let (lo_y, hi_y) = poly.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p[1]), b.max(p[1])));
+                if hi_x < clip_rect[0] || lo_x > clip_rect[2] || hi_y < clip_rect[1] || lo_y > clip_rect[3] {
+                    continue;
+                }
+                if kind == CellType::Line {
+                    let (color, stroke) = match region_of(i) {
+                        Some(Region::Wall) => (BLACK, 2),
+                        Some(Region::Front) => (RGBColor(8, 48, 107), 2),
+                        Some(Region::FarField) => (RGBColor(90, 90, 90), 2),
+                        _ => (RGBColor(106, 61, 154), 1),
+                    };
+                    let clipped = clip_segment(poly[0], poly[1], clip_rect);
+                    if let Some((a, b)) = clipped {
+                        root.draw(&PathElement::new(vec![to_pixel(a), to_pixel(b)], color.stroke_width(stroke)))
+                            .map_err(draw_err)?;
+                    }
+                    continue;
+                }
+                let fill = if cell_is_inverted(mesh, i) == Some(true) {
+                    INVERTED
+                } else {
+                    match options.coloring {
+                        Coloring::Region => region_color(region_of(i)),
+                        Coloring::Skewness => skewness_color(cell_shape(mesh, i).map_or(1.0, |s| s.skewness)),
+                    }
+                };
+                let clipped = clip_polygon(&poly, clip_rect);
+                if clipped.len() < 3 {
+                    continue;
+                }
+                let pixels: Vec<(i32, i32)> = clipped.iter().map(|&p| to_pixel(p)).collect();
+                root.draw(&Polygon::new(pixels.clone(), fill.filled())).map_err(draw_err)?;
+                let mut outline: Vec<(i32, i32)> = mesh.cell(i).iter().map(|&v| [mesh.points[v][0], mesh.points[v][1]]).map(to_pixel).collect();
+                // The outline of a cell inside the picture; a clipped one shows its clipped edges.
+                if clipped.len() != poly.len() || clipped.iter().zip(&poly).any(|(a, b)| a != b) {
+                    outline = pixels;
+                }
+                outline.push(outline[0]);
+                root.draw(&PathElement::new(outline, darker(fill).stroke_width(1))).map_err(draw_err)?;
+            }
+        }
+        if text_available() {
+            draw_legend(&root, mesh, options.coloring).map_err(draw_err)?;
+        }
+        root.present().map_err(draw_err)?;
+    }
+    encode_png(&buffer, width, height)
+}
+
+/// Clips a segment to a rectangle (Liang–Barsky).
+fn clip_segment(a: [f64; 2], b: [f64; 2], rect: [f64; 4]) -> Option<([f64; 2], [f64; 2])> {
+    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+    let (mut t0, mut t1) = (0.0f64, 1.0f64);
+    for (p, q) in [(-dx, a[0] - rect[0]), (dx, rect[2] - a[0]), (-dy, a[1] - rect[1]), (dy, rect[3] - a[1])] {
+        if p == 0.0 {
+            if q < 0.0 {
+                return None;
+            }
+        } else {
+            let t = q / p;
+            if p < 0.0 {
+                t0 = t0.max(t);
+            } else {
+                t1 = t1.min(t);
+            }
+        }
+    }
+    (t0 <= t1).then(|| ([a[0] + t0 * dx, a[1] + t0 * dy], [a[0] + t1 * dx, a[1] + t1 * dy]))
+}
+
+fn draw_legend<DB: DrawingBackend>(
+    root: &DrawingArea<DB, plotters::coord::Shift>,
+    mesh: &Mesh,
+    coloring: Coloring,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    let entries: Vec<(String, RGBColor)> = match coloring {
+        Coloring::Region => {
+            let mut present: Vec<Region> = mesh.regions().unwrap_or_default().into_iter().flatten().collect();
+            present.sort();
+            present.dedup();
+            present
+                .into_iter()
+                .filter(|r| matches!(r, Region::WallLayer | Region::Retention | Region::Air | Region::Fill))
+                .map(|r| (r.name().replace('_', " "), region_color(Some(r))))
+                .collect()
+        }
+        Coloring::Skewness => [0.0, 0.5, 0.8, 0.95, 1.0]
+            .iter()
+            .map(|&s| (format!("skewness {s}"), skewness_color(s)))
+            .collect(),
+    };
+    let entries: Vec<(String, RGBColor)> = entries.into_iter().chain([("inverted".to_string(), INVERTED)]).collect();
+    let (row, x, y) = (18, 10, 10);
+    root.draw(&Rectangle::new([(x - 4, y - 4), (x + 150, y + row * entries.len() as i32)], WHITE.mix(0.85).filled()))?;
+    for (k, (label, color)) in entries.iter().enumerate() {
+        let top = y + row * k as i32;
+        root.draw(&Rectangle::new([(x, top + 2), (x + 12, top + 14)], color.filled()))?;
+        root.draw(&Text::new(label.clone(), (x + 18, top + 1), ("sans-serif", 14).into_font().color(&BLACK)))?;
+    }
+    Ok(())
+}
