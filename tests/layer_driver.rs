@@ -1,0 +1,142 @@
+//! The 2D layer driver (src/solver/layer_driver.rs) on thin layered meshes from the shared
+//! fixture: bodies in a far-field box, targets from bl-target's rule, a CDT air mesh. Asserted:
+//! the positivity guarantee every iteration (corner triangles and air, exact predicates), monotone
+//! energy within each iteration, convergence by the default criterion, and the layers reaching
+//! their targets where there is room and thinning (never inverting) where there is not.
+
+#[path = "fixture/layered.rs"]
+mod layered;
+
+use blmesh::air_mesh_2d::build_air_mesh;
+use blmesh::formats::{names, parameter, CellType, Mesh, Region};
+use blmesh::front2d::{compute_targets, TargetOptions};
+use blmesh::solver::layer_driver::{iterate_layers_2d, LayerDriverOptions, LayerRunSummary};
+use blmesh::solver::{Dim, SimplexDim};
+use layered::{Layering, Shape};
+
+/// The fixture's layered mesh with every column shrunk towards its wall point by `shrink`
+/// (the thin initial mesh), parameters, targets and air.
+fn thin_mesh(shape: &Shape, lay: &Layering, shrink: f64) -> Mesh {
+    let mut mesh = layered::layered(shape, lay).mesh;
+    let column = mesh.point_int(names::COLUMN).unwrap().to_vec();
+    let level = mesh.point_int(names::LEVEL).unwrap().to_vec();
+    let mut base = std::collections::HashMap::new();
+    for v in 0..mesh.point_count() {
+        if level[v] == 0 {
+            base.insert(column[v], mesh.points[v]);
+        }
+    }
+    for v in 0..mesh.point_count() {
+        if level[v] > 0 {
+            let w = base[&column[v]];
+            for r in 0..2 {
+                mesh.points[v][r] = w[r] + shrink * (mesh.points[v][r] - w[r]);
+            }
+        }
+    }
+    mesh.parameters.insert(parameter::FIRST_HEIGHT.into(), lay.first);
+    mesh.parameters.insert(parameter::GROWTH.into(), lay.growth);
+    mesh.parameters.insert(parameter::RETENTION.into(), lay.retention);
+    let mesh = compute_targets(&mesh, &TargetOptions::default()).unwrap();
+    build_air_mesh(&mesh).unwrap()
+}
+
+/// Exact count of non-positive corner triangles of layer quads, layer triangles and air triangles.
+fn non_positive(mesh: &Mesh) -> usize {
+    let regions = mesh.regions().unwrap();
+    let p = |v: usize| [mesh.points[v][0], mesh.points[v][1]];
+    let tri = |a: usize, b: usize, c: usize| !(<Dim<2>>::exact_orientation(&[p(a), p(b), p(c)]) > 0.0) as usize;
+    let mut bad = 0;
+    for (c, region) in regions.iter().enumerate() {
+        let v = mesh.cell(c);
+        match (region, mesh.cell_types[c]) {
+            (Some(Region::WallLayer | Region::Retention), CellType::Quad) => {
+                bad += tri(v[0], v[1], v[2]) + tri(v[0], v[2], v[3]) + tri(v[0], v[1], v[3]) + tri(v[1], v[2], v[3]);
+            }
+            (Some(Region::WallLayer | Region::Retention | Region::Air), CellType::Triangle) => bad += tri(v[0], v[1], v[2]),
+            _ => {}
+        }
+    }
+    bad
+}
+
+fn run(mesh: &Mesh, max_iterations: usize) -> (Mesh, LayerRunSummary) {
+    let options = LayerDriverOptions { max_iterations, ..Default::default() };
+    let mut iterations = 0;
+    let (out, summary) = iterate_layers_2d(mesh, &options, &mut |record| {
+        iterations += 1;
+        assert_eq!(record.report.non_positive, 0);
+        assert!(record.report.energy_after <= record.report.energy_before);
+    })
+    .unwrap();
+    assert_eq!(iterations, summary.iterations);
+    assert_eq!(non_positive(&out), 0);
+    out.validate().unwrap();
+    (out, summary)
+}
+
+fn describe(name: &str, s: &LayerRunSummary) {
+    let last = s.history.last().unwrap();
+    let time: f64 = s.history.iter().map(|r| r.report.timings.total + r.driver_seconds).sum();
+    eprintln!(
+        "{name}: {} iterations (converged {}), {} air rebuilds, {:.2} s, height ratio mean {:.3} min {:.3}, energy {:.4e}",
+        s.iterations, s.converged, s.air_rebuilds, time, last.mean_height_ratio, last.min_height_ratio, s.final_energy
+    );
+}
+
+#[test]
+fn a_circle_grows_its_full_layers() {
+    let lay = Layering { layers: 8, first: 0.01, growth: 1.2, retention: 1.0 };
+    let mesh = thin_mesh(&layered::circle(), &lay, 0.02);
+    assert_eq!(non_positive(&mesh), 0);
+    let (out, summary) = run(&mesh, 400);
+    describe("circle", &summary);
+    assert!(summary.converged);
+    let last = summary.history.last().unwrap();
+    assert!(last.mean_height_ratio > 0.95 && last.min_height_ratio > 0.9, "{last:?}");
+    assert_eq!(last.scaled_first_height, 0);
+    // The adapted first-layer targets keep the requested first height.
+    let regions = out.regions().unwrap();
+    let layer = out.cell_int(names::LAYER).unwrap();
+    let height = out.cell_float(names::TARGET_HEIGHT).unwrap();
+    for c in 0..out.cell_count() {
+        if regions[c] == Some(Region::WallLayer) && layer[c] == 0 {
+            assert!((height[c] - 0.01).abs() < 1e-12);
+        }
+    }
+    assert!(out.parameters[parameter::ITERATION] as usize == summary.iterations);
+}
+
+#[test]
+fn layers_thin_in_a_narrow_slot_without_inverting() {
+    // Two squares 0.1 apart; each side asks for ≈ 0.14 of layers: they must share the slot.
+    let lay = Layering { layers: 8, first: 0.006, growth: 1.25, retention: 1.0 };
+    let mesh = thin_mesh(&layered::two_squares(), &lay, 0.02);
+    assert_eq!(non_positive(&mesh), 0);
+    let (_, summary) = run(&mesh, 400);
+    describe("two squares", &summary);
+    assert!(summary.converged);
+    let last = summary.history.last().unwrap();
+    // Outside the slot the columns grow; inside they are held back.
+    assert!(last.min_height_ratio < 0.5, "{last:?}");
+    assert!(last.mean_height_ratio > 0.6, "{last:?}");
+}
+
+#[test]
+fn a_letter_with_a_pocket_and_a_notch_stays_positive() {
+    let lay = Layering { layers: 6, first: 0.01, growth: 1.2, retention: 1.0 };
+    let mesh = thin_mesh(&layered::letter_with_pocket(), &lay, 0.02);
+    assert_eq!(non_positive(&mesh), 0);
+    let (_, summary) = run(&mesh, 400);
+    describe("letter", &summary);
+    assert!(summary.converged);
+    assert!(summary.history.last().unwrap().mean_height_ratio > 0.8);
+}
+
+#[test]
+fn missing_targets_are_an_error() {
+    let lay = Layering::default();
+    let mesh = layered::layered(&layered::circle(), &lay).mesh;
+    let error = iterate_layers_2d(&mesh, &LayerDriverOptions::default(), &mut |_| {}).unwrap_err();
+    assert!(error.to_string().contains("bl-target"), "{error}");
+}
