@@ -4,6 +4,7 @@
 
 mod common;
 
+use blmesh::formats;
 use blmesh::front2d::{compute_front, FanOptions, NormalsOptions};
 use clap::Parser;
 use common::{Log, StageError};
@@ -40,7 +41,18 @@ fn stage(args: &Args) -> Result<(), StageError> {
         return Err(StageError::usage("--fan-step must be positive"));
     }
     args.io.check_output()?;
-    let input = args.io.read_single()?;
+    // Several wall files (e.g. one .dat per airfoil element) are merged, then oriented so that
+    // the fluid is on the left of every line (SPEC.md §2).
+    let inputs = args.io.read_inputs()?;
+    let name = inputs.iter().map(|i| i.name.as_str()).collect::<Vec<_>>().join(", ");
+    let mut walls = if inputs.len() == 1 {
+        inputs.into_iter().next().map(|i| i.mesh).unwrap_or_default()
+    } else {
+        formats::orient::merge_walls(inputs.into_iter().map(|i| i.mesh).collect())
+            .map_err(|e| StageError::input(&name, e))?
+    };
+    formats::orient::orient_walls(&mut walls).map_err(|e| StageError::input(&name, e))?;
+    let input = common::Input { name, mesh: walls };
     let options = NormalsOptions {
         farfield: args.farfield.unwrap_or(20.0),
         max_segment: args.max_segment,
