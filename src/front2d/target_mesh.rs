@@ -98,20 +98,34 @@ fn smooth(values: &[f64], segments: &[SegmentGeometry], include: &[bool], passes
     v
 }
 
-/// Target widths per segment and level (`level_heights` = z_0..z_{N+1}).
+/// Target widths per segment and level (`level_heights` = z_0..z_{N+1}, the same for every
+/// segment: the ideal column).
 pub fn target_widths(segments: &[SegmentGeometry], level_heights: &[f64], options: &TargetOptions) -> Vec<Vec<f64>> {
-    let levels = level_heights.len();
-    let top = (levels - 1).max(1) as f64;
+    let shared = vec![level_heights.to_vec(); segments.len()];
+    target_widths_for_columns(segments, &shared, options)
+}
+
+/// Target widths per segment and level when each segment's column has its own level heights
+/// (`level_heights[s]` = z_0..z_{N+1} of segment s, e.g. after eq. 2 rescaled it). All rows must
+/// have the same length.
+pub fn target_widths_for_columns(
+    segments: &[SegmentGeometry],
+    level_heights: &[Vec<f64>],
+    options: &TargetOptions,
+) -> Vec<Vec<f64>> {
+    let levels = level_heights.first().map_or(0, Vec::len);
+    let top = (levels.max(2) - 1) as f64;
     let strap = |g: &SegmentGeometry, z: f64| z * g.spread.abs();
-    let z_top = level_heights[levels - 1];
     let mut widths = vec![vec![0.0; levels]; segments.len()];
     match options.width_rule {
         WidthRule::Offset => {
             let all = vec![true; segments.len()];
-            for (l, &z) in level_heights.iter().enumerate() {
+            for l in 0..levels {
                 let raw: Vec<f64> = segments
                     .iter()
-                    .map(|g| {
+                    .enumerate()
+                    .map(|(s, g)| {
+                        let z = level_heights[s][l];
                         if g.is_virtual {
                             strap(g, z)
                         } else {
@@ -119,9 +133,10 @@ pub fn target_widths(segments: &[SegmentGeometry], level_heights: &[f64], option
                         }
                     })
                     .collect();
-                let t = if z_top > 0.0 { z / z_top } else { 0.0 };
-                let smoothed = if t > 0.0 { smooth(&raw, segments, &all, options.smoothing_passes) } else { raw.clone() };
+                let smoothed = if l > 0 { smooth(&raw, segments, &all, options.smoothing_passes) } else { raw.clone() };
                 for s in 0..segments.len() {
+                    let z_top = level_heights[s][levels - 1];
+                    let t = if z_top > 0.0 { level_heights[s][l] / z_top } else { 0.0 };
                     widths[s][l] = (1.0 - t) * raw[s] + t * smoothed[s];
                 }
             }
@@ -130,9 +145,10 @@ pub fn target_widths(segments: &[SegmentGeometry], level_heights: &[f64], option
             let real: Vec<bool> = segments.iter().map(|g| !g.is_virtual).collect();
             let h0: Vec<f64> = segments.iter().map(|g| g.length).collect();
             let h_max = smooth(&h0, segments, &real, options.smoothing_passes);
-            for (l, &z) in level_heights.iter().enumerate() {
+            for l in 0..levels {
                 let t = l as f64 / top;
                 for (s, g) in segments.iter().enumerate() {
+                    let z = level_heights[s][l];
                     widths[s][l] = if g.is_virtual { strap(g, z) } else { (1.0 - t) * h0[s] + t * h_max[s] };
                 }
             }
