@@ -370,6 +370,9 @@ fn run_case(case: &Case) -> Run {
     for (i, h) in report.halvings.iter().enumerate() {
         assert_eq!(h.rejected_height, report.start_height / 2f64.powi(i as i32));
     }
+    for h in &report.halvings {
+        eprintln!("  {}: height {:.4e} rejected: {}", case.name, h.rejected_height, h.defect);
+    }
     let (cells, front_segments) = check_initial(&case.walls, &initial);
     let n = report.heights.layers;
     assert_eq!(cells, front_segments * (n + 1));
@@ -719,4 +722,90 @@ fn check_layout(mesh: &Mesh) {
             assert_eq!(len, 0.0);
         }
     }
+}
+
+/// `bl-normals CASE | bl-initial … | bl-target > t.vtu` through real pipes; the result is read
+/// back with the format reader and, when `BLMESH_PYTHON` names a Python with pyvista, by pyvista.
+#[test]
+fn the_three_stages_work_in_a_pipe() {
+    use std::process::{Command, Stdio};
+    let dir = tempfile::tempdir().unwrap();
+    for (file, flags) in [
+        ("naca2412.dat", vec!["--first-height", "0.001", "--growth", "1.15", "--layers", "20"]),
+        ("sharp.wrl", vec!["--first-height", "0.01", "--growth", "1.15", "--layers", "42"]),
+        ("IMR.wrl", vec!["--first-height", "0.01", "--growth", "1.15", "--layers", "29"]),
+    ] {
+        let out = dir.path().join(format!("{file}.vtu"));
+        let normals = Command::new(env!("CARGO_BIN_EXE_bl-normals"))
+            .arg(format!("{DATA}{file}"))
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        let initial = Command::new(env!("CARGO_BIN_EXE_bl-initial"))
+            .args(&flags)
+            .stdin(normals.stdout.unwrap())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        let target = Command::new(env!("CARGO_BIN_EXE_bl-target"))
+            .stdin(initial.stdout.unwrap())
+            .stdout(std::fs::File::create(&out).unwrap())
+            .stderr(Stdio::piped())
+            .output()
+            .unwrap();
+        let mut initial_log = String::new();
+        std::io::Read::read_to_string(&mut initial.stderr.unwrap(), &mut initial_log).unwrap();
+        let mut normals_log = String::new();
+        std::io::Read::read_to_string(&mut normals.stderr.unwrap(), &mut normals_log).unwrap();
+        assert!(target.status.success(), "{file}: {normals_log}{initial_log}{}", String::from_utf8_lossy(&target.stderr));
+        assert!(initial_log.contains("initial height"), "{initial_log}");
+        let halvings_logged = initial_log.lines().filter(|l| l.contains("rejected")).count();
+        let mesh = formats::read(&std::fs::read(&out).unwrap(), formats::Format::Vtu).unwrap();
+        assert!(initial_log.contains(&format!("after {halvings_logged} halving")), "{initial_log}");
+        assert!(mesh.cell_float(names::TARGET_WIDTH).is_some() && mesh.cell_float(names::TARGET_HEIGHT).is_some());
+        assert_eq!(mesh.parameters[parameter::LAYERS], flags[5].parse::<f64>().unwrap());
+        check_layout(&mesh);
+        if let Ok(python) = std::env::var("BLMESH_PYTHON") {
+            let script = r#"
+import sys, numpy as np, pyvista as pv
+m = pv.read(sys.argv[1])
+for name in ["region", "layer", "source", "marker", "target_width", "target_height"]:
+    assert name in m.cell_data, name
+for name in ["normal", "wall_vertex", "column", "level"]:
+    assert name in m.point_data, name
+assert m.cell_data["target_width"].shape == (m.n_cells, 2)
+layer = np.isin(m.cell_data["region"], [1, 2])
+quads = np.where(layer & (m.celltypes == 9))[0]
+area = m.extract_cells(quads).compute_cell_sizes()["Area"]
+assert (area > 0).all(), "non-positive quad area"
+print(m.n_cells, len(quads))
+"#;
+            let check = Command::new(python).arg("-c").arg(script).arg(&out).output().unwrap();
+            assert!(check.status.success(), "pyvista: {}", String::from_utf8_lossy(&check.stderr));
+        }
+    }
+}
+
+/// On a smooth wall the new points follow the curve: resampling a coarse 16-gon of a circle puts
+/// them much closer to the circle than the chords they split.
+#[test]
+fn resampling_follows_curvature_on_smooth_walls() {
+    let n = 16;
+    let circle: Vec<P2> = (0..n).map(|i| {
+        let a = -(i as f64) * 2.0 * std::f64::consts::PI / n as f64;
+        [a.cos(), a.sin()]
+    }).collect();
+    let walls = line_mesh(&[(circle, false)]);
+    let options = NormalsOptions { max_segment: Some(0.1), ..Default::default() };
+    let (front, report) = compute_front(&walls, &options).unwrap();
+    assert_eq!(report.wall_vertices, 16 * 4);
+    let wall_vertex = front.point_int(names::WALL_VERTEX).unwrap();
+    let worst = front.points.iter().zip(wall_vertex).filter(|(_, &w)| w > 0)
+        .map(|(p, _)| ((p[0].powi(2) + p[1].powi(2)).sqrt() - 1.0).abs())
+        .fold(0.0, f64::max);
+    let chord_midpoint_error = 1.0 - (std::f64::consts::PI / n as f64).cos();
+    eprintln!("circle resampled: worst radius error {worst:.2e}, chord midpoint {chord_midpoint_error:.2e}");
+    assert!(worst < 0.1 * chord_midpoint_error);
 }
