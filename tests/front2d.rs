@@ -14,10 +14,10 @@ type P2 = [f64; 2];
 const DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/2d/");
 
 // ---------------------------------------------------------------------------------------------
-// Inputs. The shared readers (formats::read + orient) are used when they can read the file; until
-// then the test builds the oriented wall lines itself: the boundary edges of a .wrl
-// triangulation taken in the direction of their counter-clockwise triangle have the fluid on the
-// left; the loop of largest |area| is the far field.
+// Inputs. The stages get the shared readers' walls (formats::read + orient); the checks use an
+// independent extraction: the boundary edges of a .wrl triangulation taken in the direction of
+// their counter-clockwise triangle have the fluid on the left; the loop of largest |area| is the
+// far field.
 
 fn line_mesh(loops: &[(Vec<P2>, bool)]) -> Mesh {
     let mut mesh = Mesh::new(2);
@@ -104,16 +104,20 @@ fn dat_walls_by_hand(path: &str) -> Mesh {
     line_mesh(&[(points, false)])
 }
 
-/// Walls for a test case: the shared reader when it works, the test's own extraction otherwise.
+/// Walls for a test case through the shared reader and orientation, as the binaries see them.
 fn load(file: &str) -> Mesh {
     let path = format!("{DATA}{file}");
     let bytes = std::fs::read(&path).unwrap();
     let format = formats::Format::from_path(std::path::Path::new(&path)).unwrap();
-    if let Ok(mut mesh) = formats::read(&bytes, format) {
-        if formats::orient::orient_walls(&mut mesh).is_ok() {
-            return mesh;
-        }
-    }
+    let mut mesh = formats::read(&bytes, format).unwrap_or_else(|e| panic!("{file}: {e}"));
+    formats::orient::orient_walls(&mut mesh).unwrap_or_else(|e| panic!("{file}: {e}"));
+    mesh
+}
+
+/// The same walls extracted by the test itself, independently of the readers: where the fluid is
+/// comes from the .wrl triangles (or the airfoil being a body), not from any orientation code.
+fn reference(file: &str) -> Mesh {
+    let path = format!("{DATA}{file}");
     if file.ends_with(".dat") {
         dat_walls_by_hand(&path)
     } else {
@@ -331,21 +335,24 @@ fn check_initial(walls: &Mesh, mesh: &Mesh) -> (usize, usize) {
 struct Case {
     name: &'static str,
     walls: Mesh,
+    /// Independent oriented walls for the fluid tests.
+    reference: Mesh,
     first_height: f64,
     layers: Option<usize>,
 }
 
 fn cases() -> Vec<Case> {
-    let c = |name, walls, first_height, layers| Case { name, walls, first_height, layers };
+    let file = |name, file: &str, first_height, layers| Case { name, walls: load(file), reference: reference(file), first_height, layers };
+    let made = |name, walls: Mesh, first_height, layers| Case { name, reference: walls.clone(), walls, first_height, layers };
     vec![
-        c("IMR", load("IMR.wrl"), 0.01, Some(29)),
-        c("crmhl", load("crmhl.wrl"), 0.01, Some(18)),
-        c("twocube", load("twocube.wrl"), 0.01, Some(41)),
-        c("sharp", load("sharp.wrl"), 0.01, Some(42)),
-        c("bunny", load("bunny.wrl"), 0.01, None),
-        c("naca2412", load("naca2412.dat"), 0.001, Some(20)),
-        c("star", star(), 0.005, None),
-        c("body-in-hole", body_in_hole(), 0.005, Some(15)),
+        file("IMR", "IMR.wrl", 0.01, Some(29)),
+        file("crmhl", "crmhl.wrl", 0.01, Some(18)),
+        file("twocube", "twocube.wrl", 0.01, Some(41)),
+        file("sharp", "sharp.wrl", 0.01, Some(42)),
+        file("bunny", "bunny.wrl", 0.01, None),
+        file("naca2412", "naca2412.dat", 0.001, Some(20)),
+        made("star", star(), 0.005, None),
+        made("body-in-hole", body_in_hole(), 0.005, Some(15)),
     ]
 }
 
@@ -358,7 +365,7 @@ struct Run {
 fn run_case(case: &Case) -> Run {
     let (front, normals) = compute_front(&case.walls, &NormalsOptions::default()).unwrap();
     front.validate().unwrap();
-    let checked = check_normals(&case.walls, &front);
+    let checked = check_normals(&case.reference, &front);
     let mut options = InitialOptions::new(case.first_height, 1.15);
     options.layers = case.layers;
     let (initial, report) = build_initial_mesh(&front, &options).unwrap();
@@ -373,7 +380,7 @@ fn run_case(case: &Case) -> Run {
     for h in &report.halvings {
         eprintln!("  {}: height {:.4e} rejected: {}", case.name, h.rejected_height, h.defect);
     }
-    let (cells, front_segments) = check_initial(&case.walls, &initial);
+    let (cells, front_segments) = check_initial(&case.reference, &initial);
     let n = report.heights.layers;
     assert_eq!(cells, front_segments * (n + 1));
     let target = compute_targets(&initial, &TargetOptions::default()).unwrap();
