@@ -816,3 +816,24 @@ fn resampling_follows_curvature_on_smooth_walls() {
     eprintln!("circle resampled: worst radius error {worst:.2e}, chord midpoint {chord_midpoint_error:.2e}");
     assert!(worst < 0.1 * chord_midpoint_error);
 }
+
+#[test]
+fn fan_counts_and_normals() {
+    use blmesh::front2d::multiple_normals::{fan_normals, virtual_segment_count};
+    let options = blmesh::front2d::FanOptions::default();
+    let k = |deg: f64| virtual_segment_count(deg.to_radians(), &options);
+    assert_eq!([k(-170.0), k(0.0), k(59.9), k(60.0), k(65.0), k(90.0), k(92.5), k(135.0), k(135.1), k(172.4), k(179.0)], [0, 0, 0, 1, 1, 1, 2, 2, 3, 3, 3]);
+    // k = 0 is the normalised average of the two edge normals
+    let (n1, n2) = ([0.0, 1.0], [0.6f64, 0.8]);
+    let rotation = (n1[0] * n2[1] - n1[1] * n2[0]).atan2(n1[0] * n2[0] + n1[1] * n2[1]);
+    let sum = [n1[0] + n2[0], n1[1] + n2[1]];
+    let len = (sum[0] * sum[0] + sum[1] * sum[1]).sqrt();
+    let one = fan_normals(n1, rotation, 0);
+    assert!((one[0][0] - sum[0] / len).abs() < 1e-15 && (one[0][1] - sum[1] / len).abs() < 1e-15);
+    // k copies spread evenly: neighbouring normals differ by rotation / (k + 1)
+    let three = fan_normals(n1, 2.5, 3);
+    for w in three.windows(2) {
+        let a = (w[0][0] * w[1][1] - w[0][1] * w[1][0]).atan2(w[0][0] * w[1][0] + w[0][1] * w[1][1]);
+        assert!((a - 2.5 / 4.0).abs() < 1e-12);
+    }
+}
