@@ -204,6 +204,7 @@ pub fn fill(mesh: &Mesh, gradation: f64, options: &FillOptions) -> Result<(Mesh,
         sizes: &sizes,
         exempt: &exempt,
         target_angle_deg: options.target_angle_deg.max(options.min_angle_deg),
+        accept_angle_deg: options.min_angle_deg,
         max_steiner: budget,
     })
     .map_err(FillError::Triangulation)?;

@@ -2,15 +2,18 @@
 //! split (a split front edge would leave a hanging node on a quad).
 //!
 //! The scheme is Ruppert's (J. Algorithms 18, 1995; Shewchuk, "Delaunay refinement algorithms for
-//! triangular mesh generation", CGTA 22, 2002): repeatedly insert the circumcentre of a triangle
-//! whose smallest angle is below the target or whose circumradius exceeds the local size. Where
-//! Ruppert would split a boundary edge — the circumcentre is hidden behind it or lies inside its
-//! diametral circle — this inserts instead the apex of the equilateral triangle standing on that
-//! edge on its fluid side (each edge's ideal partner), provided the apex is itself in the domain,
-//! encroaches nothing and keeps clear of existing vertices; otherwise the triangle is given up and
-//! reported. Input angles below the exemption keep whatever angle they have (as in Ruppert's
-//! treatment of small input angles). The number of inserted vertices is bounded by an explicit
-//! budget, and whether refinement finished within it is reported.
+//! triangular mesh generation", CGTA 22, 2002) with Üngör's off-centres (LATIN 2004) as the
+//! inserted points: repeatedly insert a point for a triangle whose smallest angle is below the
+//! target or whose circumradius exceeds the local size. Where Ruppert would split a boundary edge
+//! this never does. Instead every boundary edge owns a protection disk — the circumcircle of the
+//! equilateral triangle standing on it inside the domain (larger than Ruppert's diametral circle on
+//! that side). A candidate hidden behind an edge or inside its disk is replaced by that edge's apex
+//! (its ideal partner) if the apex is in the domain, outside every disk and clear of existing
+//! vertices; otherwise the candidate itself is kept only if every edge whose disk it enters still
+//! makes a triangle with it whose smallest angle is at least the accepted angle; otherwise the
+//! triangle is given up and counted. Input angles below the exemption keep whatever angle they
+//! have (as in Ruppert's treatment of small input angles). The number of inserted vertices is
+//! bounded by an explicit budget, and whether refinement finished within it is reported.
 //!
 //! Boundary edges must be oriented with the domain on their left (SPEC.md §2).
 
@@ -34,6 +37,8 @@ pub struct RefineInput<'a> {
     pub exempt: &'a [bool],
     /// Refinement target for the smallest angle, degrees.
     pub target_angle_deg: f64,
+    /// Smallest angle a point may give a boundary edge when it enters the edge's protection disk.
+    pub accept_angle_deg: f64,
     /// At most this many vertices are added.
     pub max_steiner: usize,
 }
@@ -54,7 +59,7 @@ pub struct Refined {
 pub fn refine(input: &RefineInput) -> Result<Refined, CdtError> {
     let mut cdt = cdt_2d::triangulate(input.points, input.edges)?;
     let domain = EvenOdd::new(input.points, input.edges);
-    let guard = DiametralDisks::new(input.points, input.edges);
+    let guard = ProtectionDisks::new(input.points, input.edges);
     let oriented: HashMap<(usize, usize), [usize; 2]> =
         input.edges.iter().map(|e| ((e[0].min(e[1]), e[0].max(e[1])), *e)).collect();
     let mut size: Vec<f64> = input.points.iter().map(|&p| input.sizes.at(p)).collect();
@@ -80,7 +85,7 @@ pub fn refine(input: &RefineInput) -> Result<Refined, CdtError> {
             if !face_exists(&cdt, tri) {
                 continue;
             }
-            let refiner = Refiner { cdt: &cdt, domain: &domain, guard: &guard, oriented: &oriented };
+            let refiner = Refiner { target_angle_deg: input.target_angle_deg, accept_angle_deg: input.accept_angle_deg, cdt: &cdt, domain: &domain, guard: &guard, oriented: &oriented };
             match refiner.choose_point(tri) {
                 Some(p) => {
                     let handle = cdt.insert(Point2::new(p[0], p[1])).map_err(|_| CdtError::BadCoordinate { point: 0 })?;
@@ -160,9 +165,11 @@ fn bad_triangles(
 }
 
 struct Refiner<'a> {
+    target_angle_deg: f64,
+    accept_angle_deg: f64,
     cdt: &'a Cdt,
     domain: &'a EvenOdd,
-    guard: &'a DiametralDisks,
+    guard: &'a ProtectionDisks,
     oriented: &'a HashMap<(usize, usize), [usize; 2]>,
 }
 
@@ -171,7 +178,7 @@ impl Refiner<'_> {
     fn choose_point(&self, tri: [usize; 3]) -> Option<[f64; 2]> {
         let p = tri.map(|i| self.position(i));
         let centroid = [(p[0][0] + p[1][0] + p[2][0]) / 3.0, (p[0][1] + p[1][1] + p[2][1]) / 3.0];
-        let c = circumcenter(p[0], p[1], p[2])?;
+        let c = off_center(p, self.target_angle_deg)?;
         // Hidden behind a boundary edge: that edge is in the way.
         if let Some(edge) = self.first_blocking_edge(centroid, c) {
             return self.apex_of(edge);
@@ -180,7 +187,14 @@ impl Refiner<'_> {
             return None;
         }
         if let Some(edge) = self.guard.encroached(c) {
-            return self.apex_of(edge);
+            // The edge's ideal partner first; failing that, the point itself if every edge whose
+            // disk it enters would still make an acceptable triangle with it.
+            if let Some(apex) = self.apex_of(edge) {
+                return Some(apex);
+            }
+            if self.guard.spoils(c, self.accept_angle_deg) {
+                return None;
+            }
         }
         self.insertable(c, 0.0).then_some(c)
     }
@@ -238,6 +252,25 @@ impl Refiner<'_> {
             _ => false,
         }
     }
+}
+
+/// Üngör's off-centre ("Off-centers: a new type of Steiner points for computing size-optimal
+/// quality-guaranteed Delaunay triangulations", LATIN 2004): on the bisector of the shortest edge,
+/// the point that makes a triangle with that edge whose smallest angle is the target, or the
+/// circumcentre if that is nearer.
+fn off_center(p: [[f64; 2]; 3], target_angle_deg: f64) -> Option<[f64; 2]> {
+    let c = circumcenter(p[0], p[1], p[2])?;
+    let len = |a: [f64; 2], b: [f64; 2]| ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt();
+    let k = (0..3).min_by(|&i, &j| len(p[i], p[(i + 1) % 3]).total_cmp(&len(p[j], p[(j + 1) % 3])))?;
+    let (a, b) = (p[k], p[(k + 1) % 3]);
+    let m = [0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1])];
+    let wanted = 0.5 * len(a, b) / (0.5 * target_angle_deg.to_radians()).tan();
+    let have = len(m, c);
+    if have <= wanted || have == 0.0 {
+        return Some(c);
+    }
+    let t = wanted / have;
+    Some([m[0] + t * (c[0] - m[0]), m[1] + t * (c[1] - m[1])])
 }
 
 fn circumcenter(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> Option<[f64; 2]> {
@@ -305,44 +338,66 @@ impl EvenOdd {
     }
 }
 
-/// The boundary edges' diametral disks in a uniform grid: which edge a point encroaches upon.
-struct DiametralDisks {
-    disks: Vec<([f64; 2], f64, [usize; 2])>,
+/// The boundary edges' protection disks in a uniform grid: which edge a point encroaches upon.
+/// An edge's disk is the circumcircle of the equilateral triangle standing on it inside the domain:
+/// a vertex inside it would keep that ideal triangle from forming, and leave the edge with a
+/// skinny partner (Ruppert uses the smaller diametral circle, but he may split the edge).
+struct ProtectionDisks {
+    /// Per edge: (protection centre, radius), (diametral centre, radius), the edge, its ends.
+    disks: Vec<(([f64; 2], f64), ([f64; 2], f64), [usize; 2], [[f64; 2]; 2])>,
     grid: HashMap<(i64, i64), Vec<usize>>,
     cell: f64,
 }
 
-impl DiametralDisks {
-    fn new(points: &[[f64; 2]], edges: &[[usize; 2]]) -> DiametralDisks {
-        let disks: Vec<([f64; 2], f64, [usize; 2])> = edges
+impl ProtectionDisks {
+    fn new(points: &[[f64; 2]], edges: &[[usize; 2]]) -> ProtectionDisks {
+        let disks: Vec<_> = edges
             .iter()
             .map(|e| {
                 let (a, b) = (points[e[0]], points[e[1]]);
-                let r = 0.5 * ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt();
-                ([0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1])], r, *e)
+                let d = [b[0] - a[0], b[1] - a[1]];
+                let length = (d[0] * d[0] + d[1] * d[1]).sqrt();
+                let mid = [0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1])];
+                let k = 1.0 / (2.0 * 3f64.sqrt());
+                let centre = [mid[0] - k * d[1], mid[1] + k * d[0]];
+                ((centre, length / 3f64.sqrt()), (mid, 0.5 * length), *e, [a, b])
             })
             .collect();
-        let mut radii: Vec<f64> = disks.iter().map(|d| d.1).collect();
+        let mut radii: Vec<f64> = disks.iter().map(|d| d.0 .1).collect();
         radii.sort_by(f64::total_cmp);
         let cell = (2.0 * radii.get(radii.len() / 2).copied().unwrap_or(1.0)).max(f64::MIN_POSITIVE);
         let mut grid: HashMap<(i64, i64), Vec<usize>> = HashMap::new();
-        for (i, (m, r, _)) in disks.iter().enumerate() {
-            let (x0, y0) = (((m[0] - r) / cell).floor() as i64, ((m[1] - r) / cell).floor() as i64);
-            let (x1, y1) = (((m[0] + r) / cell).floor() as i64, ((m[1] + r) / cell).floor() as i64);
+        for (i, (protection, diametral, _, _)) in disks.iter().enumerate() {
+            let lo = [protection, diametral].map(|(c, r)| [c[0] - r, c[1] - r]);
+            let hi = [protection, diametral].map(|(c, r)| [c[0] + r, c[1] + r]);
+            let (x0, y0) = ((lo[0][0].min(lo[1][0]) / cell).floor() as i64, (lo[0][1].min(lo[1][1]) / cell).floor() as i64);
+            let (x1, y1) = ((hi[0][0].max(hi[1][0]) / cell).floor() as i64, (hi[0][1].max(hi[1][1]) / cell).floor() as i64);
             for x in x0..=x1 {
                 for y in y0..=y1 {
                     grid.entry((x, y)).or_default().push(i);
                 }
             }
         }
-        DiametralDisks { disks, grid, cell }
+        ProtectionDisks { disks, grid, cell }
     }
 
-    /// A boundary edge whose open diametral disk contains p.
+    /// Whether p lies in the protection disk of an edge with which it would make a triangle whose
+    /// smallest angle is below `accept_angle_deg`.
+    fn spoils(&self, p: [f64; 2], accept_angle_deg: f64) -> bool {
+        let key = ((p[0] / self.cell).floor() as i64, (p[1] / self.cell).floor() as i64);
+        let Some(list) = self.grid.get(&key) else { return false };
+        list.iter().any(|&i| {
+            let ((m, r), _, _, [a, b]) = self.disks[i];
+            let d2 = (p[0] - m[0]).powi(2) + (p[1] - m[1]).powi(2);
+            d2 < r * r && cdt_2d::angles_deg(a, b, p).into_iter().fold(180.0, f64::min) < accept_angle_deg
+        })
+    }
+
+    /// A boundary edge whose open protection disk contains p.
     fn encroached(&self, p: [f64; 2]) -> Option<[usize; 2]> {
         let key = ((p[0] / self.cell).floor() as i64, (p[1] / self.cell).floor() as i64);
         self.grid.get(&key)?.iter().find_map(|&i| {
-            let (m, r, e) = self.disks[i];
+            let ((m, r), _, e, _) = self.disks[i];
             let d2 = (p[0] - m[0]).powi(2) + (p[1] - m[1]).powi(2);
             (d2 < r * r * (1.0 - 1e-9)).then_some(e)
         })

@@ -1,0 +1,222 @@
+//! Properties of bl-retain and the 2D fill on generated layer meshes.
+
+#[path = "fixture/layered.rs"]
+mod layered;
+
+use blmesh::air_mesh_2d::build_air_mesh;
+use blmesh::fill_2d::{fill, FillError, FillOptions, FillReport};
+use blmesh::formats::{CellType, Mesh, Region};
+use blmesh::retain::{narrowest_passage, retain};
+use layered::{Layered, Layering, Shape};
+use std::collections::{HashMap, HashSet};
+
+fn xy(m: &Mesh, i: usize) -> [f64; 2] {
+    [m.points[i][0], m.points[i][1]]
+}
+
+fn orient(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> f64 {
+    robust::orient2d(robust::Coord { x: a[0], y: a[1] }, robust::Coord { x: b[0], y: b[1] }, robust::Coord { x: c[0], y: c[1] })
+}
+
+fn cells_of(m: &Mesh, region: Region) -> Vec<usize> {
+    let r = m.regions().unwrap();
+    (0..m.cell_count()).filter(|&i| r[i] == Some(region)).collect()
+}
+
+/// Directed edges of closed loops: every vertex starts one and ends one.
+fn assert_closed_loops(edges: &[[usize; 2]]) {
+    let mut out: HashMap<usize, usize> = HashMap::new();
+    let mut inn: HashMap<usize, usize> = HashMap::new();
+    for e in edges {
+        assert_ne!(e[0], e[1]);
+        *out.entry(e[0]).or_default() += 1;
+        *inn.entry(e[1]).or_default() += 1;
+    }
+    assert_eq!(out.len(), inn.len());
+    assert!(out.values().chain(inn.values()).all(|&d| d == 1));
+}
+
+fn retained(shape: &Shape) -> (Mesh, Layered) {
+    let lay = layered::layered(shape, &Layering::default());
+    let with_air = build_air_mesh(&lay.mesh).unwrap();
+    (retain(&with_air).expect("retain"), lay)
+}
+
+fn check_retain(shape: &Shape) -> Mesh {
+    let (mesh, lay) = retained(shape);
+    mesh.validate().unwrap();
+    assert!(cells_of(&mesh, Region::Air).is_empty());
+    assert!(cells_of(&mesh, Region::Retention).is_empty());
+    let level = mesh.point_int("level").unwrap();
+    let n = lay.mesh.parameters["layers"] as i32;
+    assert!(level.iter().all(|&l| l <= n), "points of the retention top remain");
+    // Coincident wall copies merged: no two level-0 points at one position, no zero-length wall line.
+    let mut seen = HashSet::new();
+    for i in (0..mesh.point_count()).filter(|&i| level[i] == 0) {
+        assert!(seen.insert([mesh.points[i][0].to_bits(), mesh.points[i][1].to_bits()]), "duplicate wall point {i}");
+    }
+    let walls: Vec<[usize; 2]> = cells_of(&mesh, Region::Wall).iter().map(|&i| [mesh.cell(i)[0], mesh.cell(i)[1]]).collect();
+    assert_eq!(walls.len(), shape.walls.iter().map(Vec::len).sum::<usize>(), "one wall line per real segment");
+    assert_closed_loops(&walls);
+    // Every layer cell has distinct vertices and positive area.
+    for i in cells_of(&mesh, Region::WallLayer) {
+        let c = mesh.cell(i);
+        assert_eq!(c.iter().collect::<HashSet<_>>().len(), c.len());
+        assert!(layered::cell_area(&mesh, c) > 0.0);
+    }
+    // Front: closed loops, each edge the top of one layer cell, traversed against it (fluid left).
+    let front: Vec<[usize; 2]> = cells_of(&mesh, Region::Front).iter().map(|&i| [mesh.cell(i)[0], mesh.cell(i)[1]]).collect();
+    assert_closed_loops(&front);
+    let mut cell_edges: HashMap<[usize; 2], usize> = HashMap::new();
+    for i in cells_of(&mesh, Region::WallLayer) {
+        let c = mesh.cell(i);
+        for k in 0..c.len() {
+            *cell_edges.entry([c[k], c[(k + 1) % c.len()]]).or_default() += 1;
+        }
+    }
+    for e in &front {
+        assert_eq!(cell_edges.get(&[e[1], e[0]]), Some(&1), "front edge {e:?} is not a layer cell's top");
+        assert_eq!(cell_edges.get(e), None);
+        assert!(level[e[0]] == n && level[e[1]] == n);
+    }
+    mesh
+}
+
+#[test]
+fn retain_circle_slot_and_pocket() {
+    for shape in [layered::circle(), layered::two_squares(), layered::letter_with_pocket()] {
+        check_retain(&shape);
+    }
+}
+
+#[test]
+fn retain_twice_changes_nothing() {
+    let (once, _) = retained(&layered::two_squares());
+    assert_eq!(retain(&once).unwrap(), once);
+}
+
+#[test]
+fn narrowest_passage_is_the_slot() {
+    let (mesh, _) = retained(&layered::two_squares());
+    // Layers 0.004 · (1 + 1.2 + 1.44) thick on each side of the 0.1 slot.
+    let expected = 0.1 - 2.0 * 0.004 * (1.0 + 1.2 + 1.44);
+    let d = narrowest_passage(&mesh);
+    assert!((d - expected).abs() < 1e-9, "{d} vs {expected}");
+}
+
+/// Checks the fill's properties; returns its report.
+fn check_fill(shape: &Shape, options: &FillOptions) -> FillReport {
+    let before = check_retain(shape);
+    let (mesh, report) = fill(&before, options.gradation, options).expect("fill");
+    mesh.validate().unwrap();
+    eprintln!("{report:?}");
+    assert!(report.refinement_complete);
+    assert!(report.interior_points <= report.vertex_budget);
+    // Points and cells of the retained mesh are kept in place.
+    assert_eq!(&mesh.points[..before.point_count()], &before.points[..]);
+    let front: Vec<[usize; 2]> = cells_of(&before, Region::Front).iter().map(|&i| [before.cell(i)[0], before.cell(i)[1]]).collect();
+    assert!(cells_of(&mesh, Region::Front).is_empty(), "front lines are dropped in the final mesh");
+
+    let fill_cells = cells_of(&mesh, Region::Fill);
+    assert_eq!(fill_cells.len(), report.triangles);
+    let layer_cells = cells_of(&mesh, Region::WallLayer);
+    // Conformity: each front edge is shared by exactly one layer cell and one fill triangle.
+    let mut directed: HashMap<[usize; 2], (usize, usize)> = HashMap::new();
+    for &i in &layer_cells {
+        let c = mesh.cell(i);
+        for k in 0..c.len() {
+            directed.entry([c[(k + 1) % c.len()], c[k]]).or_default().0 += 1;
+        }
+    }
+    for &i in &fill_cells {
+        assert_eq!(mesh.cell_types[i], CellType::Triangle);
+        let c = mesh.cell(i);
+        assert!(orient(xy(&mesh, c[0]), xy(&mesh, c[1]), xy(&mesh, c[2])) > 0.0);
+        for k in 0..3 {
+            directed.entry([c[k], c[(k + 1) % 3]]).or_default().1 += 1;
+        }
+    }
+    for e in &front {
+        assert_eq!(directed.get(e), Some(&(1, 1)), "front edge {e:?}");
+    }
+    // No new vertex on the front: no added point lies on a front edge.
+    for p in before.point_count()..mesh.point_count() {
+        for e in &front {
+            let (a, b) = (xy(&mesh, e[0]), xy(&mesh, e[1]));
+            let on_line = orient(a, b, xy(&mesh, p)) == 0.0;
+            let q = xy(&mesh, p);
+            let within = (q[0] - a[0]) * (q[0] - b[0]) + (q[1] - a[1]) * (q[1] - b[1]) <= 0.0;
+            assert!(!(on_line && within), "point {p} on front edge {e:?}");
+        }
+    }
+    // Areas: layers + fill = fluid = frame − bodies.
+    let area: f64 = layer_cells.iter().chain(&fill_cells).map(|&i| layered::cell_area(&mesh, mesh.cell(i))).sum();
+    let fluid = layered::signed_area(&shape.farfield) + shape.walls.iter().map(|w| layered::signed_area(w)).sum::<f64>();
+    assert!(((area - fluid) / fluid).abs() < 1e-9, "{area} vs {fluid}");
+    // Angles: ≥ 20° except at exempt corners.
+    let exempt: HashSet<usize> = report.exempt_corners.iter().map(|c| c.0).collect();
+    let mut below = 0;
+    for &i in &fill_cells {
+        let c = mesh.cell(i);
+        let p: Vec<[f64; 2]> = c.iter().map(|&v| xy(&mesh, v)).collect();
+        for k in 0..3 {
+            let (u, v) = ([p[(k + 1) % 3][0] - p[k][0], p[(k + 1) % 3][1] - p[k][1]], [p[(k + 2) % 3][0] - p[k][0], p[(k + 2) % 3][1] - p[k][1]]);
+            let angle = (u[0] * v[1] - u[1] * v[0]).abs().atan2(u[0] * v[0] + u[1] * v[1]).to_degrees();
+            if angle < options.min_angle_deg && !exempt.contains(&c[k]) {
+                below += 1;
+            }
+        }
+    }
+    assert_eq!(below, report.angles_below_min);
+    assert_eq!(below, 0, "min non-exempt angle {:.2}°", report.min_angle_non_exempt_deg);
+    // Far field: closed loop(s), marker kept, same perimeter as before.
+    let far: Vec<usize> = cells_of(&mesh, Region::FarField);
+    let far_edges: Vec<[usize; 2]> = far.iter().map(|&i| [mesh.cell(i)[0], mesh.cell(i)[1]]).collect();
+    assert_closed_loops(&far_edges);
+    let marker = mesh.cell_int("marker").unwrap();
+    assert!(far.iter().all(|&i| marker[i] == 2));
+    let perimeter = |m: &Mesh, e: &[[usize; 2]]| {
+        e.iter().map(|e| ((m.points[e[0]][0] - m.points[e[1]][0]).powi(2) + (m.points[e[0]][1] - m.points[e[1]][1]).powi(2)).sqrt()).sum::<f64>()
+    };
+    let before_far: Vec<[usize; 2]> = cells_of(&before, Region::FarField).iter().map(|&i| [before.cell(i)[0], before.cell(i)[1]]).collect();
+    assert!((perimeter(&mesh, &far_edges) - perimeter(&before, &before_far)).abs() < 1e-9 * perimeter(&before, &before_far));
+    assert_eq!(cells_of(&mesh, Region::Wall).len(), cells_of(&before, Region::Wall).len());
+    report
+}
+
+#[test]
+fn fill_circle() {
+    check_fill(&layered::circle(), &FillOptions::default());
+}
+
+#[test]
+fn fill_slot_between_two_squares() {
+    check_fill(&layered::two_squares(), &FillOptions::default());
+}
+
+#[test]
+fn fill_letter_with_pocket_and_notch() {
+    check_fill(&layered::letter_with_pocket(), &FillOptions::default());
+}
+
+#[test]
+fn gradation_controls_the_count() {
+    let fine = check_fill(&layered::circle(), &FillOptions { gradation: 1.1, ..FillOptions::default() });
+    let coarse = check_fill(&layered::circle(), &FillOptions { gradation: 1.5, ..FillOptions::default() });
+    assert!(fine.triangles > 2 * coarse.triangles, "{} vs {}", fine.triangles, coarse.triangles);
+}
+
+#[test]
+fn vertex_budget_is_enforced() {
+    let (mesh, _) = retained(&layered::circle());
+    let options = FillOptions { max_steiner: Some(10), ..FillOptions::default() };
+    assert_eq!(fill(&mesh, 1.2, &options).unwrap_err(), FillError::VertexBudget { budget: 10 });
+}
+
+#[test]
+fn fill_needs_a_retained_mesh() {
+    let lay = layered::layered(&layered::circle(), &Layering::default());
+    assert!(matches!(fill(&lay.mesh, 1.2, &FillOptions::default()), Err(FillError::MissingInput(_))));
+    let (mesh, _) = retained(&layered::circle());
+    assert!(matches!(fill(&mesh, 0.5, &FillOptions::default()), Err(FillError::BadOption(_))));
+}
