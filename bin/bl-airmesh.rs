@@ -1,11 +1,17 @@
-//! bl-airmesh: the air mesh between the outer front and the frame.
+//! bl-airmesh: the air mesh between the outer front (top of the retention layer) and the frame
+//! (the far field carried in the file).
+//!
+//! `bl-airmesh [LAYERS.vtu] [-o air.vtu] [-q]`
 
 mod common;
 
+use blmesh::air_mesh_2d::{air_quality, build_air_mesh};
+use blmesh::formats::Region;
 use clap::Parser;
+use common::{Log, StageError};
 use std::process::ExitCode;
 
-/// the air mesh between the outer front and the frame.
+/// The air mesh between the outer front and the frame (constrained Delaunay, no new vertex).
 #[derive(Parser, Debug)]
 #[command(name = "bl-airmesh", version)]
 struct Args {
@@ -15,8 +21,25 @@ struct Args {
 
 fn main() -> ExitCode {
     let args = Args::parse();
-    common::run("bl-airmesh", || {
-        let _ = &args.io;
-        common::not_built_yet("bl-airmesh", 4)
-    })
+    common::run("bl-airmesh", || stage(&args))
+}
+
+fn stage(args: &Args) -> Result<(), StageError> {
+    let log = Log { program: "bl-airmesh", quiet: args.io.quiet };
+    args.io.check_output()?;
+    let input = args.io.read_single()?;
+    let mesh = build_air_mesh(&input.mesh).map_err(|e| StageError::input(&input.name, e))?;
+    let regions = mesh.regions().unwrap_or_default();
+    let air: Vec<[usize; 3]> = (0..mesh.cell_count())
+        .filter(|&i| regions[i] == Some(Region::Air))
+        .map(|i| [mesh.cell(i)[0], mesh.cell(i)[1], mesh.cell(i)[2]])
+        .collect();
+    let q = air_quality(&mesh.points, &air);
+    log.info(format!(
+        "{} air triangles, smallest angle {:.3}°, smallest shape quality {:.3e}",
+        air.len(),
+        q.min_angle_deg,
+        q.min_shape
+    ));
+    args.io.write_mesh(&mesh)
 }

@@ -138,31 +138,44 @@ impl Cavity {
     }
 }
 
-/// Fills the cavity of a retained mesh (bl-retain's output). Errors when refinement runs out of
-/// its vertex budget; the angle bound is reported, not enforced (see `FillReport`).
-pub fn fill(mesh: &Mesh, gradation: f64, options: &FillOptions) -> Result<(Mesh, FillReport), FillError> {
+/// The cavity's boundary ready for triangulation: original boundary vertices first (`global`
+/// gives their mesh indices), then the points splitting the outer edges; front edges first in
+/// `edges`, then the outer pieces.
+pub struct PreparedBoundary {
+    pub cavity: Cavity,
+    pub global: Vec<usize>,
+    pub points: Vec<[f64; 2]>,
+    pub edges: Vec<[usize; 2]>,
+    pub front_count: usize,
+    /// For each outer piece: its index in `edges` and the outer line (index into `cavity.outer`).
+    pub outer_pieces: Vec<(usize, usize)>,
+    /// Index in `points` of the first point added on the outer boundary.
+    pub first_outer_new: usize,
+    pub sizes: SizeField,
+}
+
+/// Reads the cavity, computes the size field and divides the outer edges to follow it (or keeps
+/// them whole when `split_outer` is false).
+pub fn prepare_boundary(mesh: &Mesh, gradation: f64, split_outer: bool) -> Result<PreparedBoundary, FillError> {
     if !(gradation.is_finite() && gradation >= 1.0) {
         return Err(FillError::BadOption(format!("gradation {gradation} must be a number ≥ 1")));
     }
     let cavity = Cavity::from_mesh(mesh)?;
     let pos = |i: usize| mesh_cells::xy(mesh, i);
 
-    // Boundary vertices, in CDT order, and their sizes (mean adjacent boundary edge length).
+    // Boundary vertices and their sizes (mean adjacent boundary edge length).
     let mut local: HashMap<usize, usize> = HashMap::new();
     let mut global: Vec<usize> = Vec::new();
     let mut length_sum: Vec<(f64, usize)> = Vec::new();
-    let id = |g: usize, local: &mut HashMap<usize, usize>, global: &mut Vec<usize>, sums: &mut Vec<(f64, usize)>| {
-        *local.entry(g).or_insert_with(|| {
-            global.push(g);
-            sums.push((0.0, 0));
-            global.len() - 1
-        })
-    };
     let all_edges = cavity.front.iter().copied().chain(cavity.outer.iter().map(|o| o.0));
     for e in all_edges {
         let l = dist(pos(e[0]), pos(e[1]));
         for v in e {
-            let k = id(v, &mut local, &mut global, &mut length_sum);
+            let k = *local.entry(v).or_insert_with(|| {
+                global.push(v);
+                length_sum.push((0.0, 0));
+                global.len() - 1
+            });
             length_sum[k].0 += l;
             length_sum[k].1 += 1;
         }
@@ -174,16 +187,16 @@ pub fn fill(mesh: &Mesh, gradation: f64, options: &FillOptions) -> Result<(Mesh,
     }
     let sizes = SizeField::new(sources, gradation);
 
-    // Outer edges divided to follow the size field.
     let mut points: Vec<[f64; 2]> = global.iter().map(|&g| pos(g)).collect();
     let mut edges: Vec<[usize; 2]> = cavity.front.iter().map(|e| [local[&e[0]], local[&e[1]]]).collect();
     let front_count = edges.len();
-    let mut outer_pieces: Vec<(usize, usize)> = Vec::new(); // (edge index, index into cavity.outer)
+    let mut outer_pieces: Vec<(usize, usize)> = Vec::new();
     let first_outer_new = points.len();
     for (k, (e, ..)) in cavity.outer.iter().enumerate() {
         let (a, b) = (pos(e[0]), pos(e[1]));
         let mut chain = vec![local[&e[0]]];
-        for t in split_parameters(a, b, &sizes) {
+        let split = if split_outer { split_parameters(a, b, &sizes) } else { Vec::new() };
+        for t in split {
             points.push([a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])]);
             chain.push(points.len() - 1);
         }
@@ -193,15 +206,20 @@ pub fn fill(mesh: &Mesh, gradation: f64, options: &FillOptions) -> Result<(Mesh,
             edges.push([w[0], w[1]]);
         }
     }
-    let outer_points = points.len() - first_outer_new;
+    Ok(PreparedBoundary { cavity, global, points, edges, front_count, outer_pieces, first_outer_new, sizes })
+}
 
-    let corners = corner_angles(&points, &edges);
+/// Fills the cavity of a retained mesh (bl-retain's output). Errors when refinement runs out of
+/// its vertex budget; the angle bound is reported, not enforced (see `FillReport`).
+pub fn fill(mesh: &Mesh, gradation: f64, options: &FillOptions) -> Result<(Mesh, FillReport), FillError> {
+    let prep = prepare_boundary(mesh, gradation, true)?;
+    let corners = corner_angles(&prep.points, &prep.edges);
     let exempt: Vec<bool> = corners.iter().map(|&a| a < options.exempt_below_deg).collect();
-    let budget = options.max_steiner.unwrap_or(50 * points.len() + 10_000);
+    let budget = options.max_steiner.unwrap_or(50 * prep.points.len() + 10_000);
     let refined = refine_2d::refine(&RefineInput {
-        points: &points,
-        edges: &edges,
-        sizes: &sizes,
+        points: &prep.points,
+        edges: &prep.edges,
+        sizes: &prep.sizes,
         exempt: &exempt,
         target_angle_deg: options.target_angle_deg.max(options.min_angle_deg),
         accept_angle_deg: options.min_angle_deg,
@@ -211,39 +229,59 @@ pub fn fill(mesh: &Mesh, gradation: f64, options: &FillOptions) -> Result<(Mesh,
     if !refined.complete {
         return Err(FillError::VertexBudget { budget });
     }
+    let outer: Vec<([usize; 2], usize)> = prep.outer_pieces.iter().map(|&(e, k)| (prep.edges[e], k)).collect();
+    let (out, mut report) =
+        assemble(mesh, &prep, &refined.steiner, &refined.triangles, &outer, options.min_angle_deg, options.exempt_below_deg)?;
+    report.vertex_budget = budget;
+    report.refinement_complete = refined.complete;
+    report.refinement_rounds = refined.rounds;
+    Ok((out, report))
+}
 
-    // Assemble: drop the front lines and the outer lines (re-added split), append new points.
+/// The final mesh from a triangulation of the prepared boundary: the retained mesh without its
+/// front and outer lines, the new points (`prep.points` beyond the originals, then `extra`), the
+/// outer lines `outer` (local edge, index into `cavity.outer`) and the fill triangles (local
+/// indices over `prep.points` ++ `extra`), with the report of their angles.
+pub fn assemble(
+    mesh: &Mesh,
+    prep: &PreparedBoundary,
+    extra: &[[f64; 2]],
+    triangles: &[[usize; 3]],
+    outer: &[([usize; 2], usize)],
+    min_angle_deg: f64,
+    exempt_below_deg: f64,
+) -> Result<(Mesh, FillReport), FillError> {
+    let corners = corner_angles(&prep.points, &prep.edges);
+    let exempt: Vec<bool> = corners.iter().map(|&a| a < exempt_below_deg).collect();
     let mut out = mesh.clone();
     let regions = mesh_cells::cell_regions(&out).map_err(FillError::MissingInput)?;
     mesh_cells::retain_cells(&mut out, |i| {
         !(out_line(&regions, mesh, i) || matches!(regions[i], Some(Region::Fill | Region::Air)))
     });
-    let mut to_mesh: Vec<usize> = global.clone();
-    for p in points[first_outer_new..].iter().chain(&refined.steiner) {
+    let mut to_mesh: Vec<usize> = prep.global.clone();
+    for p in prep.points[prep.first_outer_new..].iter().chain(extra) {
         to_mesh.push(mesh_cells::push_plain_point(&mut out, [p[0], p[1], 0.0]));
     }
-    for &(edge, k) in &outer_pieces {
-        let (_, region, marker, source) = cavity.outer[k];
-        let e = edges[edge].map(|l| to_mesh[l]);
+    for &(e, k) in outer {
+        let (_, region, marker, source) = prep.cavity.outer[k];
+        let e = e.map(|l| to_mesh[l]);
         mesh_cells::push_tagged_cell(&mut out, CellType::Line, &e, CellTags { region, layer: -1, source, marker });
     }
-    let all_points: Vec<[f64; 2]> = points.iter().chain(&refined.steiner).copied().collect();
+    let all_points: Vec<[f64; 2]> = prep.points.iter().chain(extra).copied().collect();
+    let n = prep.points.len();
     let mut report = FillReport {
-        triangles: refined.triangles.len(),
-        interior_points: refined.steiner.len(),
-        outer_points,
-        vertex_budget: budget,
-        refinement_complete: refined.complete,
+        triangles: triangles.len(),
+        interior_points: extra.len(),
+        outer_points: n - prep.first_outer_new,
+        vertex_budget: 0,
+        refinement_complete: true,
         min_angle_deg: 180.0,
         min_angle_non_exempt_deg: 180.0,
         angles_below_min: 0,
-        exempt_corners: (0..points.len())
-            .filter(|&l| exempt[l])
-            .map(|l| (to_mesh[l], corners[l]))
-            .collect(),
-        refinement_rounds: refined.rounds,
+        exempt_corners: (0..n).filter(|&l| exempt[l]).map(|l| (to_mesh[l], corners[l])).collect(),
+        refinement_rounds: 0,
     };
-    for t in &refined.triangles {
+    for t in triangles {
         let p = t.map(|l| all_points[l]);
         if cdt_2d::orient(p[0], p[1], p[2]) <= 0.0 {
             return Err(FillError::Check(format!("fill triangle {:?} is not counter-clockwise", t.map(|l| to_mesh[l]))));
@@ -251,16 +289,16 @@ pub fn fill(mesh: &Mesh, gradation: f64, options: &FillOptions) -> Result<(Mesh,
         let angles = cdt_2d::angles_deg(p[0], p[1], p[2]);
         for k in 0..3 {
             report.min_angle_deg = report.min_angle_deg.min(angles[k]);
-            if t[k] >= points.len() || !exempt[t[k]] {
+            if t[k] >= n || !exempt[t[k]] {
                 report.min_angle_non_exempt_deg = report.min_angle_non_exempt_deg.min(angles[k]);
-                if angles[k] < options.min_angle_deg {
+                if angles[k] < min_angle_deg {
                     report.angles_below_min += 1;
                 }
             }
         }
         mesh_cells::push_tagged_cell(&mut out, CellType::Triangle, &t.map(|l| to_mesh[l]), CellTags::volume(Region::Fill));
     }
-    check_front_used(&refined.triangles, &edges[..front_count])?;
+    check_front_used(triangles, &prep.edges[..prep.front_count])?;
     Ok((out, report))
 }
 
@@ -270,7 +308,7 @@ fn out_line(regions: &[Option<Region>], mesh: &Mesh, i: usize) -> bool {
 }
 
 /// Every front edge is an edge of exactly one fill triangle, in the same direction.
-fn check_front_used(triangles: &[[usize; 3]], front: &[[usize; 2]]) -> Result<(), FillError> {
+pub fn check_front_used(triangles: &[[usize; 3]], front: &[[usize; 2]]) -> Result<(), FillError> {
     let mut count: HashMap<[usize; 2], usize> = HashMap::new();
     for t in triangles {
         for k in 0..3 {

@@ -19,3 +19,4 @@ pub mod retain;
 pub mod fill_2d;
 pub mod refine_2d;
 pub mod size_field_2d;
+pub mod fill_exchange;
