@@ -21,3 +21,4 @@ pub mod refine_2d;
 pub mod size_field_2d;
 pub mod wall_clearance;
 pub mod available_height;
+pub mod fill_exchange;
