@@ -90,8 +90,9 @@ fn fluid_area(walls: &Mesh) -> f64 {
         .sum()
 }
 
-fn run_case(case: &Case) {
-    let input = case(case.file);
+fn run_case(spec: &Case) {
+    let input = case(spec.file);
+    let case = spec;
     let tmp = tempfile::tempdir().unwrap();
     let st = Stages { dir: tmp.path().to_path_buf() };
     let inp = input.to_str().unwrap();
