@@ -90,8 +90,10 @@ def signed_areas_xy(p, tris):
     return 0.5 * (u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0])
 
 
-def geometry_problems(points, types, cells, dimension):
-    """(cell index, message) for every degenerate or inverted cell."""
+def geometry_problems(points, types, cells, dimension, virtual=None):
+    """(cell index, message) for every degenerate or inverted cell. `virtual` marks points that are
+    virtual (fan) copies of a wall vertex (point array wall_vertex == 2): a zero-length line
+    between such a copy and its wall vertex is a virtual wall segment, which the format allows."""
     out = []
     for vtk_type, name in CELL_NAMES.items():
         idx = np.flatnonzero(types == vtk_type)
@@ -100,7 +102,10 @@ def geometry_problems(points, types, cells, dimension):
         conn = np.array([cells[i] for i in idx])
         if vtk_type == 3:
             length = np.linalg.norm(points[conn[:, 1]] - points[conn[:, 0]], axis=1)
-            out += [(i, "line of zero length") for i in idx[length <= 0]]
+            allowed = np.zeros(len(idx), dtype=bool)
+            if virtual is not None:
+                allowed = virtual[conn[:, 0]] | virtual[conn[:, 1]]
+            out += [(i, "line of zero length") for i in idx[(length <= 0) & ~allowed]]
         elif vtk_type == 5 and dimension == 2:
             area = signed_areas_xy(points, conn)
             out += [(i, f"triangle with signed area {a:.3g} (inverted or degenerate)") for i, a in zip(idx, area) if a <= 0]
@@ -172,7 +177,10 @@ def main():
 
     known = np.isin(types, list(CELL_NAMES))
     by_kind = {}
-    for i, message in geometry_problems(points, np.where(known, types, -1), cells, dimension):
+    virtual = None
+    if "wall_vertex" in mesh.point_data:
+        virtual = np.asarray(mesh.point_data["wall_vertex"]).reshape(-1) == 2
+    for i, message in geometry_problems(points, np.where(known, types, -1), cells, dimension, virtual):
         by_kind.setdefault(message.split(" with ")[0].split(" of ")[0].split(" that ")[0], []).append((i, message))
     for kind, found in by_kind.items():
         for i, message in found[:MAX_LINES_PER_KIND]:
