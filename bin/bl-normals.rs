@@ -40,6 +40,16 @@ fn stage(args: &Args) -> Result<(), StageError> {
     if !(args.fan_step > 0.0) {
         return Err(StageError::usage("--fan-step must be positive"));
     }
+    // Checked even when the input has its own far field (then the flag is ignored): a bad value
+    // is a usage error either way.
+    if !args.fan_angle.is_finite() {
+        return Err(StageError::usage("--fan-angle must be a finite angle"));
+    }
+    if let Some(k) = args.farfield {
+        if !(k > 1.0 && k.is_finite()) {
+            return Err(StageError::usage(format!("--farfield {k} must be a finite factor above 1")));
+        }
+    }
     args.io.check_output()?;
     // Several wall files (e.g. one .dat per airfoil element) are merged, then oriented so that
     // the fluid is on the left of every line (SPEC.md §2).

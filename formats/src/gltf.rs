@@ -19,6 +19,7 @@ pub fn read(bytes: &[u8]) -> Result<Mesh, FormatError> {
         crate::bail!("empty file");
     }
     check_glb_header(bytes)?;
+    check_position_accessors(bytes)?;
     let document = gltf::Gltf::from_slice(bytes).map_err(|e| FormatError::new(format!("malformed glTF: {}", one_line(&e.to_string()))))?;
     let buffers = load_buffers(&document)?;
     let scene = document.default_scene().or_else(|| document.scenes().next());
@@ -36,6 +37,30 @@ pub fn read(bytes: &[u8]) -> Result<Mesh, FormatError> {
 
 fn one_line(s: &str) -> String {
     s.split_whitespace().collect::<Vec<_>>().join(" ")
+}
+
+/// gltf-json 1.4's validation indexes a primitive's POSITION accessor before checking that it
+/// exists, so a dangling index panics inside `Gltf::from_slice` (found by fuzzing, issue 7): check
+/// those indices first on the unvalidated document. A document that does not even parse is left
+/// for `from_slice` to report.
+fn check_position_accessors(bytes: &[u8]) -> Result<(), FormatError> {
+    use gltf::json::{mesh::Semantic as JsonSemantic, validation::Checked};
+    let Ok(unchecked) = gltf::Gltf::from_slice_without_validation(bytes) else { return Ok(()) };
+    let root = unchecked.as_json();
+    for (m, mesh) in root.meshes.iter().enumerate() {
+        for (p, primitive) in mesh.primitives.iter().enumerate() {
+            if let Some(index) = primitive.attributes.get(&Checked::Valid(JsonSemantic::Positions)) {
+                if index.value() >= root.accessors.len() {
+                    crate::bail!(
+                        "malformed glTF: mesh {m} primitive {p}: POSITION accessor {} does not exist ({} accessors)",
+                        index.value(),
+                        root.accessors.len()
+                    );
+                }
+            }
+        }
+    }
+    Ok(())
 }
 
 /// gltf's own GLB parser subtracts before it checks: make sure the header is sane first.

@@ -35,11 +35,33 @@ pub(crate) mod field {
 }
 
 pub fn read_xml(bytes: &[u8]) -> Result<Mesh, FormatError> {
-    grid_to_mesh(xml_read::read(bytes)?).map_err(|e| FormatError::new(format!("VTK XML: {e}")))
+    grid_to_mesh(xml_read::read(bytes)?)
+        .and_then(check_names)
+        .map_err(|e| FormatError::new(format!("VTK XML: {e}")))
 }
 
 pub fn read_legacy(bytes: &[u8]) -> Result<Mesh, FormatError> {
-    grid_to_mesh(legacy_read::read(bytes)?).map_err(|e| FormatError::new(format!("VTK legacy: {e}")))
+    grid_to_mesh(legacy_read::read(bytes)?)
+        .and_then(check_names)
+        .map_err(|e| FormatError::new(format!("VTK legacy: {e}")))
+}
+
+/// Refuses on reading the names the writers refuse (a key or array name with a space, an empty
+/// name...), so that a file a stage accepts is one it can also write (found by fuzzing, issue 7).
+fn check_names(mesh: Mesh) -> Result<Mesh, FormatError> {
+    for key in mesh.parameters.keys() {
+        check_name("parameter key", key)?;
+    }
+    for name in mesh.boundary_names.values() {
+        check_name("boundary name", name)?;
+    }
+    for name in mesh.point_data.keys() {
+        check_name("point array name", name)?;
+    }
+    for name in mesh.cell_data.keys() {
+        check_name("cell array name", name)?;
+    }
+    Ok(mesh)
 }
 
 /// A named array as read: values and components per tuple.

@@ -33,8 +33,9 @@ impl LayerHeights {
         if !(first_height > 0.0 && first_height.is_finite()) {
             return Err(FrontError::new(format!("first height must be positive, got {first_height}")));
         }
-        if !(growth > 0.0 && growth.is_finite()) {
-            return Err(FrontError::new(format!("growth must be positive, got {growth}")));
+        // γ < 1 would shrink the layers away from the wall: refused as bad input (issue 7).
+        if !(growth >= 1.0 && growth.is_finite()) {
+            return Err(FrontError::new(format!("growth must be at least 1, got {growth}")));
         }
         if layers == 0 || layers > MAX_LAYERS {
             return Err(FrontError::new(format!("layers must be 1..={MAX_LAYERS}, got {layers}")));
