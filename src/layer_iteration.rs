@@ -193,7 +193,12 @@ impl WidthProfile {
         };
         let (z0, z1, w0, w1) = (h[k - 1], h[k], w[k - 1], w[k]);
         let t = if z1 > z0 { (z - z0) / (z1 - z0) } else { 0.0 };
-        (w0 + t * (w1 - w0)).max(0.0)
+        // Above the profile (layers grown past their initial height) a narrowing column's
+        // extrapolated width reaches 0: a degenerate rest shape, and bl-iterate stopped with
+        // "rest shape of simplex K has non-positive volume" (issue 7, random geometry). Keep a
+        // sliver instead, as the solver's layer_driver does.
+        let widest = w.iter().copied().fold(0.0, f64::max);
+        (w0 + t * (w1 - w0)).max(1e-3 * widest)
     }
 }
 
