@@ -61,9 +61,11 @@ impl Layout {
     }
 }
 
-/// Number of base64 characters that encode `bytes` bytes (with padding).
+/// Number of base64 characters that encode `bytes` bytes (with padding). Saturating: a header
+/// announcing an absurd length must fail the length checks that follow, not overflow (found by
+/// fuzzing, issue 7).
 fn base64_len(bytes: usize) -> usize {
-    bytes.div_ceil(3) * 4
+    bytes.div_ceil(3).saturating_mul(4)
 }
 
 fn decode_base64(text: &[u8]) -> Result<Vec<u8>, FormatError> {
@@ -115,7 +117,7 @@ pub fn decode_appended_base64(text: &[u8], offset: usize, layout: Layout, expect
     let mut bytes = decode_base64(text.get(..header_chars).ok_or_else(truncated)?)?;
     let stored = stored_len(&bytes, layout)?;
     let data_chars = base64_len(stored);
-    bytes.extend(decode_base64(text.get(header_chars..header_chars + data_chars).ok_or_else(truncated)?)?);
+    bytes.extend(decode_base64(text.get(header_chars..header_chars.saturating_add(data_chars)).ok_or_else(truncated)?)?);
     payload(&bytes, layout, expected)
 }
 
