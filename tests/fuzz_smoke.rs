@@ -88,3 +88,21 @@ fn fuzz_smoke_vtu() {
 fn fuzz_smoke_vtk() {
     smoke("read_vtk", Format::Vtk);
 }
+
+/// Inputs the fuzzers crashed on whose bug was not in a reader (they read fine, so they are not in
+/// the bad-input corpus): fuzz/regressions/, format by extension, through the same checks.
+#[test]
+fn fuzz_regressions() {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("fuzz/regressions");
+    let mut count = 0;
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        let format = Format::from_path(&path).unwrap_or_else(|| panic!("{}: unknown extension", path.display()));
+        let bytes = std::fs::read(&path).unwrap();
+        if catch_unwind(AssertUnwindSafe(|| check_bytes(&bytes, format))).is_err() {
+            panic!("{} panics again", path.display());
+        }
+        count += 1;
+    }
+    assert!(count >= 1);
+}

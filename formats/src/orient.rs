@@ -56,7 +56,12 @@ pub fn orient_walls_in(mesh: &mut Mesh, domain: Domain) -> Result<(), FormatErro
     }
     walls::set_boundary_arrays(mesh, &markers);
     for &m in &markers {
-        mesh.boundary_names.entry(m).or_insert_with(|| walls::default_marker_name(m));
+        // A default name another marker already carries (a file naming marker 43 'wall') would
+        // make the mesh unwritable: the marker stays unnamed then (found by fuzzing, issue 7).
+        let name = walls::default_marker_name(m);
+        if !mesh.boundary_names.contains_key(&m) && !mesh.boundary_names.values().any(|n| *n == name) {
+            mesh.boundary_names.insert(m, name);
+        }
     }
     Ok(())
 }

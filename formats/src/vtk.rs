@@ -46,14 +46,22 @@ pub fn read_legacy(bytes: &[u8]) -> Result<Mesh, FormatError> {
         .map_err(|e| FormatError::new(format!("VTK legacy: {e}")))
 }
 
-/// Refuses on reading the names the writers refuse (a key or array name with a space, an empty
-/// name...), so that a file a stage accepts is one it can also write (found by fuzzing, issue 7).
+/// Refuses on reading what the writers refuse (a key or array name with a space, an empty name, a
+/// boundary name given to two markers, a non-finite parameter), so that a file a stage accepts is
+/// one it can also write (found by fuzzing, issue 7).
 fn check_names(mesh: Mesh) -> Result<Mesh, FormatError> {
-    for key in mesh.parameters.keys() {
+    for (key, value) in &mesh.parameters {
         check_name("parameter key", key)?;
+        if !value.is_finite() {
+            crate::bail!("parameter '{key}' is {value}, not a finite number");
+        }
     }
+    let mut seen = std::collections::BTreeSet::new();
     for name in mesh.boundary_names.values() {
         check_name("boundary name", name)?;
+        if !seen.insert(name) {
+            crate::bail!("boundary name '{name}' is given to two markers");
+        }
     }
     for name in mesh.point_data.keys() {
         check_name("point array name", name)?;
