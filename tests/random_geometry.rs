@@ -119,3 +119,22 @@ regression! {
     five_layers_seed_1_two_stars = 1, 5;
     five_layers_seed_4_two_combs = 4, 5;
 }
+
+#[test]
+fn generator_is_reproducible_and_valid() {
+    for seed in 0..50 {
+        let (a, b) = (generate(seed), generate(seed));
+        assert_eq!(to_poly(&a), to_poly(&b), "seed {seed} is not reproducible");
+        check_geometry(&a).unwrap();
+        let walls = validate_with_reader(&a).unwrap();
+        assert!(fluid_area(&walls) > 0.0);
+    }
+    // the generator draws every kind of body, and narrow gaps (between bodies, or between a
+    // body and the loops nested in it)
+    let all: String = (0..50).map(|s| generate(s).description).collect::<Vec<_>>().join(" ");
+    for kind in ["star", "comb", "nested"] {
+        assert!(all.contains(kind), "no {kind} body in 50 seeds");
+    }
+    let narrow = (0..50).filter(|&s| generate(s).loops.len() > 2 && check_geometry(&generate(s)).unwrap() < 0.2).count();
+    assert!(narrow >= 10, "only {narrow} of 50 seeds have loops closer than 0.2");
+}

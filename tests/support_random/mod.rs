@@ -166,8 +166,9 @@ fn draw(seed: u64) -> Option<Config> {
             }
         }
     }
-    let config = Config { seed, description: parts.join(" + "), loops };
-    check_geometry(&config).ok()?;
+    let mut config = Config { seed, description: parts.join(" + "), loops };
+    let closest = check_geometry(&config).ok()?;
+    config.description += &format!(", loops {closest:.3} apart");
     Some(config)
 }
 
@@ -198,8 +199,10 @@ fn segment_distance(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2]) -> f64 {
 }
 
 /// Loops simple and apart: every pair of non-adjacent segments at least `MIN_GAP` apart, and no
-/// interior angle below ~3° (a spike thinner than that is not a sensible wall).
-pub fn check_geometry(config: &Config) -> Result<(), String> {
+/// interior angle below ~3° (a spike thinner than that is not a sensible wall). Returns the
+/// smallest distance between two different loops.
+pub fn check_geometry(config: &Config) -> Result<f64, String> {
+    let mut closest = f64::INFINITY;
     let segments: Vec<(usize, usize, [f64; 2], [f64; 2])> = config
         .loops
         .iter()
@@ -216,6 +219,9 @@ pub fn check_geometry(config: &Config) -> Result<(), String> {
                 continue;
             }
             let dist = segment_distance(a, b, c, d);
+            if l1 != l2 {
+                closest = closest.min(dist);
+            }
             if dist < MIN_GAP {
                 return Err(format!("segments {l1}:{k1} and {l2}:{k2} are {dist:.3} apart"));
             }
@@ -232,7 +238,7 @@ pub fn check_geometry(config: &Config) -> Result<(), String> {
             }
         }
     }
-    Ok(())
+    Ok(closest)
 }
 
 /// Triangle .poly text: vertices numbered from 1, one segment per loop edge with its marker.
