@@ -129,8 +129,12 @@ fn for_each_candidate_pair(points: &[[f64; 3]], segments: &[[usize; 2]], mut tes
             top = [top[0].max(points[v][0]), top[1].max(points[v][1])];
         }
     }
-    // Far-apart tiny loops: keep cell indices small (2^40 cells across at most).
-    cell = cell.max((top[0] - origin[0]).max(top[1] - origin[1]) / (1u64 << 40) as f64);
+    // At most 4n cells across the extent, so that no segment spans more than ~4n cells. This also
+    // keeps cell indices small for far-apart tiny loops. (It was 2^40 across; when the lengths
+    // overflowed, e.g. one point at 1.8e308, `cell` fell back to 1 and one segment spanned 2^40
+    // cells: an out-of-memory found by fuzzing, issue 7.) With a far field, total ≥ 2 × extent,
+    // so this bound is below total/(4n) and the grid does not change.
+    cell = cell.max((top[0] - origin[0]).max(top[1] - origin[1]) / (4.0 * n as f64));
     let index = |x: f64, o: f64| ((x - o) / cell).floor() as i64;
     let mut grid: HashMap<(i64, i64), Vec<usize>> = HashMap::new();
     for (s, seg) in segments.iter().enumerate() {
