@@ -94,7 +94,7 @@ fn read_inner(c: &mut Cursor) -> Result<Grid, FormatError> {
                     let (components, tuples) = (parse(w[1])?.max(1), parse(w[2])?);
                     let ty = Scalar::from_legacy_name(w[3])
                         .ok_or_else(|| FormatError::new(format!("FIELD array '{name}' has unsupported type '{}'", numbers::clip(w[3]))))?;
-                    let values = c.values(ty, components * tuples)?;
+                    let values = c.values(ty, times(components, tuples)?)?;
                     let raw = RawArray { name, components, values };
                     match section {
                         Section::Dataset => grid.field_data.push(raw),
@@ -104,7 +104,7 @@ fn read_inner(c: &mut Cursor) -> Result<Grid, FormatError> {
             }
             "POINTS" => {
                 let n = count(1)?;
-                grid.points = c.values(scalar(2)?, 3 * n)?.into_f64();
+                grid.points = c.values(scalar(2)?, times(3, n)?)?.into_f64();
                 point_count = Some(n);
             }
             "CELLS" => cells = Some(read_cells(c, count(1)?, count(2)?)?),
@@ -150,14 +150,14 @@ fn read_inner(c: &mut Cursor) -> Result<Grid, FormatError> {
                     _ => {
                         // LOOKUP_TABLE name size: colour table, 4 values per entry; not ours.
                         let n = count(2)?;
-                        c.values(if c.binary { Scalar::UInt8 } else { Scalar::Float32 }, 4 * n)?;
+                        c.values(if c.binary { Scalar::UInt8 } else { Scalar::Float32 }, times(4, n)?)?;
                         continue;
                     }
                 };
                 if components == 0 {
                     crate::bail!("array '{name}' has 0 components");
                 }
-                let values = c.values(ty, components * section_size)?;
+                let values = c.values(ty, times(components, section_size)?)?;
                 push_attribute(&mut grid, section, section_size, RawArray { name, components, values })?;
             }
             _ => crate::bail!("unexpected '{}'", numbers::clip(line)),
@@ -375,4 +375,9 @@ impl<'a> Cursor<'a> {
         self.pos = pos;
         values
     }
+}
+
+/// `a × b` value count, or an error when a header's counts overflow (found by fuzzing, issue 7).
+fn times(a: usize, b: usize) -> Result<usize, FormatError> {
+    a.checked_mul(b).ok_or_else(|| FormatError::new(format!("array size {a} × {b} is out of range")))
 }
