@@ -166,7 +166,7 @@ fn read_inner(bytes: &[u8]) -> Result<Grid, FormatError> {
                 if components != 3 {
                     crate::bail!("<Points> has {components} components, expected 3");
                 }
-                grid.points = decode(a, layout, &appended, Some(3 * tuples))?.into_f64();
+                grid.points = decode(a, layout, &appended, Some(times(3, tuples)?))?.into_f64();
             }
             Place::Cells => match name.as_str() {
                 "connectivity" => connectivity = Some(a),
@@ -178,7 +178,7 @@ fn read_inner(bytes: &[u8]) -> Result<Grid, FormatError> {
                 if a.attr("type") == Some("String") {
                     continue; // string arrays carry nothing of ours
                 }
-                let values = decode(a, layout, &appended, Some(components * tuples))
+                let values = decode(a, layout, &appended, Some(times(components, tuples)?))
                     .map_err(|e| FormatError::new(format!("array '{name}': {e}")))?;
                 let raw = RawArray { name, components, values };
                 match a.place {
@@ -430,4 +430,10 @@ fn unescape(s: &str) -> String {
         return s.to_string();
     }
     s.replace("&lt;", "<").replace("&gt;", ">").replace("&quot;", "\"").replace("&apos;", "'").replace("&amp;", "&")
+}
+
+/// `a × b` value count, or an error when the announced counts overflow (the same overflow the
+/// fuzzer found in the legacy reader, issue 7).
+fn times(a: usize, b: usize) -> Result<usize, FormatError> {
+    a.checked_mul(b).ok_or_else(|| FormatError::new(format!("array size {a} × {b} is out of range")))
 }
