@@ -184,7 +184,8 @@ fn apply_field_array(mesh: &mut Mesh, dimension: &mut Option<usize>, a: RawArray
     }
     let value = a.values.into_f64()[0];
     let as_int = || -> Result<i32, FormatError> {
-        if value.fract() == 0.0 && value.abs() <= i32::MAX as f64 {
+        // The whole i32 range: a marker i32::MIN is written, so it must read back (issue 7, fuzzing).
+        if value.fract() == 0.0 && value >= i32::MIN as f64 && value <= i32::MAX as f64 {
             Ok(value as i32)
         } else {
             Err(FormatError::new(format!("field array '{}' = {value} is not an integer", a.name)))
