@@ -23,6 +23,16 @@ pub fn read(bytes: &[u8]) -> Result<Mesh, FormatError> {
     let buffers = load_buffers(&document)?;
     let scene = document.default_scene().or_else(|| document.scenes().next());
     let Some(scene) = scene else { crate::bail!("the glTF file has no scene") };
+    // glTF nodes form disjoint trees: refuse shared children, which could make the walk explode.
+    let mut parents = vec![0usize; document.nodes().len()];
+    for node in document.nodes() {
+        for child in node.children() {
+            parents[child.index()] += 1;
+            if parents[child.index()] > 1 {
+                crate::bail!("node {} has more than one parent (glTF nodes form trees)", child.index());
+            }
+        }
+    }
     let mut builder = WallBuilder::new(3);
     let identity = [[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.0, 1.0]];
     for node in scene.nodes() {

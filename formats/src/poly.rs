@@ -3,12 +3,14 @@
 //!
 //! Segment markers: 1 wall (gets layers), 2 far field, any other value a named boundary
 //! "boundary_k" kept as is; a segment without a marker (or with Triangle's "unmarked" 0) is a wall.
-//! Vertices at exactly one position are merged and the segments between them dropped. The holes
-//! section is read and checked, but the fluid side is decided by winding number (`orient`), so the
-//! hole points are not needed; the optional regional-attributes section is ignored.
+//! Vertices at exactly one position are merged and the segments between them dropped. The fluid
+//! side is decided by winding number (`orient`), so hole points are not needed; they are checked
+//! to lie in a solid region, which catches a far field left marked as a wall. The optional
+//! regional-attributes section is ignored.
 
+use crate::loops;
 use crate::walls::{as_text, parse_finite, shorten, WallBuilder, WALL};
-use crate::{FormatError, Mesh};
+use crate::{names, FormatError, Mesh};
 use std::collections::{BTreeMap, HashMap, HashSet};
 
 pub fn read(bytes: &[u8]) -> Result<Mesh, FormatError> {
@@ -88,17 +90,42 @@ pub fn read(bytes: &[u8]) -> Result<Mesh, FormatError> {
 
     let header = next(&mut lines, "the hole header '<#holes>'")?;
     let hole_count = header.count(0, "number of holes")?;
+    let mut holes = Vec::with_capacity(hole_count);
     for i in 0..hole_count {
         let line = next(&mut lines, &format!("hole {} of {hole_count}", i + 1))?;
         if line.tokens.len() < 3 {
             crate::bail!("line {}: hole line with {} fields, expected 3", line.number, line.tokens.len());
         }
         line.integer(0, "hole number")?;
-        for k in 1..3 {
-            parse_finite(line.tokens[k], || format!("line {}: hole coordinate", line.number))?;
+        let x = parse_finite(line.tokens[1], || format!("line {}: hole coordinate", line.number))?;
+        let y = parse_finite(line.tokens[2], || format!("line {}: hole coordinate", line.number))?;
+        holes.push((line.number, [x, y, 0.0]));
+    }
+    let mesh = builder.finish(&BTreeMap::new())?;
+    check_holes(&mesh, &holes)?;
+    Ok(mesh)
+}
+
+/// Each hole point must lie in a solid region as the markers describe the domain (`orient`):
+/// with a far field or named boundary, the fluid is at odd containment depth (inside the outer
+/// boundary, outside the bodies); with walls only, at even depth (bodies in free flow). A hole in
+/// the fluid means the file and its markers disagree, e.g. a far-field box left marked as a wall.
+/// Loops that do not close are left for `orient` to report.
+fn check_holes(mesh: &Mesh, holes: &[(usize, [f64; 3])]) -> Result<(), FormatError> {
+    if holes.is_empty() {
+        return Ok(());
+    }
+    let segments: Vec<[usize; 2]> = (0..mesh.cell_count()).map(|c| [mesh.cell(c)[0], mesh.cell(c)[1]]).collect();
+    let Ok(loops) = loops::group(&mesh.points, &segments) else { return Ok(()) };
+    let bounded = mesh.cell_int(names::MARKER).is_some_and(|m| m.iter().any(|&m| m != WALL));
+    for &(line, p) in holes {
+        let depth = loops.iter().filter(|l| l.winding_number(&mesh.points, p) != 0).count();
+        if depth % 2 == usize::from(bounded) {
+            let hint = if bounded { "" } else { " (with walls only, the fluid surrounds the outermost loop: mark a far field 2)" };
+            crate::bail!("line {line}: hole ({}, {}) lies in the fluid{hint}", p[0], p[1]);
         }
     }
-    builder.finish(&BTreeMap::new())
+    Ok(())
 }
 
 struct Line<'a> {
