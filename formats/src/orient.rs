@@ -34,8 +34,16 @@ pub fn orient_walls(mesh: &mut Mesh) -> Result<(), FormatError> {
 /// [`orient_walls`] with the domain's kind given. Besides orienting, it welds points at exactly
 /// the same position (dropping the cells that collapse), drops unused points, and sets `region`,
 /// `marker` and `source` consistently (cells without a `marker` array are walls, marker 1, unless
-/// their `region` says far field). A 2D input ends with `dimension` 2 and z = 0.
+/// their `region` says far field). A 2D input ends with `dimension` 2 and z = 0. On error the
+/// mesh is left unchanged.
 pub fn orient_walls_in(mesh: &mut Mesh, domain: Domain) -> Result<(), FormatError> {
+    let mut work = mesh.clone();
+    orient_in_place(&mut work, domain)?;
+    *mesh = work;
+    Ok(())
+}
+
+fn orient_in_place(mesh: &mut Mesh, domain: Domain) -> Result<(), FormatError> {
     let kind = wall_cell_kind(mesh)?;
     if let Some(i) = mesh.points.iter().position(|p| !p.iter().all(|c| c.is_finite())) {
         crate::bail!("point {i} has a non-finite coordinate");

@@ -16,7 +16,7 @@ pub fn read(bytes: &[u8]) -> Result<Mesh, FormatError> {
             return read_binary(bytes, count as usize);
         }
     }
-    let looks_ascii = bytes.trim_ascii_start().starts_with(b"solid");
+    let looks_ascii = bytes.strip_prefix("\u{feff}".as_bytes()).unwrap_or(bytes).trim_ascii_start().starts_with(b"solid");
     if looks_ascii && std::str::from_utf8(bytes).is_ok() {
         return read_ascii(as_text(bytes, ".stl")?);
     }

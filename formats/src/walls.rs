@@ -153,7 +153,7 @@ pub fn as_text<'a>(bytes: &'a [u8], format: &str) -> Result<&'a str, FormatError
         crate::bail!("empty file");
     }
     match std::str::from_utf8(bytes) {
-        Ok(text) if !text.contains('\0') => Ok(text),
+        Ok(text) if !text.contains('\0') => Ok(text.trim_start_matches('\u{feff}')),
         _ => crate::bail!("not a text {format} file (binary data)"),
     }
 }

@@ -397,12 +397,73 @@ fn vtk_like_polyline_without_arrays() {
         mesh.push_cell(CellType::Line, &cell);
     }
     mesh.point_data.insert("id".into(), Array::Int { components: 1, values: vec![10, 11, 12, 13, 14] });
+    let mut open = mesh.clone();
+    open.cell_types.pop();
+    open.offsets.pop();
+    open.connectivity.truncate(6);
+    assert!(orient::orient_walls(&mut open).unwrap_err().to_string().contains("open loop"));
+    assert_eq!(open.cell_count(), 3, "an error leaves the mesh unchanged");
     orient::orient_walls(&mut mesh).unwrap();
     assert_eq!((mesh.dimension, mesh.point_count(), mesh.cell_count()), (2, 4, 4));
     assert_eq!(mesh.point_int("id").unwrap(), &[10, 11, 12, 13]);
     assert!(mesh.cell_int(names::MARKER).unwrap().iter().all(|&m| m == 1));
     assert_fluid_on_left(&mesh);
     assert_arrays_consistent(&mesh);
+}
+
+#[test]
+fn random_nested_star_configurations() {
+    // Seeded random layouts: an optional far field, star-shaped bodies (sharp convex and concave
+    // corners) in grid cells, some with a star-shaped hole, some holes with a body inside; every
+    // loop written in a random direction. The independent check must pass for all of them.
+    let mut seed = 0x853c49e6748fea9bu64;
+    let mut uniform = move || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    };
+    for _ in 0..60 {
+        let mut vertices: Vec<(f64, f64)> = Vec::new();
+        let mut segments = Vec::new();
+        let add_star = |vertices: &mut Vec<(f64, f64)>, segments: &mut Vec<(usize, usize, i32)>, c: (f64, f64), r: f64, u: &mut dyn FnMut() -> f64| {
+            let n = 12 + (u() * 40.0) as usize;
+            let first = vertices.len() + 1;
+            for k in 0..n {
+                let a = std::f64::consts::TAU * (k as f64 + 0.8 * u()) / n as f64;
+                let radius = r * (0.55 + 0.45 * u());
+                vertices.push((c.0 + radius * a.cos(), c.1 + radius * a.sin()));
+            }
+            let reversed = u() < 0.5;
+            segments.extend(ring(first, n, 1, reversed));
+        };
+        let bounded = uniform() < 0.7;
+        if bounded {
+            vertices.extend(square((4.5, 4.5), 6.0));
+            segments.extend(ring(1, 4, 2, uniform() < 0.5));
+        }
+        for i in 0..4 {
+            for j in 0..4 {
+                if uniform() < 0.25 {
+                    continue;
+                }
+                let c = (i as f64 * 3.0, j as f64 * 3.0);
+                add_star(&mut vertices, &mut segments, c, 1.4, &mut uniform);
+                if uniform() < 0.5 {
+                    add_star(&mut vertices, &mut segments, c, 0.6, &mut uniform); // a hole
+                    if uniform() < 0.5 {
+                        add_star(&mut vertices, &mut segments, c, 0.25, &mut uniform); // a body in it
+                    }
+                }
+            }
+        }
+        if segments.iter().all(|s| s.2 == 2) || segments.is_empty() {
+            continue;
+        }
+        let mesh = read_as(poly(&vertices, &segments, &[]).as_bytes(), "poly").unwrap();
+        assert_fluid_on_left(&mesh);
+        assert_arrays_consistent(&mesh);
+    }
 }
 
 #[test]
