@@ -95,7 +95,9 @@ fn on_segment(a: [f64; 3], b: [f64; 3], p: [f64; 3]) -> bool {
 /// Collinear segments that share only an endpoint position (end to end).
 fn is_endpoint_touch(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3]) -> bool {
     let strictly_inside = |a: [f64; 3], b: [f64; 3], p: [f64; 3]| on_segment(a, b, p) && p != a && p != b;
-    ![c, d].iter().any(|&p| strictly_inside(a, b, p)) && ![a, b].iter().any(|&p| strictly_inside(c, d, p)) && !(a == c && b == d || a == d && b == c)
+    let overlapping = [c, d].iter().any(|&p| strictly_inside(a, b, p)) || [a, b].iter().any(|&p| strictly_inside(c, d, p));
+    let identical = (a == c && b == d) || (a == d && b == c);
+    !overlapping && !identical
 }
 
 fn first_on(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3]) -> [f64; 3] {

@@ -7,6 +7,8 @@ use std::collections::BTreeMap;
 
 pub fn read(bytes: &[u8]) -> Result<Mesh, FormatError> {
     let text = as_text(bytes, ".obj")?;
+    // `..Default::default()` keeps this compiling should a tobj feature add fields.
+    #[allow(clippy::needless_update)]
     let options = tobj::LoadOptions {
         // Separate position indices: a shared corner stays one vertex (single_index would split
         // it by normal / texture coordinate).

@@ -70,9 +70,9 @@ pub fn read(bytes: &[u8]) -> Result<Mesh, FormatError> {
         }
         let number = line.integer(0, "segment number")?;
         let mut ends = [0usize; 2];
-        for k in 0..2 {
+        for (k, end) in ends.iter_mut().enumerate() {
             let v = line.integer(1 + k, "segment endpoint")?;
-            ends[k] = *vertex_of_number.get(&v).ok_or_else(|| {
+            *end = *vertex_of_number.get(&v).ok_or_else(|| {
                 FormatError::new(format!("line {}: segment {number} refers to vertex {v}, which does not exist", line.number))
             })?;
         }
