@@ -816,6 +816,36 @@ fn reading_is_deterministic_and_orienting_idempotent() {
     }
 }
 
+#[test]
+fn vtk_walls_without_arrays_orient_like_the_readers() {
+    // Oriented walls through the intermediate format, then stripped of their arrays and reversed:
+    // orienting them again gives the same cells (a VTK polyline / surface
+    // input with no region array is walls, marker 1 — in 2D the far field then becomes a body,
+    // so only the wall-only cases compare directly).
+    for path in ["2d/IMR.wrl", "2d/naca2412.dat", "3d/spot.obj", "3d/ushape.stl"] {
+        let oriented = case(path);
+        let bytes = blmesh_formats::write(&oriented, Format::Vtu).unwrap();
+        let mut back = read(&bytes, Format::Vtu).unwrap();
+        if !path.ends_with(".wrl") {
+            back.cell_data.clear(); // IMR keeps its markers: it has a far field
+        }
+        // 2D: every other segment reversed; 3D: the whole surface turned inside out (a surface
+        // reversed in part is an error, "inconsistent orientation").
+        let step = if back.dimension == 2 { 2 } else { 1 };
+        for c in (0..back.cell_count()).step_by(step) {
+            let (start, end) = (back.offsets[c], back.offsets[c + 1]);
+            back.connectivity[start..end].reverse();
+        }
+        orient::orient_walls(&mut back).unwrap();
+        assert_eq!(back.points, oriented.points, "{path}");
+        let same = (0..back.cell_count()).all(|c| {
+            let (a, b) = (back.cell(c), oriented.cell(c));
+            (0..a.len()).any(|shift| (0..a.len()).all(|k| a[(k + shift) % a.len()] == b[k]))
+        });
+        assert!(same, "{path}: orientation differs after the VTK round trip");
+    }
+}
+
 // ---------------------------------------------------------------- malformed input
 
 #[test]
