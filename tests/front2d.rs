@@ -14,10 +14,10 @@ type P2 = [f64; 2];
 const DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/2d/");
 
 // ---------------------------------------------------------------------------------------------
-// Inputs. The shared readers (formats::read + orient) are used when they can read the file; until
-// then the test builds the oriented wall lines itself: the boundary edges of a .wrl
-// triangulation taken in the direction of their counter-clockwise triangle have the fluid on the
-// left; the loop of largest |area| is the far field.
+// Inputs. The stages get the shared readers' walls (formats::read + orient); the checks use an
+// independent extraction: the boundary edges of a .wrl triangulation taken in the direction of
+// their counter-clockwise triangle have the fluid on the left; the loop of largest |area| is the
+// far field.
 
 fn line_mesh(loops: &[(Vec<P2>, bool)]) -> Mesh {
     let mut mesh = Mesh::new(2);
@@ -104,16 +104,20 @@ fn dat_walls_by_hand(path: &str) -> Mesh {
     line_mesh(&[(points, false)])
 }
 
-/// Walls for a test case: the shared reader when it works, the test's own extraction otherwise.
+/// Walls for a test case through the shared reader and orientation, as the binaries see them.
 fn load(file: &str) -> Mesh {
     let path = format!("{DATA}{file}");
     let bytes = std::fs::read(&path).unwrap();
     let format = formats::Format::from_path(std::path::Path::new(&path)).unwrap();
-    if let Ok(mut mesh) = formats::read(&bytes, format) {
-        if formats::orient::orient_walls(&mut mesh).is_ok() {
-            return mesh;
-        }
-    }
+    let mut mesh = formats::read(&bytes, format).unwrap_or_else(|e| panic!("{file}: {e}"));
+    formats::orient::orient_walls(&mut mesh).unwrap_or_else(|e| panic!("{file}: {e}"));
+    mesh
+}
+
+/// The same walls extracted by the test itself, independently of the readers: where the fluid is
+/// comes from the .wrl triangles (or the airfoil being a body), not from any orientation code.
+fn reference(file: &str) -> Mesh {
+    let path = format!("{DATA}{file}");
     if file.ends_with(".dat") {
         dat_walls_by_hand(&path)
     } else {
@@ -331,21 +335,24 @@ fn check_initial(walls: &Mesh, mesh: &Mesh) -> (usize, usize) {
 struct Case {
     name: &'static str,
     walls: Mesh,
+    /// Independent oriented walls for the fluid tests.
+    reference: Mesh,
     first_height: f64,
     layers: Option<usize>,
 }
 
 fn cases() -> Vec<Case> {
-    let c = |name, walls, first_height, layers| Case { name, walls, first_height, layers };
+    let file = |name, file: &str, first_height, layers| Case { name, walls: load(file), reference: reference(file), first_height, layers };
+    let made = |name, walls: Mesh, first_height, layers| Case { name, reference: walls.clone(), walls, first_height, layers };
     vec![
-        c("IMR", load("IMR.wrl"), 0.01, Some(29)),
-        c("crmhl", load("crmhl.wrl"), 0.01, Some(18)),
-        c("twocube", load("twocube.wrl"), 0.01, Some(41)),
-        c("sharp", load("sharp.wrl"), 0.01, Some(42)),
-        c("bunny", load("bunny.wrl"), 0.01, None),
-        c("naca2412", load("naca2412.dat"), 0.001, Some(20)),
-        c("star", star(), 0.005, None),
-        c("body-in-hole", body_in_hole(), 0.005, Some(15)),
+        file("IMR", "IMR.wrl", 0.01, Some(29)),
+        file("crmhl", "crmhl.wrl", 0.01, Some(18)),
+        file("twocube", "twocube.wrl", 0.01, Some(41)),
+        file("sharp", "sharp.wrl", 0.01, Some(42)),
+        file("bunny", "bunny.wrl", 0.01, None),
+        file("naca2412", "naca2412.dat", 0.001, Some(20)),
+        made("star", star(), 0.005, None),
+        made("body-in-hole", body_in_hole(), 0.005, Some(15)),
     ]
 }
 
@@ -358,7 +365,7 @@ struct Run {
 fn run_case(case: &Case) -> Run {
     let (front, normals) = compute_front(&case.walls, &NormalsOptions::default()).unwrap();
     front.validate().unwrap();
-    let checked = check_normals(&case.walls, &front);
+    let checked = check_normals(&case.reference, &front);
     let mut options = InitialOptions::new(case.first_height, 1.15);
     options.layers = case.layers;
     let (initial, report) = build_initial_mesh(&front, &options).unwrap();
@@ -370,7 +377,10 @@ fn run_case(case: &Case) -> Run {
     for (i, h) in report.halvings.iter().enumerate() {
         assert_eq!(h.rejected_height, report.start_height / 2f64.powi(i as i32));
     }
-    let (cells, front_segments) = check_initial(&case.walls, &initial);
+    for h in &report.halvings {
+        eprintln!("  {}: height {:.4e} rejected: {}", case.name, h.rejected_height, h.defect);
+    }
+    let (cells, front_segments) = check_initial(&case.reference, &initial);
     let n = report.heights.layers;
     assert_eq!(cells, front_segments * (n + 1));
     let target = compute_targets(&initial, &TargetOptions::default()).unwrap();
@@ -718,5 +728,112 @@ fn check_layout(mesh: &Mesh) {
             assert_eq!(wall_vertex[v], 0);
             assert_eq!(len, 0.0);
         }
+    }
+}
+
+/// `bl-normals CASE | bl-initial … | bl-target > t.vtu` through real pipes; the result is read
+/// back with the format reader and, when `BLMESH_PYTHON` names a Python with pyvista, by pyvista.
+#[test]
+fn the_three_stages_work_in_a_pipe() {
+    use std::process::{Command, Stdio};
+    let dir = tempfile::tempdir().unwrap();
+    for (file, flags) in [
+        ("naca2412.dat", vec!["--first-height", "0.001", "--growth", "1.15", "--layers", "20"]),
+        ("sharp.wrl", vec!["--first-height", "0.01", "--growth", "1.15", "--layers", "42"]),
+        ("IMR.wrl", vec!["--first-height", "0.01", "--growth", "1.15", "--layers", "29"]),
+    ] {
+        let out = dir.path().join(format!("{file}.vtu"));
+        let normals = Command::new(env!("CARGO_BIN_EXE_bl-normals"))
+            .arg(format!("{DATA}{file}"))
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        let initial = Command::new(env!("CARGO_BIN_EXE_bl-initial"))
+            .args(&flags)
+            .stdin(normals.stdout.unwrap())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        let target = Command::new(env!("CARGO_BIN_EXE_bl-target"))
+            .stdin(initial.stdout.unwrap())
+            .stdout(std::fs::File::create(&out).unwrap())
+            .stderr(Stdio::piped())
+            .output()
+            .unwrap();
+        let mut initial_log = String::new();
+        std::io::Read::read_to_string(&mut initial.stderr.unwrap(), &mut initial_log).unwrap();
+        let mut normals_log = String::new();
+        std::io::Read::read_to_string(&mut normals.stderr.unwrap(), &mut normals_log).unwrap();
+        assert!(target.status.success(), "{file}: {normals_log}{initial_log}{}", String::from_utf8_lossy(&target.stderr));
+        assert!(initial_log.contains("initial height"), "{initial_log}");
+        let halvings_logged = initial_log.lines().filter(|l| l.contains("rejected")).count();
+        let mesh = formats::read(&std::fs::read(&out).unwrap(), formats::Format::Vtu).unwrap();
+        assert!(initial_log.contains(&format!("after {halvings_logged} halving")), "{initial_log}");
+        assert!(mesh.cell_float(names::TARGET_WIDTH).is_some() && mesh.cell_float(names::TARGET_HEIGHT).is_some());
+        assert_eq!(mesh.parameters[parameter::LAYERS], flags[5].parse::<f64>().unwrap());
+        check_layout(&mesh);
+        if let Ok(python) = std::env::var("BLMESH_PYTHON") {
+            let script = r#"
+import sys, numpy as np, pyvista as pv
+m = pv.read(sys.argv[1])
+for name in ["region", "layer", "source", "marker", "target_width", "target_height"]:
+    assert name in m.cell_data, name
+for name in ["normal", "wall_vertex", "column", "level"]:
+    assert name in m.point_data, name
+assert m.cell_data["target_width"].shape == (m.n_cells, 2)
+layer = np.isin(m.cell_data["region"], [1, 2])
+quads = np.where(layer & (m.celltypes == 9))[0]
+area = m.extract_cells(quads).compute_cell_sizes()["Area"]
+assert (area > 0).all(), "non-positive quad area"
+print(m.n_cells, len(quads))
+"#;
+            let check = Command::new(python).arg("-c").arg(script).arg(&out).output().unwrap();
+            assert!(check.status.success(), "pyvista: {}", String::from_utf8_lossy(&check.stderr));
+        }
+    }
+}
+
+/// On a smooth wall the new points follow the curve: resampling a coarse 16-gon of a circle puts
+/// them much closer to the circle than the chords they split.
+#[test]
+fn resampling_follows_curvature_on_smooth_walls() {
+    let n = 16;
+    let circle: Vec<P2> = (0..n).map(|i| {
+        let a = -(i as f64) * 2.0 * std::f64::consts::PI / n as f64;
+        [a.cos(), a.sin()]
+    }).collect();
+    let walls = line_mesh(&[(circle, false)]);
+    let options = NormalsOptions { max_segment: Some(0.1), ..Default::default() };
+    let (front, report) = compute_front(&walls, &options).unwrap();
+    assert_eq!(report.wall_vertices, 16 * 4);
+    let wall_vertex = front.point_int(names::WALL_VERTEX).unwrap();
+    let worst = front.points.iter().zip(wall_vertex).filter(|(_, &w)| w > 0)
+        .map(|(p, _)| ((p[0].powi(2) + p[1].powi(2)).sqrt() - 1.0).abs())
+        .fold(0.0, f64::max);
+    let chord_midpoint_error = 1.0 - (std::f64::consts::PI / n as f64).cos();
+    eprintln!("circle resampled: worst radius error {worst:.2e}, chord midpoint {chord_midpoint_error:.2e}");
+    assert!(worst < 0.1 * chord_midpoint_error);
+}
+
+#[test]
+fn fan_counts_and_normals() {
+    use blmesh::front2d::multiple_normals::{fan_normals, virtual_segment_count};
+    let options = blmesh::front2d::FanOptions::default();
+    let k = |deg: f64| virtual_segment_count(deg.to_radians(), &options);
+    assert_eq!([k(-170.0), k(0.0), k(59.9), k(60.0), k(65.0), k(90.0), k(92.5), k(135.0), k(135.1), k(172.4), k(179.0)], [0, 0, 0, 1, 1, 1, 2, 2, 3, 3, 3]);
+    // k = 0 is the normalised average of the two edge normals
+    let (n1, n2) = ([0.0, 1.0], [0.6f64, 0.8]);
+    let rotation = (n1[0] * n2[1] - n1[1] * n2[0]).atan2(n1[0] * n2[0] + n1[1] * n2[1]);
+    let sum = [n1[0] + n2[0], n1[1] + n2[1]];
+    let len = (sum[0] * sum[0] + sum[1] * sum[1]).sqrt();
+    let one = fan_normals(n1, rotation, 0);
+    assert!((one[0][0] - sum[0] / len).abs() < 1e-15 && (one[0][1] - sum[1] / len).abs() < 1e-15);
+    // k copies spread evenly: neighbouring normals differ by rotation / (k + 1)
+    let three = fan_normals(n1, 2.5, 3);
+    for w in three.windows(2) {
+        let a = (w[0][0] * w[1][1] - w[0][1] * w[1][0]).atan2(w[0][0] * w[1][0] + w[0][1] * w[1][1]);
+        assert!((a - 2.5 / 4.0).abs() < 1e-12);
     }
 }
