@@ -52,6 +52,18 @@ fn main() {
         v.sort_by(|a,b| a.0.total_cmp(&b.0));
         for (r, c) in v.iter().take(12) { let p = m.points[m.cell(*c)[0]]; eprintln!("cell {} layer {} area/target {:.4} at ({:.3},{:.3}) tw {:.4} {:.4} th {:.4}", c, layer[*c], r, p[0], p[1], tw[2*c], tw[2*c+1], th[*c]); }
     }
+    {
+        let m = &out.mesh;
+        let stacks = blmesh::layer_stack::layer_stacks(m).unwrap();
+        let (mut virt, mut real_conc, mut n) = (0, 0, 0);
+        let mut by_layer = vec![0usize; 31];
+        for st in &stacks.stacks { let v = st.is_virtual(m); for (k, &c) in st.cells.iter().enumerate() {
+            if m.cell_types[c] != blmesh::formats::CellType::Quad { continue; }
+            let sh = blmesh::quality::skewness::cell_shape(m, c).unwrap();
+            if sh.skewness > 0.6 { n += 1; by_layer[k] += 1; if v { virt += 1 } else { real_conc += 1 } }
+        }}
+        eprintln!("quads skew>0.6: {} (virtual strap {}, real {}), by layer {:?}", n, virt, real_conc, by_layer);
+    }
     let q = blmesh::quality::measure(&out.mesh).unwrap();
     println!("{}", serde_json::to_string(&q).unwrap().chars().take(3000).collect::<String>());
     if let Some(o) = args.get(4) { std::fs::write(o, formats::write(&out.mesh, Format::Vtu).unwrap()).unwrap(); }

@@ -20,6 +20,7 @@ use crate::mesh_cells::{self, CellTags};
 use crate::quality::cell_split::QUAD_CORNER_TRIANGLES;
 use crate::solver::rigid_mapping::rest_inverse_from_points;
 use crate::solver::{IterationReport, Mat, RigidMappingProblem, SolverError, SolverOptions};
+use rayon::prelude::*;
 use std::fmt;
 use std::time::Instant;
 
@@ -250,27 +251,35 @@ pub fn iterate_layers(
     let mut air_rebuilds = 0;
     let mut scaled = 0;
     let n_layer = layer_simplices.len();
+    let mut air_simplices: Vec<usize> = (n_layer..n_layer + air.len()).collect();
+    let mut layer_energy = problem.energy_of(&x, 0..n_layer);
 
     for iteration in 1..=options.max_iterations {
         let started = Instant::now();
         // 1. targets: eq. 2 per column, widths from the profile at the new heights
         if options.adapt_heights {
-            scaled = 0;
-            for (s, stack) in stacks.stacks.iter().enumerate() {
-                let current = column_height(input, &x, stack, spec.layers);
-                let (h, was_scaled) = spec.heights_for_total(adapted_total_height(current, ideal_total));
-                scaled += was_scaled as usize;
-                heights[s] = h;
-            }
-            for (f, s) in layer_simplices.iter().enumerate() {
-                let rest = rest_triangle(s, &heights[s.stack], &profiles[s.stack]);
-                problem.set_rest_shape(f, &rest)?;
+            let updated: Vec<(Vec<f64>, bool)> = stacks
+                .stacks
+                .par_iter()
+                .map(|stack| {
+                    let current = column_height(input, &x, stack, spec.layers);
+                    spec.heights_for_total(adapted_total_height(current, ideal_total))
+                })
+                .collect();
+            scaled = updated.iter().filter(|(_, was_scaled)| *was_scaled).count();
+            heights = updated.into_iter().map(|(h, _)| h).collect();
+            let rests: Vec<[[f64; 2]; 3]> = layer_simplices
+                .par_iter()
+                .map(|s| rest_triangle(s, &heights[s.stack], &profiles[s.stack]))
+                .collect();
+            for (f, rest) in rests.iter().enumerate() {
+                problem.set_rest_shape(f, rest)?;
             }
         }
-        // 2. air: rest shape = current shape, weight relative to the layer energy
-        let air_simplices: Vec<usize> = (n_layer..n_layer + air.len()).collect();
+        // 2. air: rest shape = current shape, weight relative to the layer energy (that of the
+        //    previous iteration's end: the targets moved a little since, which does not matter
+        //    for a scale factor and saves an energy evaluation)
         problem.reset_rest_shapes_to_current(&air_simplices, &x)?;
-        let layer_energy = problem.energy_of(&x, 0..n_layer);
         let air_each = options.air_weight * layer_energy / air.len() as f64;
         for &f in &air_simplices {
             problem.set_weight(f, air_each)?;
@@ -289,15 +298,17 @@ pub fn iterate_layers(
             air = air_triangles(&x, &topology).map_err(IterateError::Air)?;
             problem = build_problem(&layer_vertex_ids, &air, &layer_simplices, &heights, &profiles, &base_weights, &x, &fixed, options)?;
             quality_after_rebuild = air_quality(&x, &air).min_shape;
+            air_simplices = (n_layer..n_layer + air.len()).collect();
             air_rebuilt = true;
             air_rebuilds += 1;
         }
+        layer_energy = problem.energy_of(&x, 0..n_layer);
         let (min_ratio, median_ratio) = height_ratios(input, &x, &stacks, spec.layers, ideal_total);
         let t = &report.timings;
         let record = IterationRecord {
             iteration,
             energy: report.energy_after,
-            layer_energy: problem.energy_of(&x, 0..n_layer),
+            layer_energy,
             relative_decrease: report.relative_decrease(),
             step: report.step,
             max_step: report.max_step,
@@ -517,7 +528,7 @@ fn column_height(mesh: &Mesh, x: &[[f64; 2]], stack: &crate::layer_stack::Stack,
 }
 
 fn height_ratios(mesh: &Mesh, x: &[[f64; 2]], stacks: &LayerStacks, layers: usize, ideal: f64) -> (f64, f64) {
-    let mut r: Vec<f64> = stacks.stacks.iter().map(|s| column_height(mesh, x, s, layers) / ideal).collect();
+    let mut r: Vec<f64> = stacks.stacks.par_iter().map(|s| column_height(mesh, x, s, layers) / ideal).collect();
     r.sort_by(f64::total_cmp);
     (r[0], r[r.len() / 2])
 }
@@ -531,10 +542,10 @@ fn worst_layer_ratio(
     x: &[[f64; 2]],
 ) -> f64 {
     let area = |[a, b, c]: [[f64; 2]; 3]| (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
-    ids.iter()
+    ids.par_iter()
         .zip(simplices)
         .map(|(t, s)| area(t.map(|v| x[v])) / area(rest_triangle(s, &heights[s.stack], &profiles[s.stack])))
-        .fold(f64::INFINITY, f64::min)
+        .reduce(|| f64::INFINITY, f64::min)
 }
 
 /// The input with the iterated positions, the final air mesh and the final targets.
