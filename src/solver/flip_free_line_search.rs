@@ -135,14 +135,31 @@ pub fn max_feasible_step<const D: usize>(
 where
     Dim<D>: SimplexDim<D>,
 {
-    simplices
+    blocking_simplex(x, direction, simplices).0
+}
+
+/// t_max and the simplex that sets it (the lowest index among ties; None when t_max = +∞).
+pub fn blocking_simplex<const D: usize>(
+    x: &[[f64; D]],
+    direction: &[[f64; D]],
+    simplices: &[usize],
+) -> (f64, Option<usize>)
+where
+    Dim<D>: SimplexDim<D>,
+{
+    let (t, f) = simplices
         .par_chunks(D + 1)
-        .map(|vertices| {
+        .enumerate()
+        .map(|(f, vertices)| {
             let edges = edge_matrix(x, vertices);
             let delta = edge_matrix(direction, vertices);
-            smallest_positive_root(<Dim<D>>::determinant_polynomial(&edges, &delta))
+            (smallest_positive_root(<Dim<D>>::determinant_polynomial(&edges, &delta)), f)
         })
-        .reduce(|| f64::INFINITY, f64::min)
+        .reduce(
+            || (f64::INFINITY, usize::MAX),
+            |a, b| if b.0 < a.0 || (b.0 == a.0 && b.1 < a.1) { b } else { a },
+        );
+    (t, t.is_finite().then_some(f))
 }
 
 /// Number of simplices whose exact orientation is not strictly positive, and the first of them.
@@ -219,6 +236,8 @@ pub struct LineSearchOutcome {
     pub step: f64,
     /// Smallest positive root over all simplices (+∞ when the direction inverts nothing).
     pub max_step: f64,
+    /// The simplex whose root is t_max.
+    pub max_step_simplex: Option<usize>,
     /// Total energy at the accepted positions.
     pub energy: f64,
     /// Directional derivative at t = 0.
@@ -244,8 +263,8 @@ pub fn flip_free_line_search<const D: usize>(
 where
     Dim<D>: SimplexDim<D>,
 {
-    let (max_step, slope) = rayon::join(
-        || max_feasible_step(x, direction, simplices),
+    let ((max_step, max_step_simplex), slope) = rayon::join(
+        || blocking_simplex(x, direction, simplices),
         || directional_derivative(x, direction, simplices, rest_inverse, weights),
     );
     let mut step = if max_step.is_finite() { (FRACTION_OF_MAX_STEP * max_step).min(1.0) } else { 1.0 };
@@ -253,6 +272,7 @@ where
     let mut outcome = LineSearchOutcome {
         step: 0.0,
         max_step,
+        max_step_simplex,
         energy: energy_at_x,
         slope,
         halvings: 0,

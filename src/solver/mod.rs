@@ -18,7 +18,6 @@
 
 pub mod flip_free_line_search;
 pub mod global_step;
-pub mod layer_driver;
 pub mod parallel;
 pub mod rigid_mapping;
 pub mod simplex;

@@ -63,6 +63,8 @@ pub struct IterationReport {
     pub step: f64,
     /// Smallest positive root of the volume polynomials (+∞ if the direction inverts nothing).
     pub max_step: f64,
+    /// The simplex that sets t_max (the first to degenerate along the global step's direction).
+    pub max_step_simplex: Option<usize>,
     pub halvings: usize,
     pub exact_rejections: usize,
     /// Simplices with non-positive exact orientation after the step (always 0, else `Err`).
@@ -357,6 +359,7 @@ where
             energy_after: outcome.energy,
             step: outcome.step,
             max_step: outcome.max_step,
+            max_step_simplex: outcome.max_step_simplex,
             halvings: outcome.halvings,
             exact_rejections: outcome.exact_rejections,
             non_positive,

@@ -1,4 +1,4 @@
-//! The 2D layer driver (src/solver/layer_driver.rs) on thin layered meshes from the shared
+//! The 2D layer iteration (src/layer_iteration.rs, bl-iterate's engine) on thin layered meshes from the shared
 //! fixture: bodies in a far-field box, targets from bl-target's rule, a CDT air mesh. Asserted:
 //! the positivity guarantee every iteration (corner triangles and air, exact predicates), monotone
 //! energy within each iteration, convergence by the default criterion, and the layers reaching
@@ -10,7 +10,7 @@ mod layered;
 use blmesh::air_mesh_2d::build_air_mesh;
 use blmesh::formats::{names, parameter, CellType, Mesh, Region};
 use blmesh::front2d::{compute_targets, TargetOptions};
-use blmesh::solver::layer_driver::{iterate_layers_2d, LayerDriverOptions, LayerRunSummary};
+use blmesh::layer_iteration::{iterate_layers, IterateOptions, IterateOutcome};
 use blmesh::solver::{Dim, SimplexDim};
 use layered::{Layering, Shape};
 
@@ -60,27 +60,27 @@ fn non_positive(mesh: &Mesh) -> usize {
     bad
 }
 
-fn run(mesh: &Mesh, max_iterations: usize) -> (Mesh, LayerRunSummary) {
-    let options = LayerDriverOptions { max_iterations, ..Default::default() };
+fn run(mesh: &Mesh, max_iterations: usize) -> IterateOutcome {
+    let options = IterateOptions { max_iterations, ..Default::default() };
     let mut iterations = 0;
-    let (out, summary) = iterate_layers_2d(mesh, &options, &mut |record| {
+    let outcome = iterate_layers(mesh, &options, &mut |record| {
         iterations += 1;
-        assert_eq!(record.report.non_positive, 0);
-        assert!(record.report.energy_after <= record.report.energy_before);
+        assert_eq!(record.non_positive, 0);
+        assert!(record.relative_decrease >= 0.0, "energy rose: {record:?}");
     })
     .unwrap();
-    assert_eq!(iterations, summary.iterations);
-    assert_eq!(non_positive(&out), 0);
-    out.validate().unwrap();
-    (out, summary)
+    assert_eq!(iterations, outcome.history.len());
+    assert_eq!(non_positive(&outcome.mesh), 0);
+    outcome.mesh.validate().unwrap();
+    outcome
 }
 
-fn describe(name: &str, s: &LayerRunSummary) {
+fn describe(name: &str, s: &IterateOutcome) {
     let last = s.history.last().unwrap();
-    let time: f64 = s.history.iter().map(|r| r.report.timings.total + r.driver_seconds).sum();
+    let time: f64 = s.history.iter().map(|r| r.seconds_total).sum();
     eprintln!(
-        "{name}: {} iterations (converged {}), {} air rebuilds, {:.2} s, height ratio mean {:.3} min {:.3}, energy {:.4e}",
-        s.iterations, s.converged, s.air_rebuilds, time, last.mean_height_ratio, last.min_height_ratio, s.final_energy
+        "{name}: {} iterations (converged {}), {} air rebuilds, {:.2} s, height ratio median {:.3} min {:.3}, energy {:.4e}",
+        s.history.len(), s.converged, s.air_rebuilds, time, last.median_height_ratio, last.min_height_ratio, last.energy
     );
 }
 
@@ -89,12 +89,13 @@ fn a_circle_grows_its_full_layers() {
     let lay = Layering { layers: 8, first: 0.01, growth: 1.2, retention: 1.0 };
     let mesh = thin_mesh(&layered::circle(), &lay, 0.02);
     assert_eq!(non_positive(&mesh), 0);
-    let (out, summary) = run(&mesh, 400);
+    let summary = run(&mesh, 400);
+    let out = &summary.mesh;
     describe("circle", &summary);
     assert!(summary.converged);
     let last = summary.history.last().unwrap();
-    assert!(last.mean_height_ratio > 0.95 && last.min_height_ratio > 0.9, "{last:?}");
-    assert_eq!(last.scaled_first_height, 0);
+    assert!(last.median_height_ratio > 0.95 && last.min_height_ratio > 0.9, "{last:?}");
+    assert_eq!(summary.segments_with_scaled_first_height, 0);
     // The adapted first-layer targets keep the requested first height.
     let regions = out.regions().unwrap();
     let layer = out.cell_int(names::LAYER).unwrap();
@@ -104,7 +105,7 @@ fn a_circle_grows_its_full_layers() {
             assert!((height[c] - 0.01).abs() < 1e-12);
         }
     }
-    assert!(out.parameters[parameter::ITERATION] as usize == summary.iterations);
+    assert_eq!(out.parameters.get(parameter::ITERATION).map(|&i| i as usize), Some(summary.history.len()));
 }
 
 #[test]
@@ -113,13 +114,13 @@ fn layers_thin_in_a_narrow_slot_without_inverting() {
     let lay = Layering { layers: 8, first: 0.006, growth: 1.25, retention: 1.0 };
     let mesh = thin_mesh(&layered::two_squares(), &lay, 0.02);
     assert_eq!(non_positive(&mesh), 0);
-    let (_, summary) = run(&mesh, 400);
+    let summary = run(&mesh, 400);
     describe("two squares", &summary);
     assert!(summary.converged);
     let last = summary.history.last().unwrap();
     // Outside the slot the columns grow; inside they are held back.
     assert!(last.min_height_ratio < 0.5, "{last:?}");
-    assert!(last.mean_height_ratio > 0.6, "{last:?}");
+    assert!(last.median_height_ratio > 0.6, "{last:?}");
 }
 
 #[test]
@@ -127,16 +128,21 @@ fn a_letter_with_a_pocket_and_a_notch_stays_positive() {
     let lay = Layering { layers: 6, first: 0.01, growth: 1.2, retention: 1.0 };
     let mesh = thin_mesh(&layered::letter_with_pocket(), &lay, 0.02);
     assert_eq!(non_positive(&mesh), 0);
-    let (_, summary) = run(&mesh, 400);
+    let summary = run(&mesh, 400);
     describe("letter", &summary);
     assert!(summary.converged);
-    assert!(summary.history.last().unwrap().mean_height_ratio > 0.8);
+    assert!(summary.history.last().unwrap().median_height_ratio > 0.8);
 }
 
 #[test]
 fn missing_targets_are_an_error() {
     let lay = Layering::default();
-    let mesh = layered::layered(&layered::circle(), &lay).mesh;
-    let error = iterate_layers_2d(&mesh, &LayerDriverOptions::default(), &mut |_| {}).unwrap_err();
+    let mut mesh = layered::layered(&layered::circle(), &lay).mesh;
+    let error = iterate_layers(&mesh, &IterateOptions::default(), &mut |_| {}).unwrap_err();
+    assert!(error.to_string().contains("bl-initial"), "{error}");
+    mesh.parameters.insert(parameter::FIRST_HEIGHT.into(), lay.first);
+    mesh.parameters.insert(parameter::GROWTH.into(), lay.growth);
+    mesh.parameters.insert(parameter::RETENTION.into(), lay.retention);
+    let error = iterate_layers(&mesh, &IterateOptions::default(), &mut |_| {}).unwrap_err();
     assert!(error.to_string().contains("bl-target"), "{error}");
 }
