@@ -11,7 +11,7 @@
 use rayon::prelude::*;
 
 use super::parallel::deterministic_sum;
-use super::simplex::{edge_matrix, Dim, Mat, SimplexDim};
+use super::simplex::{edge_matrix, edge_matrix_of_points, Dim, Mat, SimplexDim};
 use super::symmetric_dirichlet::{energy, gradient};
 
 /// Start of the search as a fraction of t_max.
@@ -229,6 +229,74 @@ where
     })
 }
 
+/// The positions of simplex `vertices` at x + t·d, exactly as [`apply_step`] writes them.
+#[inline]
+fn stepped_points<const D: usize>(
+    x: &[[f64; D]],
+    direction: &[[f64; D]],
+    step: f64,
+    vertices: &[usize],
+) -> [[f64; D]; 4] {
+    let mut points = [[0.0f64; D]; 4];
+    for (p, &v) in points.iter_mut().zip(vertices) {
+        for r in 0..D {
+            p[r] = x[v][r] + step * direction[v][r];
+        }
+    }
+    points
+}
+
+/// x ← x + t·d (the same floating-point operations as [`stepped_points`]).
+fn apply_step<const D: usize>(x: &mut [[f64; D]], direction: &[[f64; D]], step: f64) {
+    x.par_iter_mut().zip(direction.par_iter()).for_each(|(p, d)| {
+        for r in 0..D {
+            p[r] += step * d[r];
+        }
+    });
+}
+
+/// Total energy at x + t·d, deterministic (+∞ if a weighted simplex is non-positive).
+fn energy_along<const D: usize>(
+    x: &[[f64; D]],
+    direction: &[[f64; D]],
+    step: f64,
+    simplices: &[usize],
+    rest_inverse: &[Mat<D>],
+    weights: &[f64],
+) -> f64
+where
+    Dim<D>: SimplexDim<D>,
+{
+    deterministic_sum(weights.len(), |f| {
+        let a = weights[f];
+        if a == 0.0 {
+            return 0.0;
+        }
+        let points = stepped_points(x, direction, step, &simplices[f * (D + 1)..(f + 1) * (D + 1)]);
+        let j = edge_matrix_of_points(&points[..D + 1]) * rest_inverse[f];
+        a * energy::<D>(&j)
+    })
+}
+
+/// Exact count of non-positive simplices at x + t·d.
+fn count_non_positive_along<const D: usize>(
+    x: &[[f64; D]],
+    direction: &[[f64; D]],
+    step: f64,
+    simplices: &[usize],
+) -> usize
+where
+    Dim<D>: SimplexDim<D>,
+{
+    simplices
+        .par_chunks(D + 1)
+        .filter(|vertices| {
+            let points = stepped_points(x, direction, step, vertices);
+            !(<Dim<D>>::exact_orientation(&points[..D + 1]) > 0.0)
+        })
+        .count()
+}
+
 /// What the line search did.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LineSearchOutcome {
@@ -246,15 +314,16 @@ pub struct LineSearchOutcome {
     pub halvings: usize,
     /// Candidates rejected by the exact orientation check although their energy was finite.
     pub exact_rejections: usize,
+    /// Non-positive simplices (exact) at the accepted positions: 0 by construction, counted by
+    /// the check that accepted them (the positions are bit-identical to the ones checked).
+    pub non_positive: usize,
 }
 
 /// Finds a step along `direction`, moves `x` there, and returns what happened. `energy_at_x` is
-/// the total energy at `x`; `trial` is scratch of the same length as `x`.
-#[allow(clippy::too_many_arguments)]
+/// the total energy at `x`.
 pub fn flip_free_line_search<const D: usize>(
     x: &mut [[f64; D]],
     direction: &[[f64; D]],
-    trial: &mut Vec<[f64; D]>,
     simplices: &[usize],
     rest_inverse: &[Mat<D>],
     weights: &[f64],
@@ -268,7 +337,6 @@ where
         || directional_derivative(x, direction, simplices, rest_inverse, weights),
     );
     let mut step = if max_step.is_finite() { (FRACTION_OF_MAX_STEP * max_step).min(1.0) } else { 1.0 };
-    trial.resize(x.len(), [0.0; D]);
     let mut outcome = LineSearchOutcome {
         step: 0.0,
         max_step,
@@ -277,25 +345,19 @@ where
         slope,
         halvings: 0,
         exact_rejections: 0,
+        non_positive: 0,
     };
     for _ in 0..=MAX_HALVINGS {
-        trial.par_iter_mut().zip(x.par_iter()).zip(direction.par_iter()).for_each(
-            |((t, p), d)| {
-                for r in 0..D {
-                    t[r] = p[r] + step * d[r];
-                }
-            },
-        );
-        let trial_energy = total_energy(trial, simplices, rest_inverse, weights);
+        let trial_energy = energy_along(x, direction, step, simplices, rest_inverse, weights);
         let sufficient = if slope < 0.0 {
             trial_energy <= energy_at_x + ARMIJO_C1 * step * slope
         } else {
             trial_energy <= energy_at_x
         };
         if trial_energy.is_finite() && sufficient {
-            let (bad, _) = count_non_positive(trial, simplices);
+            let bad = count_non_positive_along(x, direction, step, simplices);
             if bad == 0 {
-                x.copy_from_slice(trial);
+                apply_step(x, direction, step);
                 outcome.step = step;
                 outcome.energy = trial_energy;
                 return outcome;

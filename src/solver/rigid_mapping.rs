@@ -98,7 +98,6 @@ where
     system: GlobalSystem<D>,
     terms: LocalTerms,
     direction: Vec<[f64; D]>,
-    trial: Vec<[f64; D]>,
 }
 
 /// T⁻¹ of the rest shape given by its D + 1 vertex coordinates (Err if its volume is not > 0).
@@ -191,7 +190,6 @@ where
             system,
             terms: LocalTerms::default(),
             direction: vec![[0.0; D]; n_vertices],
-            trial: Vec::with_capacity(n_vertices),
         })
     }
 
@@ -337,7 +335,6 @@ where
         let outcome = flip_free_line_search(
             x,
             &self.direction,
-            &mut self.trial,
             &self.simplices,
             &self.rest_inverse,
             &self.weights,
@@ -345,9 +342,9 @@ where
         );
         lap(&mut timings.line_search);
 
-        // The line search accepted only positions that passed the exact check; recount anyway
-        // when it moved, so that the guarantee is verified on exactly what is returned.
-        let non_positive = if outcome.step > 0.0 { count_non_positive(x, &self.simplices).0 } else { 0 };
+        // The line search accepted only positions that passed the exact check on every simplex
+        // (bit-identical to what x now holds); with no step, x is the verified input.
+        let non_positive = outcome.non_positive;
         if non_positive > 0 {
             return Err(SolverError::PositivityViolated { count: non_positive });
         }

@@ -89,7 +89,8 @@ impl SimplexDim<2> for Dim<2> {
         }
         let p = j[(0, 0)] + j[(1, 1)];
         let q = j[(1, 0)] - j[(0, 1)];
-        let norm = p.hypot(q);
+        // sqrt of the sum of squares: glibc's hypot is slow, and J never nears overflow here.
+        let norm = (p * p + q * q).sqrt();
         if !(norm > 0.0) || !norm.is_finite() {
             return None;
         }
@@ -105,7 +106,7 @@ impl SimplexDim<2> for Dim<2> {
         let off = 0.5 * (p[(0, 1)] + p[(1, 0)]);
         let half_trace = 0.5 * (p[(0, 0)] + p[(1, 1)]);
         let half_diff = 0.5 * (p[(0, 0)] - p[(1, 1)]);
-        let radius = half_diff.hypot(off);
+        let radius = (half_diff * half_diff + off * off).sqrt();
         let larger = half_trace + radius;
         let det = p[(0, 0)] * p[(1, 1)] - off * off;
         let smaller = if larger > 0.0 { det / larger } else { half_trace - radius };
