@@ -203,6 +203,7 @@ fn main() {
         "it", "energy", "step", "t_max", "min ratio", "driver", "setup", "local", "assem", "factor", "solve", "lsearch", "total", "ratio"
     );
     let mut sums = [0.0f64; 9];
+    let mut mins = [f64::INFINITY; 9];
     let mut x = mesh.x.clone();
     for it in 0..iterations {
         let driver_clock = Instant::now();
@@ -235,10 +236,18 @@ fn main() {
             whole,
             ratio
         );
-        for (s, v) in sums.iter_mut().zip([driver, t.setup, t.local_step, t.assembly, t.factorization, t.solve, t.line_search + t.statistics, whole, ratio]) {
+        for ((s, m), v) in sums.iter_mut().zip(mins.iter_mut()).zip([driver, t.setup, t.local_step, t.assembly, t.factorization, t.solve, t.line_search + t.statistics, whole, ratio]) {
             *s += v;
+            *m = m.min(v);
         }
     }
+    // On a shared machine the minimum of each phase over the iterations is the least disturbed
+    // measurement; their sum is a lower bound of an undisturbed iteration.
+    let best_whole: f64 = mins[..7].iter().sum();
+    println!(
+        "min:  driver {:.4} setup {:.4} local {:.4} assembly {:.4} factorization {:.4} solve {:.4} line search {:.4} | sum {:.4} s, sum / (factorization + solve) = {:.2}",
+        mins[0], mins[1], mins[2], mins[3], mins[4], mins[5], mins[6], best_whole, best_whole / (mins[4] + mins[5])
+    );
     mesh.x = x;
     let k = iterations.max(1) as f64;
     println!(

@@ -10,7 +10,7 @@
 
 use rayon::prelude::*;
 
-use super::parallel::deterministic_sum;
+use super::parallel::{deterministic_fold, deterministic_sum};
 use super::simplex::{edge_matrix, edge_matrix_of_points, Dim, Mat, SimplexDim};
 use super::symmetric_dirichlet::{energy, gradient};
 
@@ -255,27 +255,71 @@ fn apply_step<const D: usize>(x: &mut [[f64; D]], direction: &[[f64; D]], step: 
     });
 }
 
-/// Total energy at x + t·d, deterministic (+∞ if a weighted simplex is non-positive).
-fn energy_along<const D: usize>(
+/// The worst simplex of a set of positions.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WorstSimplex {
+    /// Simplex with the smallest det J = current volume / rest volume.
+    pub min_volume_ratio_simplex: usize,
+    pub min_volume_ratio: f64,
+    /// Simplex with the largest weighted energy a_f D_SDE(J_f).
+    pub max_energy_simplex: usize,
+    pub max_energy: f64,
+}
+
+impl WorstSimplex {
+    pub const NONE: WorstSimplex = WorstSimplex {
+        min_volume_ratio_simplex: usize::MAX,
+        min_volume_ratio: f64::INFINITY,
+        max_energy_simplex: usize::MAX,
+        max_energy: f64::NEG_INFINITY,
+    };
+
+    /// Includes simplex `f` with volume ratio `ratio` and weighted energy `energy`; ties go to
+    /// the lower index, so the result does not depend on the order of inclusion.
+    #[inline]
+    pub fn include(mut self, f: usize, ratio: f64, energy: f64) -> Self {
+        if ratio < self.min_volume_ratio || (ratio == self.min_volume_ratio && f < self.min_volume_ratio_simplex) {
+            self.min_volume_ratio = ratio;
+            self.min_volume_ratio_simplex = f;
+        }
+        if energy > self.max_energy || (energy == self.max_energy && f < self.max_energy_simplex) {
+            self.max_energy = energy;
+            self.max_energy_simplex = f;
+        }
+        self
+    }
+
+    pub fn merge(self, other: WorstSimplex) -> Self {
+        self.include(other.min_volume_ratio_simplex, other.min_volume_ratio, f64::NEG_INFINITY)
+            .include(other.max_energy_simplex, f64::INFINITY, other.max_energy)
+    }
+}
+
+/// Total energy at x + t·d (+∞ if a weighted simplex is non-positive) and the worst simplex
+/// there, in one deterministic pass.
+pub fn energy_along<const D: usize>(
     x: &[[f64; D]],
     direction: &[[f64; D]],
     step: f64,
     simplices: &[usize],
     rest_inverse: &[Mat<D>],
     weights: &[f64],
-) -> f64
+) -> (f64, WorstSimplex)
 where
     Dim<D>: SimplexDim<D>,
 {
-    deterministic_sum(weights.len(), |f| {
-        let a = weights[f];
-        if a == 0.0 {
-            return 0.0;
-        }
-        let points = stepped_points(x, direction, step, &simplices[f * (D + 1)..(f + 1) * (D + 1)]);
-        let j = edge_matrix_of_points(&points[..D + 1]) * rest_inverse[f];
-        a * energy::<D>(&j)
-    })
+    deterministic_fold(
+        weights.len(),
+        || (0.0, WorstSimplex::NONE),
+        |(sum, worst), f| {
+            let points = stepped_points(x, direction, step, &simplices[f * (D + 1)..(f + 1) * (D + 1)]);
+            let j = edge_matrix_of_points(&points[..D + 1]) * rest_inverse[f];
+            let a = weights[f];
+            let e = if a == 0.0 { 0.0 } else { a * energy::<D>(&j) };
+            (sum + e, worst.include(f, <Dim<D>>::determinant(&j), e))
+        },
+        |(s1, w1), (s2, w2)| (s1 + s2, w1.merge(w2)),
+    )
 }
 
 /// Exact count of non-positive simplices at x + t·d.
@@ -317,6 +361,8 @@ pub struct LineSearchOutcome {
     /// Non-positive simplices (exact) at the accepted positions: 0 by construction, counted by
     /// the check that accepted them (the positions are bit-identical to the ones checked).
     pub non_positive: usize,
+    /// The worst simplex at the accepted positions (None when no step was accepted).
+    pub worst: Option<WorstSimplex>,
 }
 
 /// Finds a step along `direction`, moves `x` there, and returns what happened. `energy_at_x` is
@@ -346,9 +392,10 @@ where
         halvings: 0,
         exact_rejections: 0,
         non_positive: 0,
+        worst: None,
     };
     for _ in 0..=MAX_HALVINGS {
-        let trial_energy = energy_along(x, direction, step, simplices, rest_inverse, weights);
+        let (trial_energy, worst) = energy_along(x, direction, step, simplices, rest_inverse, weights);
         let sufficient = if slope < 0.0 {
             trial_energy <= energy_at_x + ARMIJO_C1 * step * slope
         } else {
@@ -360,6 +407,7 @@ where
                 apply_step(x, direction, step);
                 outcome.step = step;
                 outcome.energy = trial_energy;
+                outcome.worst = Some(worst);
                 return outcome;
             }
             outcome.exact_rejections += 1;

@@ -8,11 +8,11 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
-use super::flip_free_line_search::{count_non_positive, flip_free_line_search, total_energy};
+pub use super::flip_free_line_search::WorstSimplex;
+use super::flip_free_line_search::{count_non_positive, energy_along, flip_free_line_search, total_energy};
 use super::global_step::GlobalSystem;
 use super::simplex::{edge_matrix, edge_matrix_of_points, Dim, Mat, SimplexDim};
 use super::slim_local_step::{slim_local_step, LocalTerms};
-use super::symmetric_dirichlet::energy;
 use super::SolverError;
 
 /// Tunables of the solver.
@@ -41,17 +41,6 @@ pub struct IterationTimings {
     /// Statistics of the accepted positions (worst simplex).
     pub statistics: f64,
     pub total: f64,
-}
-
-/// The worst simplex of the accepted positions.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct WorstSimplex {
-    /// Simplex with the smallest det J = current volume / rest volume.
-    pub min_volume_ratio_simplex: usize,
-    pub min_volume_ratio: f64,
-    /// Simplex with the largest weighted energy a_f D_SDE(J_f).
-    pub max_energy_simplex: usize,
-    pub max_energy: f64,
 }
 
 /// What one iteration did.
@@ -98,6 +87,9 @@ where
     system: GlobalSystem<D>,
     terms: LocalTerms,
     direction: Vec<[f64; D]>,
+    /// The positions last returned by `iterate`, all simplices verified positive (exactly): when
+    /// `iterate` gets them back unchanged, the input check is not repeated.
+    verified: Vec<[f64; D]>,
 }
 
 /// T⁻¹ of the rest shape given by its D + 1 vertex coordinates (Err if its volume is not > 0).
@@ -190,6 +182,7 @@ where
             system,
             terms: LocalTerms::default(),
             direction: vec![[0.0; D]; n_vertices],
+            verified: Vec::new(),
         })
     }
 
@@ -308,9 +301,11 @@ where
         let start = Instant::now();
         let mut timings = IterationTimings::default();
         self.check_positions(x)?;
-        let (bad, first) = count_non_positive(x, &self.simplices);
-        if bad > 0 {
-            return Err(SolverError::NonPositiveInput { first_simplex: first.unwrap_or(0), count: bad });
+        if self.verified.as_slice() != &x[..] {
+            let (bad, first) = count_non_positive(x, &self.simplices);
+            if bad > 0 {
+                return Err(SolverError::NonPositiveInput { first_simplex: first.unwrap_or(0), count: bad });
+            }
         }
         let energy_before = self.energy(x);
         if !energy_before.is_finite() {
@@ -348,7 +343,12 @@ where
         if non_positive > 0 {
             return Err(SolverError::PositivityViolated { count: non_positive });
         }
-        let worst = self.worst_simplex(x);
+        let worst = match outcome.worst {
+            Some(worst) => worst,
+            None => self.worst_simplex(x),
+        };
+        self.verified.clear();
+        self.verified.extend_from_slice(x);
         lap(&mut timings.statistics);
         timings.total = start.elapsed().as_secs_f64();
         Ok(IterationReport {
@@ -367,44 +367,8 @@ where
 
     /// Smallest volume ratio det J and largest weighted energy, ties to the lower index.
     pub fn worst_simplex(&self, x: &[[f64; D]]) -> WorstSimplex {
-        let simplices = &self.simplices;
-        let rest_inverse = &self.rest_inverse;
-        let weights = &self.weights;
-        let per_simplex = |f: usize| {
-            let j = edge_matrix(x, &simplices[f * (D + 1)..(f + 1) * (D + 1)]) * rest_inverse[f];
-            let ratio = <Dim<D>>::determinant(&j);
-            let e = if weights[f] == 0.0 { 0.0 } else { weights[f] * energy::<D>(&j) };
-            WorstSimplex { min_volume_ratio_simplex: f, min_volume_ratio: ratio, max_energy_simplex: f, max_energy: e }
-        };
-        let merge = |a: WorstSimplex, b: WorstSimplex| {
-            let (ratio_simplex, ratio) = if b.min_volume_ratio < a.min_volume_ratio
-                || (b.min_volume_ratio == a.min_volume_ratio && b.min_volume_ratio_simplex < a.min_volume_ratio_simplex)
-            {
-                (b.min_volume_ratio_simplex, b.min_volume_ratio)
-            } else {
-                (a.min_volume_ratio_simplex, a.min_volume_ratio)
-            };
-            let (energy_simplex, energy) = if b.max_energy > a.max_energy
-                || (b.max_energy == a.max_energy && b.max_energy_simplex < a.max_energy_simplex)
-            {
-                (b.max_energy_simplex, b.max_energy)
-            } else {
-                (a.max_energy_simplex, a.max_energy)
-            };
-            WorstSimplex {
-                min_volume_ratio_simplex: ratio_simplex,
-                min_volume_ratio: ratio,
-                max_energy_simplex: energy_simplex,
-                max_energy: energy,
-            }
-        };
-        let identity = WorstSimplex {
-            min_volume_ratio_simplex: usize::MAX,
-            min_volume_ratio: f64::INFINITY,
-            max_energy_simplex: usize::MAX,
-            max_energy: f64::NEG_INFINITY,
-        };
-        (0..self.n_simplices()).into_par_iter().map(per_simplex).reduce(|| identity, merge)
+        let no_motion = vec![[0.0; D]; x.len()];
+        energy_along(x, &no_motion, 0.0, &self.simplices, &self.rest_inverse, &self.weights).1
     }
 
     fn check_index(&self, f: usize) -> Result<(), SolverError> {
