@@ -443,3 +443,54 @@ fn thin_prism_stack_grows_in_3d() {
     assert!(top > 0.95 * target_total && top < 1.05 * target_total, "height {top}");
     assert!(reports.last().unwrap().energy_after < 1.05 * 6.0 * tets.len() as f64);
 }
+
+#[test]
+fn a_problem_without_free_vertices_is_a_no_op() {
+    let x0 = vec![[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]];
+    let rest = vec![rest_inverse_from_points(&[[0.0, 0.0], [2.0, 0.0], [0.0, 2.0]]).unwrap()];
+    let mut problem =
+        RigidMappingProblem::<2>::new(&[[0, 1, 2]], rest, vec![1.0], vec![true; 3], SolverOptions::default()).unwrap();
+    assert_eq!(problem.n_unknowns(), 0);
+    let mut x = x0.clone();
+    let report = problem.iterate(&mut x).unwrap();
+    assert_eq!(x, x0);
+    assert_eq!(report.energy_after, report.energy_before);
+}
+
+#[test]
+fn zero_weight_simplices_still_constrain_positivity() {
+    // The free vertex is pulled up through the top triangle by a weighted target, but a
+    // zero-weight triangle above it must stay positive: the vertex stops below its base.
+    let x0 = vec![[0.0, 0.0], [1.0, 0.0], [0.5, 0.2], [0.0, 0.5], [1.0, 0.5]];
+    // 0: (0, 1, 2) weighted, wants vertex 2 at height 3; 1: (2, 4, 3) zero weight, above it.
+    let triangles = vec![[0, 1, 2], [2, 4, 3]];
+    let rest = vec![
+        rest_inverse_from_points(&[[0.0, 0.0], [1.0, 0.0], [0.5, 3.0]]).unwrap(),
+        rest_inverse_from_points(&[x0[2], x0[4], x0[3]]).unwrap(),
+    ];
+    let fixed = vec![true, true, false, true, true];
+    let mut problem = RigidMappingProblem::<2>::new(&triangles, rest, vec![1.0, 0.0], fixed, SolverOptions::default()).unwrap();
+    let mut x = x0.clone();
+    let reports = run(&mut problem, &mut x, 20);
+    assert!(x[2][1] > 0.45 && x[2][1] < 0.5, "vertex 2 at {:?}", x[2]);
+    assert!(reports.iter().any(|r| r.max_step_simplex == Some(1)));
+}
+
+#[test]
+fn three_dimensional_runs_are_bit_identical_too() {
+    let run_once = || {
+        let x0 = vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.2, 0.3, 0.05], [1.0, 1.0, 0.1]];
+        let tets = vec![[0, 1, 2, 3], [1, 4, 2, 3]];
+        let rest = vec![
+            rest_inverse_from_points(&[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.3, 0.3, 1.0]]).unwrap(),
+            rest_inverse_from_points(&[[1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [0.0, 1.0, 0.0], [0.3, 0.3, 1.0]]).unwrap(),
+        ];
+        let fixed = vec![true, true, true, false, false];
+        let mut problem = RigidMappingProblem::<3>::new(&tets, rest, vec![1.0, 2.0], fixed, SolverOptions::default()).unwrap();
+        let mut x = x0.clone();
+        run(&mut problem, &mut x, 10);
+        x
+    };
+    let (a, b) = (run_once(), run_once());
+    assert!(a.iter().flatten().zip(b.iter().flatten()).all(|(p, q)| p.to_bits() == q.to_bits()));
+}
