@@ -14,7 +14,7 @@ use super::parallel::{deterministic_fold, deterministic_sum};
 use super::simplex::{edge_matrix, edge_matrix_of_points, Dim, Mat, SimplexDim};
 use super::symmetric_dirichlet::{energy, gradient};
 
-/// Start of the search as a fraction of t_max.
+/// Default start of the search as a fraction of t_max (Smith & Schaefer 2015).
 pub const FRACTION_OF_MAX_STEP: f64 = 0.8;
 /// Armijo sufficient-decrease constant.
 pub const ARMIJO_C1: f64 = 1e-4;
@@ -366,7 +366,7 @@ pub struct LineSearchOutcome {
 }
 
 /// Finds a step along `direction`, moves `x` there, and returns what happened. `energy_at_x` is
-/// the total energy at `x`.
+/// the total energy at `x`; the search starts at min(1, `max_step_fraction`·t_max).
 pub fn flip_free_line_search<const D: usize>(
     x: &mut [[f64; D]],
     direction: &[[f64; D]],
@@ -374,6 +374,7 @@ pub fn flip_free_line_search<const D: usize>(
     rest_inverse: &[Mat<D>],
     weights: &[f64],
     energy_at_x: f64,
+    max_step_fraction: f64,
 ) -> LineSearchOutcome
 where
     Dim<D>: SimplexDim<D>,
@@ -382,7 +383,7 @@ where
         || blocking_simplex(x, direction, simplices),
         || directional_derivative(x, direction, simplices, rest_inverse, weights),
     );
-    let mut step = if max_step.is_finite() { (FRACTION_OF_MAX_STEP * max_step).min(1.0) } else { 1.0 };
+    let mut step = if max_step.is_finite() { (max_step_fraction * max_step).min(1.0) } else { 1.0 };
     let mut outcome = LineSearchOutcome {
         step: 0.0,
         max_step,

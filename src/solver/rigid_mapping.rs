@@ -9,7 +9,7 @@ use std::time::Instant;
 use rayon::prelude::*;
 
 pub use super::flip_free_line_search::WorstSimplex;
-use super::flip_free_line_search::{count_non_positive, energy_along, flip_free_line_search, total_energy};
+use super::flip_free_line_search::{count_non_positive, FRACTION_OF_MAX_STEP, energy_along, flip_free_line_search, total_energy};
 use super::global_step::GlobalSystem;
 use super::simplex::{edge_matrix, edge_matrix_of_points, Dim, Mat, SimplexDim};
 use super::slim_local_step::{slim_local_step, LocalTerms};
@@ -20,11 +20,13 @@ use super::SolverError;
 pub struct SolverOptions {
     /// Relative diagonal damping ε of the global step (see `global_step`): μ_k = ε (A_kk + δ).
     pub damping: f64,
+    /// The line search starts at min(1, max_step_fraction · t_max), in (0, 1).
+    pub max_step_fraction: f64,
 }
 
 impl Default for SolverOptions {
     fn default() -> Self {
-        Self { damping: 1e-8 }
+        Self { damping: 1e-8, max_step_fraction: FRACTION_OF_MAX_STEP }
     }
 }
 
@@ -140,6 +142,9 @@ where
         }
         if !(options.damping >= 0.0) || !options.damping.is_finite() {
             return Err(SolverError::InvalidInput("damping must be finite and ≥ 0".into()));
+        }
+        if !(options.max_step_fraction > 0.0 && options.max_step_fraction < 1.0) {
+            return Err(SolverError::InvalidInput("max_step_fraction must be in (0, 1)".into()));
         }
         let mut flat = Vec::with_capacity(n * (D + 1));
         for (f, simplex) in simplices.iter().enumerate() {
@@ -334,6 +339,7 @@ where
             &self.rest_inverse,
             &self.weights,
             energy_before,
+            self.options.max_step_fraction,
         );
         lap(&mut timings.line_search);
 
