@@ -494,3 +494,127 @@ fn three_dimensional_runs_are_bit_identical_too() {
     let (a, b) = (run_once(), run_once());
     assert!(a.iter().flatten().zip(b.iter().flatten()).all(|(p, q)| p.to_bits() == q.to_bits()));
 }
+
+// ---------------------------------------------------------------- the global step is the proxy's minimiser
+
+/// Q(d) = Σ a ‖W (J(x + d) − R)‖²_F with R, W² frozen at x: the SLIM proxy, computed directly.
+fn proxy_energy<const D: usize>(
+    x: &[[f64; D]],
+    d: &[[f64; D]],
+    simplices: &[Vec<usize>],
+    rest: &[Mat<D>],
+    weights: &[f64],
+) -> f64
+where
+    Dim<D>: SimplexDim<D>,
+{
+    use blmesh::solver::simplex::edge_matrix;
+    let moved: Vec<[f64; D]> = x.iter().zip(d).map(|(p, q)| std::array::from_fn(|r| p[r] + q[r])).collect();
+    let mut q = 0.0;
+    for (f, s) in simplices.iter().enumerate() {
+        let proxy = slim_proxy::<D>(&(edge_matrix(x, s) * rest[f])).unwrap();
+        let diff = edge_matrix(&moved, s) * rest[f] - proxy.rotation;
+        // ‖W A‖² = tr(Aᵀ W² A).
+        q += weights[f] * (diff.transpose() * proxy.weight_squared * diff).trace();
+    }
+    q
+}
+
+/// The assembled, factorised and solved system (no damping) gives the exact minimiser of the
+/// proxy over the free coordinates: its gradient there vanishes, checked by central differences
+/// (exact for a quadratic up to rounding) against the gradient at d = 0.
+fn check_global_step<const D: usize>(x: Vec<[f64; D]>, simplices: Vec<Vec<usize>>, rest: Vec<Mat<D>>, weights: Vec<f64>, fixed: Vec<bool>)
+where
+    Dim<D>: SimplexDim<D>,
+{
+    use blmesh::solver::global_step::GlobalSystem;
+    use blmesh::solver::slim_local_step::{slim_local_step, LocalTerms};
+    let flat: Vec<usize> = simplices.iter().flatten().copied().collect();
+    let mut terms = LocalTerms::default();
+    slim_local_step(&x, &flat, &rest, &weights, &mut terms).unwrap();
+    let mut system = GlobalSystem::<D>::new(&flat, &fixed).unwrap();
+    system.assemble(&terms, 0.0);
+    system.factorize().unwrap();
+    let mut d = vec![[0.0; D]; x.len()];
+    system.solve(&mut d).unwrap();
+    for (v, &is_fixed) in fixed.iter().enumerate() {
+        if is_fixed {
+            assert_eq!(d[v], [0.0; D]);
+        }
+    }
+    let gradient = |base: &[[f64; D]], v: usize, r: usize| {
+        let h = 1e-4;
+        let (mut plus, mut minus) = (base.to_vec(), base.to_vec());
+        plus[v][r] += h;
+        minus[v][r] -= h;
+        (proxy_energy(&x, &plus, &simplices, &rest, &weights) - proxy_energy(&x, &minus, &simplices, &rest, &weights)) / (2.0 * h)
+    };
+    let zero = vec![[0.0; D]; x.len()];
+    let (mut at_zero, mut at_solution) = (0.0f64, 0.0f64);
+    for v in (0..x.len()).filter(|&v| !fixed[v]) {
+        for r in 0..D {
+            at_zero = at_zero.max(gradient(&zero, v, r).abs());
+            at_solution = at_solution.max(gradient(&d, v, r).abs());
+        }
+    }
+    assert!(at_zero > 1e-3, "the test needs a non-trivial step (gradient {at_zero})");
+    assert!(at_solution < 1e-7 * at_zero, "gradient at the solution {at_solution} vs at 0 {at_zero}");
+    // And the step decreases the proxy.
+    assert!(proxy_energy(&x, &d, &simplices, &rest, &weights) < proxy_energy(&x, &zero, &simplices, &rest, &weights));
+}
+
+#[test]
+fn global_step_minimises_the_proxy_in_2d() {
+    // A 3 × 2 patch of perturbed quads (corner triangles), the bottom row fixed, assorted targets.
+    let (nx, ny) = (3, 2);
+    let id = |i: usize, j: usize| j * (nx + 1) + i;
+    let mut x = Vec::new();
+    for j in 0..=ny {
+        for i in 0..=nx {
+            let wobble = 0.03 * ((3 * i + 5 * j) as f64).sin();
+            x.push([i as f64 + wobble, 0.2 * j as f64 - wobble]);
+        }
+    }
+    let mut simplices = Vec::new();
+    let mut rest = Vec::new();
+    let mut weights = Vec::new();
+    for j in 0..ny {
+        for i in 0..nx {
+            let q = [id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)];
+            let h = 0.5 + 0.3 * i as f64;
+            let corners = [[0.0, 0.0], [1.0, 0.0], [1.1, h], [-0.1, h]];
+            for s in [[0, 1, 2], [0, 2, 3], [0, 1, 3], [1, 2, 3]] {
+                simplices.push(s.iter().map(|&l| q[l]).collect());
+                rest.push(rest_inverse_from_points(&s.map(|l| corners[l])).unwrap());
+                weights.push(1.0 + 0.25 * (simplices.len() % 3) as f64);
+            }
+        }
+    }
+    let fixed = (0..x.len()).map(|v| v <= nx).collect();
+    check_global_step::<2>(x, simplices, rest, weights, fixed);
+}
+
+#[test]
+fn global_step_minimises_the_proxy_in_3d() {
+    // Two prisms (18 tets each) on a square split in two triangles, bottom fixed, tall targets.
+    let base = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]];
+    let mut x: Vec<[f64; 3]> = base.iter().map(|p| [p[0], p[1], 0.0]).collect();
+    x.extend(base.iter().enumerate().map(|(k, p)| [p[0] + 0.02 * k as f64, p[1], 0.1 + 0.01 * k as f64]));
+    let mut simplices = Vec::new();
+    let mut rest = Vec::new();
+    for tri in [[0, 1, 2], [0, 2, 3]] {
+        let prism = [tri[0], tri[1], tri[2], tri[0] + 4, tri[1] + 4, tri[2] + 4];
+        let target: Vec<[f64; 3]> = tri
+            .iter()
+            .map(|&v| [base[v][0], base[v][1], 0.0])
+            .chain(tri.iter().map(|&v| [base[v][0], base[v][1], 0.8]))
+            .collect();
+        for t in prism_tets() {
+            simplices.push(t.iter().map(|&l| prism[l]).collect::<Vec<_>>());
+            rest.push(rest_inverse_from_points(&t.map(|l| target[l])).unwrap());
+        }
+    }
+    let weights = (0..simplices.len()).map(|f| 1.0 + (f % 4) as f64 * 0.5).collect();
+    let fixed = (0..8).map(|v| v < 4).collect();
+    check_global_step::<3>(x, simplices, rest, weights, fixed);
+}
