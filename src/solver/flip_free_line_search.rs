@@ -10,11 +10,11 @@
 
 use rayon::prelude::*;
 
-use super::parallel::deterministic_sum;
-use super::simplex::{edge_matrix, Dim, Mat, SimplexDim};
+use super::parallel::{deterministic_fold, deterministic_sum};
+use super::simplex::{edge_matrix, edge_matrix_of_points, Dim, Mat, SimplexDim};
 use super::symmetric_dirichlet::{energy, gradient};
 
-/// Start of the search as a fraction of t_max.
+/// Default start of the search as a fraction of t_max (Smith & Schaefer 2015).
 pub const FRACTION_OF_MAX_STEP: f64 = 0.8;
 /// Armijo sufficient-decrease constant.
 pub const ARMIJO_C1: f64 = 1e-4;
@@ -135,14 +135,31 @@ pub fn max_feasible_step<const D: usize>(
 where
     Dim<D>: SimplexDim<D>,
 {
-    simplices
+    blocking_simplex(x, direction, simplices).0
+}
+
+/// t_max and the simplex that sets it (the lowest index among ties; None when t_max = +∞).
+pub fn blocking_simplex<const D: usize>(
+    x: &[[f64; D]],
+    direction: &[[f64; D]],
+    simplices: &[usize],
+) -> (f64, Option<usize>)
+where
+    Dim<D>: SimplexDim<D>,
+{
+    let (t, f) = simplices
         .par_chunks(D + 1)
-        .map(|vertices| {
+        .enumerate()
+        .map(|(f, vertices)| {
             let edges = edge_matrix(x, vertices);
             let delta = edge_matrix(direction, vertices);
-            smallest_positive_root(<Dim<D>>::determinant_polynomial(&edges, &delta))
+            (smallest_positive_root(<Dim<D>>::determinant_polynomial(&edges, &delta)), f)
         })
-        .reduce(|| f64::INFINITY, f64::min)
+        .reduce(
+            || (f64::INFINITY, usize::MAX),
+            |a, b| if b.0 < a.0 || (b.0 == a.0 && b.1 < a.1) { b } else { a },
+        );
+    (t, t.is_finite().then_some(f))
 }
 
 /// Number of simplices whose exact orientation is not strictly positive, and the first of them.
@@ -212,6 +229,118 @@ where
     })
 }
 
+/// The positions of simplex `vertices` at x + t·d, exactly as [`apply_step`] writes them.
+#[inline]
+fn stepped_points<const D: usize>(
+    x: &[[f64; D]],
+    direction: &[[f64; D]],
+    step: f64,
+    vertices: &[usize],
+) -> [[f64; D]; 4] {
+    let mut points = [[0.0f64; D]; 4];
+    for (p, &v) in points.iter_mut().zip(vertices) {
+        for r in 0..D {
+            p[r] = x[v][r] + step * direction[v][r];
+        }
+    }
+    points
+}
+
+/// x ← x + t·d (the same floating-point operations as [`stepped_points`]).
+fn apply_step<const D: usize>(x: &mut [[f64; D]], direction: &[[f64; D]], step: f64) {
+    x.par_iter_mut().zip(direction.par_iter()).for_each(|(p, d)| {
+        for r in 0..D {
+            p[r] += step * d[r];
+        }
+    });
+}
+
+/// The worst simplex of a set of positions.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WorstSimplex {
+    /// Simplex with the smallest det J = current volume / rest volume.
+    pub min_volume_ratio_simplex: usize,
+    pub min_volume_ratio: f64,
+    /// Simplex with the largest weighted energy a_f D_SDE(J_f).
+    pub max_energy_simplex: usize,
+    pub max_energy: f64,
+}
+
+impl WorstSimplex {
+    pub const NONE: WorstSimplex = WorstSimplex {
+        min_volume_ratio_simplex: usize::MAX,
+        min_volume_ratio: f64::INFINITY,
+        max_energy_simplex: usize::MAX,
+        max_energy: f64::NEG_INFINITY,
+    };
+
+    /// Includes simplex `f` with volume ratio `ratio` and weighted energy `energy`; ties go to
+    /// the lower index, so the result does not depend on the order of inclusion.
+    #[inline]
+    pub fn include(mut self, f: usize, ratio: f64, energy: f64) -> Self {
+        if ratio < self.min_volume_ratio || (ratio == self.min_volume_ratio && f < self.min_volume_ratio_simplex) {
+            self.min_volume_ratio = ratio;
+            self.min_volume_ratio_simplex = f;
+        }
+        if energy > self.max_energy || (energy == self.max_energy && f < self.max_energy_simplex) {
+            self.max_energy = energy;
+            self.max_energy_simplex = f;
+        }
+        self
+    }
+
+    pub fn merge(self, other: WorstSimplex) -> Self {
+        self.include(other.min_volume_ratio_simplex, other.min_volume_ratio, f64::NEG_INFINITY)
+            .include(other.max_energy_simplex, f64::INFINITY, other.max_energy)
+    }
+}
+
+/// Total energy at x + t·d (+∞ if a weighted simplex is non-positive) and the worst simplex
+/// there, in one deterministic pass.
+pub fn energy_along<const D: usize>(
+    x: &[[f64; D]],
+    direction: &[[f64; D]],
+    step: f64,
+    simplices: &[usize],
+    rest_inverse: &[Mat<D>],
+    weights: &[f64],
+) -> (f64, WorstSimplex)
+where
+    Dim<D>: SimplexDim<D>,
+{
+    deterministic_fold(
+        weights.len(),
+        || (0.0, WorstSimplex::NONE),
+        |(sum, worst), f| {
+            let points = stepped_points(x, direction, step, &simplices[f * (D + 1)..(f + 1) * (D + 1)]);
+            let j = edge_matrix_of_points(&points[..D + 1]) * rest_inverse[f];
+            let a = weights[f];
+            let e = if a == 0.0 { 0.0 } else { a * energy::<D>(&j) };
+            (sum + e, worst.include(f, <Dim<D>>::determinant(&j), e))
+        },
+        |(s1, w1), (s2, w2)| (s1 + s2, w1.merge(w2)),
+    )
+}
+
+/// Exact count of non-positive simplices at x + t·d.
+fn count_non_positive_along<const D: usize>(
+    x: &[[f64; D]],
+    direction: &[[f64; D]],
+    step: f64,
+    simplices: &[usize],
+) -> usize
+where
+    Dim<D>: SimplexDim<D>,
+{
+    simplices
+        .par_chunks(D + 1)
+        .filter(|vertices| {
+            let points = stepped_points(x, direction, step, vertices);
+            !(<Dim<D>>::exact_orientation(&points[..D + 1]) > 0.0)
+        })
+        .count()
+}
+
 /// What the line search did.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LineSearchOutcome {
@@ -219,6 +348,8 @@ pub struct LineSearchOutcome {
     pub step: f64,
     /// Smallest positive root over all simplices (+∞ when the direction inverts nothing).
     pub max_step: f64,
+    /// The simplex whose root is t_max.
+    pub max_step_simplex: Option<usize>,
     /// Total energy at the accepted positions.
     pub energy: f64,
     /// Directional derivative at t = 0.
@@ -227,57 +358,57 @@ pub struct LineSearchOutcome {
     pub halvings: usize,
     /// Candidates rejected by the exact orientation check although their energy was finite.
     pub exact_rejections: usize,
+    /// Non-positive simplices (exact) at the accepted positions: 0 by construction, counted by
+    /// the check that accepted them (the positions are bit-identical to the ones checked).
+    pub non_positive: usize,
+    /// The worst simplex at the accepted positions (None when no step was accepted).
+    pub worst: Option<WorstSimplex>,
 }
 
 /// Finds a step along `direction`, moves `x` there, and returns what happened. `energy_at_x` is
-/// the total energy at `x`; `trial` is scratch of the same length as `x`.
-#[allow(clippy::too_many_arguments)]
+/// the total energy at `x`; the search starts at min(1, `max_step_fraction`·t_max).
 pub fn flip_free_line_search<const D: usize>(
     x: &mut [[f64; D]],
     direction: &[[f64; D]],
-    trial: &mut Vec<[f64; D]>,
     simplices: &[usize],
     rest_inverse: &[Mat<D>],
     weights: &[f64],
     energy_at_x: f64,
+    max_step_fraction: f64,
 ) -> LineSearchOutcome
 where
     Dim<D>: SimplexDim<D>,
 {
-    let (max_step, slope) = rayon::join(
-        || max_feasible_step(x, direction, simplices),
+    let ((max_step, max_step_simplex), slope) = rayon::join(
+        || blocking_simplex(x, direction, simplices),
         || directional_derivative(x, direction, simplices, rest_inverse, weights),
     );
-    let mut step = if max_step.is_finite() { (FRACTION_OF_MAX_STEP * max_step).min(1.0) } else { 1.0 };
-    trial.resize(x.len(), [0.0; D]);
+    let mut step = if max_step.is_finite() { (max_step_fraction * max_step).min(1.0) } else { 1.0 };
     let mut outcome = LineSearchOutcome {
         step: 0.0,
         max_step,
+        max_step_simplex,
         energy: energy_at_x,
         slope,
         halvings: 0,
         exact_rejections: 0,
+        non_positive: 0,
+        worst: None,
     };
     for _ in 0..=MAX_HALVINGS {
-        trial.par_iter_mut().zip(x.par_iter()).zip(direction.par_iter()).for_each(
-            |((t, p), d)| {
-                for r in 0..D {
-                    t[r] = p[r] + step * d[r];
-                }
-            },
-        );
-        let trial_energy = total_energy(trial, simplices, rest_inverse, weights);
+        let (trial_energy, worst) = energy_along(x, direction, step, simplices, rest_inverse, weights);
         let sufficient = if slope < 0.0 {
             trial_energy <= energy_at_x + ARMIJO_C1 * step * slope
         } else {
             trial_energy <= energy_at_x
         };
         if trial_energy.is_finite() && sufficient {
-            let (bad, _) = count_non_positive(trial, simplices);
+            let bad = count_non_positive_along(x, direction, step, simplices);
             if bad == 0 {
-                x.copy_from_slice(trial);
+                apply_step(x, direction, step);
                 outcome.step = step;
                 outcome.energy = trial_energy;
+                outcome.worst = Some(worst);
                 return outcome;
             }
             outcome.exact_rejections += 1;
