@@ -3,6 +3,9 @@
 //! `bl-initial FRONT [-o initial.vtu] --first-height H --growth R [--layers N] [--retention B]
 //! [--initial-height H_ALL]`, or `--yplus Y --reynolds RE --chord C` instead of `--first-height`.
 
+// `!(x > 0.0)` is meant: it also rejects NaN.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 mod common;
 
 use blmesh::formats::parameter;
@@ -56,7 +59,7 @@ fn stage(args: &Args) -> Result<(), StageError> {
     let mut mesh = input.mesh;
     let first_flag = match (args.yplus, args.reynolds, args.chord) {
         (Some(y), Some(re), Some(c)) => {
-            let h = first_height_from_yplus(y, re, c).map_err(|e| StageError::usage(e))?;
+            let h = first_height_from_yplus(y, re, c).map_err(StageError::usage)?;
             log.info(format!("first height {h:.6e} for y+ {y} at Re {re:e}, chord {c} (Schlichting flat-plate c_f)"));
             Some(h)
         }

@@ -2,6 +2,9 @@
 //!
 //! `bl-normals WALLS [-o front.vtu] [--farfield K] [--max-segment L] [--fan-angle DEG] [--fan-step DEG]`
 
+// `!(x > 0.0)` is meant: it also rejects NaN.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 mod common;
 
 use blmesh::formats;

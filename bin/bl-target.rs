@@ -3,6 +3,9 @@
 //! `bl-target INITIAL [-o target.vtu] [--width-rule offset|eq1] [--smoothing-passes P]
 //! [--min-width F] [--first-height H] [--growth R] [--retention B]`
 
+// `!(x > 0.0)` is meant: it also rejects NaN.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 mod common;
 
 use blmesh::formats::parameter;

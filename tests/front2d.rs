@@ -743,29 +743,30 @@ fn the_three_stages_work_in_a_pipe() {
         ("IMR.wrl", vec!["--first-height", "0.01", "--growth", "1.15", "--layers", "29"]),
     ] {
         let out = dir.path().join(format!("{file}.vtu"));
-        let normals = Command::new(env!("CARGO_BIN_EXE_bl-normals"))
+        let mut normals = Command::new(env!("CARGO_BIN_EXE_bl-normals"))
             .arg(format!("{DATA}{file}"))
             .stdout(Stdio::piped())
             .stderr(Stdio::piped())
             .spawn()
             .unwrap();
-        let initial = Command::new(env!("CARGO_BIN_EXE_bl-initial"))
+        let mut initial = Command::new(env!("CARGO_BIN_EXE_bl-initial"))
             .args(&flags)
-            .stdin(normals.stdout.unwrap())
+            .stdin(normals.stdout.take().unwrap())
             .stdout(Stdio::piped())
             .stderr(Stdio::piped())
             .spawn()
             .unwrap();
         let target = Command::new(env!("CARGO_BIN_EXE_bl-target"))
-            .stdin(initial.stdout.unwrap())
+            .stdin(initial.stdout.take().unwrap())
             .stdout(std::fs::File::create(&out).unwrap())
             .stderr(Stdio::piped())
             .output()
             .unwrap();
         let mut initial_log = String::new();
-        std::io::Read::read_to_string(&mut initial.stderr.unwrap(), &mut initial_log).unwrap();
+        std::io::Read::read_to_string(&mut initial.stderr.take().unwrap(), &mut initial_log).unwrap();
         let mut normals_log = String::new();
-        std::io::Read::read_to_string(&mut normals.stderr.unwrap(), &mut normals_log).unwrap();
+        std::io::Read::read_to_string(&mut normals.stderr.take().unwrap(), &mut normals_log).unwrap();
+        assert!(normals.wait().unwrap().success() && initial.wait().unwrap().success(), "{file}: {normals_log}{initial_log}");
         assert!(target.status.success(), "{file}: {normals_log}{initial_log}{}", String::from_utf8_lossy(&target.stderr));
         assert!(initial_log.contains("initial height"), "{initial_log}");
         let halvings_logged = initial_log.lines().filter(|l| l.contains("rejected")).count();

@@ -82,23 +82,17 @@ impl std::fmt::Display for LayerDefect {
     }
 }
 
-/// f32 box that contains the f64 box (rounded outwards).
+/// f32 box that contains the f64 box: rounding to f32 moves a value by at most half an f32 ulp,
+/// so widening by one relative epsilon (plus the smallest normal, for values near 0) covers it.
 fn aabb_of(points: impl Iterator<Item = P2>) -> Aabb {
+    let pad = |f: f32| f.abs() * f32::EPSILON + f32::MIN_POSITIVE;
     let down = |x: f64| {
         let f = x as f32;
-        if f as f64 > x {
-            f.next_down()
-        } else {
-            f
-        }
+        f - pad(f)
     };
     let up = |x: f64| {
         let f = x as f32;
-        if (f as f64) < x {
-            f.next_up()
-        } else {
-            f
-        }
+        f + pad(f)
     };
     let mut lo = [f64::INFINITY; 2];
     let mut hi = [f64::NEG_INFINITY; 2];
@@ -202,17 +196,19 @@ fn find_crossing(points: &[P2], site: &[usize], edges: &[Edge]) -> Option<(usize
 /// vertex as the original it was copied from.
 fn sites(front: &Front, point_count: usize) -> Vec<usize> {
     let columns = front.column_count();
-    let mut site: Vec<usize> = (0..point_count).collect();
-    for c in 0..columns {
-        let mut original = c;
-        let mut steps = 0;
-        while front.virtual_copy[original] && steps < columns {
-            original = front.prev(original);
-            steps += 1;
-        }
-        site[c] = original;
-    }
-    site
+    (0..point_count)
+        .map(|p| {
+            if p >= columns {
+                return p;
+            }
+            let (mut original, mut steps) = (p, 0);
+            while front.virtual_copy[original] && steps < columns {
+                original = front.prev(original);
+                steps += 1;
+            }
+            original
+        })
+        .collect()
 }
 
 /// The walls and carried boundaries alone: no two lines may meet except at a shared vertex.

@@ -3,6 +3,9 @@
 //! method (Ye et al., §3 "Initial mesh and target mesh generation"), with the decisions of
 //! DESIGN.md. Every stage maps a [`crate::formats::Mesh`] to a `Mesh` (SPEC.md).
 
+// `!(x > 0.0)` is meant: it also rejects NaN.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 pub mod boundary_loops;
 pub mod farfield_frame;
 pub mod front_intersection;
