@@ -6,6 +6,7 @@ pub mod error;
 pub mod format;
 pub mod mesh;
 pub mod orient;
+pub mod triangle_io;
 
 mod crossings;
 mod dat;
@@ -14,6 +15,7 @@ mod loops;
 mod msh;
 mod obj;
 mod poly;
+mod solver_mesh;
 mod stl;
 mod su2;
 mod surface;
