@@ -838,3 +838,50 @@ fn fan_counts_and_normals() {
         assert!((a - 2.5 / 4.0).abs() < 1e-12);
     }
 }
+
+/// Random star-shaped bodies (sharp spikes, deep notches, random spacing), alone or two side by
+/// side, some with narrow gaps: every normal into the fluid, every initial mesh valid by the
+/// brute-force checks.
+#[test]
+fn random_bodies_get_valid_initial_meshes() {
+    let mut seed = 0x2545_f491_4f6c_dd1du64;
+    let mut random = move || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let mut body = |centre: P2, size: f64| -> Vec<P2> {
+        let n = 8 + (random() * 60.0) as usize;
+        let mut angles: Vec<f64> = (0..n).map(|_| random() * std::f64::consts::TAU).collect();
+        angles.sort_by(|a, b| b.total_cmp(a)); // decreasing: clockwise
+        angles.dedup_by(|a, b| (*a - *b).abs() < 1e-3);
+        angles.iter().map(|&a| {
+            let r = size * (0.2 + 0.8 * random());
+            [centre[0] + r * a.cos(), centre[1] + r * a.sin()]
+        }).collect()
+    };
+    let mut halvings = vec![];
+    for case in 0..40 {
+        let mut loops = vec![(body([0.0, 0.0], 1.0), false)];
+        match case % 3 {
+            1 => loops.push((body([2.3, 0.4], 1.0), false)),
+            // discs of radius 1 two hundredths apart: the bodies' gap is as narrow as 0.02
+            2 => loops.push((body([2.02, 0.0], 1.0), false)),
+            _ => {}
+        }
+        if loops.iter().any(|(l, _)| l.len() < 3) {
+            continue;
+        }
+        let walls = line_mesh(&loops);
+        let (front, _) = compute_front(&walls, &NormalsOptions::default()).unwrap_or_else(|e| panic!("case {case}: {e}"));
+        check_normals(&walls, &front);
+        let mut options = InitialOptions::new(0.002, 1.2);
+        options.layers = Some(12);
+        let (initial, report) = build_initial_mesh(&front, &options).unwrap_or_else(|e| panic!("case {case}: {e}"));
+        check_initial(&walls, &initial);
+        halvings.push(report.halvings.len());
+    }
+    eprintln!("random bodies: halvings per case {halvings:?}");
+    assert!(halvings.len() >= 30);
+}
