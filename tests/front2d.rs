@@ -732,7 +732,8 @@ fn check_layout(mesh: &Mesh) {
 }
 
 /// `bl-normals CASE | bl-initial … | bl-target > t.vtu` through real pipes; the result is read
-/// back with the format reader and, when `BLMESH_PYTHON` names a Python with pyvista, by pyvista.
+/// back with the format reader and, when `BLMESH_PYTHON` names a Python with pyvista, each stage's
+/// file is validated by tests/check.py.
 #[test]
 fn the_three_stages_work_in_a_pipe() {
     use std::process::{Command, Stdio};
@@ -776,22 +777,26 @@ fn the_three_stages_work_in_a_pipe() {
         assert_eq!(mesh.parameters[parameter::LAYERS], flags[5].parse::<f64>().unwrap());
         check_layout(&mesh);
         if let Ok(python) = std::env::var("BLMESH_PYTHON") {
-            let script = r#"
-import sys, numpy as np, pyvista as pv
-m = pv.read(sys.argv[1])
-for name in ["region", "layer", "source", "marker", "target_width", "target_height"]:
-    assert name in m.cell_data, name
-for name in ["normal", "wall_vertex", "column", "level"]:
-    assert name in m.point_data, name
-assert m.cell_data["target_width"].shape == (m.n_cells, 2)
-layer = np.isin(m.cell_data["region"], [1, 2])
-quads = np.where(layer & (m.celltypes == 9))[0]
-area = m.extract_cells(quads).compute_cell_sizes()["Area"]
-assert (area > 0).all(), "non-positive quad area"
-print(m.n_cells, len(quads))
-"#;
-            let check = Command::new(python).arg("-c").arg(script).arg(&out).output().unwrap();
-            assert!(check.status.success(), "pyvista: {}", String::from_utf8_lossy(&check.stderr));
+            // Each stage's file, validated by the independent checker (tests/check.py).
+            let normals_file = dir.path().join(format!("{file}.normals.vtu"));
+            let initial_file = dir.path().join(format!("{file}.initial.vtu"));
+            let ok = |c: &mut Command| assert!(c.status().unwrap().success());
+            ok(Command::new(env!("CARGO_BIN_EXE_bl-normals")).arg(format!("{DATA}{file}")).arg("-q").arg("-o").arg(&normals_file));
+            ok(Command::new(env!("CARGO_BIN_EXE_bl-initial")).arg(&normals_file).args(&flags).arg("-q").arg("-o").arg(&initial_file));
+            for (stage, path) in [("normals", &normals_file), ("initial", &initial_file), ("target", &out)] {
+                let check = Command::new(&python)
+                    .arg(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/check.py"))
+                    .arg(path)
+                    .args(["--stage", stage])
+                    .output()
+                    .unwrap();
+                assert!(
+                    check.status.success(),
+                    "check.py {file} --stage {stage}: {}{}",
+                    String::from_utf8_lossy(&check.stdout),
+                    String::from_utf8_lossy(&check.stderr)
+                );
+            }
         }
     }
 }
