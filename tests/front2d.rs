@@ -732,7 +732,8 @@ fn check_layout(mesh: &Mesh) {
 }
 
 /// `bl-normals CASE | bl-initial … | bl-target > t.vtu` through real pipes; the result is read
-/// back with the format reader and, when `BLMESH_PYTHON` names a Python with pyvista, by pyvista.
+/// back with the format reader and, when `BLMESH_PYTHON` names a Python with pyvista, each stage's
+/// file is validated by tests/check.py.
 #[test]
 fn the_three_stages_work_in_a_pipe() {
     use std::process::{Command, Stdio};
@@ -743,29 +744,30 @@ fn the_three_stages_work_in_a_pipe() {
         ("IMR.wrl", vec!["--first-height", "0.01", "--growth", "1.15", "--layers", "29"]),
     ] {
         let out = dir.path().join(format!("{file}.vtu"));
-        let normals = Command::new(env!("CARGO_BIN_EXE_bl-normals"))
+        let mut normals = Command::new(env!("CARGO_BIN_EXE_bl-normals"))
             .arg(format!("{DATA}{file}"))
             .stdout(Stdio::piped())
             .stderr(Stdio::piped())
             .spawn()
             .unwrap();
-        let initial = Command::new(env!("CARGO_BIN_EXE_bl-initial"))
+        let mut initial = Command::new(env!("CARGO_BIN_EXE_bl-initial"))
             .args(&flags)
-            .stdin(normals.stdout.unwrap())
+            .stdin(normals.stdout.take().unwrap())
             .stdout(Stdio::piped())
             .stderr(Stdio::piped())
             .spawn()
             .unwrap();
         let target = Command::new(env!("CARGO_BIN_EXE_bl-target"))
-            .stdin(initial.stdout.unwrap())
+            .stdin(initial.stdout.take().unwrap())
             .stdout(std::fs::File::create(&out).unwrap())
             .stderr(Stdio::piped())
             .output()
             .unwrap();
         let mut initial_log = String::new();
-        std::io::Read::read_to_string(&mut initial.stderr.unwrap(), &mut initial_log).unwrap();
+        std::io::Read::read_to_string(&mut initial.stderr.take().unwrap(), &mut initial_log).unwrap();
         let mut normals_log = String::new();
-        std::io::Read::read_to_string(&mut normals.stderr.unwrap(), &mut normals_log).unwrap();
+        std::io::Read::read_to_string(&mut normals.stderr.take().unwrap(), &mut normals_log).unwrap();
+        assert!(normals.wait().unwrap().success() && initial.wait().unwrap().success(), "{file}: {normals_log}{initial_log}");
         assert!(target.status.success(), "{file}: {normals_log}{initial_log}{}", String::from_utf8_lossy(&target.stderr));
         assert!(initial_log.contains("initial height"), "{initial_log}");
         let halvings_logged = initial_log.lines().filter(|l| l.contains("rejected")).count();
@@ -775,22 +777,26 @@ fn the_three_stages_work_in_a_pipe() {
         assert_eq!(mesh.parameters[parameter::LAYERS], flags[5].parse::<f64>().unwrap());
         check_layout(&mesh);
         if let Ok(python) = std::env::var("BLMESH_PYTHON") {
-            let script = r#"
-import sys, numpy as np, pyvista as pv
-m = pv.read(sys.argv[1])
-for name in ["region", "layer", "source", "marker", "target_width", "target_height"]:
-    assert name in m.cell_data, name
-for name in ["normal", "wall_vertex", "column", "level"]:
-    assert name in m.point_data, name
-assert m.cell_data["target_width"].shape == (m.n_cells, 2)
-layer = np.isin(m.cell_data["region"], [1, 2])
-quads = np.where(layer & (m.celltypes == 9))[0]
-area = m.extract_cells(quads).compute_cell_sizes()["Area"]
-assert (area > 0).all(), "non-positive quad area"
-print(m.n_cells, len(quads))
-"#;
-            let check = Command::new(python).arg("-c").arg(script).arg(&out).output().unwrap();
-            assert!(check.status.success(), "pyvista: {}", String::from_utf8_lossy(&check.stderr));
+            // Each stage's file, validated by the independent checker (tests/check.py).
+            let normals_file = dir.path().join(format!("{file}.normals.vtu"));
+            let initial_file = dir.path().join(format!("{file}.initial.vtu"));
+            let ok = |c: &mut Command| assert!(c.status().unwrap().success());
+            ok(Command::new(env!("CARGO_BIN_EXE_bl-normals")).arg(format!("{DATA}{file}")).arg("-q").arg("-o").arg(&normals_file));
+            ok(Command::new(env!("CARGO_BIN_EXE_bl-initial")).arg(&normals_file).args(&flags).arg("-q").arg("-o").arg(&initial_file));
+            for (stage, path) in [("normals", &normals_file), ("initial", &initial_file), ("target", &out)] {
+                let check = Command::new(&python)
+                    .arg(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/check.py"))
+                    .arg(path)
+                    .args(["--stage", stage])
+                    .output()
+                    .unwrap();
+                assert!(
+                    check.status.success(),
+                    "check.py {file} --stage {stage}: {}{}",
+                    String::from_utf8_lossy(&check.stdout),
+                    String::from_utf8_lossy(&check.stderr)
+                );
+            }
         }
     }
 }
@@ -836,4 +842,51 @@ fn fan_counts_and_normals() {
         let a = (w[0][0] * w[1][1] - w[0][1] * w[1][0]).atan2(w[0][0] * w[1][0] + w[0][1] * w[1][1]);
         assert!((a - 2.5 / 4.0).abs() < 1e-12);
     }
+}
+
+/// Random star-shaped bodies (sharp spikes, deep notches, random spacing), alone or two side by
+/// side, some with narrow gaps: every normal into the fluid, every initial mesh valid by the
+/// brute-force checks.
+#[test]
+fn random_bodies_get_valid_initial_meshes() {
+    let mut seed = 0x2545_f491_4f6c_dd1du64;
+    let mut random = move || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let mut body = |centre: P2, size: f64| -> Vec<P2> {
+        let n = 8 + (random() * 60.0) as usize;
+        let mut angles: Vec<f64> = (0..n).map(|_| random() * std::f64::consts::TAU).collect();
+        angles.sort_by(|a, b| b.total_cmp(a)); // decreasing: clockwise
+        angles.dedup_by(|a, b| (*a - *b).abs() < 1e-3);
+        angles.iter().map(|&a| {
+            let r = size * (0.2 + 0.8 * random());
+            [centre[0] + r * a.cos(), centre[1] + r * a.sin()]
+        }).collect()
+    };
+    let mut halvings = vec![];
+    for case in 0..40 {
+        let mut loops = vec![(body([0.0, 0.0], 1.0), false)];
+        match case % 3 {
+            1 => loops.push((body([2.3, 0.4], 1.0), false)),
+            // discs of radius 1 two hundredths apart: the bodies' gap is as narrow as 0.02
+            2 => loops.push((body([2.02, 0.0], 1.0), false)),
+            _ => {}
+        }
+        if loops.iter().any(|(l, _)| l.len() < 3) {
+            continue;
+        }
+        let walls = line_mesh(&loops);
+        let (front, _) = compute_front(&walls, &NormalsOptions::default()).unwrap_or_else(|e| panic!("case {case}: {e}"));
+        check_normals(&walls, &front);
+        let mut options = InitialOptions::new(0.002, 1.2);
+        options.layers = Some(12);
+        let (initial, report) = build_initial_mesh(&front, &options).unwrap_or_else(|e| panic!("case {case}: {e}"));
+        check_initial(&walls, &initial);
+        halvings.push(report.halvings.len());
+    }
+    eprintln!("random bodies: halvings per case {halvings:?}");
+    assert!(halvings.len() >= 30);
 }
