@@ -381,6 +381,7 @@ fn layer_counts_and_heights_on_a_straight_wall() {
     let o = l.orthogonality.unwrap();
     assert_eq!(o.side_edges, 6);
     assert!((o.worst_deg - 10.0).abs() < 1e-9);
+    assert_eq!(o.worst_at, [3.0, 0.0, 0.0]);
     assert!((o.mean_deg - 10.0 / 6.0).abs() < 1e-9);
 }
 

@@ -1,12 +1,14 @@
 //! A PNG bar chart of the report's skewness histograms: for every measured cell type, the share of
 //! its cells in each of the 10 skewness bins (shares, so that types of very different counts
-//! compare), bars coloured like the skewness picture's cells.
+//! compare), one colour per type.
 
 use super::canvas::{blank, encode_png, text_available};
-use super::picture::skewness_color;
 use super::report::QualityReport;
 use super::stats::HISTOGRAM_BINS;
 use plotters::prelude::*;
+
+const TYPE_COLORS: [RGBColor; 4] =
+    [RGBColor(49, 130, 189), RGBColor(230, 85, 13), RGBColor(49, 163, 84), RGBColor(117, 107, 177)];
 
 /// PNG bytes of the skewness histogram.
 pub fn skewness_histogram_png(report: &QualityReport, width: u32, height: u32) -> Result<Vec<u8>, String> {
@@ -36,6 +38,7 @@ pub fn skewness_histogram_png(report: &QualityReport, width: u32, height: u32) -
             chart
                 .configure_mesh()
                 .disable_x_mesh()
+                .max_light_lines(0)
                 .x_labels(11)
                 .x_desc("skewness")
                 .y_desc("% of cells of the type")
@@ -45,27 +48,27 @@ pub fn skewness_histogram_png(report: &QualityReport, width: u32, height: u32) -
         let bin = 1.0 / HISTOGRAM_BINS as f64;
         let slot = bin / types.len() as f64;
         for (t, ((name, d), share)) in types.iter().zip(&shares).enumerate() {
-            for (k, &value) in share.iter().enumerate() {
-                let x0 = k as f64 * bin + t as f64 * slot + 0.1 * slot;
-                let x1 = x0 + 0.8 * slot;
-                let color = skewness_color((k as f64 + 0.5) * bin);
-                chart.draw_series(std::iter::once(Rectangle::new([(x0, 0.0), (x1, value)], color.filled()))).map_err(err)?;
-                chart
-                    .draw_series(std::iter::once(Rectangle::new([(x0, 0.0), (x1, value)], BLACK.stroke_width(1))))
-                    .map_err(err)?;
-            }
+            let color = TYPE_COLORS[t % TYPE_COLORS.len()];
+            let bars = share.iter().enumerate().map(move |(k, &value)| {
+                let x0 = k as f64 * bin + (t as f64 + 0.1) * slot;
+                Rectangle::new([(x0, 0.0), (x0 + 0.8 * slot, value)], color.filled())
+            });
+            let series = chart.draw_series(bars).map_err(err)?;
             if text {
-                // Label each type once, above its tallest bar.
-                let (k, &value) = share.iter().enumerate().fold((0, &0.0), |b, c| if c.1 > b.1 { c } else { b });
-                let x = k as f64 * bin + t as f64 * slot;
-                chart
-                    .draw_series(std::iter::once(Text::new(
-                        format!("{name} ({}, max {:.3})", d.count, d.max),
-                        (x, value + 0.02 * top),
-                        ("sans-serif", 14).into_font(),
-                    )))
-                    .map_err(err)?;
+                series
+                    .label(format!("{name}: {} cells, max {:.3}, p99 {:.3}", d.count, d.max, d.p99))
+                    .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 10, y + 5)], color.filled()));
             }
+        }
+        if text {
+            chart
+                .configure_series_labels()
+                .position(SeriesLabelPosition::UpperMiddle)
+                .background_style(WHITE.mix(0.9))
+                .border_style(BLACK)
+                .label_font(("sans-serif", 14))
+                .draw()
+                .map_err(err)?;
         }
         root.present().map_err(err)?;
     }

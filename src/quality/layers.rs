@@ -222,6 +222,7 @@ pub fn layer_report(mesh: &Mesh) -> Option<LayerReport> {
         }
     }
     let mut angles = Vec::new();
+    let mut worst = (0.0, [0.0; 3]);
     for (_, cell, own_normal) in &firsts {
         for (bottom, top) in side_edges(mesh.cell_types[*cell], mesh.cell(*cell)) {
             let normal = if fan_vertices.contains(&bottom) {
@@ -230,7 +231,11 @@ pub fn layer_report(mesh: &Mesh) -> Option<LayerReport> {
                 vertex_normal.get(&bottom).and_then(|&s| normalized(s))
             };
             if let Some(normal) = normal {
-                angles.push(angle_between_deg(sub(mesh.points[top], mesh.points[bottom]), normal));
+                let angle = angle_between_deg(sub(mesh.points[top], mesh.points[bottom]), normal);
+                if angles.is_empty() || angle > worst.0 {
+                    worst = (angle, mesh.points[bottom]);
+                }
+                angles.push(angle);
             }
         }
     }
@@ -254,7 +259,8 @@ pub fn layer_report(mesh: &Mesh) -> Option<LayerReport> {
         total_height_ratio: summary(&total_ratios),
         first_height_ratio,
         orthogonality: (!angles.is_empty()).then(|| Orthogonality {
-            worst_deg: angles.iter().copied().fold(0.0, f64::max),
+            worst_deg: worst.0,
+            worst_at: worst.1,
             mean_deg: mean(&angles).unwrap_or(0.0),
             side_edges: angles.len(),
         }),

@@ -32,7 +32,7 @@
 //! | `layers.ideal_total_height` | float \| null | V = Σ_{k<N} α γ^k |
 //! | `layers.total_height_ratio` | {`min`, `median`, `max`} \| null | per real segment: wall centroid to the top of its highest regular layer, over V |
 //! | `layers.first_height_ratio` | {`min`, `median`, `max`, `within_10_percent`} \| null | wall centroid to the first layer's top, over α; `within_10_percent` the fraction in [0.9, 1.1] |
-//! | `layers.orthogonality` | {`worst_deg`, `mean_deg`, `side_edges`} \| null | angle of first-layer side edges to the wall normal at their wall vertex (average of the adjacent real segments' normals; a segment's own normal at a fan vertex) |
+//! | `layers.orthogonality` | {`worst_deg`, `worst_at`, `mean_deg`, `side_edges`} \| null | angle of first-layer side edges to the wall normal at their wall vertex (average of the adjacent real segments' normals; a segment's own normal at a fan vertex); `worst_at` the wall vertex of the worst |
 //! | `fill` | {`cells`, `min_angle_deg`, `below_20_deg`} \| null | cells of region fill: smallest corner angle, cells with a corner below 20° |
 //! | `narrowest_passage` | object \| null | 2D: smallest gap where the top front faces itself (`passage.rs`) |
 //! | `narrowest_passage.front` | `"front_cells"` \| `"top_layer"` | front lines of the mesh, or the top edges of the top regular layer |
@@ -117,6 +117,7 @@ pub struct FirstHeightRatio {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Orthogonality {
     pub worst_deg: f64,
+    pub worst_at: [f64; 3],
     pub mean_deg: f64,
     pub side_edges: usize,
 }

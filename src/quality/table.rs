@@ -52,7 +52,7 @@ impl QualityReport {
             });
             let _ = writeln!(out, "total height / ideal: {}", or_dash(total));
             let _ = writeln!(out, "first height / requested: {}", or_dash(first));
-            let ortho = l.orthogonality.map(|o| format!("worst {:.2}°, mean {:.2}°", o.worst_deg, o.mean_deg));
+            let ortho = l.orthogonality.map(|o| format!("worst {:.2}° at ({:.6}, {:.6}), mean {:.2}°", o.worst_deg, o.worst_at[0], o.worst_at[1], o.mean_deg));
             let _ = writeln!(out, "orthogonality at the wall: {}", or_dash(ortho));
         }
         if let Some(f) = &self.fill {
