@@ -417,6 +417,32 @@ fn fill_min_angle_counts_bad_triangles() {
     assert_eq!((f.cells, f.below_20_deg), (2, 1));
     let expected = (0.5f64).atan2(1.5).to_degrees();
     assert!((f.min_angle_deg - expected).abs() < 1e-9);
+    // No front: the sliver's small corners are not at a front vertex.
+    assert_eq!(f.below_20_deg_exempt, Some(0));
+}
+
+#[test]
+fn small_fill_angles_at_a_sharp_front_vertex_are_exempt() {
+    // Front lines A → V → B meeting at V = (0, 0) with a 30° fluid-side angle, filled by two
+    // 15° triangles at V; elsewhere a sliver of 18.4° away from the front.
+    let d = |deg: f64| [deg.to_radians().cos(), deg.to_radians().sin(), 0.0];
+    let pts = [[0., 0., 0.], d(0.0), d(15.0), d(30.0), [3., 0., 0.], [6., 0., 0.], [4.5, 0.5, 0.]];
+    let mut m = mesh_of(
+        2,
+        &pts,
+        &[
+            (CellType::Triangle, &[0, 1, 2]),
+            (CellType::Triangle, &[0, 2, 3]),
+            (CellType::Triangle, &[4, 5, 6]),
+            (CellType::Line, &[3, 0]),
+            (CellType::Line, &[0, 1]),
+        ],
+    );
+    let (fill, front) = (Region::Fill.code(), Region::Front.code());
+    set_cell_int(&mut m, names::REGION, vec![fill, fill, fill, front, front]);
+    let f = report(&m).fill.unwrap();
+    assert_eq!((f.cells, f.below_20_deg, f.below_20_deg_exempt), (3, 3, Some(2)));
+    assert!((f.min_angle_deg - 15.0).abs() < 1e-9);
 }
 
 /// A closed front polygon as region-front line cells appended to `m`.

@@ -7,6 +7,7 @@
 
 pub mod canvas;
 pub mod cell_split;
+pub mod fill;
 pub mod geometry;
 pub mod histogram;
 pub mod inverted;
@@ -21,15 +22,12 @@ pub mod table;
 pub use report::QualityReport;
 
 use crate::formats::{CellType, Mesh, Region};
-use report::{AngleRange, FillReport, Inverted, REPORT_VERSION};
+use report::{AngleRange, Inverted, REPORT_VERSION};
 use stats::UnitDistribution;
 use std::collections::BTreeMap;
 
 /// How many inverted cell indices the report lists.
 const LISTED_INVERTED: usize = 20;
-
-/// Angle below which a fill cell counts as bad (issue 5: fill minimum angle ≥ 20°).
-pub const FILL_MIN_ANGLE_DEG: f64 = 20.0;
 
 /// Measures a mesh. Errors only when the mesh is inconsistent (`Mesh::validate`).
 pub fn measure(mesh: &Mesh) -> Result<QualityReport, String> {
@@ -51,7 +49,6 @@ pub fn measure(mesh: &Mesh) -> Result<QualityReport, String> {
     let mut inverted = Inverted { total: 0, by_type: BTreeMap::new(), first_cells: Vec::new() };
     let mut skew_by_type: BTreeMap<CellType, Vec<f64>> = BTreeMap::new();
     let mut angles = BTreeMap::new();
-    let mut fill: Option<FillReport> = None;
     for i in 0..mesh.cell_count() {
         let kind = mesh.cell_types[i];
         if let Some(bad) = inverted::cell_is_inverted(mesh, i) {
@@ -71,14 +68,6 @@ pub fn measure(mesh: &Mesh) -> Result<QualityReport, String> {
             .or_insert(AngleRange { min_deg: f64::INFINITY, max_deg: f64::NEG_INFINITY });
         range.min_deg = range.min_deg.min(shape.min_angle_deg);
         range.max_deg = range.max_deg.max(shape.max_angle_deg);
-        if regions.as_ref().is_some_and(|r| r[i] == Some(Region::Fill)) {
-            let f = fill.get_or_insert(FillReport { cells: 0, min_angle_deg: f64::INFINITY, below_20_deg: 0 });
-            f.cells += 1;
-            f.min_angle_deg = f.min_angle_deg.min(shape.min_angle_deg);
-            if shape.min_angle_deg < FILL_MIN_ANGLE_DEG {
-                f.below_20_deg += 1;
-            }
-        }
     }
     let skewness = skew_by_type
         .iter()
@@ -96,7 +85,7 @@ pub fn measure(mesh: &Mesh) -> Result<QualityReport, String> {
         skewness,
         angles,
         layers: layers::layer_report(mesh),
-        fill,
+        fill: fill::fill_report(mesh),
         narrowest_passage: passage::narrowest_passage(mesh),
     })
 }

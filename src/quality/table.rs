@@ -56,7 +56,8 @@ impl QualityReport {
             let _ = writeln!(out, "orthogonality at the wall: {}", or_dash(ortho));
         }
         if let Some(f) = &self.fill {
-            let _ = writeln!(out, "fill: {} cells, min angle {:.2}°, {} below 20°", f.cells, f.min_angle_deg, f.below_20_deg);
+            let exempt = f.below_20_deg_exempt.map(|e| format!(" ({e} at sharp front vertices)")).unwrap_or_default();
+            let _ = writeln!(out, "fill: {} cells, min angle {:.2}°, {} below 20°{exempt}", f.cells, f.min_angle_deg, f.below_20_deg);
         }
         if let Some(p) = &self.narrowest_passage {
             let where_ = p.between.map(|b| format!(" between ({:.6}, {:.6}) and ({:.6}, {:.6})", b[0][0], b[0][1], b[1][0], b[1][1]));
