@@ -852,3 +852,64 @@ fn skewness_histogram_picture() {
     let lines = mesh_of(2, &[[0., 0., 0.], [1., 0., 0.]], &[(CellType::Line, &[0, 1])]);
     assert!(skewness_histogram_png(&report(&lines), 900, 500).is_err());
 }
+
+// ---------- 3D: prism layers on a flat wall ----------
+
+#[test]
+fn prism_layers_on_a_flat_wall() {
+    // Facets (0,1,2) and (0,2,3) of the unit square z = 0, right-hand normals +z into the fluid;
+    // N = 2 layers (z = 0.1, 0.22) + retention (0.4). Vertex 2's column leans 10° towards +x.
+    let t10 = 10f64.to_radians().tan();
+    let base = [[0., 0.], [1., 0.], [1., 1.], [0., 1.]];
+    let levels = [0.0, 0.1, 0.22, 0.4];
+    let mut m = Mesh::new(3);
+    for (v, b) in base.iter().enumerate() {
+        for &z in &levels {
+            let lean = if v == 2 { z * t10 } else { 0.0 };
+            m.points.push([b[0] + lean, b[1], z]);
+        }
+    }
+    let at = |v: usize, k: usize| v * 4 + k;
+    let (mut region, mut layer, mut source) = (Vec::new(), Vec::new(), Vec::new());
+    for (s, f) in [[0usize, 1, 2], [0, 2, 3]].iter().enumerate() {
+        m.push_cell(CellType::Triangle, &[at(f[0], 0), at(f[1], 0), at(f[2], 0)]);
+        region.push(Region::Wall.code());
+        layer.push(-1);
+        source.push(s as i32);
+        for k in 0..3 {
+            m.push_cell(CellType::Wedge, &[at(f[0], k), at(f[1], k), at(f[2], k), at(f[0], k + 1), at(f[1], k + 1), at(f[2], k + 1)]);
+            region.push(if k == 2 { Region::Retention.code() } else { Region::WallLayer.code() });
+            layer.push(k as i32);
+            source.push(s as i32);
+        }
+    }
+    set_cell_int(&mut m, names::REGION, region);
+    set_cell_int(&mut m, names::LAYER, layer);
+    set_cell_int(&mut m, names::SOURCE, source);
+    m.parameters.insert(parameter::FIRST_HEIGHT.into(), ALPHA);
+    m.parameters.insert(parameter::GROWTH.into(), GROWTH);
+    m.parameters.insert(parameter::LAYERS.into(), 2.0);
+    let r = report(&m);
+    assert_eq!(r.inverted.by_type["wedge"], 0);
+    assert!(r.narrowest_passage.is_none(), "2D only");
+    let l = r.layers.unwrap();
+    assert_eq!((l.segments, l.virtual_segments), (2, 0));
+    let reached = l.layers_reached.unwrap();
+    assert_eq!((reached.min, reached.max), (2, 2));
+    // Both facets contain vertex 2: their top centroids shift by h tan10° / 3 in x.
+    let ratio = (1.0 + t10 * t10 / 9.0).sqrt();
+    let total = l.total_height_ratio.unwrap();
+    let first = l.first_height_ratio.unwrap();
+    assert!((total.min - ratio).abs() < 1e-12 && (total.max - ratio).abs() < 1e-12);
+    assert!((first.median - ratio).abs() < 1e-12);
+    let o = l.orthogonality.unwrap();
+    assert_eq!(o.side_edges, 6);
+    assert!((o.worst_deg - 10.0).abs() < 1e-9);
+    assert_eq!(o.worst_at, [1.0, 1.0, 0.0]);
+    // Wedge skewness: the worst face is the most sheared top triangle, (0,0) (1,0) (1 + δ, 1) at
+    // z = 0.4, δ = 0.4 tan10° (the right-isosceles faces give 0.25, the leaning sides 10/90).
+    let delta = 0.4 * t10;
+    let worst_face = reference_skewness(&interior_angles(&[[0., 0., 0.], [1., 0., 0.], [1. + delta, 1., 0.]]), 60.0);
+    assert!(worst_face > 0.25);
+    assert!((r.skewness["wedge"].max - worst_face).abs() < 1e-12, "{} vs {worst_face}", r.skewness["wedge"].max);
+}
