@@ -66,6 +66,14 @@ fn main() -> ExitCode {
             quiet: args.quiet,
         };
         let log = common::Log { program: "bl-quality", quiet: args.quiet };
+        if let Some(w) = &args.window {
+            if !(w[0] < w[2] && w[1] < w[3]) {
+                return Err(common::StageError::usage(format!("--window {w:?}: needs X0 < X1 and Y0 < Y1")));
+            }
+            if args.png.is_none() {
+                return Err(common::StageError::usage("--window applies to --png"));
+            }
+        }
         let input = io.read_single()?;
         let report = quality::measure(&input.mesh).map_err(|e| common::StageError::input(&input.name, e))?;
 

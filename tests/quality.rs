@@ -913,3 +913,23 @@ fn prism_layers_on_a_flat_wall() {
     assert!(worst_face > 0.25);
     assert!((r.skewness["wedge"].max - worst_face).abs() < 1e-12, "{} vs {worst_face}", r.skewness["wedge"].max);
 }
+
+#[test]
+fn bl_quality_draws_pictures() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = write_vtu(dir.path(), "annuli.vtu", &picture_mesh());
+    let (png, hist) = (dir.path().join("m.png"), dir.path().join("h.png"));
+    let out = bl_quality(
+        &[&input, "-q", "--png", png.to_str().unwrap(), "--color", "skewness", "--window", "-2", "-2", "2", "2", "--width", "300", "--hist", hist.to_str().unwrap()],
+        None,
+    );
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let img = decode_png(&std::fs::read(&png).unwrap());
+    assert_eq!((img.0, img.1), (300, 300));
+    assert!(std::fs::read(&hist).unwrap().starts_with(b"\x89PNG"));
+    // A reversed window is a usage error; nothing is written.
+    let bad = dir.path().join("bad.png");
+    let out = bl_quality(&[&input, "--png", bad.to_str().unwrap(), "--window", "1", "0", "0", "1"], None);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(!bad.exists());
+}
