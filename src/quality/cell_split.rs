@@ -5,7 +5,9 @@
 //! triangle (0, 1, 2) and its top (3, 4, 5), vertex 3 above 0, 4 above 1, 5 above 2; blmesh's
 //! convention (SPEC.md §2: a wall triangle's right-hand normal points into the fluid, and the
 //! wall triangle is a prism's bottom) makes a valid wedge one whose bottom triangle's right-hand
-//! normal points towards its top.
+//! normal points towards its top. That is also the orientation of VTK's own reference wedge
+//! (`vtkWedge` parametric coordinates (0,0,0) (1,0,0) (0,1,0) / z = 1, so a positive Jacobian) and
+//! of Gmsh's prism, although vtkWedge's header comment words it the other way round.
 //!
 //! The 4 corner triangles of a quad are both diagonal splits; all 4 positive ⇔ strictly convex
 //! (DESIGN.md, "Cells"). The 18 tets of a prism are the 3 tets of each of its 6 valid diagonal
