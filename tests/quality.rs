@@ -933,3 +933,44 @@ fn bl_quality_draws_pictures() {
     assert_eq!(out.status.code(), Some(2));
     assert!(!bad.exists());
 }
+
+#[test]
+fn measuring_a_quarter_million_layer_quads_is_fast() {
+    // A straight wall of 500 segments with 500 layers each: columns x = c, levels y = k / 100.
+    let (n, layers) = (500usize, 500usize);
+    let mut m = Mesh::new(2);
+    for c in 0..=n {
+        for k in 0..=layers {
+            m.points.push([c as f64, k as f64 / 100.0, 0.0]);
+        }
+    }
+    let at = |c: usize, k: usize| c * (layers + 1) + k;
+    let (mut region, mut layer, mut source) = (Vec::new(), Vec::new(), Vec::new());
+    for s in 0..n {
+        for k in 0..layers {
+            m.push_cell(CellType::Quad, &[at(s, k), at(s + 1, k), at(s + 1, k + 1), at(s, k + 1)]);
+            region.push(Region::WallLayer.code());
+            layer.push(k as i32);
+            source.push(s as i32);
+        }
+    }
+    set_cell_int(&mut m, names::REGION, region);
+    set_cell_int(&mut m, names::LAYER, layer);
+    set_cell_int(&mut m, names::SOURCE, source);
+    m.parameters.insert(parameter::FIRST_HEIGHT.into(), 0.01);
+    m.parameters.insert(parameter::GROWTH.into(), 1.0);
+    m.parameters.insert(parameter::LAYERS.into(), layers as f64);
+    let start = std::time::Instant::now();
+    let r = report(&m);
+    let seconds = start.elapsed().as_secs_f64();
+    eprintln!("250k quads measured in {seconds:.3} s");
+    assert!(seconds < 10.0);
+    assert_eq!(r.inverted.total, 0);
+    let l = r.layers.unwrap();
+    assert_eq!(l.layers_reached.unwrap().min, layers);
+    assert!((l.total_height_ratio.unwrap().min - 1.0).abs() < 1e-9);
+    assert!(r.skewness["quad"].max < 1e-12);
+    let p = r.narrowest_passage.unwrap();
+    assert_eq!(p.front_edges, n);
+    assert!(p.distance.is_none());
+}
