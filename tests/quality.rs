@@ -974,3 +974,31 @@ fn measuring_a_quarter_million_layer_quads_is_fast() {
     assert_eq!(p.front_edges, n);
     assert!(p.distance.is_none());
 }
+
+#[test]
+fn layer_cells_against_their_targets() {
+    let mut m = straight_wall();
+    // Targets: ideal heights α γ^k and unit widths on real segments; virtual cells get zeros
+    // (left out).
+    let (layer, source) = (m.cell_int(names::LAYER).unwrap().to_vec(), m.cell_int(names::SOURCE).unwrap().to_vec());
+    let mut height = Vec::new();
+    let mut width = Vec::new();
+    for c in 0..m.cell_count() {
+        let real = source[c] < 3 && layer[c] >= 0;
+        height.push(if real { ALPHA * GROWTH.powi(layer[c]) } else { 0.0 });
+        width.extend(if real { [1.0, 1.0] } else { [0.0, 0.0] });
+    }
+    m.cell_data.insert(names::TARGET_HEIGHT.into(), Array::Float { components: 1, values: height });
+    m.cell_data.insert(names::TARGET_WIDTH.into(), Array::Float { components: 2, values: width });
+    let l = report(&m).layers.unwrap();
+    let h = l.target_height_ratio.unwrap();
+    // Segment 0's first layer is 0.08 high for 0.1 and its second 0.14 for 0.12.
+    assert!((h.min - 0.8).abs() < 1e-12 && (h.max - 0.14 / 0.12).abs() < 1e-12 && (h.median - 1.0).abs() < 1e-12, "{h:?}");
+    let w = l.target_width_ratio.unwrap();
+    // Column 3 leans 10°: segment 2's top edge at y = 0.22 is 1 + 0.22 tan10° long.
+    let t10 = 10f64.to_radians().tan();
+    assert!((w.min - 1.0).abs() < 1e-12 && (w.max - (1.0 + 0.22 * t10)).abs() < 1e-12, "{w:?}");
+    // Without the arrays: absent.
+    let l = report(&straight_wall()).layers.unwrap();
+    assert!(l.target_height_ratio.is_none() && l.target_width_ratio.is_none());
+}

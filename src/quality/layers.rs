@@ -247,6 +247,7 @@ pub fn layer_report(mesh: &Mesh) -> Option<LayerReport> {
         within_10_percent: first_ratios.iter().filter(|&&r| (r - 1.0).abs() <= 0.1).count() as f64
             / first_ratios.len() as f64,
     });
+    let (target_height_ratio, target_width_ratio) = super::targets::target_ratios(mesh);
     Some(LayerReport {
         requested_layers: n,
         segments: real_counts.len(),
@@ -264,5 +265,7 @@ pub fn layer_report(mesh: &Mesh) -> Option<LayerReport> {
             mean_deg: mean(&angles).unwrap_or(0.0),
             side_edges: angles.len(),
         }),
+        target_height_ratio,
+        target_width_ratio,
     })
 }

@@ -18,6 +18,7 @@ pub mod report;
 pub mod skewness;
 pub mod stats;
 pub mod table;
+pub mod targets;
 
 pub use report::QualityReport;
 

@@ -33,6 +33,8 @@
 //! | `layers.total_height_ratio` | {`min`, `median`, `max`} \| null | per real segment: wall centroid to the top of its highest regular layer, over V |
 //! | `layers.first_height_ratio` | {`min`, `median`, `max`, `within_10_percent`} \| null | wall centroid to the first layer's top, over α; `within_10_percent` the fraction in [0.9, 1.1] |
 //! | `layers.orthogonality` | {`worst_deg`, `worst_at`, `mean_deg`, `side_edges`} \| null | angle of first-layer side edges to the wall normal at their wall vertex (average of the adjacent real segments' normals; a segment's own normal at a fan vertex); `worst_at` the wall vertex of the worst |
+//! | `layers.target_height_ratio` | {`min`, `median`, `max`} \| null | regular layer cells: height over `target_height` (`targets.rs`) |
+//! | `layers.target_width_ratio` | {`min`, `median`, `max`} \| null | 2D regular layer quads: bottom and top edge lengths over `target_width` |
 //! | `fill` | {`cells`, `min_angle_deg`, `below_20_deg`, `below_20_deg_exempt`} \| null | cells of region fill: smallest corner angle, cells with a corner below 20°, and (2D) how many of those have each such corner at a front vertex whose fluid-side angle is below 40° (issue 5's exemption; `fill.rs`) |
 //! | `narrowest_passage` | object \| null | 2D: smallest gap where the top front faces itself (`passage.rs`) |
 //! | `narrowest_passage.front` | `"front_cells"` \| `"top_layer"` | front lines of the mesh, or the top edges of the top regular layer |
@@ -90,6 +92,8 @@ pub struct LayerReport {
     pub total_height_ratio: Option<RatioSummary>,
     pub first_height_ratio: Option<FirstHeightRatio>,
     pub orthogonality: Option<Orthogonality>,
+    pub target_height_ratio: Option<RatioSummary>,
+    pub target_width_ratio: Option<RatioSummary>,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]

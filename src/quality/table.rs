@@ -54,6 +54,10 @@ impl QualityReport {
             let _ = writeln!(out, "first height / requested: {}", or_dash(first));
             let ortho = l.orthogonality.map(|o| format!("worst {:.2}° at ({:.6}, {:.6}), mean {:.2}°", o.worst_deg, o.worst_at[0], o.worst_at[1], o.mean_deg));
             let _ = writeln!(out, "orthogonality at the wall: {}", or_dash(ortho));
+            let ratio = |r: Option<super::report::RatioSummary>| r.map(|r| format!("min {:.3} median {:.3} max {:.3}", r.min, r.median, r.max));
+            if l.target_height_ratio.is_some() || l.target_width_ratio.is_some() {
+                let _ = writeln!(out, "height / target: {}; width / target: {}", or_dash(ratio(l.target_height_ratio)), or_dash(ratio(l.target_width_ratio)));
+            }
         }
         if let Some(f) = &self.fill {
             let exempt = f.below_20_deg_exempt.map(|e| format!(" ({e} at sharp front vertices)")).unwrap_or_default();
