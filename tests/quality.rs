@@ -300,7 +300,7 @@ fn straight_wall() -> Mesh {
                 _ => c as f64,
             };
             m.points.push([x, y, 0.0]);
-            column.push(c as i32);
+            column.push(c);
             level.push(k as i32);
         }
     }

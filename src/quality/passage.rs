@@ -272,7 +272,7 @@ pub fn narrowest_passage(mesh: &Mesh) -> Option<NarrowestPassage> {
     let median_edge = super::stats::median_sorted(&super::stats::sorted(&len)).unwrap_or(0.0);
     let max_r = (MAX_SEARCH_FRACTION * (hi[0] - lo[0]).max(hi[1] - lo[1])).min(MAX_SEARCH_EDGES * median_edge);
     let mut r = (len.iter().sum::<f64>() / len.len() as f64).min(max_r);
-    if !(r > 0.0) {
+    if r.is_nan() || r <= 0.0 {
         return Some(result(None));
     }
     loop {
