@@ -95,7 +95,8 @@ fn main() -> ExitCode {
                     ColorBy::Skewness => picture::Coloring::Skewness,
                 },
             };
-            let png = picture::mesh_png(&input.mesh, &options).map_err(|e| common::StageError::input(&input.name, e))?;
+            let png = picture::mesh_png(&input.mesh, &options)
+                .map_err(|e| common::StageError::input(&input.name, e))?;
             common::write_atomically(path, &png)?;
             log.info(format!("picture written to {}", path.display()));
         }
@@ -111,7 +112,10 @@ fn main() -> ExitCode {
         if args.fail_on_inverted && report.has_inverted() {
             return Err(common::StageError::failed_on(
                 &input.name,
-                format!("{} inverted cells (first: {:?})", report.inverted.total, report.inverted.first_cells),
+                format!(
+                    "{} inverted cells (first: {:?})",
+                    report.inverted.total, report.inverted.first_cells
+                ),
             ));
         }
         Ok(())

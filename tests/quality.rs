@@ -31,7 +31,11 @@ fn inverted_count(m: &Mesh) -> usize {
 
 #[test]
 fn clockwise_quad_is_inverted() {
-    let m = mesh_of(2, &[[0., 0., 0.], [0., 1., 0.], [1., 1., 0.], [1., 0., 0.]], &[(CellType::Quad, &[0, 1, 2, 3])]);
+    let m = mesh_of(
+        2,
+        &[[0., 0., 0.], [0., 1., 0.], [1., 1., 0.], [1., 0., 0.]],
+        &[(CellType::Quad, &[0, 1, 2, 3])],
+    );
     let r = report(&m);
     assert_eq!(r.inverted.total, 1);
     assert_eq!(r.inverted.by_type["quad"], 1);
@@ -40,7 +44,11 @@ fn clockwise_quad_is_inverted() {
 
 #[test]
 fn convex_quad_is_not_inverted() {
-    let m = mesh_of(2, &[[0., 0., 0.], [2., 0., 0.], [2.5, 1., 0.], [0.2, 1.3, 0.]], &[(CellType::Quad, &[0, 1, 2, 3])]);
+    let m = mesh_of(
+        2,
+        &[[0., 0., 0.], [2., 0., 0.], [2.5, 1., 0.], [0.2, 1.3, 0.]],
+        &[(CellType::Quad, &[0, 1, 2, 3])],
+    );
     let r = report(&m);
     assert_eq!(r.inverted.total, 0);
     assert_eq!(r.inverted.by_type["quad"], 0);
@@ -50,10 +58,13 @@ fn convex_quad_is_not_inverted() {
 fn dart_quad_with_positive_area_is_inverted_by_the_four_triangle_rule() {
     let pts = [[0., 0., 0.], [2., 0., 0.], [0.5, 0.5, 0.], [0., 2., 0.]];
     // Shoelace: the total area is positive (counter-clockwise outline) ...
-    let area: f64 = (0..4).map(|k| {
-        let (a, b) = (pts[k], pts[(k + 1) % 4]);
-        a[0] * b[1] - b[0] * a[1]
-    }).sum::<f64>() / 2.0;
+    let area: f64 = (0..4)
+        .map(|k| {
+            let (a, b) = (pts[k], pts[(k + 1) % 4]);
+            a[0] * b[1] - b[0] * a[1]
+        })
+        .sum::<f64>()
+        / 2.0;
     assert!(area > 0.0, "area {area}");
     // ... but the corner at (0.5, 0.5) is reflex, so triangle (b, c, d) is clockwise.
     let m = mesh_of(2, &pts, &[(CellType::Quad, &[0, 1, 2, 3])]);
@@ -68,7 +79,11 @@ fn degenerate_cells_are_inverted() {
     let m = mesh_of(
         2,
         &[[0., 0., 0.], [1., 0., 0.], [2., 0., 0.], [1., 1., 0.]],
-        &[(CellType::Quad, &[0, 1, 2, 3]), (CellType::Triangle, &[0, 1, 2]), (CellType::Triangle, &[0, 1, 3])],
+        &[
+            (CellType::Quad, &[0, 1, 2, 3]),
+            (CellType::Triangle, &[0, 1, 2]),
+            (CellType::Triangle, &[0, 1, 3]),
+        ],
     );
     let r = report(&m);
     assert_eq!(r.inverted.by_type["quad"], 1);
@@ -77,7 +92,11 @@ fn degenerate_cells_are_inverted() {
 
 #[test]
 fn clockwise_triangle_is_inverted_in_2d() {
-    let m = mesh_of(2, &[[0., 0., 0.], [1., 0., 0.], [0., 1., 0.]], &[(CellType::Triangle, &[0, 2, 1]), (CellType::Triangle, &[0, 1, 2])]);
+    let m = mesh_of(
+        2,
+        &[[0., 0., 0.], [1., 0., 0.], [0., 1., 0.]],
+        &[(CellType::Triangle, &[0, 2, 1]), (CellType::Triangle, &[0, 1, 2])],
+    );
     assert_eq!(report(&m).inverted.first_cells, vec![0]);
 }
 
@@ -85,13 +104,15 @@ fn det3(a: P, b: P, c: P, d: P) -> f64 {
     let u = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
     let v = [c[0] - a[0], c[1] - a[1], c[2] - a[2]];
     let w = [d[0] - a[0], d[1] - a[1], d[2] - a[2]];
-    u[0] * (v[1] * w[2] - v[2] * w[1]) - u[1] * (v[0] * w[2] - v[2] * w[0]) + u[2] * (v[0] * w[1] - v[1] * w[0])
+    u[0] * (v[1] * w[2] - v[2] * w[1]) - u[1] * (v[0] * w[2] - v[2] * w[0])
+        + u[2] * (v[0] * w[1] - v[1] * w[0])
 }
 
 /// The 18 tets of a prism computed here independently: for every order (a, b, c) of the vertical
 /// edges, {a,b,c,C}, {a,b,B,C}, {a,A,B,C}, each oriented to be positive in the reference prism.
 fn independent_prism_tets() -> Vec<[usize; 4]> {
-    let reference: [P; 6] = [[0., 0., 0.], [1., 0., 0.], [0., 1., 0.], [0., 0., 1.], [1., 0., 1.], [0., 1., 1.]];
+    let reference: [P; 6] =
+        [[0., 0., 0.], [1., 0., 0.], [0., 1., 0.], [0., 0., 1.], [1., 0., 1.], [0., 1., 1.]];
     let orders = [[0, 1, 2], [0, 2, 1], [1, 0, 2], [1, 2, 0], [2, 0, 1], [2, 1, 0]];
     let mut tets = Vec::new();
     for [a, b, c] in orders {
@@ -112,7 +133,8 @@ fn negative_tets(p: &[P; 6]) -> usize {
 
 #[test]
 fn regular_prism_is_not_inverted() {
-    let p: [P; 6] = [[0., 0., 0.], [1., 0., 0.], [0.5, 0.8, 0.], [0.1, 0., 0.7], [1.1, 0.05, 0.75], [0.55, 0.85, 0.7]];
+    let p: [P; 6] =
+        [[0., 0., 0.], [1., 0., 0.], [0.5, 0.8, 0.], [0.1, 0., 0.7], [1.1, 0.05, 0.75], [0.55, 0.85, 0.7]];
     assert_eq!(negative_tets(&p), 0);
     let m = mesh_of(3, &p, &[(CellType::Wedge, &[0, 1, 2, 3, 4, 5])]);
     let r = report(&m);
@@ -140,7 +162,15 @@ fn prism_upside_down_is_inverted() {
 #[test]
 fn tet_sign_follows_the_right_hand_rule() {
     let p: [P; 4] = [[0., 0., 0.], [1., 0., 0.], [0., 1., 0.], [0., 0., 1.]];
-    let m = mesh_of(3, &p, &[(CellType::Tetra, &[0, 1, 2, 3]), (CellType::Tetra, &[0, 2, 1, 3]), (CellType::Triangle, &[0, 1, 2])]);
+    let m = mesh_of(
+        3,
+        &p,
+        &[
+            (CellType::Tetra, &[0, 1, 2, 3]),
+            (CellType::Tetra, &[0, 2, 1, 3]),
+            (CellType::Triangle, &[0, 1, 2]),
+        ],
+    );
     let r = report(&m);
     assert_eq!(r.inverted.first_cells, vec![1]);
     // The boundary triangle of a 3D mesh is counted but not measured.
@@ -154,7 +184,8 @@ fn every_prism_split_fills_the_prism() {
     use blmesh::quality::cell_split::WEDGE_SPLIT_TETS;
     // An irregular convex prism with planar side faces (a frustum): each split's volumes add up
     // to the same total.
-    let p: [P; 6] = [[0., 0., 0.], [2., 0., 0.], [0., 2., 0.], [0.25, 0.25, 1.], [1.25, 0.25, 1.], [0.25, 1.25, 1.]];
+    let p: [P; 6] =
+        [[0., 0., 0.], [2., 0., 0.], [0., 2., 0.], [0.25, 0.25, 1.], [1.25, 0.25, 1.], [0.25, 1.25, 1.]];
     let volumes: Vec<f64> = WEDGE_SPLIT_TETS
         .chunks(3)
         .map(|split| split.iter().map(|t| det3(p[t[0]], p[t[1]], p[t[2]], p[t[3]]) / 6.0).sum())
@@ -215,7 +246,11 @@ fn triangle_and_quad_skewness_match_an_independent_computation() {
         let r = report(&m);
         let angles = interior_angles(t);
         let expected = reference_skewness(&angles, 60.0);
-        assert!((r.skewness["triangle"].max - expected).abs() < 1e-12, "{t:?}: {} vs {expected}", r.skewness["triangle"].max);
+        assert!(
+            (r.skewness["triangle"].max - expected).abs() < 1e-12,
+            "{t:?}: {} vs {expected}",
+            r.skewness["triangle"].max
+        );
         let a = r.angles["triangle"];
         let min = angles.iter().cloned().fold(f64::MAX, f64::min);
         let max = angles.iter().cloned().fold(f64::MIN, f64::max);
@@ -225,7 +260,11 @@ fn triangle_and_quad_skewness_match_an_independent_computation() {
         let m = mesh_of(2, q, &[(CellType::Quad, &[0, 1, 2, 3])]);
         let r = report(&m);
         let expected = reference_skewness(&interior_angles(q), 90.0);
-        assert!((r.skewness["quad"].max - expected).abs() < 1e-12, "{q:?}: {} vs {expected}", r.skewness["quad"].max);
+        assert!(
+            (r.skewness["quad"].max - expected).abs() < 1e-12,
+            "{q:?}: {} vs {expected}",
+            r.skewness["quad"].max
+        );
     }
     // Known values: equilateral 0, right isosceles 0.25, rectangle 0, 60° rhombus 1/3.
     let known = [(0, 0.0), (1, 0.25)];
@@ -241,11 +280,22 @@ fn triangle_and_quad_skewness_match_an_independent_computation() {
 fn skewness_distribution_of_several_cells() {
     // Equilateral (0), right isosceles (0.25), and a 40-40-100 triangle (max(40/120, 20/60) = 1/3).
     let h = 0.75_f64.sqrt();
-    let pts = [[0., 0., 0.], [1., 0., 0.], [0.5, h, 0.], [0., 1., 0.], [2., 0., 0.], [1., 40f64.to_radians().tan(), 0.]];
+    let pts = [
+        [0., 0., 0.],
+        [1., 0., 0.],
+        [0.5, h, 0.],
+        [0., 1., 0.],
+        [2., 0., 0.],
+        [1., 40f64.to_radians().tan(), 0.],
+    ];
     let m = mesh_of(
         2,
         &pts,
-        &[(CellType::Triangle, &[0, 1, 2]), (CellType::Triangle, &[0, 1, 3]), (CellType::Triangle, &[0, 4, 5])],
+        &[
+            (CellType::Triangle, &[0, 1, 2]),
+            (CellType::Triangle, &[0, 1, 3]),
+            (CellType::Triangle, &[0, 4, 5]),
+        ],
     );
     let s = &report(&m).skewness["triangle"];
     assert_eq!(s.count, 3);
@@ -261,11 +311,16 @@ fn prism_skewness_is_the_worst_face() {
     // 30° along x: side faces get 60°/120° or less, skew = 1/3 on the face parallel to x.
     let h = 0.75_f64.sqrt();
     let base = [[0., 0., 0.], [1., 0., 0.], [0.5, h, 0.]];
-    let straight: Vec<P> = base.iter().chain(base.iter().map(|p| [p[0], p[1], 1.0]).collect::<Vec<_>>().iter()).cloned().collect();
+    let straight: Vec<P> = base
+        .iter()
+        .chain(base.iter().map(|p| [p[0], p[1], 1.0]).collect::<Vec<_>>().iter())
+        .cloned()
+        .collect();
     let m = mesh_of(3, &straight, &[(CellType::Wedge, &[0, 1, 2, 3, 4, 5])]);
     assert!(report(&m).skewness["wedge"].max < 1e-12);
     let shift = 30f64.to_radians().tan();
-    let sheared: Vec<P> = base.iter().cloned().chain(base.iter().map(|p| [p[0] + shift, p[1], 1.0])).collect();
+    let sheared: Vec<P> =
+        base.iter().cloned().chain(base.iter().map(|p| [p[0] + shift, p[1], 1.0])).collect();
     let m = mesh_of(3, &sheared, &[(CellType::Wedge, &[0, 1, 2, 3, 4, 5])]);
     let r = report(&m);
     // Face 0-1-4-3 lies in the plane y = 0: a parallelogram with angles 60° and 120°.
@@ -325,7 +380,14 @@ fn straight_wall() -> Mesh {
             if s == 3 && k == 0 {
                 cell(&mut m, CellType::Triangle, &[at(i, 0), at(j, 1), at(i, 1)], r, 0, 3);
             } else {
-                cell(&mut m, CellType::Quad, &[at(i, k), at(j, k), at(j, k + 1), at(i, k + 1)], r, k as i32, s as i32);
+                cell(
+                    &mut m,
+                    CellType::Quad,
+                    &[at(i, k), at(j, k), at(j, k + 1), at(i, k + 1)],
+                    r,
+                    k as i32,
+                    s as i32,
+                );
             }
         }
     }
@@ -485,10 +547,12 @@ fn narrowest_passage_between_two_fronts() {
 fn a_convex_front_has_no_passage_and_a_slot_has_its_width() {
     let mut m = Mesh::new(2);
     let mut region = Vec::new();
-    let circle: Vec<[f64; 2]> = (0..200).map(|k| {
-        let a = k as f64 * std::f64::consts::TAU / 200.0;
-        [a.cos(), a.sin()]
-    }).collect();
+    let circle: Vec<[f64; 2]> = (0..200)
+        .map(|k| {
+            let a = k as f64 * std::f64::consts::TAU / 200.0;
+            [a.cos(), a.sin()]
+        })
+        .collect();
     add_front_loop(&mut m, &circle, &mut region);
     set_cell_int(&mut m, names::REGION, region);
     let p = report(&m).narrowest_passage.unwrap();
@@ -529,9 +593,18 @@ fn passage_from_the_top_layer_when_there_is_no_front() {
 
 #[test]
 fn a_mesh_without_arrays_is_measured_with_absent_figures() {
-    let m = mesh_of(2, &[[0., 0., 0.], [1., 0., 0.], [0., 1., 0.]], &[(CellType::Triangle, &[0, 1, 2]), (CellType::Line, &[0, 1])]);
+    let m = mesh_of(
+        2,
+        &[[0., 0., 0.], [1., 0., 0.], [0., 1., 0.]],
+        &[(CellType::Triangle, &[0, 1, 2]), (CellType::Line, &[0, 1])],
+    );
     let r = report(&m);
-    assert!(r.cells_by_region.is_none() && r.layers.is_none() && r.fill.is_none() && r.narrowest_passage.is_none());
+    assert!(
+        r.cells_by_region.is_none()
+            && r.layers.is_none()
+            && r.fill.is_none()
+            && r.narrowest_passage.is_none()
+    );
     let json: serde_json::Value = serde_json::from_str(&r.to_json()).unwrap();
     assert!(json["layers"].is_null() && json["narrowest_passage"].is_null());
     assert_eq!(json["cells_by_type"]["line"], 1);
@@ -545,11 +618,22 @@ fn json_keys_are_the_documented_ones_in_order() {
         v.as_object().unwrap().keys().cloned().collect()
     };
     let mut expected = vec![
-        "report_version", "dimension", "points", "cells", "cells_by_type", "cells_by_region", "inverted", "skewness",
-        "angles", "layers", "fill", "narrowest_passage",
+        "report_version",
+        "dimension",
+        "points",
+        "cells",
+        "cells_by_type",
+        "cells_by_region",
+        "inverted",
+        "skewness",
+        "angles",
+        "layers",
+        "fill",
+        "narrowest_passage",
     ];
     // serde_json's Map sorts keys; the text keeps the struct's order: check both.
-    let positions: Vec<usize> = expected.iter().map(|k| json.find(&format!("\n  \"{k}\"")).unwrap()).collect();
+    let positions: Vec<usize> =
+        expected.iter().map(|k| json.find(&format!("\n  \"{k}\"")).unwrap()).collect();
     assert!(positions.windows(2).all(|w| w[0] < w[1]), "{positions:?}");
     expected.sort();
     let mut top_sorted = top.clone();
@@ -667,10 +751,12 @@ fn passage_search_is_fast_on_a_large_convex_front() {
     // 20,000 front edges with no passage: the worst case of the doubling search.
     let mut m = Mesh::new(2);
     let mut region = Vec::new();
-    let circle: Vec<[f64; 2]> = (0..20_000).map(|k| {
-        let a = k as f64 * std::f64::consts::TAU / 20_000.0;
-        [a.cos(), a.sin()]
-    }).collect();
+    let circle: Vec<[f64; 2]> = (0..20_000)
+        .map(|k| {
+            let a = k as f64 * std::f64::consts::TAU / 20_000.0;
+            [a.cos(), a.sin()]
+        })
+        .collect();
     add_front_loop(&mut m, &circle, &mut region);
     set_cell_int(&mut m, names::REGION, region);
     let start = std::time::Instant::now();
@@ -719,7 +805,11 @@ fn bl_quality_writes_json_and_fails_on_inverted() {
     assert_eq!(v["inverted"]["total"], 0);
 
     // An inverted quad: exit 1 with one line naming the file; the report is still written.
-    let bad = mesh_of(2, &[[0., 0., 0.], [0., 1., 0.], [1., 1., 0.], [1., 0., 0.]], &[(CellType::Quad, &[0, 1, 2, 3])]);
+    let bad = mesh_of(
+        2,
+        &[[0., 0., 0.], [0., 1., 0.], [1., 1., 0.], [1., 0., 0.]],
+        &[(CellType::Quad, &[0, 1, 2, 3])],
+    );
     let bad = write_vtu(dir.path(), "bad.vtu", &bad);
     let json2 = dir.path().join("bad.json");
     let out = bl_quality(&[&bad, "--json", json2.to_str().unwrap(), "--fail-on-inverted", "-q"], None);
@@ -734,7 +824,8 @@ fn bl_quality_writes_json_and_fails_on_inverted() {
 
 #[test]
 fn bl_quality_reads_stdin_and_rejects_garbage() {
-    let bytes = blmesh::formats::write(&straight_wall(), blmesh::formats::Format::Vtu).expect("the .vtu writer works");
+    let bytes = blmesh::formats::write(&straight_wall(), blmesh::formats::Format::Vtu)
+        .expect("the .vtu writer works");
     let out = bl_quality(&["--json", "-"], Some(&bytes));
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
@@ -769,7 +860,10 @@ fn pixel(img: &(u32, u32, Vec<u8>), x: u32, y: u32) -> [u8; 3] {
 fn picture_mesh() -> Mesh {
     let mut m = annuli(&[0.0, 4.0], 64, 5);
     let first = m.points.len();
-    m.points.extend([[4.5, -0.5, 0.0], [4.5, 0.5, 0.0], [5.5, 0.5, 0.0], [5.5, -0.5, 0.0]].map(|p| [p[0] + 1.5, p[1], p[2]]));
+    m.points.extend(
+        [[4.5, -0.5, 0.0], [4.5, 0.5, 0.0], [5.5, 0.5, 0.0], [5.5, -0.5, 0.0]]
+            .map(|p| [p[0] + 1.5, p[1], p[2]]),
+    );
     m.push_cell(CellType::Quad, &[first, first + 1, first + 2, first + 3]);
     for (name, v) in [(names::REGION, Region::WallLayer.code()), (names::LAYER, 0), (names::SOURCE, 999)] {
         if let Some(Array::Int { values, .. }) = m.cell_data.get_mut(name) {
@@ -832,7 +926,11 @@ fn mesh_picture_colours_regions_skewness_and_inverted_cells() {
     assert_eq!(pixel(&img, 20, 140), [107, 174, 214]);
 
     // Errors, not panics: a 3D mesh, an empty window.
-    let m3 = mesh_of(3, &[[0., 0., 0.], [1., 0., 0.], [0., 1., 0.], [0., 0., 1.]], &[(CellType::Tetra, &[0, 1, 2, 3])]);
+    let m3 = mesh_of(
+        3,
+        &[[0., 0., 0.], [1., 0., 0.], [0., 1., 0.], [0., 0., 1.]],
+        &[(CellType::Tetra, &[0, 1, 2, 3])],
+    );
     assert!(mesh_png(&m3, &PictureOptions::default()).is_err());
     let flat = PictureOptions { window: Some([0.0, 0.0, 0.0, 1.0]), ..PictureOptions::default() };
     assert!(mesh_png(&m, &flat).is_err());
@@ -877,7 +975,10 @@ fn prism_layers_on_a_flat_wall() {
         layer.push(-1);
         source.push(s as i32);
         for k in 0..3 {
-            m.push_cell(CellType::Wedge, &[at(f[0], k), at(f[1], k), at(f[2], k), at(f[0], k + 1), at(f[1], k + 1), at(f[2], k + 1)]);
+            m.push_cell(
+                CellType::Wedge,
+                &[at(f[0], k), at(f[1], k), at(f[2], k), at(f[0], k + 1), at(f[1], k + 1), at(f[2], k + 1)],
+            );
             region.push(if k == 2 { Region::Retention.code() } else { Region::WallLayer.code() });
             layer.push(k as i32);
             source.push(s as i32);
@@ -909,9 +1010,14 @@ fn prism_layers_on_a_flat_wall() {
     // Wedge skewness: the worst face is the most sheared top triangle, (0,0) (1,0) (1 + δ, 1) at
     // z = 0.4, δ = 0.4 tan10° (the right-isosceles faces give 0.25, the leaning sides 10/90).
     let delta = 0.4 * t10;
-    let worst_face = reference_skewness(&interior_angles(&[[0., 0., 0.], [1., 0., 0.], [1. + delta, 1., 0.]]), 60.0);
+    let worst_face =
+        reference_skewness(&interior_angles(&[[0., 0., 0.], [1., 0., 0.], [1. + delta, 1., 0.]]), 60.0);
     assert!(worst_face > 0.25);
-    assert!((r.skewness["wedge"].max - worst_face).abs() < 1e-12, "{} vs {worst_face}", r.skewness["wedge"].max);
+    assert!(
+        (r.skewness["wedge"].max - worst_face).abs() < 1e-12,
+        "{} vs {worst_face}",
+        r.skewness["wedge"].max
+    );
 }
 
 #[test]
@@ -920,7 +1026,23 @@ fn bl_quality_draws_pictures() {
     let input = write_vtu(dir.path(), "annuli.vtu", &picture_mesh());
     let (png, hist) = (dir.path().join("m.png"), dir.path().join("h.png"));
     let out = bl_quality(
-        &[&input, "-q", "--png", png.to_str().unwrap(), "--color", "skewness", "--window", "-2", "-2", "2", "2", "--width", "300", "--hist", hist.to_str().unwrap()],
+        &[
+            &input,
+            "-q",
+            "--png",
+            png.to_str().unwrap(),
+            "--color",
+            "skewness",
+            "--window",
+            "-2",
+            "-2",
+            "2",
+            "2",
+            "--width",
+            "300",
+            "--hist",
+            hist.to_str().unwrap(),
+        ],
         None,
     );
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
@@ -980,7 +1102,8 @@ fn layer_cells_against_their_targets() {
     let mut m = straight_wall();
     // Targets: ideal heights α γ^k and unit widths on real segments; virtual cells get zeros
     // (left out).
-    let (layer, source) = (m.cell_int(names::LAYER).unwrap().to_vec(), m.cell_int(names::SOURCE).unwrap().to_vec());
+    let (layer, source) =
+        (m.cell_int(names::LAYER).unwrap().to_vec(), m.cell_int(names::SOURCE).unwrap().to_vec());
     let mut height = Vec::new();
     let mut width = Vec::new();
     for c in 0..m.cell_count() {
@@ -993,7 +1116,10 @@ fn layer_cells_against_their_targets() {
     let l = report(&m).layers.unwrap();
     let h = l.target_height_ratio.unwrap();
     // Segment 0's first layer is 0.08 high for 0.1 and its second 0.14 for 0.12.
-    assert!((h.min - 0.8).abs() < 1e-12 && (h.max - 0.14 / 0.12).abs() < 1e-12 && (h.median - 1.0).abs() < 1e-12, "{h:?}");
+    assert!(
+        (h.min - 0.8).abs() < 1e-12 && (h.max - 0.14 / 0.12).abs() < 1e-12 && (h.median - 1.0).abs() < 1e-12,
+        "{h:?}"
+    );
     let w = l.target_width_ratio.unwrap();
     // Column 3 leans 10°: segment 2's top edge at y = 0.22 is 1 + 0.22 tan10° long.
     let t10 = 10f64.to_radians().tan();

@@ -7,7 +7,7 @@
 //! `region` front lines, or, without them, every vertex that also belongs to a layer cell.
 
 use super::report::FillReport;
-use super::skewness::planar_corner_angles;
+use super::skewness::{cell_shape, planar_corner_angles};
 use crate::formats::{CellType, Mesh, Region};
 use std::collections::{HashMap, HashSet};
 
@@ -31,7 +31,7 @@ pub fn fill_report(mesh: &Mesh) -> Option<FillReport> {
         if mesh.dimension == 2 {
             planar_corner_angles(&corners)
         } else {
-            super::skewness::cell_shape(mesh, c).map(|s| vec![s.min_angle_deg]).unwrap_or_default()
+            cell_shape(mesh, c).map(|s| vec![s.min_angle_deg]).unwrap_or_default()
         }
     };
 

@@ -4,7 +4,7 @@
 
 use super::canvas::{blank, encode_png, text_available};
 use super::report::QualityReport;
-use super::stats::HISTOGRAM_BINS;
+use super::stats::{UnitDistribution, HISTOGRAM_BINS};
 use plotters::prelude::*;
 
 const TYPE_COLORS: [RGBColor; 4] =
@@ -13,7 +13,8 @@ const TYPE_COLORS: [RGBColor; 4] =
 /// PNG bytes of the skewness histogram.
 pub fn skewness_histogram_png(report: &QualityReport, width: u32, height: u32) -> Result<Vec<u8>, String> {
     let (width, height) = (width.clamp(200, 4096), height.clamp(150, 4096));
-    let types: Vec<(&String, &super::stats::UnitDistribution)> = report.skewness.iter().filter(|(_, d)| d.count > 0).collect();
+    let types: Vec<(&String, &UnitDistribution)> =
+        report.skewness.iter().filter(|(_, d)| d.count > 0).collect();
     if types.is_empty() {
         return Err("no measured cells: nothing to draw a skewness histogram of".into());
     }
@@ -31,7 +32,10 @@ pub fn skewness_histogram_png(report: &QualityReport, width: u32, height: u32) -
         let mut builder = ChartBuilder::on(&root);
         builder.margin(12);
         if text {
-            builder.caption("equiangle skewness", ("sans-serif", 20)).x_label_area_size(40).y_label_area_size(56);
+            builder
+                .caption("equiangle skewness", ("sans-serif", 20))
+                .x_label_area_size(40)
+                .y_label_area_size(56);
         }
         let mut chart = builder.build_cartesian_2d(0.0..1.0, 0.0..top).map_err(err)?;
         if text {

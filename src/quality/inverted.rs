@@ -30,9 +30,7 @@ pub fn tet_is_inverted(a: P3, b: P3, c: P3, d: P3) -> bool {
 
 /// True when any corner triangle of the quad is not strictly counter-clockwise.
 pub fn quad_is_inverted(corners: [P3; 4]) -> bool {
-    QUAD_CORNER_TRIANGLES
-        .iter()
-        .any(|t| triangle_is_inverted(corners[t[0]], corners[t[1]], corners[t[2]]))
+    QUAD_CORNER_TRIANGLES.iter().any(|t| triangle_is_inverted(corners[t[0]], corners[t[1]], corners[t[2]]))
 }
 
 /// True when any of the wedge's 18 split tets is not strictly positive.

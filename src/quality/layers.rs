@@ -19,7 +19,7 @@
 //! fan vertex (one that a virtual segment starts from), where each segment uses its own normal,
 //! because there the fan, not one column, turns the corner.
 
-use super::geometry::{angle_between_deg, centroid, cross, distance, normalized, sub, P3};
+use super::geometry::{add, angle_between_deg, centroid, cross, distance, norm, normalized, sub, P3};
 use super::report::{FirstHeightRatio, LayerReport, LayersReached, Orthogonality, RatioSummary};
 use super::stats::{mean, median_sorted, sorted};
 use crate::formats::{names, parameter, CellType, Mesh, Region};
@@ -62,7 +62,7 @@ fn wall_measure(mesh: &Mesh, wall: &[usize]) -> f64 {
     let p = |k: usize| mesh.points[wall[k]];
     match wall.len() {
         2 => distance(p(0), p(1)),
-        3 => 0.5 * super::geometry::norm(cross(sub(p(1), p(0)), sub(p(2), p(0)))),
+        3 => 0.5 * norm(cross(sub(p(1), p(0)), sub(p(2), p(0)))),
         _ => 0.0,
     }
 }
@@ -114,11 +114,7 @@ fn summary(values: &[f64]) -> Option<RatioSummary> {
 
 fn reached(counts: &[usize]) -> Option<LayersReached> {
     let as_f64: Vec<f64> = counts.iter().map(|&c| c as f64).collect();
-    Some(LayersReached {
-        min: *counts.iter().min()?,
-        mean: mean(&as_f64)?,
-        max: *counts.iter().max()?,
-    })
+    Some(LayersReached { min: *counts.iter().min()?, mean: mean(&as_f64)?, max: *counts.iter().max()? })
 }
 
 /// Layer figures, or `None` when the mesh has no `region`/`layer`/`source` arrays or no segment.
@@ -218,7 +214,7 @@ pub fn layer_report(mesh: &Mesh) -> Option<LayerReport> {
     for (wall, _, normal) in &firsts {
         for &v in wall {
             let sum = vertex_normal.entry(v).or_insert([0.0; 3]);
-            *sum = super::geometry::add(*sum, *normal);
+            *sum = add(*sum, *normal);
         }
     }
     let mut angles = Vec::new();

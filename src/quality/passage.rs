@@ -20,6 +20,7 @@
 
 use super::geometry::{distance, sub, P3};
 use super::report::{FrontSource, NarrowestPassage};
+use super::stats::{median_sorted, sorted};
 use crate::formats::{names, CellType, Mesh, Region};
 use std::collections::{BTreeMap, HashMap};
 
@@ -269,8 +270,9 @@ pub fn narrowest_passage(mesh: &Mesh) -> Option<NarrowestPassage> {
     if edges.len() < 2 {
         return Some(result(None));
     }
-    let median_edge = super::stats::median_sorted(&super::stats::sorted(&len)).unwrap_or(0.0);
-    let max_r = (MAX_SEARCH_FRACTION * (hi[0] - lo[0]).max(hi[1] - lo[1])).min(MAX_SEARCH_EDGES * median_edge);
+    let median_edge = median_sorted(&sorted(&len)).unwrap_or(0.0);
+    let max_r =
+        (MAX_SEARCH_FRACTION * (hi[0] - lo[0]).max(hi[1] - lo[1])).min(MAX_SEARCH_EDGES * median_edge);
     let mut r = (len.iter().sum::<f64>() / len.len() as f64).min(max_r);
     if r.is_nan() || r <= 0.0 {
         return Some(result(None));
@@ -339,7 +341,8 @@ fn closest_passage_within(
                         (e2, chains.position(e2, u, len[e2])),
                     );
                     if arc > ARC_FACTOR * d {
-                        let at = |a: P3, b: P3, s: f64| [a[0] + s * (b[0] - a[0]), a[1] + s * (b[1] - a[1]), 0.0];
+                        let at =
+                            |a: P3, b: P3, s: f64| [a[0] + s * (b[0] - a[0]), a[1] + s * (b[1] - a[1]), 0.0];
                         best = Some((d, e1, e2, at(p(f1.a), p(f1.b), t), at(p(f2.a), p(f2.b), u)));
                     }
                 }

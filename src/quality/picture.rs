@@ -73,7 +73,9 @@ fn darker(c: RGBColor) -> RGBColor {
 fn clip_polygon(poly: &[[f64; 2]], rect: [f64; 4]) -> Vec<[f64; 2]> {
     let mut out = poly.to_vec();
     // Each edge of the rectangle as (axis, bound, keep-if-greater).
-    for (axis, bound, greater) in [(0, rect[0], true), (0, rect[2], false), (1, rect[1], true), (1, rect[3], false)] {
+    for (axis, bound, greater) in
+        [(0, rect[0], true), (0, rect[2], false), (1, rect[1], true), (1, rect[3], false)]
+    {
         if out.is_empty() {
             break;
         }
@@ -154,9 +156,14 @@ pub fn mesh_png(mesh: &Mesh, options: &PictureOptions) -> Result<Vec<u8>, String
                 if kind.dimension() != pass {
                     continue;
                 }
-                let poly: Vec<[f64; 2]> = mesh.cell(i).iter().map(|&v| [mesh.points[v][0], mesh.points[v][1]]).collect();
-                let (lo_x, hi_x) = poly.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p[0]), b.max(p[0])));
-                let (lo_y, hi_y) = poly.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p[1]), b.max(p[1])));
+                let poly: Vec<[f64; 2]> =
+                    mesh.cell(i).iter().map(|&v| [mesh.points[v][0], mesh.points[v][1]]).collect();
+                let (lo_x, hi_x) = poly
+                    .iter()
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p[0]), b.max(p[0])));
+                let (lo_y, hi_y) = poly
+                    .iter()
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p[1]), b.max(p[1])));
                 if hi_x < clip_rect[0] || lo_x > clip_rect[2] || hi_y < clip_rect[1] || lo_y > clip_rect[3] {
                     continue;
                 }
@@ -169,8 +176,11 @@ pub fn mesh_png(mesh: &Mesh, options: &PictureOptions) -> Result<Vec<u8>, String
                     };
                     let clipped = clip_segment(poly[0], poly[1], clip_rect);
                     if let Some((a, b)) = clipped {
-                        root.draw(&PathElement::new(vec![to_pixel(a), to_pixel(b)], color.stroke_width(stroke)))
-                            .map_err(draw_err)?;
+                        root.draw(&PathElement::new(
+                            vec![to_pixel(a), to_pixel(b)],
+                            color.stroke_width(stroke),
+                        ))
+                        .map_err(draw_err)?;
                     }
                     continue;
                 }
@@ -188,7 +198,12 @@ pub fn mesh_png(mesh: &Mesh, options: &PictureOptions) -> Result<Vec<u8>, String
                 }
                 let pixels: Vec<(i32, i32)> = clipped.iter().map(|&p| to_pixel(p)).collect();
                 root.draw(&Polygon::new(pixels.clone(), fill.filled())).map_err(draw_err)?;
-                let mut outline: Vec<(i32, i32)> = mesh.cell(i).iter().map(|&v| [mesh.points[v][0], mesh.points[v][1]]).map(to_pixel).collect();
+                let mut outline: Vec<(i32, i32)> = mesh
+                    .cell(i)
+                    .iter()
+                    .map(|&v| [mesh.points[v][0], mesh.points[v][1]])
+                    .map(to_pixel)
+                    .collect();
                 // The outline of a cell inside the picture; a clipped one shows its clipped edges.
                 if clipped.len() != poly.len() || clipped.iter().zip(&poly).any(|(a, b)| a != b) {
                     outline = pixels;
@@ -242,18 +257,25 @@ fn draw_legend<DB: DrawingBackend>(
                 .map(|r| (r.name().replace('_', " "), region_color(Some(r))))
                 .collect()
         }
-        Coloring::Skewness => [0.0, 0.5, 0.8, 0.95, 1.0]
-            .iter()
-            .map(|&s| (format!("skewness {s}"), skewness_color(s)))
-            .collect(),
+        Coloring::Skewness => {
+            [0.0, 0.5, 0.8, 0.95, 1.0].iter().map(|&s| (format!("skewness {s}"), skewness_color(s))).collect()
+        }
     };
-    let entries: Vec<(String, RGBColor)> = entries.into_iter().chain([("inverted".to_string(), INVERTED)]).collect();
+    let entries: Vec<(String, RGBColor)> =
+        entries.into_iter().chain([("inverted".to_string(), INVERTED)]).collect();
     let (row, x, y) = (18, 10, 10);
-    root.draw(&Rectangle::new([(x - 4, y - 4), (x + 150, y + row * entries.len() as i32)], WHITE.mix(0.85).filled()))?;
+    root.draw(&Rectangle::new(
+        [(x - 4, y - 4), (x + 150, y + row * entries.len() as i32)],
+        WHITE.mix(0.85).filled(),
+    ))?;
     for (k, (label, color)) in entries.iter().enumerate() {
         let top = y + row * k as i32;
         root.draw(&Rectangle::new([(x, top + 2), (x + 12, top + 14)], color.filled()))?;
-        root.draw(&Text::new(label.clone(), (x + 18, top + 1), ("sans-serif", 14).into_font().color(&BLACK)))?;
+        root.draw(&Text::new(
+            label.clone(),
+            (x + 18, top + 1),
+            ("sans-serif", 14).into_font().color(&BLACK),
+        ))?;
     }
     Ok(())
 }

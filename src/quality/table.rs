@@ -14,13 +14,24 @@ impl QualityReport {
         let join = |m: &std::collections::BTreeMap<String, usize>| {
             m.iter().map(|(k, v)| format!("{k} {v}")).collect::<Vec<_>>().join(", ")
         };
-        let _ = writeln!(out, "{}D mesh: {} points, {} cells ({})", self.dimension, self.points, self.cells, join(&self.cells_by_type));
+        let _ = writeln!(
+            out,
+            "{}D mesh: {} points, {} cells ({})",
+            self.dimension,
+            self.points,
+            self.cells,
+            join(&self.cells_by_type)
+        );
         if let Some(r) = &self.cells_by_region {
             let _ = writeln!(out, "regions: {}", join(r));
         }
         let _ = writeln!(out, "inverted: {}", self.inverted.total);
         if !self.skewness.is_empty() {
-            let _ = writeln!(out, "{:<10} {:>9} {:>8} {:>8} {:>8} {:>9} {:>9}", "type", "cells", "skew max", "mean", "p99", "min angle", "max angle");
+            let _ = writeln!(
+                out,
+                "{:<10} {:>9} {:>8} {:>8} {:>8} {:>9} {:>9}",
+                "type", "cells", "skew max", "mean", "p99", "min angle", "max angle"
+            );
             for (kind, s) in &self.skewness {
                 let a = self.angles.get(kind);
                 let _ = writeln!(
@@ -48,23 +59,48 @@ impl QualityReport {
             );
             let total = l.total_height_ratio.map(|r| format!("min {:.3} median {:.3}", r.min, r.median));
             let first = l.first_height_ratio.map(|r| {
-                format!("min {:.3} median {:.3} max {:.3}, {:.1}% within 10%", r.min, r.median, r.max, 100.0 * r.within_10_percent)
+                format!(
+                    "min {:.3} median {:.3} max {:.3}, {:.1}% within 10%",
+                    r.min,
+                    r.median,
+                    r.max,
+                    100.0 * r.within_10_percent
+                )
             });
             let _ = writeln!(out, "total height / ideal: {}", or_dash(total));
             let _ = writeln!(out, "first height / requested: {}", or_dash(first));
-            let ortho = l.orthogonality.map(|o| format!("worst {:.2}° at ({:.6}, {:.6}), mean {:.2}°", o.worst_deg, o.worst_at[0], o.worst_at[1], o.mean_deg));
+            let ortho = l.orthogonality.map(|o| {
+                format!(
+                    "worst {:.2}° at ({:.6}, {:.6}), mean {:.2}°",
+                    o.worst_deg, o.worst_at[0], o.worst_at[1], o.mean_deg
+                )
+            });
             let _ = writeln!(out, "orthogonality at the wall: {}", or_dash(ortho));
-            let ratio = |r: Option<super::report::RatioSummary>| r.map(|r| format!("min {:.3} median {:.3} max {:.3}", r.min, r.median, r.max));
+            let ratio = |r: Option<super::report::RatioSummary>| {
+                r.map(|r| format!("min {:.3} median {:.3} max {:.3}", r.min, r.median, r.max))
+            };
             if l.target_height_ratio.is_some() || l.target_width_ratio.is_some() {
-                let _ = writeln!(out, "height / target: {}; width / target: {}", or_dash(ratio(l.target_height_ratio)), or_dash(ratio(l.target_width_ratio)));
+                let _ = writeln!(
+                    out,
+                    "height / target: {}; width / target: {}",
+                    or_dash(ratio(l.target_height_ratio)),
+                    or_dash(ratio(l.target_width_ratio))
+                );
             }
         }
         if let Some(f) = &self.fill {
-            let exempt = f.below_20_deg_exempt.map(|e| format!(" ({e} at sharp front vertices)")).unwrap_or_default();
-            let _ = writeln!(out, "fill: {} cells, min angle {:.2}°, {} below 20°{exempt}", f.cells, f.min_angle_deg, f.below_20_deg);
+            let exempt =
+                f.below_20_deg_exempt.map(|e| format!(" ({e} at sharp front vertices)")).unwrap_or_default();
+            let _ = writeln!(
+                out,
+                "fill: {} cells, min angle {:.2}°, {} below 20°{exempt}",
+                f.cells, f.min_angle_deg, f.below_20_deg
+            );
         }
         if let Some(p) = &self.narrowest_passage {
-            let where_ = p.between.map(|b| format!(" between ({:.6}, {:.6}) and ({:.6}, {:.6})", b[0][0], b[0][1], b[1][0], b[1][1]));
+            let where_ = p.between.map(|b| {
+                format!(" between ({:.6}, {:.6}) and ({:.6}, {:.6})", b[0][0], b[0][1], b[1][0], b[1][1])
+            });
             let _ = writeln!(
                 out,
                 "narrowest passage: {}{} ({} front edges)",

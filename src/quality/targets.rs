@@ -22,9 +22,9 @@ fn summary(values: &[f64]) -> Option<RatioSummary> {
 pub fn target_ratios(mesh: &Mesh) -> (Option<RatioSummary>, Option<RatioSummary>) {
     let Some(region) = mesh.cell_int(names::REGION) else { return (None, None) };
     let height_target = mesh.cell_float(names::TARGET_HEIGHT);
-    let width_target = mesh.cell_float(names::TARGET_WIDTH).filter(|_| {
-        mesh.cell_data.get(names::TARGET_WIDTH).is_some_and(|a| a.components() == 2)
-    });
+    let width_target = mesh
+        .cell_float(names::TARGET_WIDTH)
+        .filter(|_| mesh.cell_data.get(names::TARGET_WIDTH).is_some_and(|a| a.components() == 2));
     let mut heights = Vec::new();
     let mut widths = Vec::new();
     let point = |v: usize| mesh.points[v];
@@ -35,14 +35,18 @@ pub fn target_ratios(mesh: &Mesh) -> (Option<RatioSummary>, Option<RatioSummary>
         let v = mesh.cell(c);
         let (bottom, top): (Vec<P3>, Vec<P3>) = match mesh.cell_types[c] {
             CellType::Quad => (vec![point(v[0]), point(v[1])], vec![point(v[2]), point(v[3])]),
-            CellType::Wedge => (v[0..3].iter().map(|&i| point(i)).collect(), v[3..6].iter().map(|&i| point(i)).collect()),
+            CellType::Wedge => {
+                (v[0..3].iter().map(|&i| point(i)).collect(), v[3..6].iter().map(|&i| point(i)).collect())
+            }
             _ => continue,
         };
         if let Some(h) = height_target.map(|t| t[c]).filter(|&t| t > 0.0 && t.is_finite()) {
             heights.push(distance(centroid(&bottom), centroid(&top)) / h);
         }
         if let (Some(w), CellType::Quad) = (width_target, mesh.cell_types[c]) {
-            for (length, target) in [(distance(bottom[0], bottom[1]), w[2 * c]), (distance(top[0], top[1]), w[2 * c + 1])] {
+            for (length, target) in
+                [(distance(bottom[0], bottom[1]), w[2 * c]), (distance(top[0], top[1]), w[2 * c + 1])]
+            {
                 if target > 0.0 && target.is_finite() {
                     widths.push(length / target);
                 }
