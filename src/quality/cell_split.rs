@@ -20,7 +20,7 @@
 pub const QUAD_CORNER_TRIANGLES: [[usize; 3]; 4] = [[0, 1, 2], [0, 2, 3], [0, 1, 3], [1, 2, 3]];
 
 /// The 18 tets of a wedge: 3 per diagonal split, for the 6 orders of the vertical edges.
-/// Each is positively oriented (`tet_volume > 0`) in a valid wedge.
+/// Each is positively oriented (`inverted::tet_is_inverted` false) in a valid wedge.
 pub const WEDGE_SPLIT_TETS: [[usize; 4]; 18] = [
     // vertical edges in the order 0, 1, 2
     [0, 1, 2, 5],
