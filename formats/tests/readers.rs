@@ -31,7 +31,8 @@ fn case(path: &str) -> Mesh {
 
 // ---------------------------------------------------------------- 2D helpers (independent)
 
-/// The loops as vertex cycles following the cells' directions, each with its marker.
+/// The loops as vertex cycles following the cells' directions, each with 2 if it bounds the
+/// domain (any far-field or named-boundary cell), else 1.
 fn directed_loops(mesh: &Mesh) -> Vec<(Vec<usize>, i32)> {
     let markers = mesh.cell_int(names::MARKER).expect("marker array");
     let mut next: HashMap<usize, (usize, usize)> = HashMap::new();
@@ -49,11 +50,15 @@ fn directed_loops(mesh: &Mesh) -> Vec<(Vec<usize>, i32)> {
         let start = mesh.cell(c)[0];
         let mut cycle = vec![start];
         let mut at = start;
-        let marker = markers[c];
+        // A loop with any non-wall cell bounds the domain (marker 2 here, for the census).
+        let mut marker = 1;
         loop {
             let (b, cell) = next[&at];
             assert!(!seen[cell]);
             seen[cell] = true;
+            if markers[cell] != 1 {
+                marker = 2;
+            }
             if b == start {
                 break;
             }
@@ -96,10 +101,31 @@ fn in_fluid(points: &[[f64; 3]], loops: &[(Vec<usize>, i32)], x: f64, y: f64) ->
     far_ok && walls % 2 == 0
 }
 
-/// For every edge: just left of its midpoint is fluid, just right is not.
+/// Total winding number of the directed loops around (x, y).
+fn winding(points: &[[f64; 3]], loops: &[(Vec<usize>, i32)], x: f64, y: f64) -> i32 {
+    let mut w = 0;
+    for (cycle, _) in loops {
+        let n = cycle.len();
+        for i in 0..n {
+            let (p, q) = (points[cycle[i]], points[cycle[(i + 1) % n]]);
+            let side = (q[0] - p[0]) * (y - p[1]) - (x - p[0]) * (q[1] - p[1]);
+            if p[1] <= y && q[1] > y && side > 0.0 {
+                w += 1;
+            } else if p[1] > y && q[1] <= y && side < 0.0 {
+                w -= 1;
+            }
+        }
+    }
+    w
+}
+
+/// For every edge: just left of its midpoint is fluid, just right is not. With fluid-on-left
+/// loops the total winding number is 1 in the fluid of a bounded domain (0 of an unbounded one)
+/// and one less in the solid.
 fn assert_fluid_on_left(mesh: &Mesh) {
     let loops = directed_loops(mesh);
     let points = &mesh.points;
+    let fluid_winding = if loops.iter().any(|l| l.1 == 2) { 1 } else { 0 };
     for c in 0..mesh.cell_count() {
         let (a, b) = (points[mesh.cell(c)[0]], points[mesh.cell(c)[1]]);
         let (tx, ty) = (b[0] - a[0], b[1] - a[1]);
@@ -109,6 +135,8 @@ fn assert_fluid_on_left(mesh: &Mesh) {
         let (nx, ny) = (-ty / len, tx / len);
         assert!(in_fluid(points, &loops, mx + eps * nx, my + eps * ny), "edge {c}: left of it is not fluid");
         assert!(!in_fluid(points, &loops, mx - eps * nx, my - eps * ny), "edge {c}: right of it is fluid");
+        assert_eq!(winding(points, &loops, mx + eps * nx, my + eps * ny), fluid_winding, "edge {c}: winding left");
+        assert_eq!(winding(points, &loops, mx - eps * nx, my - eps * ny), fluid_winding - 1, "edge {c}: winding right");
     }
 }
 
@@ -632,6 +660,101 @@ fn ascii_stl_inward_file_is_flipped_outward() {
     assert!((volume(&mesh) - 1.0 / 6.0).abs() < 1e-12);
 }
 
+#[test]
+fn large_torus_scales() {
+    // A 400 × 250 torus (200,000 triangles, genus 1), written inward, as binary STL.
+    let (nu, nv, big, small) = (400usize, 250usize, 3.0f64, 1.0f64);
+    let at = |i: usize, j: usize| {
+        let (u, v) = (std::f64::consts::TAU * (i % nu) as f64 / nu as f64, std::f64::consts::TAU * (j % nv) as f64 / nv as f64);
+        let r = big + small * v.cos();
+        [(r * u.cos()) as f32, (r * u.sin()) as f32, (small * v.sin()) as f32]
+    };
+    let mut tris = Vec::with_capacity(2 * nu * nv);
+    for i in 0..nu {
+        for j in 0..nv {
+            let (a, b, c, d) = (at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1));
+            tris.push([a, c, b]);
+            tris.push([a, d, c]);
+        }
+    }
+    let bytes = binary_stl(b"torus", &tris);
+    let start = std::time::Instant::now();
+    let mesh = read_as(&bytes, "stl").unwrap();
+    let elapsed = start.elapsed();
+    assert_eq!((mesh.point_count(), mesh.cell_count()), (nu * nv, 2 * nu * nv));
+    let exact = 2.0 * std::f64::consts::PI.powi(2) * big * small * small;
+    assert!((volume(&mesh) - exact).abs() < 1e-3 * exact, "volume {} vs {exact}", volume(&mesh));
+    assert!(elapsed.as_secs_f64() < 20.0, "read + orient took {elapsed:?}");
+    eprintln!("large_torus_scales: {} triangles read and oriented in {elapsed:?}", mesh.cell_count());
+}
+
+#[test]
+fn wrl_syntax_variants() {
+    // A square domain with a square hole, written with comments, no commas, several values per
+    // line, a polygon face (a quad) and an unknown node: 1 far field + 1 wall.
+    let text = "#VRML V1.0 ascii\n# comment line\nSeparator { # inline comment\n  Material { diffuseColor [ 1 0 0 ] }\n\
+        Coordinate3 { point [ 0 0 0  4 0 0  4 4 0  0 4 0 # the box\n 1 1 0 3 1 0 3 3 0 1 3 0 ] }\n\
+        IndexedFaceSet { coordIndex [ 0 1 5 4 -1  1 2 6 -1 1 6 5 -1 2 3 7 -1 2 7 6 -1 3 0 4 -1 3 4 7 ] }\n}\n";
+    let mesh = read_as(text.as_bytes(), "wrl").unwrap();
+    let (far, walls, sizes) = loop_census(&mesh);
+    assert_eq!((far, walls, sizes), (1, 1, vec![4, 4]));
+    assert_fluid_on_left(&mesh);
+}
+
+#[test]
+fn poly_zero_based_without_markers() {
+    // 0-based vertices, no segment markers: every segment is a wall (a body in free flow).
+    let text = "4 2 0 0\n0 0 0\n1 1 0\n2 1 1\n3 0 1\n4 0\n0 0 1\n1 1 2\n2 3 2\n3 3 0\n0\n";
+    let mesh = read_as(text.as_bytes(), "poly").unwrap();
+    assert_eq!(mesh.cell_count(), 4);
+    assert!(mesh.cell_int(names::MARKER).unwrap().iter().all(|&m| m == 1));
+    let loops = directed_loops(&mesh);
+    assert!(area(&mesh.points, &loops[0].0) < 0.0);
+    assert_fluid_on_left(&mesh);
+}
+
+#[test]
+fn obj_quads_and_objects_are_triangulated_and_welded() {
+    // A unit cube as two objects with quad faces, normals and texture indices.
+    let text = "# cube\nmtllib missing.mtl\no top\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nv 1 0 1\nv 1 1 1\nv 0 1 1\n\
+        vn 0 0 1\nvt 0 0\nf 5/1/1 6/1/1 7/1/1 8/1/1\nf 1 4 3 2\nf 1 2 6 5\no rest\nf 2 3 7 6\nf 3 4 8 7\nf 4 1 5 8\n";
+    let mesh = read_as(text.as_bytes(), "obj").unwrap();
+    assert_eq!((mesh.point_count(), mesh.cell_count()), (8, 12));
+    assert!((volume(&mesh) - 1.0).abs() < 1e-12);
+    assert_outward(&mesh, 1);
+}
+
+#[test]
+fn ascii_stl_with_two_solids() {
+    let mut s = String::new();
+    for (name, offset, scale) in [("big", 0.0, 10.0), ("far", 20.0, 1.0)] {
+        s += &format!("solid {name}\n");
+        for t in tetrahedron_triangles(offset, scale) {
+            s += "  facet normal 0 0 0\n    outer loop\n";
+            for p in t {
+                s += &format!("      vertex {:e} {:e} {:e}\n", p[0], p[1], p[2]);
+            }
+            s += "    endloop\n  endfacet\n";
+        }
+        s += &format!("endsolid {name}\n");
+    }
+    let mesh = read_as(s.as_bytes(), "stl").unwrap();
+    assert_eq!((mesh.point_count(), mesh.cell_count()), (8, 8));
+    // Two separate bodies, both outward.
+    assert!((volume(&mesh) - (1000.0 + 1.0) / 6.0).abs() < 1e-9);
+}
+
+#[test]
+fn reading_is_deterministic_and_orienting_idempotent() {
+    for path in ["2d/IMR.wrl", "3d/spot.obj", "3d/ushape.stl"] {
+        let once = case(path);
+        assert!(once == case(path), "{path}: two reads differ");
+        let mut twice = once.clone();
+        orient::orient_walls(&mut twice).unwrap();
+        assert!(once == twice, "{path}: orienting an oriented input changed it");
+    }
+}
+
 // ---------------------------------------------------------------- malformed input
 
 #[test]
@@ -706,4 +829,104 @@ fn corrupted_cases_never_panic() {
     let mut bytes = binary_stl(b"ushape", &tris);
     bytes[84 + 12] = 0xff;
     let _ = read_as(&bytes, "stl");
+}
+
+/// Structured mutations (tokens swapped for troublesome ones, lines dropped or repeated,
+/// truncations, byte flips) of every case and of the bad-input corpus; any panic fails.
+/// `ROUNDS=20000 cargo test --release -p blmesh-formats --test readers mutations -- --ignored`
+#[test]
+#[ignore]
+fn mutations_never_panic() {
+    let rounds: usize = std::env::var("ROUNDS").ok().and_then(|r| r.parse().ok()).unwrap_or(2000);
+    let mut inputs: Vec<(Vec<u8>, String)> = [
+        ("2d/sharp.wrl", "wrl"),
+        ("2d/naca2412.dat", "dat"),
+        ("3d/box.gltf", "gltf"),
+        ("3d/spot.obj", "obj"),
+        ("3d/ushape.stl", "stl"),
+    ]
+    .iter()
+    .map(|(p, e)| (data(p), e.to_string()))
+    .collect();
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/bad_input");
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        if let Some(e) = path.extension().and_then(|e| e.to_str()).filter(|e| *e != "txt") {
+            inputs.push((std::fs::read(&path).unwrap(), e.to_string()));
+        }
+    }
+    let mut seed = 0x2545f4914f6cdd1du64;
+    let mut random = move |n: usize| {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed % n.max(1) as u64) as usize
+    };
+    let nasty = ["nan", "inf", "-1", "0", "1e400", "-0", "{", "}", "[", "]", "4294967296", "999999999999", "", "solid", "f 1 2", "-1,", "#"];
+    std::panic::set_hook(Box::new(|_| {}));
+    for round in 0..rounds {
+        let (bytes, extension) = &inputs[random(inputs.len())];
+        let mutated: Vec<u8> = match random(4) {
+            0 => bytes[..random(bytes.len() + 1)].to_vec(),
+            1 => {
+                let mut b = bytes.clone();
+                for _ in 0..1 + random(8) {
+                    if !b.is_empty() {
+                        let at = random(b.len());
+                        b[at] = random(256) as u8;
+                    }
+                }
+                b
+            }
+            _ => {
+                let text = String::from_utf8_lossy(bytes);
+                let mut lines: Vec<String> = text.lines().map(String::from).collect();
+                for _ in 0..1 + random(4) {
+                    if lines.is_empty() {
+                        break;
+                    }
+                    let l = random(lines.len());
+                    match random(3) {
+                        0 => {
+                            lines.remove(l);
+                        }
+                        1 => {
+                            let copy = lines[l].clone();
+                            lines.insert(random(lines.len()), copy);
+                        }
+                        _ => {
+                            let mut words: Vec<String> = lines[l].split_whitespace().map(String::from).collect();
+                            if !words.is_empty() {
+                                let w = random(words.len());
+                                words[w] = nasty[random(nasty.len())].to_string();
+                            }
+                            lines[l] = words.join(" ");
+                        }
+                    }
+                }
+                lines.join("\n").into_bytes()
+            }
+        };
+        let outcome = std::panic::catch_unwind(|| read_as(&mutated, extension));
+        if outcome.is_err() {
+            let path = std::env::temp_dir().join(format!("blmesh-panic-{round}.{extension}"));
+            std::fs::write(&path, &mutated).unwrap();
+            let _ = std::panic::take_hook();
+            panic!("round {round}: a panic reading .{extension}, input saved to {}", path.display());
+        }
+    }
+    let _ = std::panic::take_hook();
+}
+
+#[test]
+#[ignore]
+fn print_bad_input_messages() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/bad_input");
+    let manifest = std::fs::read_to_string(dir.join("expected.txt")).unwrap();
+    for line in manifest.lines().filter(|l| !l.starts_with('#')) {
+        let (file, _) = line.split_once('\t').unwrap();
+        let bytes = std::fs::read(dir.join(file)).unwrap();
+        let extension = Path::new(file).extension().unwrap().to_str().unwrap();
+        println!("{file}: {:?}", read_as(&bytes, extension).err());
+    }
 }
