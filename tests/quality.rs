@@ -884,8 +884,10 @@ fn mesh_picture_colours_regions_skewness_and_inverted_cells() {
     let bytes = mesh_png(&m, &options).unwrap();
     std::fs::write(out_dir.join("annuli-region.png"), &bytes).unwrap();
     let img = decode_png(&bytes);
-    assert_eq!((img.0, img.1), (1000, 500));
-    let at = |x: f64, y: f64| (((x + 2.0) * 100.0).round() as u32, ((3.0 - y) * 100.0).round() as u32);
+    // The legend strip (if a font exists) sits above the mesh.
+    let strip = blmesh::quality::picture::legend_height();
+    assert_eq!((img.0, img.1), (1000, 500 + strip));
+    let at = |x: f64, y: f64| (((x + 2.0) * 100.0).round() as u32, ((3.0 - y) * 100.0).round() as u32 + strip);
     // Inside a layer cell of the left body (between columns and levels): the layer colour.
     let a = 92.8f64.to_radians();
     let (px, py) = at(1.29 * a.cos(), 1.29 * a.sin());
@@ -918,7 +920,8 @@ fn mesh_picture_colours_regions_skewness_and_inverted_cells() {
     let bytes = mesh_png(&m, &zoom).unwrap();
     std::fs::write(out_dir.join("annuli-gap.png"), &bytes).unwrap();
     let img = decode_png(&bytes);
-    assert_eq!((img.0, img.1), (400, 200));
+    assert_eq!((img.0, img.1), (400, 200 + strip));
+    let pixel = |img: &(u32, u32, Vec<u8>), x: u32, y: u32| pixel(img, x, y + strip);
     // x = 1.6 … 2.4: the left body's retention layer ends at 1.993·cos(small), the right one's
     // starts at 4 − 1.993: the middle of the picture (x = 2) is empty.
     assert_eq!(pixel(&img, 200, 100), [255, 255, 255]);
@@ -1047,7 +1050,7 @@ fn bl_quality_draws_pictures() {
     );
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let img = decode_png(&std::fs::read(&png).unwrap());
-    assert_eq!((img.0, img.1), (300, 300));
+    assert_eq!((img.0, img.1), (300, 300 + blmesh::quality::picture::legend_height()));
     assert!(std::fs::read(&hist).unwrap().starts_with(b"\x89PNG"));
     // A reversed window is a usage error; nothing is written.
     let bad = dir.path().join("bad.png");

@@ -1,6 +1,7 @@
 //! A PNG picture of a 2D mesh, whole or a window of it, cells coloured by region or by equiangle
 //! skewness (issue 5, "Pictures from bl-quality"). Inverted cells are magenta whatever the
 //! colouring; boundary lines are drawn over the cells (wall black, front blue, far field grey).
+//! A legend strip runs above the mesh when a font is available (`canvas.rs`).
 //!
 //! Cells are clipped to the window (Sutherland–Hodgman) before plotters fills them, so a deep zoom
 //! never hands the rasteriser coordinates far outside the picture.
@@ -35,6 +36,7 @@ impl Default for PictureOptions {
 }
 
 const MAX_SIDE: u32 = 8192;
+const LEGEND_HEIGHT: u32 = 24;
 const INVERTED: RGBColor = RGBColor(255, 0, 255);
 
 fn region_color(region: Option<Region>) -> RGBColor {
@@ -145,9 +147,11 @@ pub fn mesh_png(mesh: &Mesh, options: &PictureOptions) -> Result<Vec<u8>, String
     let regions = mesh.regions();
     let region_of = |i: usize| regions.as_ref().and_then(|r| r[i]);
 
-    let mut buffer = blank(width, height);
+    let strip = legend_height();
+    let mut buffer = blank(width, height + strip);
     {
-        let root = BitMapBackend::with_buffer(&mut buffer, (width, height)).into_drawing_area();
+        let whole = BitMapBackend::with_buffer(&mut buffer, (width, height + strip)).into_drawing_area();
+        let (legend, root) = whole.split_vertically(strip);
         let draw_err = |e: DrawingAreaErrorKind<_>| format!("drawing: {e}");
         // Cells first, then boundary lines over them.
         for pass in [2usize, 1] {
@@ -212,12 +216,12 @@ pub fn mesh_png(mesh: &Mesh, options: &PictureOptions) -> Result<Vec<u8>, String
                 root.draw(&PathElement::new(outline, darker(fill).stroke_width(1))).map_err(draw_err)?;
             }
         }
-        if text_available() {
-            draw_legend(&root, mesh, options.coloring).map_err(draw_err)?;
+        if strip > 0 {
+            draw_legend(&legend, mesh, options.coloring).map_err(draw_err)?;
         }
-        root.present().map_err(draw_err)?;
+        whole.present().map_err(draw_err)?;
     }
-    encode_png(&buffer, width, height)
+    encode_png(&buffer, width, height + strip)
 }
 
 /// Clips a segment to a rectangle (Liang–Barsky).
@@ -263,19 +267,21 @@ fn draw_legend<DB: DrawingBackend>(
     };
     let entries: Vec<(String, RGBColor)> =
         entries.into_iter().chain([("inverted".to_string(), INVERTED)]).collect();
-    let (row, x, y) = (18, 10, 10);
-    root.draw(&Rectangle::new(
-        [(x - 4, y - 4), (x + 150, y + row * entries.len() as i32)],
-        WHITE.mix(0.85).filled(),
-    ))?;
-    for (k, (label, color)) in entries.iter().enumerate() {
-        let top = y + row * k as i32;
-        root.draw(&Rectangle::new([(x, top + 2), (x + 12, top + 14)], color.filled()))?;
-        root.draw(&Text::new(
-            label.clone(),
-            (x + 18, top + 1),
-            ("sans-serif", 14).into_font().color(&BLACK),
-        ))?;
+    // One row of swatches and labels; about 8 px per character at 14 px.
+    let mut x = 8;
+    for (label, color) in &entries {
+        root.draw(&Rectangle::new([(x, 6), (x + 12, 18)], color.filled()))?;
+        root.draw(&Text::new(label.clone(), (x + 17, 5), ("sans-serif", 14).into_font().color(&BLACK)))?;
+        x += 17 + 8 * label.len() as i32 + 16;
     }
     Ok(())
+}
+
+/// Height in pixels of the legend strip above the mesh: 0 when no font is available.
+pub fn legend_height() -> u32 {
+    if text_available() {
+        LEGEND_HEIGHT
+    } else {
+        0
+    }
 }
