@@ -505,6 +505,7 @@ fn small_fill_angles_at_a_sharp_front_vertex_are_exempt() {
     let f = report(&m).fill.unwrap();
     assert_eq!((f.cells, f.below_20_deg, f.below_20_deg_exempt), (3, 3, Some(2)));
     assert!((f.min_angle_deg - 15.0).abs() < 1e-9);
+    assert_eq!(f.min_angle_at, [0.0, 0.0, 0.0]);
 }
 
 /// A closed front polygon as region-front line cells appended to `m`.

@@ -38,6 +38,7 @@ pub fn fill_report(mesh: &Mesh) -> Option<FillReport> {
     let mut report = FillReport {
         cells: fill.len(),
         min_angle_deg: f64::INFINITY,
+        min_angle_at: [0.0; 3],
         below_20_deg: 0,
         below_20_deg_exempt: None,
     };
@@ -45,8 +46,13 @@ pub fn fill_report(mesh: &Mesh) -> Option<FillReport> {
     let mut fluid_angle: HashMap<usize, f64> = HashMap::new();
     for &c in &fill {
         let angles = corner_angles(c);
-        let min = angles.iter().copied().fold(f64::INFINITY, f64::min);
-        report.min_angle_deg = report.min_angle_deg.min(min);
+        let (corner, min) =
+            angles.iter().copied().enumerate().fold((0, f64::INFINITY), |b, a| if a.1 < b.1 { a } else { b });
+        if min < report.min_angle_deg {
+            report.min_angle_deg = min;
+            // The corner's position (3D: the cell's first vertex; its face angles are not per vertex).
+            report.min_angle_at = mesh.points[mesh.cell(c)[if angles.len() > 1 { corner } else { 0 }]];
+        }
         if mesh.dimension == 2 && mesh.cell_types[c] == CellType::Triangle {
             for (&v, &a) in mesh.cell(c).iter().zip(&angles) {
                 *fluid_angle.entry(v).or_insert(0.0) += a;

@@ -35,7 +35,7 @@
 //! | `layers.orthogonality` | {`worst_deg`, `worst_at`, `mean_deg`, `side_edges`} \| null | angle of first-layer side edges to the wall normal at their wall vertex (average of the adjacent real segments' normals; a segment's own normal at a fan vertex); `worst_at` the wall vertex of the worst |
 //! | `layers.target_height_ratio` | {`min`, `median`, `max`} \| null | regular layer cells: height over `target_height` (`targets.rs`) |
 //! | `layers.target_width_ratio` | {`min`, `median`, `max`} \| null | 2D regular layer quads: bottom and top edge lengths over `target_width` |
-//! | `fill` | {`cells`, `min_angle_deg`, `below_20_deg`, `below_20_deg_exempt`} \| null | cells of region fill: smallest corner angle, cells with a corner below 20°, and (2D) how many of those have each such corner at a front vertex whose fluid-side angle is below 40° (issue 5's exemption; `fill.rs`) |
+//! | `fill` | {`cells`, `min_angle_deg`, `min_angle_at`, `below_20_deg`, `below_20_deg_exempt`} \| null | cells of region fill: smallest corner angle and where (2D: its corner), cells with a corner below 20°, and (2D) how many of those have each such corner at a front vertex whose fluid-side angle is below 40° (issue 5's exemption; `fill.rs`) |
 //! | `narrowest_passage` | object \| null | 2D: smallest gap where the top front faces itself (`passage.rs`) |
 //! | `narrowest_passage.front` | `"front_cells"` \| `"top_layer"` | front lines of the mesh, or the top edges of the top regular layer |
 //! | `narrowest_passage.front_edges`, `front_loops`, `front_chains` | int | front size, closed loops, all chains |
@@ -130,6 +130,7 @@ pub struct Orthogonality {
 pub struct FillReport {
     pub cells: usize,
     pub min_angle_deg: f64,
+    pub min_angle_at: [f64; 3],
     pub below_20_deg: usize,
     pub below_20_deg_exempt: Option<usize>,
 }

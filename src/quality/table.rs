@@ -93,8 +93,8 @@ impl QualityReport {
                 f.below_20_deg_exempt.map(|e| format!(" ({e} at sharp front vertices)")).unwrap_or_default();
             let _ = writeln!(
                 out,
-                "fill: {} cells, min angle {:.2}°, {} below 20°{exempt}",
-                f.cells, f.min_angle_deg, f.below_20_deg
+                "fill: {} cells, min angle {:.2}° at ({:.6}, {:.6}), {} below 20°{exempt}",
+                f.cells, f.min_angle_deg, f.min_angle_at[0], f.min_angle_at[1], f.below_20_deg
             );
         }
         if let Some(p) = &self.narrowest_passage {
