@@ -23,8 +23,8 @@ fn main() {
     let o = IterateOptions { max_iterations: iters, air_rebuild_ratio: env("RB", 0.5), air_weight: env("AW", 1e-3), tolerance: env("TOL", 1e-4), layer_weighting: if env("AP", 0.0) > 0.0 { LayerWeighting::AreaPower } else { LayerWeighting::Unweighted }, ..Default::default() };
     let out = iterate_layers(&air, &o, &mut |r| {
         if r.iteration % 10 == 1 || r.iteration < 5 {
-            println!("{} E={:.4e} dec={:.2e} t={:.2e} tmax={:.2e} worst={:.2e} h={:.3}/{:.3} air={} rb={} tot={:.3}s loc={:.3} asm={:.3} fac={:.3} sol={:.3} ls={:.3} drv={:.3}",
-                r.iteration, r.energy, r.relative_decrease, r.step, r.max_step, r.worst_layer_ratio, r.min_height_ratio, r.median_height_ratio, r.air_triangles, r.air_rebuilt,
+            println!("{} E={:.4e} dec={:.2e} t={:.2e} tmax={:.2e} by={} worst={:.2e} h={:.3}/{:.3} air={} rb={} tot={:.3}s loc={:.3} asm={:.3} fac={:.3} sol={:.3} ls={:.3} drv={:.3}",
+                r.iteration, r.energy, r.relative_decrease, r.step, r.max_step, r.step_limited_by, r.worst_layer_ratio, r.min_height_ratio, r.median_height_ratio, r.air_triangles, r.air_rebuilt,
                 r.seconds_total, r.seconds_local, r.seconds_assembly, r.seconds_factorization, r.seconds_solve, r.seconds_line_search, r.seconds_driver);
         }
     }).unwrap();

@@ -78,6 +78,8 @@ pub struct IterationRecord {
     pub relative_decrease: f64,
     pub step: f64,
     pub max_step: f64,
+    /// What set the largest flip-free step: "layer", "air" or "" (nothing would invert).
+    pub step_limited_by: &'static str,
     /// Smallest det J (current area / target area) over the layer simplices.
     pub worst_layer_ratio: f64,
     /// Column heights (top of the regular layers) / ideal: min and median over the segments.
@@ -98,17 +100,18 @@ pub struct IterationRecord {
 }
 
 impl IterationRecord {
-    pub const CSV_HEADER: &'static str = "iteration,energy,layer_energy,relative_decrease,step,max_step,worst_layer_ratio,min_height_ratio,median_height_ratio,non_positive,air_triangles,air_rebuilt,seconds_local,seconds_assembly,seconds_factorization,seconds_solve,seconds_line_search,seconds_driver,seconds_total";
+    pub const CSV_HEADER: &'static str = "iteration,energy,layer_energy,relative_decrease,step,max_step,step_limited_by,worst_layer_ratio,min_height_ratio,median_height_ratio,non_positive,air_triangles,air_rebuilt,seconds_local,seconds_assembly,seconds_factorization,seconds_solve,seconds_line_search,seconds_driver,seconds_total";
 
     pub fn csv_row(&self) -> String {
         format!(
-            "{},{:e},{:e},{:e},{:e},{:e},{:e},{:.6},{:.6},{},{},{},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6}",
+            "{},{:e},{:e},{:e},{:e},{:e},{},{:e},{:.6},{:.6},{},{},{},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6}",
             self.iteration,
             self.energy,
             self.layer_energy,
             self.relative_decrease,
             self.step,
             self.max_step,
+            self.step_limited_by,
             self.worst_layer_ratio,
             self.min_height_ratio,
             self.median_height_ratio,
@@ -312,6 +315,11 @@ pub fn iterate_layers(
             relative_decrease: report.relative_decrease(),
             step: report.step,
             max_step: report.max_step,
+            step_limited_by: match report.max_step_simplex {
+                Some(f) if f < n_layer => "layer",
+                Some(_) => "air",
+                None => "",
+            },
             worst_layer_ratio: worst_layer_ratio(&layer_vertex_ids, &layer_simplices, &heights, &profiles, &x),
             min_height_ratio: min_ratio,
             median_height_ratio: median_ratio,

@@ -87,6 +87,28 @@ pub fn measure(mesh: &Mesh) -> Result<QualityReport, String> {
         angles,
         layers: layers::layer_report(mesh),
         fill: fill::fill_report(mesh),
+        available_height: available_height_report(mesh),
         narrowest_passage: passage::narrowest_passage(mesh),
+    })
+}
+
+/// Reached height over available height per real wall segment (2D layered meshes only).
+fn available_height_report(mesh: &Mesh) -> Option<report::AvailableHeight> {
+    if mesh.dimension != 2 {
+        return None;
+    }
+    let rooms = crate::available_height::segment_rooms(mesh).ok()?;
+    let mut ratios: Vec<f64> =
+        rooms.iter().filter(|r| r.available > 0.0).map(|r| r.reached / r.available).collect();
+    ratios.sort_by(f64::total_cmp);
+    let ratio = (!ratios.is_empty()).then(|| report::AvailableRatio {
+        min: ratios[0],
+        p5: stats::percentile_sorted(&ratios, 0.05).unwrap_or(ratios[0]),
+        median: stats::median_sorted(&ratios).unwrap_or(ratios[0]),
+    });
+    Some(report::AvailableHeight {
+        segments: rooms.len(),
+        without_room: rooms.len() - ratios.len(),
+        ratio,
     })
 }

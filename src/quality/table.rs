@@ -97,6 +97,16 @@ impl QualityReport {
                 f.cells, f.min_angle_deg, f.min_angle_at[0], f.min_angle_at[1], f.below_20_deg
             );
         }
+        if let Some(a) = &self.available_height {
+            let ratio = a.ratio.map(|r| format!("min {:.3} p5 {:.3} median {:.3}", r.min, r.p5, r.median));
+            let _ = writeln!(
+                out,
+                "height / available: {} over {} segments ({} without room)",
+                or_dash(ratio),
+                a.segments - a.without_room,
+                a.without_room
+            );
+        }
         if let Some(p) = &self.narrowest_passage {
             let where_ = p.between.map(|b| {
                 format!(" between ({:.6}, {:.6}) and ({:.6}, {:.6})", b[0][0], b[0][1], b[1][0], b[1][1])
