@@ -90,14 +90,21 @@ def signed_areas_xy(p, tris):
     return 0.5 * (u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0])
 
 
-def geometry_problems(points, types, cells, dimension):
+VERTEX_COUNT = {3: 2, 5: 3, 9: 4, 10: 4, 13: 6}
+
+
+def geometry_problems(points, types, offsets, connectivity, dimension):
     """(cell index, message) for every degenerate or inverted cell."""
     out = []
     for vtk_type, name in CELL_NAMES.items():
         idx = np.flatnonzero(types == vtk_type)
         if idx.size == 0:
             continue
-        conn = np.array([cells[i] for i in idx])
+        k = VERTEX_COUNT[vtk_type]
+        if np.any(offsets[idx + 1] - offsets[idx] != k):
+            out += [(i, f"{name} without {k} vertices") for i in idx[offsets[idx + 1] - offsets[idx] != k]]
+            continue
+        conn = connectivity[offsets[idx][:, None] + np.arange(k)]
         if vtk_type == 3:
             length = np.linalg.norm(points[conn[:, 1]] - points[conn[:, 0]], axis=1)
             out += [(i, "line of zero length") for i in idx[length <= 0]]
@@ -150,7 +157,6 @@ def main():
     types = np.asarray(mesh.celltypes, dtype=int)
     offsets = np.asarray(mesh.cell_offsets if hasattr(type(mesh), "cell_offsets") else mesh.offset)
     connectivity = np.asarray(mesh.cell_connectivity)
-    cells = [connectivity[offsets[i]:offsets[i + 1]] for i in range(mesh.n_cells)]
 
     if args.dimension:
         dimension = args.dimension
@@ -172,7 +178,7 @@ def main():
 
     known = np.isin(types, list(CELL_NAMES))
     by_kind = {}
-    for i, message in geometry_problems(points, np.where(known, types, -1), cells, dimension):
+    for i, message in geometry_problems(points, np.where(known, types, -1), offsets, connectivity, dimension):
         by_kind.setdefault(message.split(" with ")[0].split(" of ")[0].split(" that ")[0], []).append((i, message))
     for kind, found in by_kind.items():
         for i, message in found[:MAX_LINES_PER_KIND]:

@@ -35,11 +35,24 @@ pub(crate) mod field {
 }
 
 pub fn read_xml(bytes: &[u8]) -> Result<Mesh, FormatError> {
-    grid_to_mesh(xml_read::read(bytes)?).map_err(|e| FormatError::new(format!("VTK XML: {e}")))
+    xml_read::read(bytes)
+        .and_then(|grid| grid_to_mesh(grid).map_err(|e| FormatError::new(format!("VTK XML: {e}"))))
+        .map_err(one_line)
 }
 
 pub fn read_legacy(bytes: &[u8]) -> Result<Mesh, FormatError> {
-    grid_to_mesh(legacy_read::read(bytes)?).map_err(|e| FormatError::new(format!("VTK legacy: {e}")))
+    legacy_read::read(bytes)
+        .and_then(|grid| grid_to_mesh(grid).map_err(|e| FormatError::new(format!("VTK legacy: {e}"))))
+        .map_err(one_line)
+}
+
+/// Error messages quote pieces of the input: keep them on one short line.
+fn one_line(e: FormatError) -> FormatError {
+    let mut line: String = e.0.chars().map(|c| if c.is_control() { ' ' } else { c }).collect();
+    if line.chars().count() > 300 {
+        line = format!("{}...", line.chars().take(300).collect::<String>());
+    }
+    FormatError(line)
 }
 
 /// A named array as read: values and components per tuple.

@@ -402,3 +402,65 @@ fn reads_what_vtkio_writes_including_its_extra_empty_block() {
         assert_eq!(read(&bytes, Format::Vtu).unwrap(), m, "vtkio output with {compressor:?}");
     }
 }
+
+/// A small deterministic generator (xorshift) for the mutation test.
+fn xorshift(state: &mut u64) -> u64 {
+    *state ^= *state << 13;
+    *state ^= *state >> 7;
+    *state ^= *state << 17;
+    *state
+}
+
+#[test]
+fn corrupted_bytes_never_panic() {
+    let mut state = 0x9E3779B97F4A7C15u64;
+    let mut accepted = 0;
+    let mut refused = 0;
+    for mesh in [common::mesh_2d(), common::mesh_3d()] {
+        for format in FORMATS {
+            let original = write(&mesh, format).unwrap();
+            for round in 0..400 {
+                let mut bytes = original.clone();
+                // 1 to 4 changed bytes; every 8th round also a duplicated or deleted run.
+                for _ in 0..1 + round % 4 {
+                    let at = xorshift(&mut state) as usize % bytes.len();
+                    bytes[at] = xorshift(&mut state) as u8;
+                }
+                if round % 8 == 0 {
+                    let at = xorshift(&mut state) as usize % bytes.len();
+                    let len = (xorshift(&mut state) as usize % 64).min(bytes.len() - at);
+                    if round % 16 == 0 {
+                        bytes.drain(at..at + len);
+                    } else {
+                        let run: Vec<u8> = bytes[at..at + len].to_vec();
+                        bytes.splice(at..at, run);
+                    }
+                }
+                match read(&bytes, format) {
+                    Ok(m) => {
+                        m.validate().expect("a mesh that reads is valid");
+                        accepted += 1;
+                    }
+                    Err(e) => {
+                        assert!(!e.0.contains('\n'), "multi-line error: {e}");
+                        refused += 1;
+                    }
+                }
+            }
+        }
+    }
+    // Most corruptions hit binary payloads (zlib checks them in .vtu) or structure.
+    assert!(refused > accepted, "{refused} refused, {accepted} accepted");
+}
+
+#[test]
+fn legacy_polydata_lines_and_polygons_read_as_cells() {
+    let text = "# vtk DataFile Version 3.0\nwalls\nASCII\nDATASET POLYDATA\nPOINTS 4 float\n0 0 0 1 0 0 1 1 0 0 1 0\n\
+                LINES 1 3\n2 0 1\nPOLYGONS 2 9\n3 0 1 2\n4 0 1 2 3\nCELL_DATA 3\nSCALARS marker int 1\nLOOKUP_TABLE default\n1 0 0\n";
+    let m = read(text.as_bytes(), Format::Vtk).unwrap();
+    assert_eq!(m.cell_types, [CellType::Line, CellType::Triangle, CellType::Quad]);
+    assert_eq!(m.cell(2), [0, 1, 2, 3]);
+    assert_eq!(m.cell_int("marker"), Some(&[1, 0, 0][..]));
+    let pentagon = text.replace("POLYGONS 2 9\n3 0 1 2\n4 0 1 2 3", "POLYGONS 2 10\n3 0 1 2\n5 0 1 2 3 0");
+    assert!(read(pentagon.as_bytes(), Format::Vtk).unwrap_err().0.contains("5 vertices"));
+}

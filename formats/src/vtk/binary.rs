@@ -63,7 +63,7 @@ impl Layout {
 
 /// Number of base64 characters that encode `bytes` bytes (with padding).
 fn base64_len(bytes: usize) -> usize {
-    bytes.div_ceil(3) * 4
+    bytes.div_ceil(3).saturating_mul(4)
 }
 
 fn decode_base64(text: &[u8]) -> Result<Vec<u8>, FormatError> {
@@ -115,7 +115,7 @@ pub fn decode_appended_base64(text: &[u8], offset: usize, layout: Layout, expect
     let mut bytes = decode_base64(text.get(..header_chars).ok_or_else(truncated)?)?;
     let stored = stored_len(&bytes, layout)?;
     let data_chars = base64_len(stored);
-    bytes.extend(decode_base64(text.get(header_chars..header_chars + data_chars).ok_or_else(truncated)?)?);
+    bytes.extend(decode_base64(header_chars.checked_add(data_chars).and_then(|end| text.get(header_chars..end)).ok_or_else(truncated)?)?);
     payload(&bytes, layout, expected)
 }
 
@@ -146,7 +146,7 @@ fn payload(bytes: &[u8], layout: Layout, expected: usize) -> Result<Vec<u8>, For
             crate::bail!("binary data array holds {n} bytes, expected {expected}");
         }
         return bytes
-            .get(header_len..header_len + n)
+            .get(header_len..header_len.saturating_add(n))
             .map(<[u8]>::to_vec)
             .ok_or_else(|| FormatError::new(format!("binary data array is truncated (expected {n} bytes)")));
     }

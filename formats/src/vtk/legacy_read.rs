@@ -94,7 +94,7 @@ fn read_inner(c: &mut Cursor) -> Result<Grid, FormatError> {
                     let (components, tuples) = (parse(w[1])?.max(1), parse(w[2])?);
                     let ty = Scalar::from_legacy_name(w[3])
                         .ok_or_else(|| FormatError::new(format!("FIELD array '{name}' has unsupported type '{}'", numbers::clip(w[3]))))?;
-                    let values = c.values(ty, components * tuples)?;
+                    let values = c.values(ty, numbers::product(components, tuples)?)?;
                     let raw = RawArray { name, components, values };
                     match section {
                         Section::Dataset => grid.field_data.push(raw),
@@ -104,7 +104,7 @@ fn read_inner(c: &mut Cursor) -> Result<Grid, FormatError> {
             }
             "POINTS" => {
                 let n = count(1)?;
-                grid.points = c.values(scalar(2)?, 3 * n)?.into_f64();
+                grid.points = c.values(scalar(2)?, numbers::product(3, n)?)?.into_f64();
                 point_count = Some(n);
             }
             "CELLS" => cells = Some(read_cells(c, count(1)?, count(2)?)?),
@@ -150,14 +150,14 @@ fn read_inner(c: &mut Cursor) -> Result<Grid, FormatError> {
                     _ => {
                         // LOOKUP_TABLE name size: colour table, 4 values per entry; not ours.
                         let n = count(2)?;
-                        c.values(if c.binary { Scalar::UInt8 } else { Scalar::Float32 }, 4 * n)?;
+                        c.values(if c.binary { Scalar::UInt8 } else { Scalar::Float32 }, numbers::product(4, n)?)?;
                         continue;
                     }
                 };
                 if components == 0 {
                     crate::bail!("array '{name}' has 0 components");
                 }
-                let values = c.values(ty, components * section_size)?;
+                let values = c.values(ty, numbers::product(components, section_size)?)?;
                 push_attribute(&mut grid, section, section_size, RawArray { name, components, values })?;
             }
             _ => crate::bail!("unexpected '{}'", numbers::clip(line)),
@@ -238,7 +238,8 @@ fn read_cells(c: &mut Cursor, n: usize, size: usize) -> Result<(Vec<usize>, Vec<
             }
             let ty = w.get(1).and_then(|t| Scalar::from_legacy_name(t)).unwrap_or(Scalar::Int64);
             let connectivity = c.values(ty, size)?.into_indices("CONNECTIVITY")?;
-            if offsets.first().is_some_and(|&o| o != 0) || offsets.last().is_some_and(|&o| o != size) || offsets.is_empty() && size != 0 {
+            let monotone = offsets.windows(2).all(|w| w[0] <= w[1]);
+            if !monotone || offsets.first().is_some_and(|&o| o != 0) || offsets.last().is_some_and(|&o| o != size) || offsets.is_empty() && size != 0 {
                 crate::bail!("OFFSETS do not match CONNECTIVITY");
             }
             let offsets = if offsets.is_empty() { vec![0] } else { offsets };

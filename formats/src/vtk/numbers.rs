@@ -112,6 +112,11 @@ impl Numbers {
     }
 }
 
+/// `a × b` values, or an error when a count in the file is absurd.
+pub fn product(a: usize, b: usize) -> Result<usize, FormatError> {
+    a.checked_mul(b).ok_or_else(|| FormatError::new(format!("array of {a} × {b} values is out of range")))
+}
+
 /// Decodes `bytes` (a whole number of values) as `scalar` in the given byte order.
 pub fn from_bytes(bytes: &[u8], scalar: Scalar, little_endian: bool) -> Result<Numbers, FormatError> {
     let size = scalar.size();

@@ -166,7 +166,7 @@ fn read_inner(bytes: &[u8]) -> Result<Grid, FormatError> {
                 if components != 3 {
                     crate::bail!("<Points> has {components} components, expected 3");
                 }
-                grid.points = decode(a, layout, &appended, Some(3 * tuples))?.into_f64();
+                grid.points = decode(a, layout, &appended, Some(numbers::product(3, tuples)?))?.into_f64();
             }
             Place::Cells => match name.as_str() {
                 "connectivity" => connectivity = Some(a),
@@ -178,7 +178,7 @@ fn read_inner(bytes: &[u8]) -> Result<Grid, FormatError> {
                 if a.attr("type") == Some("String") {
                     continue; // string arrays carry nothing of ours
                 }
-                let values = decode(a, layout, &appended, Some(components * tuples))
+                let values = decode(a, layout, &appended, Some(numbers::product(components, tuples)?))
                     .map_err(|e| FormatError::new(format!("array '{name}': {e}")))?;
                 let raw = RawArray { name, components, values };
                 match a.place {
