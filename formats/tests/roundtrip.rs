@@ -356,7 +356,9 @@ fn measure_a_million_cells() {
         let back = read(&bytes, format).unwrap();
         let tr = t.elapsed();
         assert_eq!(back, m);
-        eprintln!(".{}: {} cells, {:.1} MB, write {:.2} s, read {:.2} s", format.name(), m.cell_count(), bytes.len() as f64 / 1e6, tw.as_secs_f64(), tr.as_secs_f64());
+        let path = std::env::temp_dir().join(format!("blmesh-measure.{}", format.name()));
+        std::fs::write(&path, &bytes).unwrap();
+        eprintln!(".{}: {} cells, {:.1} MB, write {:.2} s, read {:.2} s ({})", format.name(), m.cell_count(), bytes.len() as f64 / 1e6, tw.as_secs_f64(), tr.as_secs_f64(), path.display());
     }
 }
 

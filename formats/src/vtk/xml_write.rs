@@ -3,8 +3,9 @@
 //! payload as two base64 streams), FieldData in ascii.
 //!
 //! Not through vtkio: its XML writer took 10.6 s for a 1M-quad mesh (quick-xml serialisation and
-//! per-value zlib writes; this writer: see the report in formats/tests/roundtrip.rs) and writes an
-//! extra empty block when an array is a multiple of the block size.
+//! per-value zlib writes) where this one takes 1.2–1.6 s (`measure_a_million_cells` in
+//! formats/tests/roundtrip.rs), and it writes an extra empty block when an array is a multiple of
+//! the block size.
 
 use super::write::{field_entries, Value};
 use crate::{Array, FormatError, Mesh};
