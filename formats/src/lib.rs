@@ -6,16 +6,22 @@ pub mod error;
 pub mod format;
 pub mod mesh;
 pub mod orient;
+pub mod triangle_io;
 
+mod crossings;
 mod dat;
 mod gltf;
+mod loops;
 mod msh;
 mod obj;
 mod poly;
 mod solver_mesh;
 mod stl;
 mod su2;
+mod surface;
+mod surface_crossings;
 mod vtk;
+mod walls;
 mod wrl;
 
 pub use error::FormatError;
