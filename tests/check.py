@@ -12,7 +12,9 @@ are there (formats/SPEC.md, "Stages"). Inverted means:
   - wedge: any of the 18 tets of its 6 splits into 3 tets has signed volume <= 0 (bottom 0 1 2
     turns counter-clockwise seen from the top 3 4 5);
   - boundary cells (lines in 2D, triangles/quads in 3D) and 3D quads: zero length or area, or a
-    3D quad whose corner triangles disagree with its mean normal.
+    3D quad whose corner triangles disagree with its mean normal. A zero-length line between two
+    distinct points one of which is a virtual wall copy (`wall_vertex` 2) is a virtual segment, not
+    degenerate.
 Prints one line per problem and exits 1 on any; exits 0 with a one-line summary otherwise.
 The dimension comes from --dimension, else the file's `blmesh_dimension` field data, else 3 if the
 mesh has volume cells or leaves z = 0.
@@ -93,7 +95,7 @@ def signed_areas_xy(p, tris):
 VERTEX_COUNT = {3: 2, 5: 3, 9: 4, 10: 4, 13: 6}
 
 
-def geometry_problems(points, types, offsets, connectivity, dimension):
+def geometry_problems(points, types, offsets, connectivity, dimension, wall_vertex=None):
     """(cell index, message) for every degenerate or inverted cell."""
     out = []
     for vtk_type, name in CELL_NAMES.items():
@@ -107,7 +109,11 @@ def geometry_problems(points, types, offsets, connectivity, dimension):
         conn = connectivity[offsets[idx][:, None] + np.arange(k)]
         if vtk_type == 3:
             length = np.linalg.norm(points[conn[:, 1]] - points[conn[:, 0]], axis=1)
-            out += [(i, "line of zero length") for i in idx[length <= 0]]
+            # A virtual (fan) segment joins coincident copies of a wall vertex (SPEC.md section 3):
+            # zero length is its nature when its ends are distinct points and one is a copy.
+            virtual = conn[:, 0] != conn[:, 1]
+            virtual &= (wall_vertex[conn[:, 0]] == 2) | (wall_vertex[conn[:, 1]] == 2) if wall_vertex is not None else False
+            out += [(i, "line of zero length") for i in idx[(length <= 0) & ~virtual]]
         elif vtk_type == 5 and dimension == 2:
             area = signed_areas_xy(points, conn)
             out += [(i, f"triangle with signed area {a:.3g} (inverted or degenerate)") for i, a in zip(idx, area) if a <= 0]
@@ -176,9 +182,10 @@ def main():
     if dimension == 2 and np.isin(types, [10, 13]).any():
         problems.append("a 2D mesh with tetras or wedges")
 
+    wall_vertex = np.asarray(mesh.point_data["wall_vertex"]) if "wall_vertex" in mesh.point_data else None
     known = np.isin(types, list(CELL_NAMES))
     by_kind = {}
-    for i, message in geometry_problems(points, np.where(known, types, -1), offsets, connectivity, dimension):
+    for i, message in geometry_problems(points, np.where(known, types, -1), offsets, connectivity, dimension, wall_vertex):
         by_kind.setdefault(message.split(" with ")[0].split(" of ")[0].split(" that ")[0], []).append((i, message))
     for kind, found in by_kind.items():
         for i, message in found[:MAX_LINES_PER_KIND]:

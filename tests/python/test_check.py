@@ -1,7 +1,7 @@
 """Self-test of tests/check.py on hand-made meshes: valid cells pass; an inverted quad, a
 non-convex quad of positive area, a clockwise triangle, a negative tetra, a twisted wedge with one
-negative split tet (while one whole split stays positive), an unknown cell type and missing stage
-arrays fail with the right message.
+negative split tet (while one whole split stays positive), a zero-length line that is not a
+virtual segment, an unknown cell type and missing stage arrays fail with the right message.
 
 Usage: python tests/python/test_check.py   (exit 0 when every case behaves)
 """
@@ -64,6 +64,14 @@ twisted[3:] = (twisted[3:] - c) @ rot.T + c
 vols = check.tet_volumes(twisted, check.WEDGE_TETS).reshape(6, 3)
 assert (vols > 0).all(axis=1).any() and (vols <= 0).any(), vols
 run(grid({W: [[0, 1, 2, 3, 4, 5]]}, twisted), expect_ok=False, needle="wedge with a split tet")
+
+# A virtual (fan) segment: a zero-length wall line between a wall vertex and its coincident copy.
+L = pv.CellType.LINE
+fan = grid({L: [[0, 1], [1, 2], [2, 3]], Q: [[0, 1, 4, 5]]}, [[0, 0, 0], [1, 0, 0], [1, 0, 0], [2, 0, 0], [1, 1, 0], [0, 1, 0]])
+fan.point_data["wall_vertex"] = np.array([1, 1, 2, 1, 0, 0], dtype=np.int32)
+run(fan, "--dimension", "2", expect_ok=True, needle="none inverted")
+fan.point_data["wall_vertex"] = np.array([1, 1, 1, 1, 0, 0], dtype=np.int32)
+run(fan, "--dimension", "2", expect_ok=False, needle="line of zero length")
 
 cube = [[i & 1, i >> 1 & 1, i >> 2] for i in (0, 1, 3, 2, 4, 5, 7, 6)]
 run(grid({HEX: [list(range(8))]}, cube), expect_ok=False, needle="VTK type 12")

@@ -133,7 +133,7 @@ pub fn mesh_3d() -> Mesh {
     m
 }
 
-/// Applies `f` to a freshly made temp directory under target/ and removes it afterwards.
+/// A fresh, empty temp directory for one test (the test removes it when it passes).
 pub fn temp_dir(tag: &str) -> std::path::PathBuf {
     let dir = std::env::temp_dir().join(format!("blmesh-formats-{tag}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
@@ -146,9 +146,12 @@ pub fn repo_root() -> std::path::PathBuf {
     std::path::Path::new(env!("CARGO_MANIFEST_DIR")).parent().expect("workspace root").to_path_buf()
 }
 
-/// The venv's python, or a panic telling how to create it.
+/// The Python with pyvista and gmsh: $BLMESH_PYTHON (set by scripts/test) or the repo's .venv; a
+/// panic tells how to create it.
 pub fn venv_python() -> std::path::PathBuf {
-    let python = repo_root().join(".venv/bin/python");
+    let python = std::env::var_os("BLMESH_PYTHON")
+        .map(std::path::PathBuf::from)
+        .unwrap_or_else(|| repo_root().join(".venv/bin/python"));
     if !python.exists() {
         panic!("{} is missing: run scripts/setup-python.sh", python.display());
     }
