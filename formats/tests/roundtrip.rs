@@ -275,7 +275,7 @@ fn pyvista_reads_ours_and_we_read_pyvistas() {
         String::from_utf8_lossy(&out.stdout),
         String::from_utf8_lossy(&out.stderr)
     );
-    let variants = ["bin.vtu", "ascii.vtu", "nozlib.vtu", "appraw.vtu", "app64.vtu", "bin.vtk", "ascii.vtk"];
+    let variants = ["bin.vtu", "ascii.vtu", "nozlib.vtu", "appraw.vtu", "app64.vtu", "appplain.vtu", "bigendian.vtu", "bin.vtk", "ascii.vtk"];
     for (tag, mesh) in &samples {
         for variant in variants {
             let path = dir.join("pv").join(format!("{tag}_{variant}"));

@@ -7,7 +7,8 @@ they contain (written by formats/tests/roundtrip.rs, which runs this script). Th
 that pyvista sees the same counts, cell types, arrays (with components and integer/float kind) and
 FieldData, then writes DIR/pv/<tag>_<variant>.<ext> with pyvista/VTK in every encoding VTK offers
 for blmesh to read back: XML inline binary (zlib), XML ascii, XML appended raw (ParaView's
-default), XML appended base64, legacy binary, legacy ascii, and a variant with arrays converted to
+default), XML appended base64, XML appended raw uncompressed with UInt64 headers, XML big-endian,
+legacy binary, legacy ascii, and a variant with arrays converted to
 Int64 / UInt8 / Float32. Prints one line per problem; exits 1 on any.
 """
 
@@ -56,14 +57,23 @@ def check_sample(path, expect):
     return mesh
 
 
-def xml_writer(mesh, path, mode, encode_raw=True):
+def xml_writer(mesh, path, mode, encode_raw=True, compress=True, header64=False, big_endian=False):
     writer = vtk.vtkXMLUnstructuredGridWriter()
     writer.SetFileName(path)
     writer.SetInputData(mesh)
     if mode == "appended":
         writer.SetDataModeToAppended()
         writer.SetEncodeAppendedData(not encode_raw)
-    writer.Write()
+    else:
+        writer.SetDataModeToBinary()
+    if not compress:
+        writer.SetCompressorTypeToNone()
+    if header64:
+        writer.SetHeaderTypeToUInt64()
+    if big_endian:
+        writer.SetByteOrderToBigEndian()
+    if writer.Write() != 1:
+        problems.append(f"VTK could not write {path}")
 
 
 def resave(mesh, tag, out):
@@ -72,6 +82,8 @@ def resave(mesh, tag, out):
     mesh.save(os.path.join(out, f"{tag}_nozlib.vtu"), compression=None)
     xml_writer(mesh, os.path.join(out, f"{tag}_appraw.vtu"), "appended", encode_raw=True)
     xml_writer(mesh, os.path.join(out, f"{tag}_app64.vtu"), "appended", encode_raw=False)
+    xml_writer(mesh, os.path.join(out, f"{tag}_appplain.vtu"), "appended", compress=False, header64=True)
+    xml_writer(mesh, os.path.join(out, f"{tag}_bigendian.vtu"), "binary", header64=True, big_endian=True)
     mesh.save(os.path.join(out, f"{tag}_bin.vtk"))
     mesh.save(os.path.join(out, f"{tag}_ascii.vtk"), binary=False)
     # Other numeric types blmesh must accept: Int64, UInt8 and Float32 arrays.
