@@ -44,7 +44,8 @@ fn mesh_2d_with_air() -> Mesh {
 }
 
 /// A 3D prism layer: a unit square split into 2×2×2 triangles at z = 0 (the wall, normals +z),
-/// extruded in 2 layers of wedges, a row of tets on top, far-field triangles on the top.
+/// extruded in 2 layers of wedges, tets on top, front triangles between them (not exported), and
+/// boundary quads on the side y = 0.
 fn prism_block() -> Mesh {
     let mut m = Mesh::new(3);
     let n = 3; // points per side
@@ -92,9 +93,18 @@ fn prism_block() -> Mesh {
         region.push(Region::Wall.code());
         marker.push(1);
     }
+    // The layers' side faces on y = 0: boundary quads of a named boundary without layers.
+    for k in 0..2 {
+        for i in 0..n - 1 {
+            m.push_cell(CellType::Quad, &[p(i, 0, k), p(i + 1, 0, k), p(i + 1, 0, k + 1), p(i, 0, k + 1)]);
+            region.push(Region::Boundary.code());
+            marker.push(3);
+        }
+    }
     m.cell_data.insert(names::REGION.into(), Array::Int { components: 1, values: region });
     m.cell_data.insert(names::MARKER.into(), Array::Int { components: 1, values: marker });
     m.boundary_names.insert(1, "wall".into());
+    m.boundary_names.insert(3, "symmetry".into());
     m.validate().unwrap();
     m
 }

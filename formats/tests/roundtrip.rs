@@ -466,3 +466,18 @@ fn legacy_polydata_lines_and_polygons_read_as_cells() {
     let pentagon = text.replace("POLYGONS 2 9\n3 0 1 2\n4 0 1 2 3", "POLYGONS 2 10\n3 0 1 2\n5 0 1 2 3 0");
     assert!(read(pentagon.as_bytes(), Format::Vtk).unwrap_err().0.contains("5 vertices"));
 }
+
+#[test]
+fn large_arrays_compressed_in_parallel_round_trip_deterministically() {
+    // 120k points: the coordinates span ~88 zlib blocks, enough for the threaded compressor.
+    let mut m = Mesh::new(3);
+    let mut state = 7u64;
+    m.points = (0..120_000).map(|_| [0, 1, 2].map(|_| (xorshift(&mut state) % 1_000_000) as f64 / 7.0)).collect();
+    for i in 0..40_000 {
+        m.push_cell(CellType::Triangle, &[3 * i, 3 * i + 1, 3 * i + 2]);
+    }
+    m.cell_data.insert("id".into(), Array::Int { components: 1, values: (0..40_000).collect() });
+    let a = write(&m, Format::Vtu).unwrap();
+    assert_eq!(a, write(&m, Format::Vtu).unwrap());
+    assert_eq!(read(&a, Format::Vtu).unwrap(), m);
+}

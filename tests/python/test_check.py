@@ -73,6 +73,11 @@ run(fan, "--dimension", "2", expect_ok=True, needle="none inverted")
 fan.point_data["wall_vertex"] = np.array([1, 1, 1, 1, 0, 0], dtype=np.int32)
 run(fan, "--dimension", "2", expect_ok=False, needle="line of zero length")
 
+# 3D boundary quads (a face of a layer): planar square ok, a bow-tie is folded.
+face = [[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [0, 0, 1]]
+run(grid({Q: [[0, 1, 2, 3]], TET: [[0, 1, 3, 4]]}, face), "--dimension", "3", expect_ok=True)
+run(grid({Q: [[0, 2, 1, 3]], TET: [[0, 1, 3, 4]]}, face), "--dimension", "3", expect_ok=False, needle="3D quad")
+
 cube = [[i & 1, i >> 1 & 1, i >> 2] for i in (0, 1, 3, 2, 4, 5, 7, 6)]
 run(grid({HEX: [list(range(8))]}, cube), expect_ok=False, needle="VTK type 12")
 

@@ -60,6 +60,31 @@ pub fn write_xml(mesh: &Mesh) -> Result<Vec<u8>, FormatError> {
     Ok(s.into_bytes())
 }
 
+/// Compresses each block on its own (as the format requires); large arrays use every core, in
+/// contiguous runs of blocks, so the output does not depend on the thread count.
+fn compress_blocks(blocks: &[&[u8]]) -> Result<Vec<Vec<u8>>, FormatError> {
+    let compress = |block: &[u8]| {
+        let mut e = flate2::write::ZlibEncoder::new(Vec::with_capacity(block.len() / 2), flate2::Compression::new(ZLIB_LEVEL));
+        e.write_all(block).and_then(|_| e.finish()).map_err(|e| FormatError::new(format!("zlib: {e}")))
+    };
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get()).min(blocks.len() / 8).max(1);
+    if threads == 1 {
+        return blocks.iter().map(|b| compress(b)).collect();
+    }
+    let run = blocks.len().div_ceil(threads);
+    std::thread::scope(|scope| {
+        let handles: Vec<_> = blocks
+            .chunks(run)
+            .map(|part| scope.spawn(move || part.iter().map(|b| compress(b)).collect::<Result<Vec<_>, _>>()))
+            .collect();
+        let mut out = Vec::with_capacity(blocks.len());
+        for h in handles {
+            out.extend(h.join().map_err(|_| FormatError::new("zlib worker thread failed"))??);
+        }
+        Ok(out)
+    })
+}
+
 fn le_bytes<T, const N: usize>(values: &[T], f: impl Fn(&T) -> [u8; N]) -> Vec<u8> {
     let mut out = Vec::with_capacity(values.len() * N);
     for v in values {
@@ -78,13 +103,9 @@ fn data_array(s: &mut String, kind: &str, name: &str, components: usize, bytes: 
     header.extend((BLOCK as u64).to_le_bytes());
     header.extend((last as u64).to_le_bytes());
     let mut compressed = Vec::with_capacity(bytes.len() / 2);
-    for block in &blocks {
-        let mut e = flate2::write::ZlibEncoder::new(Vec::with_capacity(block.len() / 2), flate2::Compression::new(ZLIB_LEVEL));
-        e.write_all(block).and_then(|_| e.finish()).map(|c| {
-            header.extend((c.len() as u64).to_le_bytes());
-            compressed.extend_from_slice(&c);
-        })
-        .map_err(|e| FormatError::new(format!("zlib: {e}")))?;
+    for c in compress_blocks(&blocks)? {
+        header.extend((c.len() as u64).to_le_bytes());
+        compressed.extend_from_slice(&c);
     }
     let components = if components == 1 { String::new() } else { format!(" NumberOfComponents=\"{components}\"") };
     s.push_str(&format!("        <DataArray type=\"{kind}\" Name=\"{name}\"{components} format=\"binary\">\n          "));
