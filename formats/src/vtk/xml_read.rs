@@ -155,18 +155,21 @@ fn read_inner(bytes: &[u8]) -> Result<Grid, FormatError> {
     for a in &arrays {
         let name = a.name().to_string();
         let components = count_attr(&a.attrs, "NumberOfComponents")?.max(1);
+        // FieldData arrays carry their own NumberOfTuples (ascii ones may omit it).
         let tuples = match a.place {
-            Place::Field => count_attr(&a.attrs, "NumberOfTuples")?,
-            Place::PointData | Place::Points => number_of_points,
-            Place::CellData => number_of_cells,
-            Place::Cells => 0, // sizes of the cell arrays follow from each other, below
+            Place::Field if a.attr("NumberOfTuples").is_none() => None,
+            Place::Field => Some(count_attr(&a.attrs, "NumberOfTuples")?),
+            Place::PointData | Place::Points => Some(number_of_points),
+            Place::CellData => Some(number_of_cells),
+            Place::Cells => None, // sizes of the cell arrays follow from each other, below
         };
+        let expected = tuples.map(|t| numbers::product(components, t)).transpose()?;
         match a.place {
             Place::Points => {
                 if components != 3 {
                     crate::bail!("<Points> has {components} components, expected 3");
                 }
-                grid.points = decode(a, layout, &appended, Some(numbers::product(3, tuples)?))?.into_f64();
+                grid.points = decode(a, layout, &appended, expected)?.into_f64();
             }
             Place::Cells => match name.as_str() {
                 "connectivity" => connectivity = Some(a),
@@ -178,7 +181,7 @@ fn read_inner(bytes: &[u8]) -> Result<Grid, FormatError> {
                 if a.attr("type") == Some("String") {
                     continue; // string arrays carry nothing of ours
                 }
-                let values = decode(a, layout, &appended, Some(numbers::product(components, tuples)?))
+                let values = decode(a, layout, &appended, expected)
                     .map_err(|e| FormatError::new(format!("array '{name}': {e}")))?;
                 let raw = RawArray { name, components, values };
                 match a.place {
