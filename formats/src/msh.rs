@@ -27,7 +27,11 @@ pub fn write(mesh: &Mesh) -> Result<Vec<u8>, FormatError> {
     let dim = mesh.dimension;
     for g in &sm.groups {
         if g.marker <= 0 {
-            crate::bail!("boundary marker {} ('{}') cannot be a Gmsh physical tag (must be positive)", g.marker, g.name);
+            crate::bail!(
+                "boundary marker {} ('{}') cannot be a Gmsh physical tag (must be positive)",
+                g.marker,
+                g.name
+            );
         }
     }
     let mut s = String::new();
@@ -53,13 +57,27 @@ pub fn write(mesh: &Mesh) -> Result<Vec<u8>, FormatError> {
                 }
             }
         }
-        format!("{:e} {:e} {:e} {:e} {:e} {:e}", lo[0], lo[1], lo[2], hi[0], hi[1], hi[2])
+        format!(
+            "{:e} {:e} {:e} {:e} {:e} {:e}",
+            lo[0], lo[1], lo[2], hi[0], hi[1], hi[2]
+        )
     };
     s.push_str("$Entities\n");
-    let (curves, surfaces, volumes) = if dim == 2 { (sm.groups.len(), 1, 0) } else { (0, sm.groups.len(), 1) };
+    let (curves, surfaces, volumes) = if dim == 2 {
+        (sm.groups.len(), 1, 0)
+    } else {
+        (0, sm.groups.len(), 1)
+    };
     writeln!(s, "0 {curves} {surfaces} {volumes}").unwrap();
     for (k, g) in sm.groups.iter().enumerate() {
-        writeln!(s, "{} {} 1 {} 0", k + 1, bbox(&mut g.cells.iter().copied()), g.marker).unwrap();
+        writeln!(
+            s,
+            "{} {} 1 {} 0",
+            k + 1,
+            bbox(&mut g.cells.iter().copied()),
+            g.marker
+        )
+        .unwrap();
     }
     writeln!(s, "1 {} 1 1 0", bbox(&mut sm.volume.iter().copied())).unwrap();
     s.push_str("$EndEntities\n");
@@ -81,8 +99,18 @@ pub fn write(mesh: &Mesh) -> Result<Vec<u8>, FormatError> {
     // Elements: one block per (entity, element type), boundary groups first.
     let mut blocks: Vec<(usize, usize, CellType, Vec<usize>)> = Vec::new();
     let mut add_blocks = |entity_dim: usize, entity: usize, cells: &[usize]| {
-        for kind in [CellType::Line, CellType::Triangle, CellType::Quad, CellType::Tetra, CellType::Wedge] {
-            let of_kind: Vec<usize> = cells.iter().copied().filter(|&c| mesh.cell_types[c] == kind).collect();
+        for kind in [
+            CellType::Line,
+            CellType::Triangle,
+            CellType::Quad,
+            CellType::Tetra,
+            CellType::Wedge,
+        ] {
+            let of_kind: Vec<usize> = cells
+                .iter()
+                .copied()
+                .filter(|&c| mesh.cell_types[c] == kind)
+                .collect();
             if !of_kind.is_empty() {
                 blocks.push((entity_dim, entity, kind, of_kind));
             }
@@ -97,7 +125,13 @@ pub fn write(mesh: &Mesh) -> Result<Vec<u8>, FormatError> {
     writeln!(s, "{} {total} 1 {total}", blocks.len()).unwrap();
     let mut tag = 0;
     for (entity_dim, entity, kind, cells) in &blocks {
-        writeln!(s, "{entity_dim} {entity} {} {}", gmsh_type(*kind), cells.len()).unwrap();
+        writeln!(
+            s,
+            "{entity_dim} {entity} {} {}",
+            gmsh_type(*kind),
+            cells.len()
+        )
+        .unwrap();
         for &c in cells {
             tag += 1;
             write!(s, "{tag}").unwrap();

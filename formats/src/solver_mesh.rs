@@ -29,7 +29,10 @@ fn boundary_marker(mesh: &Mesh, cell: usize) -> Option<i32> {
             return Some(m);
         }
     }
-    match mesh.cell_int(names::REGION).and_then(|r| Region::from_code(r[cell])) {
+    match mesh
+        .cell_int(names::REGION)
+        .and_then(|r| Region::from_code(r[cell]))
+    {
         Some(Region::Wall) => Some(1),
         Some(Region::FarField) => Some(2),
         _ => None,
@@ -48,7 +51,8 @@ fn group_name(mesh: &Mesh, marker: i32) -> String {
 
 impl SolverMesh {
     pub fn new(mesh: &Mesh) -> Result<SolverMesh, FormatError> {
-        mesh.validate().map_err(|e| FormatError::new(format!("cannot write an invalid mesh: {e}")))?;
+        mesh.validate()
+            .map_err(|e| FormatError::new(format!("cannot write an invalid mesh: {e}")))?;
         let dim = mesh.dimension;
         let regions = mesh.cell_int(names::REGION);
         let mut volume = Vec::new();
@@ -68,7 +72,11 @@ impl SolverMesh {
         if volume.is_empty() {
             crate::bail!(
                 "no volume cells to write ({})",
-                if dim == 2 { "triangles or quads outside the air mesh" } else { "tetras or wedges outside the air mesh" }
+                if dim == 2 {
+                    "triangles or quads outside the air mesh"
+                } else {
+                    "tetras or wedges outside the air mesh"
+                }
             );
         }
         let mut groups = Vec::new();
@@ -79,7 +87,11 @@ impl SolverMesh {
             if let Some(other) = seen.insert(name.clone(), marker) {
                 crate::bail!("boundary name '{name}' is given to markers {other} and {marker}");
             }
-            groups.push(BoundaryGroup { marker, name, cells });
+            groups.push(BoundaryGroup {
+                marker,
+                name,
+                cells,
+            });
         }
         let mut used = vec![false; mesh.point_count()];
         for &c in volume.iter().chain(groups.iter().flat_map(|g| &g.cells)) {
@@ -92,6 +104,11 @@ impl SolverMesh {
         for (k, &p) in points.iter().enumerate() {
             new_index[p] = k;
         }
-        Ok(SolverMesh { points, new_index, volume, groups })
+        Ok(SolverMesh {
+            points,
+            new_index,
+            volume,
+            groups,
+        })
     }
 }

@@ -42,13 +42,18 @@ pub fn read_xml(bytes: &[u8]) -> Result<Mesh, FormatError> {
 
 pub fn read_legacy(bytes: &[u8]) -> Result<Mesh, FormatError> {
     legacy_read::read(bytes)
-        .and_then(|grid| grid_to_mesh(grid).map_err(|e| FormatError::new(format!("VTK legacy: {e}"))))
+        .and_then(|grid| {
+            grid_to_mesh(grid).map_err(|e| FormatError::new(format!("VTK legacy: {e}")))
+        })
         .map_err(one_line)
 }
 
 /// Error messages quote pieces of the input: keep them on one short line.
 fn one_line(e: FormatError) -> FormatError {
-    let mut line: String = e.0.chars().map(|c| if c.is_control() { ' ' } else { c }).collect();
+    let mut line: String =
+        e.0.chars()
+            .map(|c| if c.is_control() { ' ' } else { c })
+            .collect();
     if line.chars().count() > 300 {
         line = format!("{}...", line.chars().take(300).collect::<String>());
     }
@@ -105,26 +110,44 @@ fn vtk_cell_name(id: usize) -> String {
 }
 
 fn grid_to_mesh(grid: Grid) -> Result<Mesh, FormatError> {
-    let Grid { points, cell_types, offsets, connectivity, point_data, cell_data, field_data } = grid;
+    let Grid {
+        points,
+        cell_types,
+        offsets,
+        connectivity,
+        point_data,
+        cell_data,
+        field_data,
+    } = grid;
     if points.len() % 3 != 0 {
         crate::bail!("point coordinates are not a multiple of 3");
     }
     let mut mesh = Mesh::new(0);
     mesh.points = points.chunks_exact(3).map(|p| [p[0], p[1], p[2]]).collect();
     if offsets.len() != cell_types.len() + 1 || offsets[0] != 0 {
-        crate::bail!("{} cell types for {} cell offsets", cell_types.len(), offsets.len().saturating_sub(1));
+        crate::bail!(
+            "{} cell types for {} cell offsets",
+            cell_types.len(),
+            offsets.len().saturating_sub(1)
+        );
     }
     if offsets.windows(2).any(|w| w[1] < w[0]) || offsets.last() != Some(&connectivity.len()) {
-        crate::bail!("cell offsets do not match the connectivity ({} entries)", connectivity.len());
+        crate::bail!(
+            "cell offsets do not match the connectivity ({} entries)",
+            connectivity.len()
+        );
     }
     mesh.cell_types = Vec::with_capacity(cell_types.len());
     for (i, &id) in cell_types.iter().enumerate() {
-        let kind = u8::try_from(id).ok().and_then(CellType::from_vtk_id).ok_or_else(|| {
-            FormatError::new(format!(
+        let kind = u8::try_from(id)
+            .ok()
+            .and_then(CellType::from_vtk_id)
+            .ok_or_else(|| {
+                FormatError::new(format!(
                 "cell {i} is a {}; blmesh reads only line, triangle, quad, tetra and wedge cells",
                 vtk_cell_name(id)
             ))
-        })?;
+            })?;
         let n = offsets[i + 1] - offsets[i];
         if n != kind.vertex_count() {
             crate::bail!("cell {i} ({}) has {n} vertices", kind.name());
@@ -154,7 +177,11 @@ fn grid_to_mesh(grid: Grid) -> Result<Mesh, FormatError> {
 }
 
 /// Interprets one FieldData array by the conventions of SPEC.md; foreign arrays are ignored.
-fn apply_field_array(mesh: &mut Mesh, dimension: &mut Option<usize>, a: RawArray) -> Result<(), FormatError> {
+fn apply_field_array(
+    mesh: &mut Mesh,
+    dimension: &mut Option<usize>,
+    a: RawArray,
+) -> Result<(), FormatError> {
     let is_ours = a.name == field::VERSION
         || a.name == field::DIMENSION
         || a.name.starts_with(field::PARAMETER)
@@ -163,20 +190,29 @@ fn apply_field_array(mesh: &mut Mesh, dimension: &mut Option<usize>, a: RawArray
         return Ok(());
     }
     if a.values.len() != 1 {
-        crate::bail!("field array '{}' has {} values, expected 1", a.name, a.values.len());
+        crate::bail!(
+            "field array '{}' has {} values, expected 1",
+            a.name,
+            a.values.len()
+        );
     }
     let value = a.values.into_f64()[0];
     let as_int = || -> Result<i32, FormatError> {
         if value.fract() == 0.0 && value.abs() <= i32::MAX as f64 {
             Ok(value as i32)
         } else {
-            Err(FormatError::new(format!("field array '{}' = {value} is not an integer", a.name)))
+            Err(FormatError::new(format!(
+                "field array '{}' = {value} is not an integer",
+                a.name
+            )))
         }
     };
     if a.name == field::VERSION {
         let v = as_int()?;
         if v > FORMAT_VERSION || v < 1 {
-            crate::bail!("blmesh format version {v}; this blmesh reads versions 1 to {FORMAT_VERSION}");
+            crate::bail!(
+                "blmesh format version {v}; this blmesh reads versions 1 to {FORMAT_VERSION}"
+            );
         }
     } else if a.name == field::DIMENSION {
         match as_int()? {
@@ -210,7 +246,9 @@ fn infer_dimension(mesh: &Mesh) -> usize {
 /// attributes, legacy name tokens, Gmsh's quoted physical names and SU2's MARKER_TAG.
 pub(crate) fn check_name(what: &str, name: &str) -> Result<(), FormatError> {
     let ok = !name.is_empty()
-        && name.bytes().all(|b| b.is_ascii_graphic() && !b"<>&\"'%=".contains(&b));
+        && name
+            .bytes()
+            .all(|b| b.is_ascii_graphic() && !b"<>&\"'%=".contains(&b));
     if ok {
         Ok(())
     } else {
@@ -221,7 +259,12 @@ pub(crate) fn check_name(what: &str, name: &str) -> Result<(), FormatError> {
 }
 
 /// Checks an array before it is written: a whole number of tuples, at least one component.
-pub(crate) fn check_array(kind: &str, name: &str, array: &Array, tuples: usize) -> Result<(), FormatError> {
+pub(crate) fn check_array(
+    kind: &str,
+    name: &str,
+    array: &Array,
+    tuples: usize,
+) -> Result<(), FormatError> {
     check_name(&format!("{kind} array name"), name)?;
     let components = array.components();
     let values = match array {

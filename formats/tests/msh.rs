@@ -27,16 +27,26 @@ fn mesh_2d_with_air() -> Mesh {
     for (name, a) in m.cell_data.iter_mut() {
         match a {
             Array::Int { components, values } => {
-                let v = if name == names::REGION { Region::Air.code() } else { 0 };
-                values.extend(std::iter::repeat(v).take(*components));
+                let v = if name == names::REGION {
+                    Region::Air.code()
+                } else {
+                    0
+                };
+                values.extend(std::iter::repeat_n(v, *components));
             }
-            Array::Float { components, values } => values.extend(std::iter::repeat(0.0).take(*components)),
+            Array::Float { components, values } => {
+                values.extend(std::iter::repeat_n(0.0, *components))
+            }
         }
     }
     for a in m.point_data.values_mut() {
         match a {
-            Array::Int { components, values } => values.extend(std::iter::repeat(0).take(3 * *components)),
-            Array::Float { components, values } => values.extend(std::iter::repeat(0.0).take(3 * *components)),
+            Array::Int { components, values } => {
+                values.extend(std::iter::repeat_n(0, 3 * *components))
+            }
+            Array::Float { components, values } => {
+                values.extend(std::iter::repeat_n(0.0, 3 * *components))
+            }
         }
     }
     m.validate().unwrap();
@@ -52,7 +62,8 @@ fn prism_block() -> Mesh {
     for k in 0..3 {
         for j in 0..n {
             for i in 0..n {
-                m.points.push([i as f64 * 0.5, j as f64 * 0.5, k as f64 * 0.1]);
+                m.points
+                    .push([i as f64 * 0.5, j as f64 * 0.5, k as f64 * 0.1]);
             }
         }
     }
@@ -96,13 +107,33 @@ fn prism_block() -> Mesh {
     // The layers' side faces on y = 0: boundary quads of a named boundary without layers.
     for k in 0..2 {
         for i in 0..n - 1 {
-            m.push_cell(CellType::Quad, &[p(i, 0, k), p(i + 1, 0, k), p(i + 1, 0, k + 1), p(i, 0, k + 1)]);
+            m.push_cell(
+                CellType::Quad,
+                &[
+                    p(i, 0, k),
+                    p(i + 1, 0, k),
+                    p(i + 1, 0, k + 1),
+                    p(i, 0, k + 1),
+                ],
+            );
             region.push(Region::Boundary.code());
             marker.push(3);
         }
     }
-    m.cell_data.insert(names::REGION.into(), Array::Int { components: 1, values: region });
-    m.cell_data.insert(names::MARKER.into(), Array::Int { components: 1, values: marker });
+    m.cell_data.insert(
+        names::REGION.into(),
+        Array::Int {
+            components: 1,
+            values: region,
+        },
+    );
+    m.cell_data.insert(
+        names::MARKER.into(),
+        Array::Int {
+            components: 1,
+            values: marker,
+        },
+    );
     m.boundary_names.insert(1, "wall".into());
     m.boundary_names.insert(3, "symmetry".into());
     m.validate().unwrap();
@@ -126,11 +157,18 @@ fn expectation(m: &Mesh) -> String {
             *groups.entry((m.dimension - 1, markers[i])).or_default() += 1;
         }
     }
-    let elements: Vec<String> = elements.iter().map(|(t, n)| format!("\"{t}\": {n}")).collect();
+    let elements: Vec<String> = elements
+        .iter()
+        .map(|(t, n)| format!("\"{t}\": {n}"))
+        .collect();
     let groups: Vec<String> = groups
         .iter()
         .map(|((d, tag), n)| {
-            let name = if *d == m.dimension { "fluid".to_string() } else { m.boundary_names[tag].clone() };
+            let name = if *d == m.dimension {
+                "fluid".to_string()
+            } else {
+                m.boundary_names[tag].clone()
+            };
             format!("\"{d} {tag}\": [\"{name}\", {n}]")
         })
         .collect();
@@ -144,14 +182,26 @@ fn expectation(m: &Mesh) -> String {
 
 fn run_gmsh_check(dir: &std::path::Path) -> std::process::Output {
     let script = common::repo_root().join("tests/python/test_msh.py");
-    std::process::Command::new(common::venv_python()).arg(script).arg(dir).output().expect("run python")
+    std::process::Command::new(common::venv_python())
+        .arg(script)
+        .arg(dir)
+        .output()
+        .expect("run python")
 }
 
 #[test]
 fn gmsh_reads_counts_groups_and_positive_jacobians() {
     let dir = common::temp_dir("msh");
-    for (tag, mesh) in [("mesh2d", mesh_2d_with_air()), ("mesh3d", common::mesh_3d()), ("prisms", prism_block())] {
-        std::fs::write(dir.join(format!("{tag}.msh")), write(&mesh, Format::Msh).unwrap()).unwrap();
+    for (tag, mesh) in [
+        ("mesh2d", mesh_2d_with_air()),
+        ("mesh3d", common::mesh_3d()),
+        ("prisms", prism_block()),
+    ] {
+        std::fs::write(
+            dir.join(format!("{tag}.msh")),
+            write(&mesh, Format::Msh).unwrap(),
+        )
+        .unwrap();
         std::fs::write(dir.join(format!("{tag}.msh.json")), expectation(&mesh)).unwrap();
     }
     let out = run_gmsh_check(&dir);
@@ -170,23 +220,53 @@ fn gmsh_check_catches_an_inverted_cell() {
     let mut m = Mesh::new(2);
     m.points = vec![[0.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 0.0, 0.0]];
     m.push_cell(CellType::Triangle, &[0, 1, 2]);
-    m.cell_data.insert(names::REGION.into(), Array::Int { components: 1, values: vec![Region::Fill.code()] });
-    m.cell_data.insert(names::MARKER.into(), Array::Int { components: 1, values: vec![0] });
+    m.cell_data.insert(
+        names::REGION.into(),
+        Array::Int {
+            components: 1,
+            values: vec![Region::Fill.code()],
+        },
+    );
+    m.cell_data.insert(
+        names::MARKER.into(),
+        Array::Int {
+            components: 1,
+            values: vec![0],
+        },
+    );
     let dir = common::temp_dir("msh-inverted");
     std::fs::write(dir.join("cw.msh"), write(&m, Format::Msh).unwrap()).unwrap();
     std::fs::write(dir.join("cw.msh.json"), expectation(&m)).unwrap();
     // And a wedge whose bottom (0 1 2) turns clockwise seen from its top.
     let mut w = Mesh::new(3);
-    w.points = vec![[0.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, 1.0, 1.0], [1.0, 0.0, 1.0]];
+    w.points = vec![
+        [0.0, 0.0, 0.0],
+        [0.0, 1.0, 0.0],
+        [1.0, 0.0, 0.0],
+        [0.0, 0.0, 1.0],
+        [0.0, 1.0, 1.0],
+        [1.0, 0.0, 1.0],
+    ];
     w.push_cell(CellType::Wedge, &[0, 1, 2, 3, 4, 5]);
     w.cell_data = m.cell_data.clone();
     std::fs::write(dir.join("wedge.msh"), write(&w, Format::Msh).unwrap()).unwrap();
     std::fs::write(dir.join("wedge.msh.json"), expectation(&w)).unwrap();
     let out = run_gmsh_check(&dir);
     let report = String::from_utf8_lossy(&out.stdout);
-    assert!(report.contains("cw.msh: element type 2: Jacobian"), "{report}");
-    assert!(report.contains("wedge.msh: element type 6: Jacobian"), "{report}");
-    assert!(!out.status.success(), "an inverted triangle passed the Gmsh check: {}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+    assert!(
+        report.contains("cw.msh: element type 2: Jacobian"),
+        "{report}"
+    );
+    assert!(
+        report.contains("wedge.msh: element type 6: Jacobian"),
+        "{report}"
+    );
+    assert!(
+        !out.status.success(),
+        "an inverted triangle passed the Gmsh check: {}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
     assert!(String::from_utf8_lossy(&out.stdout).contains("Jacobian"));
     let _ = std::fs::remove_dir_all(&dir);
 }
@@ -196,18 +276,40 @@ fn structure_of_the_2d_file() {
     let m = mesh_2d_with_air();
     let text = String::from_utf8(write(&m, Format::Msh).unwrap()).unwrap();
     let section = |name: &str| -> Vec<&str> {
-        let start = text.find(&format!("${name}\n")).unwrap_or_else(|| panic!("no ${name}")) + name.len() + 2;
+        let start = text
+            .find(&format!("${name}\n"))
+            .unwrap_or_else(|| panic!("no ${name}"))
+            + name.len()
+            + 2;
         let end = text.find(&format!("$End{name}\n")).unwrap();
         text[start..end].lines().collect()
     };
     assert_eq!(section("MeshFormat"), ["4.1 0 8"]);
-    assert_eq!(section("PhysicalNames"), ["4", "1 1 \"wall\"", "1 2 \"farfield\"", "1 7 \"outlet\"", "2 1 \"fluid\""]);
+    assert_eq!(
+        section("PhysicalNames"),
+        [
+            "4",
+            "1 1 \"wall\"",
+            "1 2 \"farfield\"",
+            "1 7 \"outlet\"",
+            "2 1 \"fluid\""
+        ]
+    );
     // 3 boundary curves + 1 surface; the air triangle's 3 points are not written.
     assert_eq!(section("Entities")[0], "0 3 1 0");
-    assert_eq!(section("Nodes")[0], format!("1 {} 1 {}", m.point_count() - 3, m.point_count() - 3));
+    assert_eq!(
+        section("Nodes")[0],
+        format!("1 {} 1 {}", m.point_count() - 3, m.point_count() - 3)
+    );
     let elements = section("Elements");
-    assert_eq!(elements[0], "5 13 1 13", "3 line blocks + triangle and quad blocks, 13 elements (air excluded)");
-    assert!(write(&m, Format::Msh).unwrap() == write(&m, Format::Msh).unwrap(), "deterministic");
+    assert_eq!(
+        elements[0], "5 13 1 13",
+        "3 line blocks + triangle and quad blocks, 13 elements (air excluded)"
+    );
+    assert!(
+        write(&m, Format::Msh).unwrap() == write(&m, Format::Msh).unwrap(),
+        "deterministic"
+    );
 }
 
 #[test]
@@ -215,12 +317,18 @@ fn refuses_meshes_without_volume_cells_or_with_bad_markers() {
     let mut m = Mesh::new(2);
     m.points = vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0]];
     m.push_cell(CellType::Line, &[0, 1]);
-    assert!(write(&m, Format::Msh).unwrap_err().0.contains("no volume cells"));
+    assert!(write(&m, Format::Msh)
+        .unwrap_err()
+        .0
+        .contains("no volume cells"));
     let mut m = common::mesh_2d();
     let markers = match m.cell_data.get_mut(names::MARKER).unwrap() {
         Array::Int { values, .. } => values,
         _ => unreachable!(),
     };
     *markers.last_mut().unwrap() = -3;
-    assert!(write(&m, Format::Msh).unwrap_err().0.contains("must be positive"));
+    assert!(write(&m, Format::Msh)
+        .unwrap_err()
+        .0
+        .contains("must be positive"));
 }

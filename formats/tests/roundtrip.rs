@@ -19,12 +19,23 @@ fn every_cell_type_and_array_survives_exactly() {
     for mesh in [common::mesh_2d(), common::mesh_3d()] {
         for format in FORMATS {
             let back = roundtrip(&mesh, format);
-            assert_eq!(back, mesh, ".{} round trip of a {}D mesh", format.name(), mesh.dimension);
+            assert_eq!(
+                back,
+                mesh,
+                ".{} round trip of a {}D mesh",
+                format.name(),
+                mesh.dimension
+            );
         }
     }
     // The samples really cover what they claim.
     let (m2, m3) = (common::mesh_2d(), common::mesh_3d());
-    let types: std::collections::BTreeSet<_> = m2.cell_types.iter().chain(&m3.cell_types).copied().collect();
+    let types: std::collections::BTreeSet<_> = m2
+        .cell_types
+        .iter()
+        .chain(&m3.cell_types)
+        .copied()
+        .collect();
     assert_eq!(types.len(), 5, "line, triangle, quad, tetra, wedge");
     let kinds: std::collections::BTreeSet<_> = m2
         .cell_data
@@ -33,7 +44,11 @@ fn every_cell_type_and_array_survives_exactly() {
         .chain(m3.cell_data.values())
         .map(|a| (matches!(a, Array::Int { .. }), a.components()))
         .collect();
-    assert_eq!(kinds.len(), 6, "Int and Float with 1, 2 and 3 components: {kinds:?}");
+    assert_eq!(
+        kinds.len(),
+        6,
+        "Int and Float with 1, 2 and 3 components: {kinds:?}"
+    );
 }
 
 #[test]
@@ -66,7 +81,12 @@ fn writing_is_deterministic() {
             let b = write(&mesh.clone(), format).unwrap();
             assert_eq!(a, b, ".{} output differs between two writes", format.name());
             let again = write(&read(&a, format).unwrap(), format).unwrap();
-            assert_eq!(a, again, ".{} output differs after a read/write cycle", format.name());
+            assert_eq!(
+                a,
+                again,
+                ".{} output differs after a read/write cycle",
+                format.name()
+            );
         }
     }
 }
@@ -75,16 +95,28 @@ fn writing_is_deterministic() {
 fn writer_refuses_what_cannot_be_encoded() {
     let mut m = common::mesh_2d();
     m.boundary_names.insert(9, "has space".into());
-    assert!(write(&m, Format::Vtu).unwrap_err().0.contains("boundary name"));
+    assert!(write(&m, Format::Vtu)
+        .unwrap_err()
+        .0
+        .contains("boundary name"));
     let mut m = common::mesh_2d();
     m.parameters.insert("growth".into(), f64::NAN);
     assert!(write(&m, Format::Vtk).unwrap_err().0.contains("growth"));
     let mut m = common::mesh_2d();
-    m.cell_data.insert("short".into(), Array::Int { components: 1, values: vec![1, 2] });
+    m.cell_data.insert(
+        "short".into(),
+        Array::Int {
+            components: 1,
+            values: vec![1, 2],
+        },
+    );
     assert!(write(&m, Format::Vtu).is_err());
     let mut m = common::mesh_2d();
     m.boundary_names.insert(9, "wall".into()); // "wall" is marker 1 already
-    assert!(write(&m, Format::Vtu).unwrap_err().0.contains("two markers"));
+    assert!(write(&m, Format::Vtu)
+        .unwrap_err()
+        .0
+        .contains("two markers"));
 }
 
 /// A hand-written ascii .vtu (points flattened, cells as (type, vertices)).
@@ -137,10 +169,16 @@ fn foreign_files_without_blmesh_field_data_read_with_inferred_dimension() {
 
 fn assert_one_line_error(bytes: &[u8], format: Format, needle: &str) {
     match read(bytes, format) {
-        Ok(_) => panic!("accepted bad .{} input (expected an error containing '{needle}')", format.name()),
+        Ok(_) => panic!(
+            "accepted bad .{} input (expected an error containing '{needle}')",
+            format.name()
+        ),
         Err(e) => {
             assert!(!e.0.contains('\n'), "multi-line error: {e}");
-            assert!(e.0.contains(needle), "error '{e}' does not mention '{needle}'");
+            assert!(
+                e.0.contains(needle),
+                "error '{e}' does not mention '{needle}'"
+            );
         }
     }
 }
@@ -150,40 +188,81 @@ fn bad_input_is_an_error_not_a_panic() {
     for format in FORMATS {
         assert_one_line_error(b"", format, "empty");
         assert_one_line_error(b"   \n", format, "empty");
-        let garbage: Vec<u8> = (0..4096u32).map(|i| (i.wrapping_mul(2654435761) >> 13) as u8).collect();
+        let garbage: Vec<u8> = (0..4096u32)
+            .map(|i| (i.wrapping_mul(2654435761) >> 13) as u8)
+            .collect();
         assert_one_line_error(&garbage, format, "");
         // Truncated anywhere: every cut of a real file fails cleanly or (at the very end) reads.
         for mesh in [common::mesh_2d(), common::mesh_3d()] {
             let bytes = write(&mesh, format).unwrap();
             let step = (bytes.len() / 97).max(1);
             for cut in (0..bytes.len() - 1).step_by(step) {
-                let Ok(m) = read(&bytes[..cut], format) else { continue };
+                let Ok(m) = read(&bytes[..cut], format) else {
+                    continue;
+                };
                 if bytes[cut..].iter().all(u8::is_ascii_whitespace) {
                     continue; // only trailing newlines were cut
                 }
                 // The legacy encoding has no end marker (SPEC.md, "Encoding"): a cut exactly at
                 // the end of a section reads as a smaller mesh. Anything else must fail.
-                let at_section_end = bytes[cut - 1] == b'\n' && bytes[cut..].iter().take_while(|b| **b != b'\n').all(|b| b.is_ascii_graphic() || *b == b' ');
+                let at_section_end = bytes[cut - 1] == b'\n'
+                    && bytes[cut..]
+                        .iter()
+                        .take_while(|b| **b != b'\n')
+                        .all(|b| b.is_ascii_graphic() || *b == b' ');
                 assert!(
                     format == Format::Vtk && at_section_end && m != mesh,
-                    ".{} truncated to {cut} of {} bytes was accepted ({} cells)", format.name(), bytes.len(), m.cell_count()
+                    ".{} truncated to {cut} of {} bytes was accepted ({} cells)",
+                    format.name(),
+                    bytes.len(),
+                    m.cell_count()
                 );
             }
         }
     }
     // A cell index out of range, a NaN coordinate, an unsupported cell type.
-    assert_one_line_error(&ascii_vtu(&TRIANGLE, &[(5, &[0, 1, 3])], ""), Format::Vtu, "point 3");
+    assert_one_line_error(
+        &ascii_vtu(&TRIANGLE, &[(5, &[0, 1, 3])], ""),
+        Format::Vtu,
+        "point 3",
+    );
     let mut nan = TRIANGLE;
     nan[4] = f64::NAN;
-    assert_one_line_error(&ascii_vtu(&nan, &[(5, &[0, 1, 2])], ""), Format::Vtu, "non-finite");
-    let hex_points: Vec<f64> = (0..8).flat_map(|i| [(i & 1) as f64, (i >> 1 & 1) as f64, (i >> 2) as f64]).collect();
-    assert_one_line_error(&ascii_vtu(&hex_points, &[(12, &[0, 1, 3, 2, 4, 5, 7, 6])], ""), Format::Vtu, "VTK type 12 (hexahedron)");
-    assert_one_line_error(&ascii_vtu(&TRIANGLE, &[(5, &[0, 1])], ""), Format::Vtu, "2 vertices");
-    assert_one_line_error(&ascii_vtu(&TRIANGLE, &[(5, &[0, -1, 2])], ""), Format::Vtu, "negative");
+    assert_one_line_error(
+        &ascii_vtu(&nan, &[(5, &[0, 1, 2])], ""),
+        Format::Vtu,
+        "non-finite",
+    );
+    let hex_points: Vec<f64> = (0..8)
+        .flat_map(|i| [(i & 1) as f64, (i >> 1 & 1) as f64, (i >> 2) as f64])
+        .collect();
+    assert_one_line_error(
+        &ascii_vtu(&hex_points, &[(12, &[0, 1, 3, 2, 4, 5, 7, 6])], ""),
+        Format::Vtu,
+        "VTK type 12 (hexahedron)",
+    );
+    assert_one_line_error(
+        &ascii_vtu(&TRIANGLE, &[(5, &[0, 1])], ""),
+        Format::Vtu,
+        "2 vertices",
+    );
+    assert_one_line_error(
+        &ascii_vtu(&TRIANGLE, &[(5, &[0, -1, 2])], ""),
+        Format::Vtu,
+        "negative",
+    );
     let newer = r#"<FieldData><DataArray type="Int32" Name="blmesh_format_version" NumberOfTuples="1" format="ascii">99</DataArray></FieldData>"#;
-    assert_one_line_error(&ascii_vtu(&TRIANGLE, &[(5, &[0, 1, 2])], newer), Format::Vtu, "version 99");
+    assert_one_line_error(
+        &ascii_vtu(&TRIANGLE, &[(5, &[0, 1, 2])], newer),
+        Format::Vtu,
+        "version 99",
+    );
     let bad_dim = r#"<FieldData><DataArray type="Int32" Name="blmesh_dimension" NumberOfTuples="1" format="ascii">4</DataArray></FieldData>"#;
-    assert_one_line_error(&ascii_vtu(&TRIANGLE, &[(5, &[0, 1, 2])], bad_dim), Format::Vtu, "expected 2 or 3");
+    assert_one_line_error(
+        &ascii_vtu(&TRIANGLE, &[(5, &[0, 1, 2])], bad_dim),
+        Format::Vtu,
+        "expected 2 or 3",
+    );
     let poly = b"<VTKFile type=\"PolyData\"><PolyData><Piece/></PolyData></VTKFile>";
     assert_one_line_error(poly, Format::Vtu, "PolyData");
 
@@ -193,11 +272,31 @@ fn bad_input_is_an_error_not_a_panic() {
     };
     let ok = legacy("0 0 0 1 0 0 0 1 0", "3 0 1 2", "5");
     assert_eq!(read(&ok, Format::Vtk).unwrap().cell_count(), 1);
-    assert_one_line_error(&legacy("0 0 0 1 nan 0 0 1 0", "3 0 1 2", "5"), Format::Vtk, "non-finite");
-    assert_one_line_error(&legacy("0 0 0 1 0 0 0 1 0", "3 0 1 7", "5"), Format::Vtk, "point 7");
-    assert_one_line_error(&legacy("0 0 0 1 0 0 0 1 0", "3 0 1 2", "7"), Format::Vtk, "VTK type 7 (polygon)");
-    assert_one_line_error(&legacy("0 0 0 1 0 0 0 1", "3 0 1 2", "5"), Format::Vtk, "not a number");
-    assert_one_line_error(b"# vtk DataFile Version 4.2\nt\nASCII\nDATASET STRUCTURED_POINTS\n", Format::Vtk, "STRUCTURED_POINTS");
+    assert_one_line_error(
+        &legacy("0 0 0 1 nan 0 0 1 0", "3 0 1 2", "5"),
+        Format::Vtk,
+        "non-finite",
+    );
+    assert_one_line_error(
+        &legacy("0 0 0 1 0 0 0 1 0", "3 0 1 7", "5"),
+        Format::Vtk,
+        "point 7",
+    );
+    assert_one_line_error(
+        &legacy("0 0 0 1 0 0 0 1 0", "3 0 1 2", "7"),
+        Format::Vtk,
+        "VTK type 7 (polygon)",
+    );
+    assert_one_line_error(
+        &legacy("0 0 0 1 0 0 0 1", "3 0 1 2", "5"),
+        Format::Vtk,
+        "not a number",
+    );
+    assert_one_line_error(
+        b"# vtk DataFile Version 4.2\nt\nASCII\nDATASET STRUCTURED_POINTS\n",
+        Format::Vtk,
+        "STRUCTURED_POINTS",
+    );
 }
 
 /// JSON describing a sample for the python test: counts, cell types, arrays, field data.
@@ -210,13 +309,34 @@ fn expectation(mesh: &Mesh) -> String {
     let arrays = |data: &std::collections::BTreeMap<String, Array>| -> String {
         let a: Vec<String> = data
             .iter()
-            .map(|(k, a)| format!("\"{k}\": [{}, \"{}\"]", a.components(), if matches!(a, Array::Int { .. }) { "int" } else { "float" }))
+            .map(|(k, a)| {
+                format!(
+                    "\"{k}\": [{}, \"{}\"]",
+                    a.components(),
+                    if matches!(a, Array::Int { .. }) {
+                        "int"
+                    } else {
+                        "float"
+                    }
+                )
+            })
             .collect();
         a.join(", ")
     };
-    let mut field = vec![format!("\"blmesh_format_version\": 1"), format!("\"blmesh_dimension\": {}", mesh.dimension)];
-    field.extend(mesh.parameters.iter().map(|(k, v)| format!("\"blmesh_parameter:{k}\": {v:e}")));
-    field.extend(mesh.boundary_names.iter().map(|(m, n)| format!("\"blmesh_boundary:{n}\": {m}")));
+    let mut field = vec![
+        format!("\"blmesh_format_version\": 1"),
+        format!("\"blmesh_dimension\": {}", mesh.dimension),
+    ];
+    field.extend(
+        mesh.parameters
+            .iter()
+            .map(|(k, v)| format!("\"blmesh_parameter:{k}\": {v:e}")),
+    );
+    field.extend(
+        mesh.boundary_names
+            .iter()
+            .map(|(m, n)| format!("\"blmesh_boundary:{n}\": {m}")),
+    );
     format!(
         "{{\"points\": {}, \"cells\": {}, \"cell_types\": {{{}}}, \"cell\": {{{}}}, \"point\": {{{}}}, \"field\": {{{}}}}}\n",
         mesh.point_count(),
@@ -231,23 +351,54 @@ fn expectation(mesh: &Mesh) -> String {
 /// Equal but for float values, which may differ by `rel` (VTK's legacy ascii writer keeps 11 digits).
 fn assert_close(a: &Mesh, b: &Mesh, rel: f64, what: &str) {
     let close = |x: f64, y: f64| (x - y).abs() <= rel * x.abs().max(y.abs()).max(1.0);
-    assert_eq!((a.dimension, &a.cell_types, &a.offsets, &a.connectivity), (b.dimension, &b.cell_types, &b.offsets, &b.connectivity), "{what}: topology");
+    assert_eq!(
+        (a.dimension, &a.cell_types, &a.offsets, &a.connectivity),
+        (b.dimension, &b.cell_types, &b.offsets, &b.connectivity),
+        "{what}: topology"
+    );
     assert_eq!(a.boundary_names, b.boundary_names, "{what}: boundary names");
     for (p, q) in a.points.iter().zip(&b.points) {
-        assert!(p.iter().zip(q).all(|(x, y)| close(*x, *y)), "{what}: point {p:?} vs {q:?}");
+        assert!(
+            p.iter().zip(q).all(|(x, y)| close(*x, *y)),
+            "{what}: point {p:?} vs {q:?}"
+        );
     }
-    assert_eq!(a.parameters.keys().collect::<Vec<_>>(), b.parameters.keys().collect::<Vec<_>>(), "{what}: parameter keys");
+    assert_eq!(
+        a.parameters.keys().collect::<Vec<_>>(),
+        b.parameters.keys().collect::<Vec<_>>(),
+        "{what}: parameter keys"
+    );
     for (k, v) in &a.parameters {
-        assert!(close(*v, b.parameters[k]), "{what}: parameter {k}: {v} vs {}", b.parameters[k]);
+        assert!(
+            close(*v, b.parameters[k]),
+            "{what}: parameter {k}: {v} vs {}",
+            b.parameters[k]
+        );
     }
     for (x, y) in [(&a.cell_data, &b.cell_data), (&a.point_data, &b.point_data)] {
-        assert_eq!(x.keys().collect::<Vec<_>>(), y.keys().collect::<Vec<_>>(), "{what}: array names");
+        assert_eq!(
+            x.keys().collect::<Vec<_>>(),
+            y.keys().collect::<Vec<_>>(),
+            "{what}: array names"
+        );
         for (k, u) in x {
             match (u, &y[k]) {
                 (Array::Int { .. }, Array::Int { .. }) => assert_eq!(u, &y[k], "{what}: array {k}"),
-                (Array::Float { components: c, values: v }, Array::Float { components: d, values: w }) => {
+                (
+                    Array::Float {
+                        components: c,
+                        values: v,
+                    },
+                    Array::Float {
+                        components: d,
+                        values: w,
+                    },
+                ) => {
                     assert_eq!(c, d, "{what}: components of {k}");
-                    assert!(v.iter().zip(w).all(|(p, q)| close(*p, *q)), "{what}: values of {k}");
+                    assert!(
+                        v.iter().zip(w).all(|(p, q)| close(*p, *q)),
+                        "{what}: values of {k}"
+                    );
                 }
                 _ => panic!("{what}: array {k} changed kind"),
             }
@@ -259,15 +410,27 @@ fn assert_close(a: &Mesh, b: &Mesh, rel: f64, what: &str) {
 fn pyvista_reads_ours_and_we_read_pyvistas() {
     let python = common::venv_python();
     let dir = common::temp_dir("pyvista");
-    let samples = [("mesh2d", common::mesh_2d()), ("mesh3d", common::mesh_3d()), ("blocks", block_multiple_mesh())];
+    let samples = [
+        ("mesh2d", common::mesh_2d()),
+        ("mesh3d", common::mesh_3d()),
+        ("blocks", block_multiple_mesh()),
+    ];
     for (tag, mesh) in &samples {
         for format in FORMATS {
-            std::fs::write(dir.join(format!("{tag}.{}", format.name())), write(mesh, format).unwrap()).unwrap();
+            std::fs::write(
+                dir.join(format!("{tag}.{}", format.name())),
+                write(mesh, format).unwrap(),
+            )
+            .unwrap();
         }
         std::fs::write(dir.join(format!("{tag}.json")), expectation(mesh)).unwrap();
     }
     let script = common::repo_root().join("tests/python/test_formats.py");
-    let out = std::process::Command::new(&python).arg(&script).arg(&dir).output().expect("run python");
+    let out = std::process::Command::new(&python)
+        .arg(&script)
+        .arg(&dir)
+        .output()
+        .expect("run python");
     assert!(
         out.status.success(),
         "{} failed:\n{}{}",
@@ -275,27 +438,60 @@ fn pyvista_reads_ours_and_we_read_pyvistas() {
         String::from_utf8_lossy(&out.stdout),
         String::from_utf8_lossy(&out.stderr)
     );
-    let variants = ["bin.vtu", "ascii.vtu", "nozlib.vtu", "appraw.vtu", "app64.vtu", "appplain.vtu", "bigendian.vtu", "bin.vtk", "ascii.vtk"];
+    let variants = [
+        "bin.vtu",
+        "ascii.vtu",
+        "nozlib.vtu",
+        "appraw.vtu",
+        "app64.vtu",
+        "appplain.vtu",
+        "bigendian.vtu",
+        "bin.vtk",
+        "ascii.vtk",
+    ];
     for (tag, mesh) in &samples {
         for variant in variants {
             let path = dir.join("pv").join(format!("{tag}_{variant}"));
             let bytes = std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-            let back = read(&bytes, Format::from_path(&path).unwrap()).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            let back = read(&bytes, Format::from_path(&path).unwrap())
+                .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
             if variant == "ascii.vtk" {
                 // VTK's legacy ascii writer prints 11 significant digits: close, not exact.
                 assert_close(&back, mesh, 1e-10, variant);
             } else {
-                assert_eq!(&back, mesh, "{tag}_{variant} written by pyvista differs from the original");
+                assert_eq!(
+                    &back, mesh,
+                    "{tag}_{variant} written by pyvista differs from the original"
+                );
             }
         }
         for ext in ["vtu", "vtk"] {
             let path = dir.join("pv").join(format!("{tag}_typed.{ext}"));
-            let mut back = read(&std::fs::read(&path).unwrap(), Format::from_path(&path).unwrap()).unwrap();
+            let mut back = read(
+                &std::fs::read(&path).unwrap(),
+                Format::from_path(&path).unwrap(),
+            )
+            .unwrap();
             let n = mesh.cell_count() as i32;
-            assert_eq!(back.cell_data.remove("as_int64"), Some(Array::Int { components: 1, values: (0..n).map(|i| i - 3).collect() }));
-            assert_eq!(back.cell_data.remove("as_uint8"), Some(Array::Int { components: 1, values: (0..n).map(|i| i % 250).collect() }));
+            assert_eq!(
+                back.cell_data.remove("as_int64"),
+                Some(Array::Int {
+                    components: 1,
+                    values: (0..n).map(|i| i - 3).collect()
+                })
+            );
+            assert_eq!(
+                back.cell_data.remove("as_uint8"),
+                Some(Array::Int {
+                    components: 1,
+                    values: (0..n).map(|i| i % 250).collect()
+                })
+            );
             match back.point_data.remove("as_float32") {
-                Some(Array::Float { components: 1, values }) => assert_eq!(values.len(), mesh.point_count()),
+                Some(Array::Float {
+                    components: 1,
+                    values,
+                }) => assert_eq!(values.len(), mesh.point_count()),
                 other => panic!("as_float32 read as {other:?}"),
             }
             assert_eq!(&back, mesh, "{tag}_typed.{ext}");
@@ -313,14 +509,30 @@ fn check_py_accepts_our_samples_and_its_self_test_passes() {
         for format in FORMATS {
             let path = dir.join(format!("{tag}.{}", format.name()));
             std::fs::write(&path, write(&mesh, format).unwrap()).unwrap();
-            let out = std::process::Command::new(&python).arg(root.join("tests/check.py")).arg(&path).output().unwrap();
+            let out = std::process::Command::new(&python)
+                .arg(root.join("tests/check.py"))
+                .arg(&path)
+                .output()
+                .unwrap();
             let text = String::from_utf8_lossy(&out.stdout);
-            assert!(out.status.success() && text.contains("none inverted"), "check.py on {}: {text}", path.display());
+            assert!(
+                out.status.success() && text.contains("none inverted"),
+                "check.py on {}: {text}",
+                path.display()
+            );
             assert!(text.contains(&format!("{}D", mesh.dimension)), "{text}");
         }
     }
-    let out = std::process::Command::new(&python).arg(root.join("tests/python/test_check.py")).output().unwrap();
-    assert!(out.status.success(), "test_check.py: {}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+    let out = std::process::Command::new(&python)
+        .arg(root.join("tests/python/test_check.py"))
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "test_check.py: {}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -332,7 +544,11 @@ fn measure_a_million_cells() {
     let mut m = Mesh::new(2);
     for j in 0..=n {
         for i in 0..=n {
-            m.points.push([i as f64 / n as f64 + 1e-3 * (j as f64).sin(), j as f64 / n as f64, 0.0]);
+            m.points.push([
+                i as f64 / n as f64 + 1e-3 * (j as f64).sin(),
+                j as f64 / n as f64,
+                0.0,
+            ]);
         }
     }
     for j in 0..n {
@@ -342,12 +558,44 @@ fn measure_a_million_cells() {
         }
     }
     let cells = m.cell_count() as i32;
-    m.cell_data.insert("region".into(), Array::Int { components: 1, values: vec![1; cells as usize] });
-    m.cell_data.insert("layer".into(), Array::Int { components: 1, values: (0..cells).map(|c| c / 1000).collect() });
-    m.cell_data.insert("source".into(), Array::Int { components: 1, values: (0..cells).map(|c| c % 1000).collect() });
-    m.cell_data.insert("target_height".into(), Array::Float { components: 1, values: (0..cells).map(|c| 1e-5 * 1.01f64.powi(c / 1000)).collect() });
+    m.cell_data.insert(
+        "region".into(),
+        Array::Int {
+            components: 1,
+            values: vec![1; cells as usize],
+        },
+    );
+    m.cell_data.insert(
+        "layer".into(),
+        Array::Int {
+            components: 1,
+            values: (0..cells).map(|c| c / 1000).collect(),
+        },
+    );
+    m.cell_data.insert(
+        "source".into(),
+        Array::Int {
+            components: 1,
+            values: (0..cells).map(|c| c % 1000).collect(),
+        },
+    );
+    m.cell_data.insert(
+        "target_height".into(),
+        Array::Float {
+            components: 1,
+            values: (0..cells).map(|c| 1e-5 * 1.01f64.powi(c / 1000)).collect(),
+        },
+    );
     let np = m.point_count();
-    m.point_data.insert("normal".into(), Array::Float { components: 3, values: (0..np).flat_map(|k| [0.0, (k % 7) as f64 / 7.0, 0.0]).collect() });
+    m.point_data.insert(
+        "normal".into(),
+        Array::Float {
+            components: 3,
+            values: (0..np)
+                .flat_map(|k| [0.0, (k % 7) as f64 / 7.0, 0.0])
+                .collect(),
+        },
+    );
     for format in FORMATS {
         let t = std::time::Instant::now();
         let bytes = write(&m, format).unwrap();
@@ -358,7 +606,15 @@ fn measure_a_million_cells() {
         assert_eq!(back, m);
         let path = std::env::temp_dir().join(format!("blmesh-measure.{}", format.name()));
         std::fs::write(&path, &bytes).unwrap();
-        eprintln!(".{}: {} cells, {:.1} MB, write {:.2} s, read {:.2} s ({})", format.name(), m.cell_count(), bytes.len() as f64 / 1e6, tw.as_secs_f64(), tr.as_secs_f64(), path.display());
+        eprintln!(
+            ".{}: {} cells, {:.1} MB, write {:.2} s, read {:.2} s ({})",
+            format.name(),
+            m.cell_count(),
+            bytes.len() as f64 / 1e6,
+            tw.as_secs_f64(),
+            tr.as_secs_f64(),
+            path.display()
+        );
     }
 }
 
@@ -369,7 +625,13 @@ fn block_multiple_mesh() -> Mesh {
     for _ in 0..8192 {
         m.push_cell(CellType::Line, &[0, 1]);
     }
-    m.cell_data.insert("region".into(), Array::Int { components: 1, values: (0..8192).collect() });
+    m.cell_data.insert(
+        "region".into(),
+        Array::Int {
+            components: 1,
+            values: (0..8192).collect(),
+        },
+    );
     m
 }
 
@@ -391,17 +653,38 @@ fn reads_what_vtkio_writes_including_its_extra_empty_block() {
         file_path: None,
         data: DataSet::inline(UnstructuredGridPiece {
             points: IOBuffer::F64(vec![0.0, 0.0, 0.0, 1.0, 0.0, 0.0]),
-            cells: Cells { cell_verts: VertexNumbers::Legacy { num_cells: 8192, vertices }, types: vec![vtkio::model::CellType::Line; 8192] },
+            cells: Cells {
+                cell_verts: VertexNumbers::Legacy {
+                    num_cells: 8192,
+                    vertices,
+                },
+                types: vec![vtkio::model::CellType::Line; 8192],
+            },
             data: Attributes {
                 point: vec![],
-                cell: vec![Attribute::DataArray(DataArray { name: "region".into(), elem: ElementType::Generic(1), data: IOBuffer::I32((0..8192).collect()) })],
+                cell: vec![Attribute::DataArray(DataArray {
+                    name: "region".into(),
+                    elem: ElementType::Generic(1),
+                    data: IOBuffer::I32((0..8192).collect()),
+                })],
             },
         }),
     };
-    for (compressor, level) in [(vtkio::xml::Compressor::ZLib, 6), (vtkio::xml::Compressor::None, 0)] {
+    for (compressor, level) in [
+        (vtkio::xml::Compressor::ZLib, 6),
+        (vtkio::xml::Compressor::None, 0),
+    ] {
         let mut bytes = Vec::new();
-        vtk.clone().try_into_xml_format(compressor, level).unwrap().write(&mut bytes).unwrap();
-        assert_eq!(read(&bytes, Format::Vtu).unwrap(), m, "vtkio output with {compressor:?}");
+        vtk.clone()
+            .try_into_xml_format(compressor, level)
+            .unwrap()
+            .write(&mut bytes)
+            .unwrap();
+        assert_eq!(
+            read(&bytes, Format::Vtu).unwrap(),
+            m,
+            "vtkio output with {compressor:?}"
+        );
     }
 }
 
@@ -460,11 +743,20 @@ fn legacy_polydata_lines_and_polygons_read_as_cells() {
     let text = "# vtk DataFile Version 3.0\nwalls\nASCII\nDATASET POLYDATA\nPOINTS 4 float\n0 0 0 1 0 0 1 1 0 0 1 0\n\
                 LINES 1 3\n2 0 1\nPOLYGONS 2 9\n3 0 1 2\n4 0 1 2 3\nCELL_DATA 3\nSCALARS marker int 1\nLOOKUP_TABLE default\n1 0 0\n";
     let m = read(text.as_bytes(), Format::Vtk).unwrap();
-    assert_eq!(m.cell_types, [CellType::Line, CellType::Triangle, CellType::Quad]);
+    assert_eq!(
+        m.cell_types,
+        [CellType::Line, CellType::Triangle, CellType::Quad]
+    );
     assert_eq!(m.cell(2), [0, 1, 2, 3]);
     assert_eq!(m.cell_int("marker"), Some(&[1, 0, 0][..]));
-    let pentagon = text.replace("POLYGONS 2 9\n3 0 1 2\n4 0 1 2 3", "POLYGONS 2 10\n3 0 1 2\n5 0 1 2 3 0");
-    assert!(read(pentagon.as_bytes(), Format::Vtk).unwrap_err().0.contains("5 vertices"));
+    let pentagon = text.replace(
+        "POLYGONS 2 9\n3 0 1 2\n4 0 1 2 3",
+        "POLYGONS 2 10\n3 0 1 2\n5 0 1 2 3 0",
+    );
+    assert!(read(pentagon.as_bytes(), Format::Vtk)
+        .unwrap_err()
+        .0
+        .contains("5 vertices"));
 }
 
 #[test]
@@ -472,11 +764,19 @@ fn large_arrays_compressed_in_parallel_round_trip_deterministically() {
     // 120k points: the coordinates span ~88 zlib blocks, enough for the threaded compressor.
     let mut m = Mesh::new(3);
     let mut state = 7u64;
-    m.points = (0..120_000).map(|_| [0, 1, 2].map(|_| (xorshift(&mut state) % 1_000_000) as f64 / 7.0)).collect();
+    m.points = (0..120_000)
+        .map(|_| [0, 1, 2].map(|_| (xorshift(&mut state) % 1_000_000) as f64 / 7.0))
+        .collect();
     for i in 0..40_000 {
         m.push_cell(CellType::Triangle, &[3 * i, 3 * i + 1, 3 * i + 2]);
     }
-    m.cell_data.insert("id".into(), Array::Int { components: 1, values: (0..40_000).collect() });
+    m.cell_data.insert(
+        "id".into(),
+        Array::Int {
+            components: 1,
+            values: (0..40_000).collect(),
+        },
+    );
     let a = write(&m, Format::Vtu).unwrap();
     assert_eq!(a, write(&m, Format::Vtu).unwrap());
     assert_eq!(read(&a, Format::Vtu).unwrap(), m);

@@ -67,13 +67,19 @@ fn base64_len(bytes: usize) -> usize {
 }
 
 fn decode_base64(text: &[u8]) -> Result<Vec<u8>, FormatError> {
-    BASE64.decode(text).map_err(|e| FormatError::new(format!("invalid base64 data ({e})")))
+    BASE64
+        .decode(text)
+        .map_err(|e| FormatError::new(format!("invalid base64 data ({e})")))
 }
 
 /// Decodes one inline `format="binary"` array (base64 text, whitespace allowed) into its payload
 /// bytes, which must be exactly `expected` long.
 pub fn decode_inline(text: &[u8], layout: Layout, expected: usize) -> Result<Vec<u8>, FormatError> {
-    let text: Vec<u8> = text.iter().copied().filter(|b| !b.is_ascii_whitespace()).collect();
+    let text: Vec<u8> = text
+        .iter()
+        .copied()
+        .filter(|b| !b.is_ascii_whitespace())
+        .collect();
     if text.is_empty() {
         if expected == 0 {
             return Ok(Vec::new());
@@ -82,11 +88,14 @@ pub fn decode_inline(text: &[u8], layout: Layout, expected: usize) -> Result<Vec
     }
     // The first header number tells how long the header is; its first base64 quantum decodes it.
     let first = base64_len(layout.header_size());
-    let prefix = decode_base64(text.get(..first).ok_or_else(|| FormatError::new("binary data array is truncated"))?)?;
+    let prefix = decode_base64(
+        text.get(..first)
+            .ok_or_else(|| FormatError::new("binary data array is truncated"))?,
+    )?;
     let header_len = layout.header_len(&prefix)?;
     let header_chars = base64_len(header_len);
-    let separate = text.len() >= header_chars
-        && (header_len % 3 == 0 || text[header_chars - 1] == b'=');
+    let separate =
+        text.len() >= header_chars && (header_len % 3 == 0 || text[header_chars - 1] == b'=');
     let bytes = if separate {
         let mut bytes = decode_base64(&text[..header_chars])?;
         bytes.extend(decode_base64(&text[header_chars..])?);
@@ -98,15 +107,29 @@ pub fn decode_inline(text: &[u8], layout: Layout, expected: usize) -> Result<Vec
 }
 
 /// Decodes the array at `offset` of a raw `<AppendedData>` block.
-pub fn decode_appended_raw(data: &[u8], offset: usize, layout: Layout, expected: usize) -> Result<Vec<u8>, FormatError> {
-    let bytes = data.get(offset..).ok_or_else(|| FormatError::new(format!("appended data offset {offset} is past its end")))?;
+pub fn decode_appended_raw(
+    data: &[u8],
+    offset: usize,
+    layout: Layout,
+    expected: usize,
+) -> Result<Vec<u8>, FormatError> {
+    let bytes = data.get(offset..).ok_or_else(|| {
+        FormatError::new(format!("appended data offset {offset} is past its end"))
+    })?;
     payload(bytes, layout, expected)
 }
 
 /// Decodes the array at `offset` (in characters) of a base64 `<AppendedData>` block, where VTK
 /// encodes header and payload as separate base64 streams.
-pub fn decode_appended_base64(text: &[u8], offset: usize, layout: Layout, expected: usize) -> Result<Vec<u8>, FormatError> {
-    let text = text.get(offset..).ok_or_else(|| FormatError::new(format!("appended data offset {offset} is past its end")))?;
+pub fn decode_appended_base64(
+    text: &[u8],
+    offset: usize,
+    layout: Layout,
+    expected: usize,
+) -> Result<Vec<u8>, FormatError> {
+    let text = text.get(offset..).ok_or_else(|| {
+        FormatError::new(format!("appended data offset {offset} is past its end"))
+    })?;
     let truncated = || FormatError::new("appended data is truncated");
     let first = base64_len(layout.header_size());
     let prefix = decode_base64(text.get(..first).ok_or_else(truncated)?)?;
@@ -115,7 +138,12 @@ pub fn decode_appended_base64(text: &[u8], offset: usize, layout: Layout, expect
     let mut bytes = decode_base64(text.get(..header_chars).ok_or_else(truncated)?)?;
     let stored = stored_len(&bytes, layout)?;
     let data_chars = base64_len(stored);
-    bytes.extend(decode_base64(header_chars.checked_add(data_chars).and_then(|end| text.get(header_chars..end)).ok_or_else(truncated)?)?);
+    bytes.extend(decode_base64(
+        header_chars
+            .checked_add(data_chars)
+            .and_then(|end| text.get(header_chars..end))
+            .ok_or_else(truncated)?,
+    )?);
     payload(&bytes, layout, expected)
 }
 
@@ -148,19 +176,28 @@ fn payload(bytes: &[u8], layout: Layout, expected: usize) -> Result<Vec<u8>, For
         return bytes
             .get(header_len..header_len.saturating_add(n))
             .map(<[u8]>::to_vec)
-            .ok_or_else(|| FormatError::new(format!("binary data array is truncated (expected {n} bytes)")));
+            .ok_or_else(|| {
+                FormatError::new(format!(
+                    "binary data array is truncated (expected {n} bytes)"
+                ))
+            });
     }
     let blocks = layout.header_number(bytes, 0)?;
     let block_size = layout.header_number(bytes, 1)?;
     let last_size = layout.header_number(bytes, 2)?;
     // vtkio 0.7 writes an empty extra block with np = 0 when the size is a multiple of the block
     // size (VTK reads np = 0 as "the last block is full"); accept both readings.
-    let empty_last = blocks > 0 && last_size == 0 && (blocks - 1).checked_mul(block_size) == Some(expected);
+    let empty_last =
+        blocks > 0 && last_size == 0 && (blocks - 1).checked_mul(block_size) == Some(expected);
     let total = match blocks {
         0 => 0,
         _ if empty_last => expected,
         _ => {
-            let last = if last_size == 0 { block_size } else { last_size };
+            let last = if last_size == 0 {
+                block_size
+            } else {
+                last_size
+            };
             (blocks - 1)
                 .checked_mul(block_size)
                 .and_then(|n| n.checked_add(last))
@@ -190,7 +227,10 @@ fn payload(bytes: &[u8], layout: Layout, expected: usize) -> Result<Vec<u8>, For
             .read_to_end(&mut out)
             .map_err(|e| FormatError::new(format!("corrupt zlib block ({e})")))?;
         if out.len() - before != size {
-            crate::bail!("zlib block {i} holds {} bytes, expected {size}", out.len() - before);
+            crate::bail!(
+                "zlib block {i} holds {} bytes, expected {size}",
+                out.len() - before
+            );
         }
     }
     Ok(out)
@@ -200,7 +240,11 @@ fn payload(bytes: &[u8], layout: Layout, expected: usize) -> Result<Vec<u8>, For
 mod tests {
     use super::*;
 
-    const LAYOUT: Layout = Layout { little_endian: true, header64: false, zlib: true };
+    const LAYOUT: Layout = Layout {
+        little_endian: true,
+        header64: false,
+        zlib: true,
+    };
 
     #[test]
     fn reads_vtk_inline_compressed_with_separate_header_stream() {
@@ -213,7 +257,11 @@ mod tests {
 
     #[test]
     fn reads_single_stream_uncompressed() {
-        let layout = Layout { little_endian: false, header64: true, zlib: false };
+        let layout = Layout {
+            little_endian: false,
+            header64: true,
+            zlib: false,
+        };
         // vtkio's doc example: UInt64 offsets [3], big endian, one stream.
         let b = decode_inline(b"AAAAAAAAAAgAAAAAAAAAAw==", layout, 8).unwrap();
         assert_eq!(u64::from_be_bytes(b.try_into().unwrap()), 3);
@@ -221,7 +269,9 @@ mod tests {
 
     #[test]
     fn refuses_wrong_size_and_garbage() {
-        assert!(decode_inline(b"AQAAAACAAAAIAAAADQAAAA==eF5jYACBH/YAAjcBOA==", LAYOUT, 16).is_err());
+        assert!(
+            decode_inline(b"AQAAAACAAAAIAAAADQAAAA==eF5jYACBH/YAAjcBOA==", LAYOUT, 16).is_err()
+        );
         assert!(decode_inline(b"AQAAAACAAAAIAAAADQAAAA==eF5jYAC", LAYOUT, 8).is_err());
         assert!(decode_inline(b"!!!!", LAYOUT, 8).is_err());
         assert!(decode_inline(b"", LAYOUT, 8).is_err());

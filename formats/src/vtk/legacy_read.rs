@@ -9,7 +9,11 @@ use super::{Grid, RawArray};
 use crate::FormatError;
 
 pub fn read(bytes: &[u8]) -> Result<Grid, FormatError> {
-    let mut c = Cursor { s: bytes, pos: 0, binary: false };
+    let mut c = Cursor {
+        s: bytes,
+        pos: 0,
+        binary: false,
+    };
     read_inner(&mut c).map_err(|e| match c.line_number() {
         Some(n) => FormatError::new(format!("VTK legacy, line {n}: {e}")),
         None => FormatError::new(format!("VTK legacy: {e}")),
@@ -28,10 +32,15 @@ fn read_inner(c: &mut Cursor) -> Result<Grid, FormatError> {
         crate::bail!("empty input, expected a legacy VTK file");
     }
     let first = c.line().unwrap_or("");
-    if !first.to_ascii_lowercase().starts_with("# vtk datafile version") {
+    if !first
+        .to_ascii_lowercase()
+        .starts_with("# vtk datafile version")
+    {
         crate::bail!("not a legacy VTK file (the first line must be '# vtk DataFile Version x.y')");
     }
-    let _title = c.line().ok_or_else(|| FormatError::new("missing title line"))?;
+    let _title = c
+        .line()
+        .ok_or_else(|| FormatError::new("missing title line"))?;
     match c.line().map(|l| l.trim().to_ascii_uppercase()) {
         Some(t) if t == "ASCII" => c.binary = false,
         Some(t) if t == "BINARY" => c.binary = true,
@@ -53,15 +62,20 @@ fn read_inner(c: &mut Cursor) -> Result<Grid, FormatError> {
         let words: Vec<&str> = line.split_ascii_whitespace().collect();
         let keyword = words[0].to_ascii_uppercase();
         let word = |i: usize| -> Result<&str, FormatError> {
-            words.get(i).copied().ok_or_else(|| FormatError::new(format!("'{}' line is incomplete", numbers::clip(line))))
+            words.get(i).copied().ok_or_else(|| {
+                FormatError::new(format!("'{}' line is incomplete", numbers::clip(line)))
+            })
         };
         let count = |i: usize| -> Result<usize, FormatError> {
             let w = word(i)?;
-            w.parse().map_err(|_| FormatError::new(format!("'{}' is not a count", numbers::clip(w))))
+            w.parse()
+                .map_err(|_| FormatError::new(format!("'{}' is not a count", numbers::clip(w))))
         };
         let scalar = |i: usize| -> Result<Scalar, FormatError> {
             let w = word(i)?;
-            Scalar::from_legacy_name(w).ok_or_else(|| FormatError::new(format!("unsupported data type '{}'", numbers::clip(w))))
+            Scalar::from_legacy_name(w).ok_or_else(|| {
+                FormatError::new(format!("unsupported data type '{}'", numbers::clip(w)))
+            })
         };
         match keyword.as_str() {
             "DATASET" => {
@@ -76,7 +90,9 @@ fn read_inner(c: &mut Cursor) -> Result<Grid, FormatError> {
                 let arrays = count(2)?;
                 let mut done = 0;
                 while done < arrays {
-                    let Some(header) = c.header_line() else { crate::bail!("FIELD block is truncated") };
+                    let Some(header) = c.header_line() else {
+                        crate::bail!("FIELD block is truncated")
+                    };
                     let w: Vec<&str> = header.split_ascii_whitespace().collect();
                     if w[0].eq_ignore_ascii_case("METADATA") {
                         c.skip_metadata(); // belongs to the previous array
@@ -87,15 +103,30 @@ fn read_inner(c: &mut Cursor) -> Result<Grid, FormatError> {
                         continue;
                     }
                     if w.len() < 4 {
-                        crate::bail!("FIELD array line '{}' needs name, components, tuples and type", numbers::clip(header));
+                        crate::bail!(
+                            "FIELD array line '{}' needs name, components, tuples and type",
+                            numbers::clip(header)
+                        );
                     }
                     let name = decode_name(w[0]);
-                    let parse = |s: &str| s.parse::<usize>().map_err(|_| FormatError::new(format!("'{}' is not a count", numbers::clip(s))));
+                    let parse = |s: &str| {
+                        s.parse::<usize>().map_err(|_| {
+                            FormatError::new(format!("'{}' is not a count", numbers::clip(s)))
+                        })
+                    };
                     let (components, tuples) = (parse(w[1])?.max(1), parse(w[2])?);
-                    let ty = Scalar::from_legacy_name(w[3])
-                        .ok_or_else(|| FormatError::new(format!("FIELD array '{name}' has unsupported type '{}'", numbers::clip(w[3]))))?;
+                    let ty = Scalar::from_legacy_name(w[3]).ok_or_else(|| {
+                        FormatError::new(format!(
+                            "FIELD array '{name}' has unsupported type '{}'",
+                            numbers::clip(w[3])
+                        ))
+                    })?;
                     let values = c.values(ty, numbers::product(components, tuples)?)?;
-                    let raw = RawArray { name, components, values };
+                    let raw = RawArray {
+                        name,
+                        components,
+                        values,
+                    };
                     match section {
                         Section::Dataset => grid.field_data.push(raw),
                         _ => push_attribute(&mut grid, section, section_size, raw)?,
@@ -115,7 +146,9 @@ fn read_inner(c: &mut Cursor) -> Result<Grid, FormatError> {
             }
             "LINES" => poly_lines = Some(read_cells(c, count(1)?, count(2)?)?),
             "POLYGONS" => poly_polys = Some(read_cells(c, count(1)?, count(2)?)?),
-            "VERTICES" | "TRIANGLE_STRIPS" => crate::bail!("POLYDATA {keyword} are not supported (only lines and polygons)"),
+            "VERTICES" | "TRIANGLE_STRIPS" => {
+                crate::bail!("POLYDATA {keyword} are not supported (only lines and polygons)")
+            }
             "POINT_DATA" => {
                 section = Section::PointData;
                 section_size = count(1)?;
@@ -124,8 +157,16 @@ fn read_inner(c: &mut Cursor) -> Result<Grid, FormatError> {
                 section = Section::CellData;
                 section_size = count(1)?;
             }
-            "SCALARS" | "VECTORS" | "NORMALS" | "TEXTURE_COORDINATES" | "TENSORS" | "TENSORS6" | "GLOBAL_IDS"
-            | "PEDIGREE_IDS" | "COLOR_SCALARS" | "LOOKUP_TABLE" => {
+            "SCALARS"
+            | "VECTORS"
+            | "NORMALS"
+            | "TEXTURE_COORDINATES"
+            | "TENSORS"
+            | "TENSORS6"
+            | "GLOBAL_IDS"
+            | "PEDIGREE_IDS"
+            | "COLOR_SCALARS"
+            | "LOOKUP_TABLE" => {
                 if section == Section::Dataset {
                     crate::bail!("{keyword} before POINT_DATA or CELL_DATA");
                 }
@@ -133,7 +174,12 @@ fn read_inner(c: &mut Cursor) -> Result<Grid, FormatError> {
                 let (components, ty) = match keyword.as_str() {
                     "SCALARS" => {
                         let components = match words.get(3) {
-                            Some(w) => w.parse().map_err(|_| FormatError::new(format!("'{}' is not a component count", numbers::clip(w))))?,
+                            Some(w) => w.parse().map_err(|_| {
+                                FormatError::new(format!(
+                                    "'{}' is not a component count",
+                                    numbers::clip(w)
+                                ))
+                            })?,
                             None => 1,
                         };
                         let ty = scalar(2)?;
@@ -146,11 +192,25 @@ fn read_inner(c: &mut Cursor) -> Result<Grid, FormatError> {
                     "TENSORS" => (9, scalar(2)?),
                     "TENSORS6" => (6, scalar(2)?),
                     "GLOBAL_IDS" | "PEDIGREE_IDS" => (1, scalar(2)?),
-                    "COLOR_SCALARS" => (count(2)?, if c.binary { Scalar::UInt8 } else { Scalar::Float32 }),
+                    "COLOR_SCALARS" => (
+                        count(2)?,
+                        if c.binary {
+                            Scalar::UInt8
+                        } else {
+                            Scalar::Float32
+                        },
+                    ),
                     _ => {
                         // LOOKUP_TABLE name size: colour table, 4 values per entry; not ours.
                         let n = count(2)?;
-                        c.values(if c.binary { Scalar::UInt8 } else { Scalar::Float32 }, numbers::product(4, n)?)?;
+                        c.values(
+                            if c.binary {
+                                Scalar::UInt8
+                            } else {
+                                Scalar::Float32
+                            },
+                            numbers::product(4, n)?,
+                        )?;
                         continue;
                     }
                 };
@@ -158,7 +218,16 @@ fn read_inner(c: &mut Cursor) -> Result<Grid, FormatError> {
                     crate::bail!("array '{name}' has 0 components");
                 }
                 let values = c.values(ty, numbers::product(components, section_size)?)?;
-                push_attribute(&mut grid, section, section_size, RawArray { name, components, values })?;
+                push_attribute(
+                    &mut grid,
+                    section,
+                    section_size,
+                    RawArray {
+                        name,
+                        components,
+                        values,
+                    },
+                )?;
             }
             _ => crate::bail!("unexpected '{}'", numbers::clip(line)),
         }
@@ -200,20 +269,39 @@ fn read_inner(c: &mut Cursor) -> Result<Grid, FormatError> {
     let cell_count = grid.cell_types.len();
     for a in &grid.cell_data {
         if a.values.len() != a.components * cell_count {
-            crate::bail!("CELL_DATA array '{}' does not match the {} cells", a.name, cell_count);
+            crate::bail!(
+                "CELL_DATA array '{}' does not match the {} cells",
+                a.name,
+                cell_count
+            );
         }
     }
     for a in &grid.point_data {
         if a.values.len() != a.components * n_points {
-            crate::bail!("POINT_DATA array '{}' does not match the {} points", a.name, n_points);
+            crate::bail!(
+                "POINT_DATA array '{}' does not match the {} points",
+                a.name,
+                n_points
+            );
         }
     }
     Ok(grid)
 }
 
-fn push_attribute(grid: &mut Grid, section: Section, size: usize, raw: RawArray) -> Result<(), FormatError> {
+fn push_attribute(
+    grid: &mut Grid,
+    section: Section,
+    size: usize,
+    raw: RawArray,
+) -> Result<(), FormatError> {
     if raw.values.len() != raw.components * size {
-        crate::bail!("array '{}' has {} values for {} tuples of {}", raw.name, raw.values.len(), size, raw.components);
+        crate::bail!(
+            "array '{}' has {} values for {} tuples of {}",
+            raw.name,
+            raw.values.len(),
+            size,
+            raw.components
+        );
     }
     match section {
         Section::PointData => grid.point_data.push(raw),
@@ -224,22 +312,38 @@ fn push_attribute(grid: &mut Grid, section: Section, size: usize, raw: RawArray)
 
 /// Reads a cell list `n size`: the classic `count v0 v1 ...` list, or (version 5) OFFSETS and
 /// CONNECTIVITY arrays. Returns (offsets with a leading 0, connectivity).
-fn read_cells(c: &mut Cursor, n: usize, size: usize) -> Result<(Vec<usize>, Vec<usize>), FormatError> {
+fn read_cells(
+    c: &mut Cursor,
+    n: usize,
+    size: usize,
+) -> Result<(Vec<usize>, Vec<usize>), FormatError> {
     let save = c.pos;
     if let Some(line) = c.header_line() {
         let w: Vec<&str> = line.split_ascii_whitespace().collect();
         if w[0].eq_ignore_ascii_case("OFFSETS") {
-            let ty = w.get(1).and_then(|t| Scalar::from_legacy_name(t)).unwrap_or(Scalar::Int64);
+            let ty = w
+                .get(1)
+                .and_then(|t| Scalar::from_legacy_name(t))
+                .unwrap_or(Scalar::Int64);
             let offsets = c.values(ty, n)?.into_indices("OFFSETS")?;
-            let Some(line) = c.header_line() else { crate::bail!("CONNECTIVITY is missing") };
+            let Some(line) = c.header_line() else {
+                crate::bail!("CONNECTIVITY is missing")
+            };
             let w: Vec<&str> = line.split_ascii_whitespace().collect();
             if !w[0].eq_ignore_ascii_case("CONNECTIVITY") {
                 crate::bail!("expected CONNECTIVITY after OFFSETS");
             }
-            let ty = w.get(1).and_then(|t| Scalar::from_legacy_name(t)).unwrap_or(Scalar::Int64);
+            let ty = w
+                .get(1)
+                .and_then(|t| Scalar::from_legacy_name(t))
+                .unwrap_or(Scalar::Int64);
             let connectivity = c.values(ty, size)?.into_indices("CONNECTIVITY")?;
             let monotone = offsets.windows(2).all(|w| w[0] <= w[1]);
-            if !monotone || offsets.first().is_some_and(|&o| o != 0) || offsets.last().is_some_and(|&o| o != size) || offsets.is_empty() && size != 0 {
+            if !monotone
+                || offsets.first().is_some_and(|&o| o != 0)
+                || offsets.last().is_some_and(|&o| o != size)
+                || offsets.is_empty() && size != 0
+            {
                 crate::bail!("OFFSETS do not match CONNECTIVITY");
             }
             let offsets = if offsets.is_empty() { vec![0] } else { offsets };
@@ -253,8 +357,12 @@ fn read_cells(c: &mut Cursor, n: usize, size: usize) -> Result<(Vec<usize>, Vec<
     let mut connectivity = Vec::with_capacity(list.len().saturating_sub(n));
     let mut i = 0;
     for cell in 0..n {
-        let k = *list.get(i).ok_or_else(|| FormatError::new(format!("CELLS list ends at cell {cell} of {n}")))?;
-        let vertices = list.get(i + 1..i + 1 + k).ok_or_else(|| FormatError::new(format!("CELLS list ends inside cell {cell}")))?;
+        let k = *list
+            .get(i)
+            .ok_or_else(|| FormatError::new(format!("CELLS list ends at cell {cell} of {n}")))?;
+        let vertices = list
+            .get(i + 1..i + 1 + k)
+            .ok_or_else(|| FormatError::new(format!("CELLS list ends inside cell {cell}")))?;
         connectivity.extend_from_slice(vertices);
         offsets.push(connectivity.len());
         i += 1 + k;
@@ -275,7 +383,9 @@ fn decode_name(name: &str) -> String {
     let mut i = 0;
     while i < b.len() {
         if b[i] == b'%' && i + 2 < b.len() {
-            let hex = std::str::from_utf8(&b[i + 1..i + 3]).ok().and_then(|h| u8::from_str_radix(h, 16).ok());
+            let hex = std::str::from_utf8(&b[i + 1..i + 3])
+                .ok()
+                .and_then(|h| u8::from_str_radix(h, 16).ok());
             if let Some(v) = hex {
                 out.push(v);
                 i += 3;
@@ -348,31 +458,38 @@ impl<'a> Cursor<'a> {
     /// `count` values of type `ty`: ascii tokens, or big-endian bytes right after the header line.
     fn values(&mut self, ty: Scalar, count: usize) -> Result<Numbers, FormatError> {
         if self.binary {
-            let n = count.checked_mul(ty.size()).ok_or_else(|| FormatError::new("array size is out of range"))?;
+            let n = count
+                .checked_mul(ty.size())
+                .ok_or_else(|| FormatError::new("array size is out of range"))?;
             let bytes = self
                 .s
                 .get(self.pos..self.pos.saturating_add(n))
-                .ok_or_else(|| FormatError::new(format!("binary data is truncated (expected {count} values)")))?;
+                .ok_or_else(|| {
+                    FormatError::new(format!(
+                        "binary data is truncated (expected {count} values)"
+                    ))
+                })?;
             self.pos += n;
             return numbers::from_bytes(bytes, ty, false);
         }
         let s = self.s;
         let mut pos = self.pos;
-        let mut tokens = std::iter::from_fn(|| {
-            while pos < s.len() && s[pos].is_ascii_whitespace() {
-                pos += 1;
-            }
-            if pos >= s.len() {
-                return None;
-            }
-            let start = pos;
-            while pos < s.len() && !s[pos].is_ascii_whitespace() {
-                pos += 1;
-            }
-            Some(&s[start..pos])
-        });
-        let values = numbers::parse_ascii(&mut tokens, ty, count);
-        drop(tokens);
+        let values = {
+            let mut tokens = std::iter::from_fn(|| {
+                while pos < s.len() && s[pos].is_ascii_whitespace() {
+                    pos += 1;
+                }
+                if pos >= s.len() {
+                    return None;
+                }
+                let start = pos;
+                while pos < s.len() && !s[pos].is_ascii_whitespace() {
+                    pos += 1;
+                }
+                Some(&s[start..pos])
+            });
+            numbers::parse_ascii(&mut tokens, ty, count)
+        };
         self.pos = pos;
         values
     }

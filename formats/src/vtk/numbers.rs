@@ -88,10 +88,15 @@ impl Numbers {
     /// As non-negative integers (connectivity, offsets, cell types); `what` names them in errors.
     pub fn into_indices(self, what: &str) -> Result<Vec<usize>, FormatError> {
         let Numbers::Int(v) = self else {
-            return Err(FormatError::new(format!("{what} must be integers, found floating-point values")));
+            return Err(FormatError::new(format!(
+                "{what} must be integers, found floating-point values"
+            )));
         };
         v.into_iter()
-            .map(|x| usize::try_from(x).map_err(|_| FormatError::new(format!("{what} has a negative value {x}"))))
+            .map(|x| {
+                usize::try_from(x)
+                    .map_err(|_| FormatError::new(format!("{what} has a negative value {x}")))
+            })
             .collect()
     }
     /// As a blmesh array with `components` per tuple: integers must fit Int32.
@@ -114,14 +119,23 @@ impl Numbers {
 
 /// `a × b` values, or an error when a count in the file is absurd.
 pub fn product(a: usize, b: usize) -> Result<usize, FormatError> {
-    a.checked_mul(b).ok_or_else(|| FormatError::new(format!("array of {a} × {b} values is out of range")))
+    a.checked_mul(b)
+        .ok_or_else(|| FormatError::new(format!("array of {a} × {b} values is out of range")))
 }
 
 /// Decodes `bytes` (a whole number of values) as `scalar` in the given byte order.
-pub fn from_bytes(bytes: &[u8], scalar: Scalar, little_endian: bool) -> Result<Numbers, FormatError> {
+pub fn from_bytes(
+    bytes: &[u8],
+    scalar: Scalar,
+    little_endian: bool,
+) -> Result<Numbers, FormatError> {
     let size = scalar.size();
     if bytes.len() % size != 0 {
-        crate::bail!("binary data of {} bytes is not a whole number of {}-byte values", bytes.len(), size);
+        crate::bail!(
+            "binary data of {} bytes is not a whole number of {}-byte values",
+            bytes.len(),
+            size
+        );
     }
     macro_rules! decode {
         ($t:ty, $variant:ident, $wide:ty) => {
@@ -130,7 +144,11 @@ pub fn from_bytes(bytes: &[u8], scalar: Scalar, little_endian: bool) -> Result<N
                     .chunks_exact(size)
                     .map(|c| {
                         let a: [u8; std::mem::size_of::<$t>()] = c.try_into().expect("chunk size");
-                        (if little_endian { <$t>::from_le_bytes(a) } else { <$t>::from_be_bytes(a) }) as $wide
+                        (if little_endian {
+                            <$t>::from_le_bytes(a)
+                        } else {
+                            <$t>::from_be_bytes(a)
+                        }) as $wide
                     })
                     .collect(),
             )
@@ -148,8 +166,15 @@ pub fn from_bytes(bytes: &[u8], scalar: Scalar, little_endian: bool) -> Result<N
             let mut out = Vec::with_capacity(bytes.len() / 8);
             for c in bytes.chunks_exact(8) {
                 let a: [u8; 8] = c.try_into().expect("chunk size");
-                let x = if little_endian { u64::from_le_bytes(a) } else { u64::from_be_bytes(a) };
-                out.push(i64::try_from(x).map_err(|_| FormatError::new(format!("UInt64 value {x} is too large")))?);
+                let x = if little_endian {
+                    u64::from_le_bytes(a)
+                } else {
+                    u64::from_be_bytes(a)
+                };
+                out.push(
+                    i64::try_from(x)
+                        .map_err(|_| FormatError::new(format!("UInt64 value {x} is too large")))?,
+                );
             }
             Numbers::Int(out)
         }
@@ -176,14 +201,20 @@ pub fn parse_ascii<'a>(
         let mut v = Vec::with_capacity(cap);
         for i in 0..count {
             let t = next(i)?;
-            v.push(t.parse::<f64>().map_err(|_| FormatError::new(format!("'{}' is not a number", clip(t))))?);
+            v.push(
+                t.parse::<f64>()
+                    .map_err(|_| FormatError::new(format!("'{}' is not a number", clip(t))))?,
+            );
         }
         Ok(Numbers::Float(v))
     } else {
         let mut v = Vec::with_capacity(cap);
         for i in 0..count {
             let t = next(i)?;
-            v.push(t.parse::<i64>().map_err(|_| FormatError::new(format!("'{}' is not an integer", clip(t))))?);
+            v.push(
+                t.parse::<i64>()
+                    .map_err(|_| FormatError::new(format!("'{}' is not an integer", clip(t))))?,
+            );
         }
         Ok(Numbers::Int(v))
     }
@@ -191,8 +222,13 @@ pub fn parse_ascii<'a>(
 
 /// Parses every whitespace-separated value of `text`.
 pub fn parse_ascii_all(text: &[u8], scalar: Scalar) -> Result<Numbers, FormatError> {
-    let count = text.split(|b| b.is_ascii_whitespace()).filter(|t| !t.is_empty()).count();
-    let mut tokens = text.split(|b| b.is_ascii_whitespace()).filter(|t| !t.is_empty());
+    let count = text
+        .split(|b| b.is_ascii_whitespace())
+        .filter(|t| !t.is_empty())
+        .count();
+    let mut tokens = text
+        .split(|b| b.is_ascii_whitespace())
+        .filter(|t| !t.is_empty());
     parse_ascii(&mut tokens, scalar, count)
 }
 

@@ -8,8 +8,8 @@
 use super::{check_array, check_name, field, FORMAT_VERSION};
 use crate::{Array, FormatError, Mesh};
 use vtkio::model::{
-    Attribute, Attributes, ByteOrder, CellType as VtkCellType, Cells, DataArray, DataSet, ElementType, IOBuffer,
-    UnstructuredGridPiece, Version, VertexNumbers, Vtk,
+    Attribute, Attributes, ByteOrder, CellType as VtkCellType, Cells, DataArray, DataSet,
+    ElementType, IOBuffer, UnstructuredGridPiece, Version, VertexNumbers, Vtk,
 };
 
 const TITLE: &str = "blmesh intermediate format";
@@ -24,7 +24,8 @@ pub fn write_legacy(mesh: &Mesh) -> Result<Vec<u8>, FormatError> {
     let fields = field_entries(mesh)?;
     let vtk = to_vtk(mesh, ByteOrder::BigEndian, Version::new_legacy(4, 2))?;
     let mut out = Vec::new();
-    vtk.write_legacy(&mut out).map_err(|e| FormatError::new(format!("VTK legacy: {e}")))?;
+    vtk.write_legacy(&mut out)
+        .map_err(|e| FormatError::new(format!("VTK legacy: {e}")))?;
 
     // Binary legacy data is big-endian; each array's bytes follow its header line.
     let mut block = format!("FIELD FieldData {}\n", fields.len()).into_bytes();
@@ -50,7 +51,9 @@ fn splice(out: &mut Vec<u8>, after: &[u8], block: &[u8]) -> Result<(), FormatErr
     let at = out
         .windows(after.len())
         .position(|w| w == after)
-        .ok_or_else(|| FormatError::new("vtkio output lacks the dataset header (vtkio version changed?)"))?
+        .ok_or_else(|| {
+            FormatError::new("vtkio output lacks the dataset header (vtkio version changed?)")
+        })?
         + after.len();
     out.splice(at..at, block.iter().copied());
     Ok(())
@@ -63,7 +66,10 @@ pub(super) fn field_entries(mesh: &Mesh) -> Result<Vec<(String, Value)>, FormatE
     }
     let mut fields = vec![
         (field::VERSION.to_string(), Value::Int(FORMAT_VERSION)),
-        (field::DIMENSION.to_string(), Value::Int(mesh.dimension as i32)),
+        (
+            field::DIMENSION.to_string(),
+            Value::Int(mesh.dimension as i32),
+        ),
     ];
     for (key, &value) in &mesh.parameters {
         check_name("parameter key", key)?;
@@ -85,7 +91,8 @@ pub(super) fn field_entries(mesh: &Mesh) -> Result<Vec<(String, Value)>, FormatE
 
 /// A mesh is written only when it is valid and each array is a whole number of tuples.
 pub(super) fn check_mesh(mesh: &Mesh) -> Result<(), FormatError> {
-    mesh.validate().map_err(|e| FormatError::new(format!("cannot write an invalid mesh: {e}")))?;
+    mesh.validate()
+        .map_err(|e| FormatError::new(format!("cannot write an invalid mesh: {e}")))?;
     for (name, array) in &mesh.point_data {
         check_array("point", name, array, mesh.point_count())?;
     }
@@ -105,7 +112,10 @@ fn to_vtk(mesh: &Mesh, byte_order: ByteOrder, version: Version) -> Result<Vtk, F
         }
     }
     let cells = Cells {
-        cell_verts: VertexNumbers::Legacy { num_cells: mesh.cell_count() as u32, vertices },
+        cell_verts: VertexNumbers::Legacy {
+            num_cells: mesh.cell_count() as u32,
+            vertices,
+        },
         types: mesh.cell_types.iter().map(|&c| vtk_cell_type(c)).collect(),
     };
     let mut data = Attributes::new();
@@ -121,7 +131,11 @@ fn to_vtk(mesh: &Mesh, byte_order: ByteOrder, version: Version) -> Result<Vtk, F
         title: TITLE.to_string(),
         byte_order,
         file_path: None,
-        data: DataSet::inline(UnstructuredGridPiece { points: IOBuffer::F64(points), cells, data }),
+        data: DataSet::inline(UnstructuredGridPiece {
+            points: IOBuffer::F64(points),
+            cells,
+            data,
+        }),
     })
 }
 

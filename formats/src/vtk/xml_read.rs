@@ -30,7 +30,10 @@ struct Pending<'a> {
 
 impl Pending<'_> {
     fn attr(&self, key: &str) -> Option<&str> {
-        self.attrs.iter().find(|(k, _)| *k == key).map(|(_, v)| v.as_str())
+        self.attrs
+            .iter()
+            .find(|(k, _)| *k == key)
+            .map(|(_, v)| v.as_str())
     }
     fn name(&self) -> &str {
         self.attr("Name").unwrap_or("")
@@ -46,7 +49,11 @@ enum Appended<'a> {
 fn read_inner(bytes: &[u8]) -> Result<Grid, FormatError> {
     let mut scanner = Scanner { s: bytes, pos: 0 };
     let mut stack: Vec<&str> = Vec::new();
-    let mut layout = Layout { little_endian: true, header64: false, zlib: false };
+    let mut layout = Layout {
+        little_endian: true,
+        header64: false,
+        zlib: false,
+    };
     let mut seen_root = false;
     let mut pieces = 0;
     let mut number_of_points = 0usize;
@@ -86,7 +93,11 @@ fn read_inner(bytes: &[u8]) -> Result<Grid, FormatError> {
                             _ => None,
                         };
                         if let Some(place) = place {
-                            let pending = Pending { place, attrs, text: Vec::new() };
+                            let pending = Pending {
+                                place,
+                                attrs,
+                                text: Vec::new(),
+                            };
                             if empty {
                                 arrays.push(pending);
                             } else {
@@ -95,7 +106,10 @@ fn read_inner(bytes: &[u8]) -> Result<Grid, FormatError> {
                         }
                     }
                     "AppendedData" if !empty => {
-                        let encoding = attrs.iter().find(|(k, _)| *k == "encoding").map(|(_, v)| v.as_str());
+                        let encoding = attrs
+                            .iter()
+                            .find(|(k, _)| *k == "encoding")
+                            .map(|(_, v)| v.as_str());
                         let data = scanner.appended_data()?;
                         appended = match encoding {
                             Some("raw") => Appended::Raw(data),
@@ -106,8 +120,14 @@ fn read_inner(bytes: &[u8]) -> Result<Grid, FormatError> {
                     }
                     _ => {}
                 }
-                if stack.len() == 1 && name != "UnstructuredGrid" && name != "AppendedData" && name != "FieldData" {
-                    crate::bail!("the file holds a {name}; blmesh reads UnstructuredGrid (.vtu) files");
+                if stack.len() == 1
+                    && name != "UnstructuredGrid"
+                    && name != "AppendedData"
+                    && name != "FieldData"
+                {
+                    crate::bail!(
+                        "the file holds a {name}; blmesh reads UnstructuredGrid (.vtu) files"
+                    );
                 }
                 if !empty {
                     stack.push(name);
@@ -119,9 +139,15 @@ fn read_inner(bytes: &[u8]) -> Result<Grid, FormatError> {
                     Some(open) => crate::bail!("</{name}> closes <{open}>"),
                     None => crate::bail!("unexpected </{name}>"),
                 }
-                if name == "DataArray" && current.is_some() && stack.last().is_some_and(|p| {
-                    matches!(*p, "FieldData" | "PointData" | "CellData" | "Points" | "Cells")
-                }) {
+                if name == "DataArray"
+                    && current.is_some()
+                    && stack.last().is_some_and(|p| {
+                        matches!(
+                            *p,
+                            "FieldData" | "PointData" | "CellData" | "Points" | "Cells"
+                        )
+                    })
+                {
                     arrays.extend(current.take());
                 }
             }
@@ -142,7 +168,10 @@ fn read_inner(bytes: &[u8]) -> Result<Grid, FormatError> {
         crate::bail!("empty input, expected a VTK XML file");
     }
     if !stack.is_empty() {
-        crate::bail!("the file is truncated (<{}> is not closed)", stack.last().copied().unwrap_or(""));
+        crate::bail!(
+            "the file is truncated (<{}> is not closed)",
+            stack.last().copied().unwrap_or("")
+        );
     }
     if pieces == 0 {
         crate::bail!("no <Piece> in the unstructured grid");
@@ -163,7 +192,9 @@ fn read_inner(bytes: &[u8]) -> Result<Grid, FormatError> {
             Place::CellData => Some(number_of_cells),
             Place::Cells => None, // sizes of the cell arrays follow from each other, below
         };
-        let expected = tuples.map(|t| numbers::product(components, t)).transpose()?;
+        let expected = tuples
+            .map(|t| numbers::product(components, t))
+            .transpose()?;
         match a.place {
             Place::Points => {
                 if components != 3 {
@@ -183,7 +214,11 @@ fn read_inner(bytes: &[u8]) -> Result<Grid, FormatError> {
                 }
                 let values = decode(a, layout, &appended, expected)
                     .map_err(|e| FormatError::new(format!("array '{name}': {e}")))?;
-                let raw = RawArray { name, components, values };
+                let raw = RawArray {
+                    name,
+                    components,
+                    values,
+                };
                 match a.place {
                     Place::Field => grid.field_data.push(raw),
                     Place::PointData => grid.point_data.push(raw),
@@ -196,12 +231,20 @@ fn read_inner(bytes: &[u8]) -> Result<Grid, FormatError> {
         crate::bail!("the piece has {number_of_points} points but no <Points>");
     }
     if number_of_cells > 0 {
-        let missing = || FormatError::new("<Cells> needs DataArrays connectivity, offsets and types");
-        let (connectivity, offsets, types) = (connectivity.ok_or_else(missing)?, offsets.ok_or_else(missing)?, types.ok_or_else(missing)?);
-        grid.cell_types = decode(types, layout, &appended, Some(number_of_cells))?.into_indices("cell types")?;
-        let ends = decode(offsets, layout, &appended, Some(number_of_cells))?.into_indices("cell offsets")?;
+        let missing =
+            || FormatError::new("<Cells> needs DataArrays connectivity, offsets and types");
+        let (connectivity, offsets, types) = (
+            connectivity.ok_or_else(missing)?,
+            offsets.ok_or_else(missing)?,
+            types.ok_or_else(missing)?,
+        );
+        grid.cell_types =
+            decode(types, layout, &appended, Some(number_of_cells))?.into_indices("cell types")?;
+        let ends = decode(offsets, layout, &appended, Some(number_of_cells))?
+            .into_indices("cell offsets")?;
         let total = ends.last().copied().unwrap_or(0);
-        grid.connectivity = decode(connectivity, layout, &appended, Some(total))?.into_indices("cell connectivity")?;
+        grid.connectivity = decode(connectivity, layout, &appended, Some(total))?
+            .into_indices("cell connectivity")?;
         grid.offsets = std::iter::once(0).chain(ends).collect();
     } else {
         grid.offsets = vec![0];
@@ -231,45 +274,81 @@ fn file_layout(attrs: &[(&str, String)]) -> Result<Layout, FormatError> {
         Some("vtkZLibDataCompressor") => true,
         Some(c) => crate::bail!("compressor '{c}' is not supported (write with zlib or none)"),
     };
-    Ok(Layout { little_endian, header64, zlib })
+    Ok(Layout {
+        little_endian,
+        header64,
+        zlib,
+    })
 }
 
 fn count_attr(attrs: &[(&str, String)], key: &str) -> Result<usize, FormatError> {
     match attrs.iter().find(|(k, _)| *k == key) {
         None => Ok(0),
-        Some((_, v)) => v.trim().parse().map_err(|_| FormatError::new(format!("{key}=\"{}\" is not a count", numbers::clip(v)))),
+        Some((_, v)) => v.trim().parse().map_err(|_| {
+            FormatError::new(format!("{key}=\"{}\" is not a count", numbers::clip(v)))
+        }),
     }
 }
 
 /// Decodes one array into `expected` values (when known).
-fn decode(a: &Pending, layout: Layout, appended: &Appended, expected: Option<usize>) -> Result<Numbers, FormatError> {
+fn decode(
+    a: &Pending,
+    layout: Layout,
+    appended: &Appended,
+    expected: Option<usize>,
+) -> Result<Numbers, FormatError> {
     let type_name = a.attr("type").unwrap_or("");
-    let scalar = Scalar::from_xml_name(type_name)
-        .ok_or_else(|| FormatError::new(format!("DataArray '{}' has unsupported type '{type_name}'", a.name())))?;
+    let scalar = Scalar::from_xml_name(type_name).ok_or_else(|| {
+        FormatError::new(format!(
+            "DataArray '{}' has unsupported type '{type_name}'",
+            a.name()
+        ))
+    })?;
     let text: std::borrow::Cow<[u8]> = match a.text.len() {
         0 => std::borrow::Cow::Borrowed(&[][..]),
         1 => std::borrow::Cow::Borrowed(a.text[0]),
-        _ => std::borrow::Cow::Owned(a.text.iter().flat_map(|t| t.iter().copied().chain([b' '])).collect()),
+        _ => std::borrow::Cow::Owned(
+            a.text
+                .iter()
+                .flat_map(|t| t.iter().copied().chain([b' ']))
+                .collect(),
+        ),
     };
     let expected_bytes = |n: usize| {
-        n.checked_mul(scalar.size()).ok_or_else(|| FormatError::new("array size is out of range"))
+        n.checked_mul(scalar.size())
+            .ok_or_else(|| FormatError::new("array size is out of range"))
     };
     let values = match a.attr("format").unwrap_or("ascii") {
         "ascii" | "ASCII" => numbers::parse_ascii_all(&text, scalar)?,
         "binary" => {
             let n = expected.ok_or_else(|| FormatError::new("binary array of unknown size"))?;
-            numbers::from_bytes(&binary::decode_inline(&text, layout, expected_bytes(n)?)?, scalar, layout.little_endian)?
+            numbers::from_bytes(
+                &binary::decode_inline(&text, layout, expected_bytes(n)?)?,
+                scalar,
+                layout.little_endian,
+            )?
         }
         "appended" => {
             let n = expected.ok_or_else(|| FormatError::new("appended array of unknown size"))?;
             let offset: usize = a
                 .attr("offset")
                 .and_then(|o| o.trim().parse().ok())
-                .ok_or_else(|| FormatError::new(format!("appended DataArray '{}' has no valid offset", a.name())))?;
+                .ok_or_else(|| {
+                    FormatError::new(format!(
+                        "appended DataArray '{}' has no valid offset",
+                        a.name()
+                    ))
+                })?;
             let bytes = match appended {
-                Appended::None => crate::bail!("DataArray '{}' refers to missing <AppendedData>", a.name()),
-                Appended::Raw(data) => binary::decode_appended_raw(data, offset, layout, expected_bytes(n)?)?,
-                Appended::Base64(text) => binary::decode_appended_base64(text, offset, layout, expected_bytes(n)?)?,
+                Appended::None => {
+                    crate::bail!("DataArray '{}' refers to missing <AppendedData>", a.name())
+                }
+                Appended::Raw(data) => {
+                    binary::decode_appended_raw(data, offset, layout, expected_bytes(n)?)?
+                }
+                Appended::Base64(text) => {
+                    binary::decode_appended_base64(text, offset, layout, expected_bytes(n)?)?
+                }
             };
             numbers::from_bytes(&bytes, scalar, layout.little_endian)?
         }
@@ -277,14 +356,22 @@ fn decode(a: &Pending, layout: Layout, appended: &Appended, expected: Option<usi
     };
     if let Some(n) = expected {
         if values.len() != n {
-            crate::bail!("DataArray '{}' has {} values, expected {n}", a.name(), values.len());
+            crate::bail!(
+                "DataArray '{}' has {} values, expected {n}",
+                a.name(),
+                values.len()
+            );
         }
     }
     Ok(values)
 }
 
 enum Event<'a> {
-    Start { name: &'a str, attrs: Vec<(&'a str, String)>, empty: bool },
+    Start {
+        name: &'a str,
+        attrs: Vec<(&'a str, String)>,
+        empty: bool,
+    },
     End(&'a str),
     Text(&'a [u8]),
 }
@@ -298,7 +385,10 @@ struct Scanner<'a> {
 
 impl<'a> Scanner<'a> {
     fn find(&self, pattern: &[u8]) -> Option<usize> {
-        self.s[self.pos..].windows(pattern.len()).position(|w| w == pattern).map(|i| self.pos + i)
+        self.s[self.pos..]
+            .windows(pattern.len())
+            .position(|w| w == pattern)
+            .map(|i| self.pos + i)
     }
 
     fn next(&mut self) -> Result<Option<Event<'a>>, FormatError> {
@@ -307,7 +397,10 @@ impl<'a> Scanner<'a> {
                 return Ok(None);
             }
             if self.s[self.pos] != b'<' {
-                let end = self.s[self.pos..].iter().position(|&b| b == b'<').map_or(self.s.len(), |i| self.pos + i);
+                let end = self.s[self.pos..]
+                    .iter()
+                    .position(|&b| b == b'<')
+                    .map_or(self.s.len(), |i| self.pos + i);
                 let text = &self.s[self.pos..end];
                 self.pos = end;
                 if text.iter().all(u8::is_ascii_whitespace) {
@@ -364,15 +457,24 @@ impl<'a> Scanner<'a> {
                 None => return Err(truncated()),
                 Some(b'>') => {
                     self.pos = i + 1;
-                    return Ok(Event::Start { name, attrs, empty: false });
+                    return Ok(Event::Start {
+                        name,
+                        attrs,
+                        empty: false,
+                    });
                 }
                 Some(b'/') if s.get(i + 1) == Some(&b'>') => {
                     self.pos = i + 2;
-                    return Ok(Event::Start { name, attrs, empty: true });
+                    return Ok(Event::Start {
+                        name,
+                        attrs,
+                        empty: true,
+                    });
                 }
                 Some(_) => {
                     let key_start = i;
-                    while i < s.len() && s[i] != b'=' && !s[i].is_ascii_whitespace() && s[i] != b'>' {
+                    while i < s.len() && s[i] != b'=' && !s[i].is_ascii_whitespace() && s[i] != b'>'
+                    {
                         i += 1;
                     }
                     let key = text_of(&s[key_start..i])?;
@@ -391,7 +493,11 @@ impl<'a> Scanner<'a> {
                         crate::bail!("unquoted attribute '{key}' in <{name}>");
                     }
                     let value_start = i + 1;
-                    let value_end = s[value_start..].iter().position(|&b| b == quote).ok_or_else(truncated)? + value_start;
+                    let value_end = s[value_start..]
+                        .iter()
+                        .position(|&b| b == quote)
+                        .ok_or_else(truncated)?
+                        + value_start;
                     attrs.push((key, unescape(text_of(&s[value_start..value_end])?)));
                     i = value_end + 1;
                 }
@@ -432,5 +538,9 @@ fn unescape(s: &str) -> String {
     if !s.contains('&') {
         return s.to_string();
     }
-    s.replace("&lt;", "<").replace("&gt;", ">").replace("&quot;", "\"").replace("&apos;", "'").replace("&amp;", "&")
+    s.replace("&lt;", "<")
+        .replace("&gt;", ">")
+        .replace("&quot;", "\"")
+        .replace("&apos;", "'")
+        .replace("&amp;", "&")
 }

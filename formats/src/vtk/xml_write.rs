@@ -36,8 +36,15 @@ pub fn write_xml(mesh: &Mesh) -> Result<Vec<u8>, FormatError> {
         ));
     }
     s.push_str("    </FieldData>\n");
-    s.push_str(&format!("    <Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">\n", mesh.point_count(), mesh.cell_count()));
-    for (tag, arrays) in [("PointData", &mesh.point_data), ("CellData", &mesh.cell_data)] {
+    s.push_str(&format!(
+        "    <Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">\n",
+        mesh.point_count(),
+        mesh.cell_count()
+    ));
+    for (tag, arrays) in [
+        ("PointData", &mesh.point_data),
+        ("CellData", &mesh.cell_data),
+    ] {
         s.push_str(&format!("      <{tag}>\n"));
         for (name, array) in arrays {
             let (kind, bytes) = match array {
@@ -50,10 +57,28 @@ pub fn write_xml(mesh: &Mesh) -> Result<Vec<u8>, FormatError> {
     }
     s.push_str("      <Points>\n");
     let coords: Vec<f64> = mesh.points.iter().flatten().copied().collect();
-    data_array(&mut s, "Float64", "Points", 3, &le_bytes(&coords, |v| v.to_le_bytes()))?;
+    data_array(
+        &mut s,
+        "Float64",
+        "Points",
+        3,
+        &le_bytes(&coords, |v| v.to_le_bytes()),
+    )?;
     s.push_str("      </Points>\n      <Cells>\n");
-    data_array(&mut s, "Int64", "connectivity", 1, &le_bytes(&mesh.connectivity, |&v| (v as i64).to_le_bytes()))?;
-    data_array(&mut s, "Int64", "offsets", 1, &le_bytes(&mesh.offsets[1..], |&v| (v as i64).to_le_bytes()))?;
+    data_array(
+        &mut s,
+        "Int64",
+        "connectivity",
+        1,
+        &le_bytes(&mesh.connectivity, |&v| (v as i64).to_le_bytes()),
+    )?;
+    data_array(
+        &mut s,
+        "Int64",
+        "offsets",
+        1,
+        &le_bytes(&mesh.offsets[1..], |&v| (v as i64).to_le_bytes()),
+    )?;
     let types: Vec<u8> = mesh.cell_types.iter().map(|c| c.vtk_id()).collect();
     data_array(&mut s, "UInt8", "types", 1, &types)?;
     s.push_str("      </Cells>\n    </Piece>\n  </UnstructuredGrid>\n</VTKFile>\n");
@@ -64,10 +89,18 @@ pub fn write_xml(mesh: &Mesh) -> Result<Vec<u8>, FormatError> {
 /// contiguous runs of blocks, so the output does not depend on the thread count.
 fn compress_blocks(blocks: &[&[u8]]) -> Result<Vec<Vec<u8>>, FormatError> {
     let compress = |block: &[u8]| {
-        let mut e = flate2::write::ZlibEncoder::new(Vec::with_capacity(block.len() / 2), flate2::Compression::new(ZLIB_LEVEL));
-        e.write_all(block).and_then(|_| e.finish()).map_err(|e| FormatError::new(format!("zlib: {e}")))
+        let mut e = flate2::write::ZlibEncoder::new(
+            Vec::with_capacity(block.len() / 2),
+            flate2::Compression::new(ZLIB_LEVEL),
+        );
+        e.write_all(block)
+            .and_then(|_| e.finish())
+            .map_err(|e| FormatError::new(format!("zlib: {e}")))
     };
-    let threads = std::thread::available_parallelism().map_or(1, |n| n.get()).min(blocks.len() / 8).max(1);
+    let threads = std::thread::available_parallelism()
+        .map_or(1, |n| n.get())
+        .min(blocks.len() / 8)
+        .max(1);
     if threads == 1 {
         return blocks.iter().map(|b| compress(b)).collect();
     }
@@ -75,11 +108,20 @@ fn compress_blocks(blocks: &[&[u8]]) -> Result<Vec<Vec<u8>>, FormatError> {
     std::thread::scope(|scope| {
         let handles: Vec<_> = blocks
             .chunks(run)
-            .map(|part| scope.spawn(move || part.iter().map(|b| compress(b)).collect::<Result<Vec<_>, _>>()))
+            .map(|part| {
+                scope.spawn(move || {
+                    part.iter()
+                        .map(|b| compress(b))
+                        .collect::<Result<Vec<_>, _>>()
+                })
+            })
             .collect();
         let mut out = Vec::with_capacity(blocks.len());
         for h in handles {
-            out.extend(h.join().map_err(|_| FormatError::new("zlib worker thread failed"))??);
+            out.extend(
+                h.join()
+                    .map_err(|_| FormatError::new("zlib worker thread failed"))??,
+            );
         }
         Ok(out)
     })
@@ -95,9 +137,19 @@ fn le_bytes<T, const N: usize>(values: &[T], f: impl Fn(&T) -> [u8; N]) -> Vec<u
 
 /// One `<DataArray format="binary">`: header [nb][nu][np][nc_1..nc_nb] (UInt64 LE) and the zlib
 /// blocks, each base64-encoded on its own.
-fn data_array(s: &mut String, kind: &str, name: &str, components: usize, bytes: &[u8]) -> Result<(), FormatError> {
+fn data_array(
+    s: &mut String,
+    kind: &str,
+    name: &str,
+    components: usize,
+    bytes: &[u8],
+) -> Result<(), FormatError> {
     let blocks: Vec<&[u8]> = bytes.chunks(BLOCK).collect();
-    let last = if bytes.len() % BLOCK == 0 { 0 } else { bytes.len() % BLOCK };
+    let last = if bytes.len() % BLOCK == 0 {
+        0
+    } else {
+        bytes.len() % BLOCK
+    };
     let mut header = Vec::with_capacity(8 * (3 + blocks.len()));
     header.extend((blocks.len() as u64).to_le_bytes());
     header.extend((BLOCK as u64).to_le_bytes());
@@ -107,7 +159,11 @@ fn data_array(s: &mut String, kind: &str, name: &str, components: usize, bytes: 
         header.extend((c.len() as u64).to_le_bytes());
         compressed.extend_from_slice(&c);
     }
-    let components = if components == 1 { String::new() } else { format!(" NumberOfComponents=\"{components}\"") };
+    let components = if components == 1 {
+        String::new()
+    } else {
+        format!(" NumberOfComponents=\"{components}\"")
+    };
     s.push_str(&format!("        <DataArray type=\"{kind}\" Name=\"{name}\"{components} format=\"binary\">\n          "));
     BASE64.encode_string(&header, s);
     BASE64.encode_string(&compressed, s);

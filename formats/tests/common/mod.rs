@@ -11,7 +11,11 @@ pub fn mesh_2d() -> Mesh {
     for j in 0..3 {
         for i in 0..4 {
             // Irrational-looking coordinates test full precision.
-            m.points.push([i as f64 + 0.1 * (j as f64).sin(), j as f64 * 0.7 + 1.0 / 3.0 * (i as f64), 0.0]);
+            m.points.push([
+                i as f64 + 0.1 * (j as f64).sin(),
+                j as f64 * 0.7 + 1.0 / 3.0 * (i as f64),
+                0.0,
+            ]);
         }
     }
     let apex = m.points.len();
@@ -23,8 +27,15 @@ pub fn mesh_2d() -> Mesh {
     let mut marker = Vec::new();
     for j in 0..2 {
         for i in 0..3 {
-            m.push_cell(CellType::Quad, &[p(i, j), p(i + 1, j), p(i + 1, j + 1), p(i, j + 1)]);
-            region.push(if j == 0 { Region::WallLayer.code() } else { Region::Retention.code() });
+            m.push_cell(
+                CellType::Quad,
+                &[p(i, j), p(i + 1, j), p(i + 1, j + 1), p(i, j + 1)],
+            );
+            region.push(if j == 0 {
+                Region::WallLayer.code()
+            } else {
+                Region::Retention.code()
+            });
             layer.push(j as i32);
             source.push(i as i32);
             marker.push(0);
@@ -57,32 +68,92 @@ pub fn mesh_2d() -> Mesh {
     source.push(-1);
     marker.push(2);
     let n = m.cell_count();
-    m.cell_data.insert(names::REGION.into(), Array::Int { components: 1, values: region });
-    m.cell_data.insert(names::LAYER.into(), Array::Int { components: 1, values: layer });
-    m.cell_data.insert(names::SOURCE.into(), Array::Int { components: 1, values: source });
-    m.cell_data.insert(names::MARKER.into(), Array::Int { components: 1, values: marker });
+    m.cell_data.insert(
+        names::REGION.into(),
+        Array::Int {
+            components: 1,
+            values: region,
+        },
+    );
+    m.cell_data.insert(
+        names::LAYER.into(),
+        Array::Int {
+            components: 1,
+            values: layer,
+        },
+    );
+    m.cell_data.insert(
+        names::SOURCE.into(),
+        Array::Int {
+            components: 1,
+            values: source,
+        },
+    );
+    m.cell_data.insert(
+        names::MARKER.into(),
+        Array::Int {
+            components: 1,
+            values: marker,
+        },
+    );
     m.cell_data.insert(
         names::TARGET_WIDTH.into(),
-        Array::Float { components: 2, values: (0..2 * n).map(|k| 0.1 + (k as f64).sqrt() / 7.0).collect() },
+        Array::Float {
+            components: 2,
+            values: (0..2 * n).map(|k| 0.1 + (k as f64).sqrt() / 7.0).collect(),
+        },
     );
     m.cell_data.insert(
         names::TARGET_HEIGHT.into(),
-        Array::Float { components: 1, values: (0..n).map(|k| 1e-5 * 1.2f64.powi(k as i32)).collect() },
+        Array::Float {
+            components: 1,
+            values: (0..n).map(|k| 1e-5 * 1.2f64.powi(k as i32)).collect(),
+        },
     );
-    m.cell_data.insert("pair".into(), Array::Int { components: 2, values: (0..2 * n as i32).map(|k| k * 3 - 7).collect() });
-    m.cell_data.insert("triple".into(), Array::Int { components: 3, values: (0..3 * n as i32).map(|k| -k).collect() });
+    m.cell_data.insert(
+        "pair".into(),
+        Array::Int {
+            components: 2,
+            values: (0..2 * n as i32).map(|k| k * 3 - 7).collect(),
+        },
+    );
+    m.cell_data.insert(
+        "triple".into(),
+        Array::Int {
+            components: 3,
+            values: (0..3 * n as i32).map(|k| -k).collect(),
+        },
+    );
     let np = m.point_count();
     m.point_data.insert(
         names::NORMAL.into(),
-        Array::Float { components: 3, values: (0..np).flat_map(|k| [0.0, if k < 4 { 1.0 } else { 0.0 }, 0.0]).collect() },
+        Array::Float {
+            components: 3,
+            values: (0..np)
+                .flat_map(|k| [0.0, if k < 4 { 1.0 } else { 0.0 }, 0.0])
+                .collect(),
+        },
     );
-    m.point_data.insert(names::WALL_VERTEX.into(), Array::Int { components: 1, values: (0..np).map(|k| (k < 4) as i32).collect() });
-    m.point_data.insert("uv".into(), Array::Float { components: 2, values: (0..2 * np).map(|k| k as f64 / 3.0).collect() });
+    m.point_data.insert(
+        names::WALL_VERTEX.into(),
+        Array::Int {
+            components: 1,
+            values: (0..np).map(|k| (k < 4) as i32).collect(),
+        },
+    );
+    m.point_data.insert(
+        "uv".into(),
+        Array::Float {
+            components: 2,
+            values: (0..2 * np).map(|k| k as f64 / 3.0).collect(),
+        },
+    );
     m.parameters.insert(parameter::FIRST_HEIGHT.into(), 1e-5);
     m.parameters.insert(parameter::GROWTH.into(), 1.2);
     m.parameters.insert(parameter::LAYERS.into(), 2.0);
     m.parameters.insert(parameter::RETENTION.into(), 1.0 / 3.0);
-    m.parameters.insert(parameter::ENERGY.into(), 4.000000000000001);
+    m.parameters
+        .insert(parameter::ENERGY.into(), 4.000000000000001);
     m.boundary_names.insert(1, "wall".into());
     m.boundary_names.insert(2, "farfield".into());
     m.boundary_names.insert(7, "outlet".into());
@@ -116,14 +187,62 @@ pub fn mesh_3d() -> Mesh {
     m.push_cell(CellType::Triangle, &[3, 5, 6]);
     let regions = [1, 4, 5, 7, 7, 8];
     let markers = [0, 0, 1, 2, 2, 9];
-    m.cell_data.insert(names::REGION.into(), Array::Int { components: 1, values: regions.to_vec() });
-    m.cell_data.insert(names::MARKER.into(), Array::Int { components: 1, values: markers.to_vec() });
-    m.cell_data.insert(names::LAYER.into(), Array::Int { components: 1, values: vec![0, -1, -1, -1, -1, -1] });
-    m.cell_data.insert(names::SOURCE.into(), Array::Int { components: 1, values: vec![0, -1, 0, -1, -1, -1] });
-    m.cell_data.insert("velocity".into(), Array::Float { components: 3, values: (0..18).map(|k| k as f64 * 0.1).collect() });
-    m.point_data.insert(names::NORMAL.into(), Array::Float { components: 3, values: [[0.0, 0.0, 1.0]; 7].concat() });
-    m.point_data.insert(names::COLUMN.into(), Array::Int { components: 1, values: vec![0, 1, 2, 0, 1, 2, -1] });
-    m.point_data.insert(names::LEVEL.into(), Array::Int { components: 1, values: vec![0, 0, 0, 1, 1, 1, -1] });
+    m.cell_data.insert(
+        names::REGION.into(),
+        Array::Int {
+            components: 1,
+            values: regions.to_vec(),
+        },
+    );
+    m.cell_data.insert(
+        names::MARKER.into(),
+        Array::Int {
+            components: 1,
+            values: markers.to_vec(),
+        },
+    );
+    m.cell_data.insert(
+        names::LAYER.into(),
+        Array::Int {
+            components: 1,
+            values: vec![0, -1, -1, -1, -1, -1],
+        },
+    );
+    m.cell_data.insert(
+        names::SOURCE.into(),
+        Array::Int {
+            components: 1,
+            values: vec![0, -1, 0, -1, -1, -1],
+        },
+    );
+    m.cell_data.insert(
+        "velocity".into(),
+        Array::Float {
+            components: 3,
+            values: (0..18).map(|k| k as f64 * 0.1).collect(),
+        },
+    );
+    m.point_data.insert(
+        names::NORMAL.into(),
+        Array::Float {
+            components: 3,
+            values: [[0.0, 0.0, 1.0]; 7].concat(),
+        },
+    );
+    m.point_data.insert(
+        names::COLUMN.into(),
+        Array::Int {
+            components: 1,
+            values: vec![0, 1, 2, 0, 1, 2, -1],
+        },
+    );
+    m.point_data.insert(
+        names::LEVEL.into(),
+        Array::Int {
+            components: 1,
+            values: vec![0, 0, 0, 1, 1, 1, -1],
+        },
+    );
     m.parameters.insert(parameter::DIMENSION.into(), 3.0);
     m.parameters.insert(parameter::ITERATION.into(), 17.0);
     m.boundary_names.insert(1, "wall".into());
@@ -143,7 +262,10 @@ pub fn temp_dir(tag: &str) -> std::path::PathBuf {
 
 /// The repository root (formats/ is one level below).
 pub fn repo_root() -> std::path::PathBuf {
-    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).parent().expect("workspace root").to_path_buf()
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("workspace root")
+        .to_path_buf()
 }
 
 /// The Python with pyvista and gmsh: $BLMESH_PYTHON (set by scripts/test) or the repo's .venv; a
@@ -153,7 +275,10 @@ pub fn venv_python() -> std::path::PathBuf {
         .map(std::path::PathBuf::from)
         .unwrap_or_else(|| repo_root().join(".venv/bin/python"));
     if !python.exists() {
-        panic!("{} is missing: run scripts/setup-python.sh", python.display());
+        panic!(
+            "{} is missing: run scripts/setup-python.sh",
+            python.display()
+        );
     }
     python
 }
