@@ -332,3 +332,18 @@ fn refuses_meshes_without_volume_cells_or_with_bad_markers() {
         .0
         .contains("must be positive"));
 }
+
+#[test]
+fn without_a_marker_array_groups_come_from_regions() {
+    let mut m = common::mesh_2d();
+    m.cell_data.remove(names::MARKER);
+    let text = String::from_utf8(write(&m, Format::Msh).unwrap()).unwrap();
+    assert!(
+        text.contains("$PhysicalNames\n3\n1 1 \"wall\"\n1 2 \"farfield\"\n2 1 \"fluid\"\n$EndPhysicalNames"),
+        "{}",
+        &text[..200]
+    );
+    let su2 = String::from_utf8(write(&m, Format::Su2).unwrap()).unwrap();
+    assert!(su2.contains("NMARK= 2\nMARKER_TAG= wall\nMARKER_ELEMS= 3\n"));
+    assert!(su2.contains("MARKER_TAG= farfield\nMARKER_ELEMS= 1\n"));
+}
