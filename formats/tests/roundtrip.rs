@@ -781,3 +781,88 @@ fn large_arrays_compressed_in_parallel_round_trip_deterministically() {
     assert_eq!(a, write(&m, Format::Vtu).unwrap());
     assert_eq!(read(&a, Format::Vtu).unwrap(), m);
 }
+
+/// The same for ~1M tetrahedra (56³ cubes × 6 tets), with region, layer and a normal per point.
+#[test]
+#[ignore]
+fn measure_a_million_tets() {
+    let n = 56;
+    let mut m = Mesh::new(3);
+    let p = |i: usize, j: usize, k: usize| (k * (n + 1) + j) * (n + 1) + i;
+    for k in 0..=n {
+        for j in 0..=n {
+            for i in 0..=n {
+                m.points
+                    .push([i as f64, j as f64 + 0.01 * (i as f64).sin(), k as f64]);
+            }
+        }
+    }
+    for k in 0..n {
+        for j in 0..n {
+            for i in 0..n {
+                let c = [
+                    p(i, j, k),
+                    p(i + 1, j, k),
+                    p(i + 1, j + 1, k),
+                    p(i, j + 1, k),
+                ];
+                let d = [
+                    p(i, j, k + 1),
+                    p(i + 1, j, k + 1),
+                    p(i + 1, j + 1, k + 1),
+                    p(i, j + 1, k + 1),
+                ];
+                // Kuhn split of the cube along the diagonal c[0]–d[2].
+                for t in [
+                    [c[0], c[1], c[2], d[2]],
+                    [c[0], c[2], c[3], d[2]],
+                    [c[0], c[3], d[3], d[2]],
+                    [c[0], d[3], d[0], d[2]],
+                    [c[0], d[0], d[1], d[2]],
+                    [c[0], d[1], c[1], d[2]],
+                ] {
+                    m.push_cell(CellType::Tetra, &t);
+                }
+            }
+        }
+    }
+    let cells = m.cell_count();
+    m.cell_data.insert(
+        "region".into(),
+        Array::Int {
+            components: 1,
+            values: vec![4; cells],
+        },
+    );
+    m.cell_data.insert(
+        "layer".into(),
+        Array::Int {
+            components: 1,
+            values: vec![-1; cells],
+        },
+    );
+    let np = m.point_count();
+    m.point_data.insert(
+        "normal".into(),
+        Array::Float {
+            components: 3,
+            values: vec![0.0; 3 * np],
+        },
+    );
+    for format in FORMATS {
+        let t = std::time::Instant::now();
+        let bytes = write(&m, format).unwrap();
+        let tw = t.elapsed();
+        let t = std::time::Instant::now();
+        let back = read(&bytes, format).unwrap();
+        let tr = t.elapsed();
+        assert_eq!(back, m);
+        eprintln!(
+            ".{}: {cells} tets, {:.1} MB, write {:.2} s, read {:.2} s",
+            format.name(),
+            bytes.len() as f64 / 1e6,
+            tw.as_secs_f64(),
+            tr.as_secs_f64()
+        );
+    }
+}
