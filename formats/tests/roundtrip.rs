@@ -465,8 +465,8 @@ fn pyvista_reads_ours_and_we_read_pyvistas() {
                 );
             }
         }
-        for ext in ["vtu", "vtk"] {
-            let path = dir.join("pv").join(format!("{tag}_typed.{ext}"));
+        for variant in ["typed.vtu", "typed.vtk", "typedascii.vtk"] {
+            let path = dir.join("pv").join(format!("{tag}_{variant}"));
             let mut back = read(
                 &std::fs::read(&path).unwrap(),
                 Format::from_path(&path).unwrap(),
@@ -494,7 +494,11 @@ fn pyvista_reads_ours_and_we_read_pyvistas() {
                 }) => assert_eq!(values.len(), mesh.point_count()),
                 other => panic!("as_float32 read as {other:?}"),
             }
-            assert_eq!(&back, mesh, "{tag}_typed.{ext}");
+            if variant.contains("ascii") {
+                assert_close(&back, mesh, 1e-10, variant);
+            } else {
+                assert_eq!(&back, mesh, "{tag}_{variant}");
+            }
         }
     }
     let _ = std::fs::remove_dir_all(&dir);

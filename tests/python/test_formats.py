@@ -8,8 +8,8 @@ that pyvista sees the same counts, cell types, arrays (with components and integ
 FieldData, then writes DIR/pv/<tag>_<variant>.<ext> with pyvista/VTK in every encoding VTK offers
 for blmesh to read back: XML inline binary (zlib), XML ascii, XML appended raw (ParaView's
 default), XML appended base64, XML appended raw uncompressed with UInt64 headers, XML big-endian,
-legacy binary, legacy ascii, and a variant with arrays converted to
-Int64 / UInt8 / Float32. Prints one line per problem; exits 1 on any.
+legacy binary, legacy ascii, and a variant with extra Int64 / UInt8 /
+Float32 arrays and string arrays (which blmesh skips). Prints one line per problem; exits 1 on any.
 """
 
 import json
@@ -91,8 +91,12 @@ def resave(mesh, tag, out):
     typed.cell_data["as_int64"] = np.arange(mesh.n_cells, dtype=np.int64) - 3
     typed.cell_data["as_uint8"] = (np.arange(mesh.n_cells) % 250).astype(np.uint8)
     typed.point_data["as_float32"] = np.linspace(0, 1, mesh.n_points).astype(np.float32)
+    # String arrays, which blmesh skips: a FieldData note and a label per cell.
+    typed.field_data["note"] = ["hello world", "x"]
+    typed.cell_data["label"] = np.array([f"cell {i}" for i in range(mesh.n_cells)])
     typed.save(os.path.join(out, f"{tag}_typed.vtu"))
     typed.save(os.path.join(out, f"{tag}_typed.vtk"))
+    typed.save(os.path.join(out, f"{tag}_typedascii.vtk"), binary=False)
 
 
 def main():

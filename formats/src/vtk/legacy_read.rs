@@ -115,6 +115,12 @@ fn read_inner(c: &mut Cursor) -> Result<Grid, FormatError> {
                         })
                     };
                     let (components, tuples) = (parse(w[1])?.max(1), parse(w[2])?);
+                    if w[3].eq_ignore_ascii_case("string")
+                        || w[3].eq_ignore_ascii_case("utf8_string")
+                    {
+                        c.skip_strings(numbers::product(components, tuples)?)?;
+                        continue; // string arrays carry nothing of ours
+                    }
                     let ty = Scalar::from_legacy_name(w[3]).ok_or_else(|| {
                         FormatError::new(format!(
                             "FIELD array '{name}' has unsupported type '{}'",
@@ -444,6 +450,44 @@ impl<'a> Cursor<'a> {
             Some(l) if l.to_ascii_uppercase().starts_with(word) => {}
             _ => self.pos = save,
         }
+    }
+
+    /// Skips `count` strings of a string array: one %-encoded string per line in ascii; in binary
+    /// each is prefixed by its length, whose top two bits say how wide the prefix is (VTK's
+    /// vtkDataWriter: 11 → 6-bit length in 1 byte, 10 → 14 bits in 2, 01 → 30 bits in 4, 00 → 8).
+    fn skip_strings(&mut self, count: usize) -> Result<(), FormatError> {
+        let truncated = || FormatError::new("string array is truncated");
+        for _ in 0..count {
+            if !self.binary {
+                self.line().ok_or_else(truncated)?;
+                continue;
+            }
+            let b = *self.s.get(self.pos).ok_or_else(truncated)?;
+            let width = match b >> 6 {
+                3 => 1,
+                2 => 2,
+                1 => 4,
+                _ => 8,
+            };
+            let prefix = self
+                .s
+                .get(self.pos..self.pos + width)
+                .ok_or_else(truncated)?;
+            let mut len = (b & 0x3f) as u64;
+            for &x in &prefix[1..] {
+                len = (len << 8) | x as u64;
+            }
+            if width == 8 {
+                len = u64::from_be_bytes(prefix.try_into().expect("8 bytes"));
+            }
+            let end = usize::try_from(len)
+                .ok()
+                .and_then(|l| (self.pos + width).checked_add(l))
+                .filter(|&e| e <= self.s.len())
+                .ok_or_else(truncated)?;
+            self.pos = end;
+        }
+        Ok(())
     }
 
     /// Skips a METADATA block: lines up to an empty line.
