@@ -13,7 +13,8 @@ use base64::engine::general_purpose::STANDARD as BASE64;
 use base64::Engine as _;
 use std::io::Write as _;
 
-/// zlib level: 1 writes ~3× faster than 6 for ~15% more bytes on meshes.
+/// zlib level: 1 writes ~5× faster than 6 for 3–7% more bytes (1M quads: 1.7 s / 18.2 MB vs
+/// 8.8 s / 17.0 MB on a loaded 2-core machine).
 const ZLIB_LEVEL: u32 = 1;
 /// Uncompressed bytes per zlib block, as VTK and ParaView write.
 const BLOCK: usize = 32768;
