@@ -20,7 +20,7 @@ fn main() {
     let air = blmesh::air_mesh_2d::build_air_mesh(&target).unwrap();
     println!("prep {:.2}s, cells {}", t0.elapsed().as_secs_f64(), air.cell_count());
     let env = |k: &str, d: f64| std::env::var(k).ok().map(|v| v.parse().unwrap()).unwrap_or(d);
-    let o = IterateOptions { max_iterations: iters, air_rebuild_ratio: env("RB", 0.5), air_weight: env("AW", 1e-3), tolerance: env("TOL", 1e-4), layer_weighting: if env("AP", 0.0) > 0.0 { LayerWeighting::AreaPower } else { LayerWeighting::Unweighted }, ..Default::default() };
+    let o = IterateOptions { max_iterations: iters, air_rebuild_ratio: env("RB", 0.5), air_weight: env("AW", 1e-3), tolerance: env("TOL", 1e-4), first_layer_weight: env("W1", 1.0), layer_weighting: if env("AP", 0.0) > 0.0 { LayerWeighting::AreaPower } else { LayerWeighting::Unweighted }, ..Default::default() };
     let out = iterate_layers(&air, &o, &mut |r| {
         if r.iteration % 10 == 1 || r.iteration < 5 {
             println!("{} E={:.4e} dec={:.2e} t={:.2e} tmax={:.2e} by={} worst={:.2e} h={:.3}/{:.3} air={} rb={} tot={:.3}s loc={:.3} asm={:.3} fac={:.3} sol={:.3} ls={:.3} drv={:.3}",
@@ -65,7 +65,7 @@ fn main() {
         eprintln!("quads skew>0.6: {} (virtual strap {}, real {}), by layer {:?}", n, virt, real_conc, by_layer);
     }
     let q = blmesh::quality::measure(&out.mesh).unwrap();
-    println!("{}", serde_json::to_string(&q).unwrap().chars().take(3000).collect::<String>());
+    println!("{}", q.table());
     if let Some(o) = args.get(4) { std::fs::write(o, formats::write(&out.mesh, Format::Vtu).unwrap()).unwrap(); }
 }
 

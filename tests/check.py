@@ -12,7 +12,9 @@ are there (formats/SPEC.md, "Stages"). Inverted means:
   - wedge: any of the 18 tets of its 6 splits into 3 tets has signed volume <= 0 (bottom 0 1 2
     turns counter-clockwise seen from the top 3 4 5);
   - boundary cells (lines in 2D, triangles/quads in 3D) and 3D quads: zero length or area, or a
-    3D quad whose corner triangles disagree with its mean normal.
+    3D quad whose corner triangles disagree with its mean normal. A zero-length line between two
+    distinct points one of which is a virtual wall copy (`wall_vertex` 2) is a virtual segment, not
+    degenerate.
 Prints one line per problem and exits 1 on any; exits 0 with a one-line summary otherwise.
 The dimension comes from --dimension, else the file's `blmesh_dimension` field data, else 3 if the
 mesh has volume cells or leaves z = 0.
@@ -90,22 +92,42 @@ def signed_areas_xy(p, tris):
     return 0.5 * (u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0])
 
 
+<<<<<<< HEAD
 def geometry_problems(points, types, cells, dimension, virtual=None):
     """(cell index, message) for every degenerate or inverted cell. `virtual` marks points that are
     virtual (fan) copies of a wall vertex (point array wall_vertex == 2): a zero-length line
     between such a copy and its wall vertex is a virtual wall segment, which the format allows."""
+=======
+VERTEX_COUNT = {3: 2, 5: 3, 9: 4, 10: 4, 13: 6}
+
+
+def geometry_problems(points, types, offsets, connectivity, dimension, wall_vertex=None):
+    """(cell index, message) for every degenerate or inverted cell."""
+>>>>>>> vtkio
     out = []
     for vtk_type, name in CELL_NAMES.items():
         idx = np.flatnonzero(types == vtk_type)
         if idx.size == 0:
             continue
-        conn = np.array([cells[i] for i in idx])
+        k = VERTEX_COUNT[vtk_type]
+        if np.any(offsets[idx + 1] - offsets[idx] != k):
+            out += [(i, f"{name} without {k} vertices") for i in idx[offsets[idx + 1] - offsets[idx] != k]]
+            continue
+        conn = connectivity[offsets[idx][:, None] + np.arange(k)]
         if vtk_type == 3:
             length = np.linalg.norm(points[conn[:, 1]] - points[conn[:, 0]], axis=1)
+<<<<<<< HEAD
             allowed = np.zeros(len(idx), dtype=bool)
             if virtual is not None:
                 allowed = virtual[conn[:, 0]] | virtual[conn[:, 1]]
             out += [(i, "line of zero length") for i in idx[(length <= 0) & ~allowed]]
+=======
+            # A virtual (fan) segment joins coincident copies of a wall vertex (SPEC.md section 3):
+            # zero length is its nature when its ends are distinct points and one is a copy.
+            virtual = conn[:, 0] != conn[:, 1]
+            virtual &= (wall_vertex[conn[:, 0]] == 2) | (wall_vertex[conn[:, 1]] == 2) if wall_vertex is not None else False
+            out += [(i, "line of zero length") for i in idx[(length <= 0) & ~virtual]]
+>>>>>>> vtkio
         elif vtk_type == 5 and dimension == 2:
             area = signed_areas_xy(points, conn)
             out += [(i, f"triangle with signed area {a:.3g} (inverted or degenerate)") for i, a in zip(idx, area) if a <= 0]
@@ -155,7 +177,6 @@ def main():
     types = np.asarray(mesh.celltypes, dtype=int)
     offsets = np.asarray(mesh.cell_offsets if hasattr(type(mesh), "cell_offsets") else mesh.offset)
     connectivity = np.asarray(mesh.cell_connectivity)
-    cells = [connectivity[offsets[i]:offsets[i + 1]] for i in range(mesh.n_cells)]
 
     if args.dimension:
         dimension = args.dimension
@@ -175,12 +196,17 @@ def main():
     if dimension == 2 and np.isin(types, [10, 13]).any():
         problems.append("a 2D mesh with tetras or wedges")
 
+    wall_vertex = np.asarray(mesh.point_data["wall_vertex"]) if "wall_vertex" in mesh.point_data else None
     known = np.isin(types, list(CELL_NAMES))
     by_kind = {}
+<<<<<<< HEAD
     virtual = None
     if "wall_vertex" in mesh.point_data:
         virtual = np.asarray(mesh.point_data["wall_vertex"]).reshape(-1) == 2
     for i, message in geometry_problems(points, np.where(known, types, -1), cells, dimension, virtual):
+=======
+    for i, message in geometry_problems(points, np.where(known, types, -1), offsets, connectivity, dimension, wall_vertex):
+>>>>>>> vtkio
         by_kind.setdefault(message.split(" with ")[0].split(" of ")[0].split(" that ")[0], []).append((i, message))
     for kind, found in by_kind.items():
         for i, message in found[:MAX_LINES_PER_KIND]:
