@@ -92,18 +92,11 @@ def signed_areas_xy(p, tris):
     return 0.5 * (u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0])
 
 
-<<<<<<< HEAD
-def geometry_problems(points, types, cells, dimension, virtual=None):
-    """(cell index, message) for every degenerate or inverted cell. `virtual` marks points that are
-    virtual (fan) copies of a wall vertex (point array wall_vertex == 2): a zero-length line
-    between such a copy and its wall vertex is a virtual wall segment, which the format allows."""
-=======
 VERTEX_COUNT = {3: 2, 5: 3, 9: 4, 10: 4, 13: 6}
 
 
 def geometry_problems(points, types, offsets, connectivity, dimension, wall_vertex=None):
     """(cell index, message) for every degenerate or inverted cell."""
->>>>>>> vtkio
     out = []
     for vtk_type, name in CELL_NAMES.items():
         idx = np.flatnonzero(types == vtk_type)
@@ -116,18 +109,11 @@ def geometry_problems(points, types, offsets, connectivity, dimension, wall_vert
         conn = connectivity[offsets[idx][:, None] + np.arange(k)]
         if vtk_type == 3:
             length = np.linalg.norm(points[conn[:, 1]] - points[conn[:, 0]], axis=1)
-<<<<<<< HEAD
-            allowed = np.zeros(len(idx), dtype=bool)
-            if virtual is not None:
-                allowed = virtual[conn[:, 0]] | virtual[conn[:, 1]]
-            out += [(i, "line of zero length") for i in idx[(length <= 0) & ~allowed]]
-=======
             # A virtual (fan) segment joins coincident copies of a wall vertex (SPEC.md section 3):
             # zero length is its nature when its ends are distinct points and one is a copy.
             virtual = conn[:, 0] != conn[:, 1]
             virtual &= (wall_vertex[conn[:, 0]] == 2) | (wall_vertex[conn[:, 1]] == 2) if wall_vertex is not None else False
             out += [(i, "line of zero length") for i in idx[(length <= 0) & ~virtual]]
->>>>>>> vtkio
         elif vtk_type == 5 and dimension == 2:
             area = signed_areas_xy(points, conn)
             out += [(i, f"triangle with signed area {a:.3g} (inverted or degenerate)") for i, a in zip(idx, area) if a <= 0]
@@ -199,14 +185,7 @@ def main():
     wall_vertex = np.asarray(mesh.point_data["wall_vertex"]) if "wall_vertex" in mesh.point_data else None
     known = np.isin(types, list(CELL_NAMES))
     by_kind = {}
-<<<<<<< HEAD
-    virtual = None
-    if "wall_vertex" in mesh.point_data:
-        virtual = np.asarray(mesh.point_data["wall_vertex"]).reshape(-1) == 2
-    for i, message in geometry_problems(points, np.where(known, types, -1), cells, dimension, virtual):
-=======
     for i, message in geometry_problems(points, np.where(known, types, -1), offsets, connectivity, dimension, wall_vertex):
->>>>>>> vtkio
         by_kind.setdefault(message.split(" with ")[0].split(" of ")[0].split(" that ")[0], []).append((i, message))
     for kind, found in by_kind.items():
         for i, message in found[:MAX_LINES_PER_KIND]:
