@@ -128,6 +128,11 @@ fn run_case(spec: &Case) {
     assert_eq!(num(&q, "/layers/layers_reached/max"), n);
     let skew = num(&q, "/skewness/quad/max");
     assert!(skew <= case.max_skewness, "{}: max quad skewness {skew} > {}", case.file, case.max_skewness);
+    // issue 4's height criteria against the room each segment has (A), and the first height
+    assert!(num(&q, "/available_height/ratio/median") >= 0.95, "{}: median height / A {}", case.file, num(&q, "/available_height/ratio/median"));
+    assert!(num(&q, "/available_height/ratio/p5") >= 0.7, "{}: 5th percentile height / A {}", case.file, num(&q, "/available_height/ratio/p5"));
+    let within = num(&q, "/layers/first_height_ratio/within_10_percent");
+    assert!(within >= 0.95, "{}: first height within 10% on {within}", case.file);
     // every iteration of the log kept every simplex positive
     let csv = std::fs::read_to_string(&log).unwrap();
     let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
