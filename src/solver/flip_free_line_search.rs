@@ -23,10 +23,20 @@ pub const MAX_HALVINGS: usize = 40;
 
 /// Smallest root t > 0 of c0 + c1 t + c2 t² + c3 t³ given c0 > 0, +∞ when there is none.
 pub fn smallest_positive_root(c: [f64; 4]) -> f64 {
+    smallest_positive_root_below(c, f64::INFINITY)
+}
+
+/// Cubic roots beyond this are not searched for by the line search (it starts at
+/// min(1, 0.8·t_max), so only roots below 1.25 change its step): in 3D, t_max is reported as +∞
+/// when no tetrahedron degenerates for t ≤ 4. Quadratics (2D) are solved exactly at any range.
+pub const CUBIC_ROOT_LIMIT: f64 = 4.0;
+
+/// Smallest root in (0, limit] (+∞ when none); quadratics are always solved in full.
+pub fn smallest_positive_root_below(c: [f64; 4], limit: f64) -> f64 {
     if c[3] == 0.0 {
         return smallest_positive_root_quadratic(c[0], c[1], c[2]);
     }
-    smallest_positive_root_cubic(c)
+    smallest_positive_root_cubic(c, limit)
 }
 
 /// Stable quadratic formula (no cancellation): q = −(b + sign(b)·√disc)/2, roots q/a and c/q.
@@ -83,17 +93,23 @@ fn bisect_root(c: &[f64; 4], mut lo: f64, mut hi: f64) -> f64 {
 /// The cubic is monotone between its critical points (roots of 3c3 t² + 2c2 t + c1, found with
 /// the stable formula); the first interval on which it changes sign holds the root, found by
 /// bisection. Beyond the last critical point it has a root only if it tends to −∞; the Cauchy
-/// bound 1 + max|cᵢ/c3| brackets it.
-fn smallest_positive_root_cubic(c: [f64; 4]) -> f64 {
-    let mut critical = critical_points(3.0 * c[3], 2.0 * c[2], c[1]);
-    critical.retain(|&t| t > 0.0 && t.is_finite());
+/// bound 1 + max|cᵢ/c3| brackets it. Only (0, limit] is searched.
+fn smallest_positive_root_cubic(c: [f64; 4], limit: f64) -> f64 {
+    let (mut critical, count) = critical_points(3.0 * c[3], 2.0 * c[2], c[1]);
+    let critical = &mut critical[..count];
     critical.sort_by(f64::total_cmp);
     let mut start = 0.0;
-    for &t in &critical {
+    for &t in critical.iter().filter(|&&t| t > 0.0 && t.is_finite()) {
+        if t > limit {
+            break;
+        }
         if cubic(&c, t) <= 0.0 {
             return bisect_root(&c, start, t);
         }
         start = t;
+    }
+    if limit.is_finite() {
+        return if cubic(&c, limit) <= 0.0 { bisect_root(&c, start, limit) } else { f64::INFINITY };
     }
     if c[3] < 0.0 {
         let bound = 1.0 + (c[0] / c[3]).abs().max((c[1] / c[3]).abs()).max((c[2] / c[3]).abs());
@@ -109,20 +125,20 @@ fn smallest_positive_root_cubic(c: [f64; 4]) -> f64 {
     f64::INFINITY
 }
 
-/// Real roots of a t² + b t + c (stable formula), any degree ≤ 2.
-fn critical_points(a: f64, b: f64, c: f64) -> Vec<f64> {
+/// Real roots of a t² + b t + c (stable formula), any degree ≤ 2: (roots, how many).
+fn critical_points(a: f64, b: f64, c: f64) -> ([f64; 2], usize) {
     if a == 0.0 {
-        return if b != 0.0 { vec![-c / b] } else { Vec::new() };
+        return if b != 0.0 { ([-c / b, 0.0], 1) } else { ([0.0; 2], 0) };
     }
     let disc = b * b - 4.0 * a * c;
     if disc < 0.0 {
-        return Vec::new();
+        return ([0.0; 2], 0);
     }
     let q = -0.5 * (b + b.signum() * disc.sqrt());
     if q == 0.0 {
-        return vec![0.0];
+        return ([0.0; 2], 1);
     }
-    vec![q / a, c / q]
+    ([q / a, c / q], 2)
 }
 
 /// t_max: the smallest positive step at which some simplex's volume vanishes along x + t·d
@@ -153,7 +169,8 @@ where
         .map(|(f, vertices)| {
             let edges = edge_matrix(x, vertices);
             let delta = edge_matrix(direction, vertices);
-            (smallest_positive_root(<Dim<D>>::determinant_polynomial(&edges, &delta)), f)
+            let polynomial = <Dim<D>>::determinant_polynomial(&edges, &delta);
+            (smallest_positive_root_below(polynomial, CUBIC_ROOT_LIMIT), f)
         })
         .reduce(
             || (f64::INFINITY, usize::MAX),

@@ -169,7 +169,8 @@ impl SimplexDim<3> for Dim<3> {
         if Self::determinant(&x) <= 0.0 {
             return None;
         }
-        for _ in 0..100 {
+        // Quadratic convergence: typically 6–9 iterations; the cap only guards pathological input.
+        for _ in 0..60 {
             let det = Self::determinant(&x);
             if !(det > 0.0) || !det.is_finite() {
                 return None;
@@ -179,7 +180,9 @@ impl SimplexDim<3> for Dim<3> {
             let next = 0.5 * (gamma * x + inverse_transpose / gamma);
             let change = (next - x).norm();
             x = next;
-            if change <= 4.0 * f64::EPSILON {
+            // X converges to a rotation (‖X‖_F = √3): stop at a relative change of 1e-13, which
+            // rounding can always reach (an absolute 4ε is not, and would run to the cap).
+            if change <= 1e-13 {
                 break;
             }
         }
