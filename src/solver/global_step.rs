@@ -22,6 +22,7 @@ use faer::sparse::linalg::cholesky::{
     factorize_symbolic_cholesky, CholeskySymbolicParams, LltRef, SymbolicCholesky,
     SymmetricOrdering,
 };
+use faer::sparse::linalg::amd;
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
 use faer::{Conj, MatMut, Side};
 use rayon::prelude::*;
@@ -36,7 +37,10 @@ const SLOTS_PER_CHUNK: usize = 8192;
 
 /// The fixed-pattern global system of one topology.
 pub struct GlobalSystem<const D: usize> {
+    /// Natural dof of each vertex's first coordinate (D·free index), NO_DOF when fixed.
     dof_of_vertex: Vec<u32>,
+    /// Natural dof → its row in the (AMD-permuted) system.
+    permuted_dof: Vec<u32>,
     n_dofs: usize,
     symbolic: SymbolicSparseColMat<usize>,
     values: Vec<f64>,
@@ -118,6 +122,18 @@ impl<const D: usize> GlobalSystem<D> {
             entries.push((k as u32, k as u32, NO_CONTRIBUTION));
         }
         entries.par_sort_unstable();
+        // The fill-reducing ordering of the natural pattern, then everything renumbered by it:
+        // the matrix is assembled already permuted and faer is told not to permute (otherwise it
+        // copies and permutes the whole matrix at every numeric factorisation).
+        let permuted_dof = amd_inverse_permutation(&entries, n_dofs)?;
+        for e in entries.iter_mut() {
+            let (c, r) = (permuted_dof[e.0 as usize], permuted_dof[e.1 as usize]);
+            *e = (c.min(r), c.max(r), e.2);
+        }
+        entries.par_sort_unstable();
+        for e in rhs_entries.iter_mut() {
+            e.0 = permuted_dof[e.0 as usize];
+        }
         rhs_entries.par_sort_unstable();
 
         let mut col_ptr = vec![0usize; n_dofs + 1];
@@ -155,10 +171,14 @@ impl<const D: usize> GlobalSystem<D> {
 
         let nnz = row_idx.len();
         let symbolic = SymbolicSparseColMat::new_checked(n_dofs, n_dofs, col_ptr, None, row_idx);
+        // faer 0.24's symbolic analysis reads the upper triangle when told not to permute
+        // (whatever `side` says), so it gets the transposed pattern; the numeric factorisation
+        // then takes the lower-triangle values with `Side::Lower`.
+        let upper = transposed_pattern(&symbolic, n_dofs);
         let cholesky = factorize_symbolic_cholesky(
-            symbolic.as_ref(),
-            Side::Lower,
-            SymmetricOrdering::Amd,
+            upper.as_ref(),
+            Side::Upper,
+            SymmetricOrdering::Identity,
             CholeskySymbolicParams::default(),
         )
         .map_err(|e| SolverError::Factorization(format!("symbolic analysis: {e:?}")))?;
@@ -172,6 +192,7 @@ impl<const D: usize> GlobalSystem<D> {
         let factor_values = vec![0.0; cholesky.len_val()];
         Ok(Self {
             dof_of_vertex,
+            permuted_dof,
             n_dofs,
             symbolic,
             values: vec![0.0; nnz],
@@ -294,10 +315,15 @@ impl<const D: usize> GlobalSystem<D> {
         }
         let solution = &self.solution;
         let dof_of_vertex = &self.dof_of_vertex;
+        let permuted_dof = &self.permuted_dof;
         direction.par_iter_mut().enumerate().for_each(|(v, d)| {
             let dof = dof_of_vertex[v];
             for r in 0..D {
-                d[r] = if dof == NO_DOF { 0.0 } else { solution[dof as usize * D + r] };
+                d[r] = if dof == NO_DOF {
+                    0.0
+                } else {
+                    solution[permuted_dof[dof as usize * D + r] as usize]
+                };
             }
         });
         if direction.iter().flatten().any(|value| !value.is_finite()) {
@@ -305,4 +331,51 @@ impl<const D: usize> GlobalSystem<D> {
         }
         Ok(())
     }
+}
+
+/// AMD (faer) on the pattern of the sorted lower-triangle `entries` (column, row, _), returned as
+/// the inverse permutation: natural dof → new position.
+fn amd_inverse_permutation(entries: &[(u32, u32, u32)], n: usize) -> Result<Vec<u32>, SolverError> {
+    let mut col_ptr = vec![0usize; n + 1];
+    let mut row_idx = Vec::new();
+    let mut previous = None;
+    for &(col, row, _) in entries {
+        if previous != Some((col, row)) {
+            row_idx.push(row as usize);
+            col_ptr[col as usize + 1] += 1;
+            previous = Some((col, row));
+        }
+    }
+    for k in 0..n {
+        col_ptr[k + 1] += col_ptr[k];
+    }
+    let nnz = row_idx.len();
+    let pattern = SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx);
+    let mut forward = vec![0usize; n];
+    let mut inverse = vec![0usize; n];
+    let mut scratch = MemBuffer::try_new(amd::order_scratch::<usize>(n, nnz))
+        .map_err(|_| SolverError::Factorization("out of memory".into()))?;
+    amd::order(&mut forward, &mut inverse, pattern.as_ref(), amd::Control::default(), MemStack::new(&mut scratch))
+        .map_err(|e| SolverError::Factorization(format!("fill-reducing ordering: {e:?}")))?;
+    Ok(inverse.into_iter().map(|k| k as u32).collect())
+}
+
+/// The transpose of a square CSC pattern (rows sorted in every column).
+fn transposed_pattern(pattern: &SymbolicSparseColMat<usize>, n: usize) -> SymbolicSparseColMat<usize> {
+    let mut col_ptr = vec![0usize; n + 1];
+    for &row in pattern.row_idx() {
+        col_ptr[row + 1] += 1;
+    }
+    for k in 0..n {
+        col_ptr[k + 1] += col_ptr[k];
+    }
+    let mut next = col_ptr.clone();
+    let mut row_idx = vec![0usize; pattern.row_idx().len()];
+    for col in 0..n {
+        for &row in pattern.row_idx_of_col_raw(col) {
+            row_idx[next[row]] = col;
+            next[row] += 1;
+        }
+    }
+    SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx)
 }
