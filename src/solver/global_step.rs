@@ -11,10 +11,11 @@
 //! diagonal. This is a scale-free Levenberg–Marquardt-style proximal term: it keeps the matrix SPD
 //! when a free vertex carries no weight and does not bias the step measurably otherwise.
 //!
-//! The pattern depends only on the topology and the fixed mask, so it is built once: the CSC
-//! structure (lower triangle), for every value slot the list of simplex contributions that sum
-//! into it (a gather, parallel over slots and deterministic), and faer's symbolic Cholesky
-//! (AMD ordering). Per iteration only the values are refilled and refactorised.
+//! The pattern depends only on the topology and the fixed mask, so it is built once: the AMD
+//! fill-reducing ordering, the CSC structure (lower triangle) of the matrix in that order, for
+//! every value slot the list of simplex contributions that sum into it (a gather, parallel over
+//! slots and deterministic), and faer's symbolic Cholesky. Per iteration only the values are
+//! refilled and refactorised (supernodal, no copy of the matrix).
 
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::LltRegularization;
