@@ -86,8 +86,8 @@ fn stage(args: &Args) -> Result<(), StageError> {
 
 fn summarise(log: Log, r: &FillReport) {
     log.info(format!(
-        "{} fill triangles, {} interior + {} outer-boundary points (budget {}), smallest angle {:.2}° ({:.2}° away from exempt corners), {} angles below the minimum, {} exempt corners",
-        r.triangles, r.interior_points, r.outer_points, r.vertex_budget, r.min_angle_deg, r.min_angle_non_exempt_deg, r.angles_below_min, r.exempt_corners.len()
+        "{} fill triangles, {} interior + {} outer-boundary points (budget {}), smallest angle {:.2}° ({:.2}° away from exempt corners), {} angles below the minimum ({} triangles between boundary vertices only), {} exempt corners",
+        r.triangles, r.interior_points, r.outer_points, r.vertex_budget, r.min_angle_deg, r.min_angle_non_exempt_deg, r.angles_below_min, r.boundary_only_bad_triangles, r.exempt_corners.len()
     ));
     for (point, angle) in r.exempt_corners.iter().take(10) {
         log.info(format!("exempt corner: point {point}, fluid-side angle {angle:.1}°"));

@@ -58,6 +58,10 @@ pub struct FillReport {
     pub min_angle_non_exempt_deg: f64,
     /// Angles below `min_angle_deg` that are not at an exempt corner.
     pub angles_below_min: usize,
+    /// Triangles with such an angle whose three corners are all boundary vertices: no interior
+    /// point fits there (typically a passage between fronts narrower than their edges), so only
+    /// splitting the front — which the fill never does — could raise the angle.
+    pub boundary_only_bad_triangles: usize,
     /// Boundary corners (point index, domain-side angle in degrees) exempt from the angle bound.
     pub exempt_corners: Vec<(usize, f64)>,
     pub refinement_rounds: usize,
@@ -278,6 +282,7 @@ pub fn assemble(
         min_angle_deg: 180.0,
         min_angle_non_exempt_deg: 180.0,
         angles_below_min: 0,
+        boundary_only_bad_triangles: 0,
         exempt_corners: (0..n).filter(|&l| exempt[l]).map(|l| (to_mesh[l], corners[l])).collect(),
         refinement_rounds: 0,
     };
@@ -287,14 +292,19 @@ pub fn assemble(
             return Err(FillError::Check(format!("fill triangle {:?} is not counter-clockwise", t.map(|l| to_mesh[l]))));
         }
         let angles = cdt_2d::angles_deg(p[0], p[1], p[2]);
+        let mut bad = false;
         for k in 0..3 {
             report.min_angle_deg = report.min_angle_deg.min(angles[k]);
             if t[k] >= n || !exempt[t[k]] {
                 report.min_angle_non_exempt_deg = report.min_angle_non_exempt_deg.min(angles[k]);
                 if angles[k] < min_angle_deg {
                     report.angles_below_min += 1;
+                    bad = true;
                 }
             }
+        }
+        if bad && t.iter().all(|&v| v < n) {
+            report.boundary_only_bad_triangles += 1;
         }
         mesh_cells::push_tagged_cell(&mut out, CellType::Triangle, &t.map(|l| to_mesh[l]), CellTags::volume(Region::Fill));
     }
