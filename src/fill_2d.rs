@@ -1,7 +1,7 @@
 //! bl-fill, 2D (DESIGN.md pipeline): isotropic triangles between the top front of the layers and
 //! the far field, conforming to the front without any vertex added on it.
 //!
-//! Sizes: every boundary vertex carries the mean length of its boundary edges; the size at x is
+//! Sizes: every boundary vertex carries the length of its longest boundary edge; the size at x is
 //! the graded minimum over them (`size_field_2d`, growth `gradation` per element). The outer
 //! boundary (far field and other boundaries without layers) may be split: its edges are first
 //! divided to follow the size field, then never split again. The front is never split. The
@@ -167,25 +167,26 @@ pub fn prepare_boundary(mesh: &Mesh, gradation: f64, split_outer: bool) -> Resul
     let cavity = Cavity::from_mesh(mesh)?;
     let pos = |i: usize| mesh_cells::xy(mesh, i);
 
-    // Boundary vertices and their sizes (mean adjacent boundary edge length).
+    // Boundary vertices and their sizes: the longest adjacent boundary edge (the mean was
+    // measured too: it asks for smaller triangles next to long edges beside short fan edges,
+    // where the unsplittable long edge leaves no room for them — more points, worse angles).
     let mut local: HashMap<usize, usize> = HashMap::new();
     let mut global: Vec<usize> = Vec::new();
-    let mut length_sum: Vec<(f64, usize)> = Vec::new();
+    let mut longest_edge: Vec<f64> = Vec::new();
     let all_edges = cavity.front.iter().copied().chain(cavity.outer.iter().map(|o| o.0));
     for e in all_edges {
         let l = dist(pos(e[0]), pos(e[1]));
         for v in e {
             let k = *local.entry(v).or_insert_with(|| {
                 global.push(v);
-                length_sum.push((0.0, 0));
+                longest_edge.push(0.0);
                 global.len() - 1
             });
-            length_sum[k].0 += l;
-            length_sum[k].1 += 1;
+            longest_edge[k] = longest_edge[k].max(l);
         }
     }
     let sources: Vec<([f64; 2], f64)> =
-        global.iter().zip(&length_sum).map(|(&g, &(s, n))| (pos(g), s / n.max(1) as f64)).collect();
+        global.iter().zip(&longest_edge).map(|(&g, &longest)| (pos(g), longest)).collect();
     if let Some((_, h)) = sources.iter().find(|s| !(s.1 > 0.0)) {
         return Err(FillError::Check(format!("a boundary edge has length {h}")));
     }
