@@ -27,6 +27,9 @@ use std::collections::{HashMap, HashSet};
 /// (an equilateral triangle of edge h has circumradius h/√3 ≈ 0.577 h).
 const SIZE_RATIO: f64 = 0.75;
 
+/// How far above the target angle off-centres aim, degrees.
+const OFF_CENTRE_MARGIN_DEG: f64 = 1.0;
+
 pub struct RefineInput<'a> {
     /// Boundary points: the triangulation's first vertices, in this order.
     pub points: &'a [[f64; 2]],
@@ -85,7 +88,7 @@ pub fn refine(input: &RefineInput) -> Result<Refined, CdtError> {
             if !face_exists(&cdt, tri) {
                 continue;
             }
-            let refiner = Refiner { target_angle_deg: input.target_angle_deg, accept_angle_deg: input.accept_angle_deg, cdt: &cdt, domain: &domain, guard: &guard, oriented: &oriented };
+            let refiner = Refiner { size: &size, target_angle_deg: input.target_angle_deg, accept_angle_deg: input.accept_angle_deg, cdt: &cdt, domain: &domain, guard: &guard, oriented: &oriented };
             match refiner.choose_point(tri) {
                 Some(p) => {
                     let handle = cdt.insert(Point2::new(p[0], p[1])).map_err(|_| CdtError::BadCoordinate { point: 0 })?;
@@ -149,7 +152,7 @@ fn bad_triangles(
         let (_, r2) = face.circumcircle();
         let local = ids.iter().map(|&i| size[i]).fold(f64::INFINITY, f64::min);
         let ratio = r2.sqrt() / (SIZE_RATIO * local);
-        let key = if min_angle < target_angle_deg {
+        let key = if min_angle < target_angle_deg - 1e-9 {
             min_angle - 1000.0
         } else if ratio > 1.0 {
             -ratio
@@ -165,6 +168,8 @@ fn bad_triangles(
 }
 
 struct Refiner<'a> {
+    /// Size wanted at each vertex.
+    size: &'a [f64],
     target_angle_deg: f64,
     accept_angle_deg: f64,
     cdt: &'a Cdt,
@@ -178,7 +183,10 @@ impl Refiner<'_> {
     fn choose_point(&self, tri: [usize; 3]) -> Option<[f64; 2]> {
         let p = tri.map(|i| self.position(i));
         let centroid = [(p[0][0] + p[1][0] + p[2][0]) / 3.0, (p[0][1] + p[1][1] + p[2][1]) / 3.0];
-        let c = off_center(p, self.target_angle_deg)?;
+        // The off-centre aims a little above the target: a triangle made exactly at the target
+        // would read as bad again after rounding, and its circumcentre (the next candidate) makes
+        // a 180° − target angle with the edge's far end.
+        let c = off_center(p, self.target_angle_deg + OFF_CENTRE_MARGIN_DEG, |k| self.size[tri[k]])?;
         // Hidden behind a boundary edge: that edge is in the way.
         if let Some(edge) = self.first_blocking_edge(centroid, c) {
             return self.apex_of(edge);
@@ -256,15 +264,25 @@ impl Refiner<'_> {
 
 /// Üngör's off-centre ("Off-centers: a new type of Steiner points for computing size-optimal
 /// quality-guaranteed Delaunay triangulations", LATIN 2004): on the bisector of the shortest edge,
-/// the point that makes a triangle with that edge whose smallest angle is the target, or the
-/// circumcentre if that is nearer.
-fn off_center(p: [[f64; 2]; 3], target_angle_deg: f64) -> Option<[f64; 2]> {
+/// the point that makes with that edge an isosceles triangle whose apex angle is the target — or
+/// nearer, so that this triangle's circumradius also stays within the size at the edge's ends
+/// (`size_at(k)` for corner k), else it would be refined again at once — or the circumcentre if
+/// that is nearer still.
+fn off_center(p: [[f64; 2]; 3], target_angle_deg: f64, size_at: impl Fn(usize) -> f64) -> Option<[f64; 2]> {
     let c = circumcenter(p[0], p[1], p[2])?;
     let len = |a: [f64; 2], b: [f64; 2]| ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt();
     let k = (0..3).min_by(|&i, &j| len(p[i], p[(i + 1) % 3]).total_cmp(&len(p[j], p[(j + 1) % 3])))?;
     let (a, b) = (p[k], p[(k + 1) % 3]);
+    let l = len(a, b);
     let m = [0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1])];
-    let wanted = 0.5 * len(a, b) / (0.5 * target_angle_deg.to_radians()).tan();
+    let mut wanted = 0.5 * l / (0.5 * target_angle_deg.to_radians()).tan();
+    // Apex at distance d: circumradius (d² + l²/4) / 2d ≤ r  ⇔  d ≤ r + √(r² − l²/4).
+    let r = 0.95 * SIZE_RATIO * size_at(k).min(size_at((k + 1) % 3));
+    if r * r > 0.25 * l * l {
+        // Never nearer than the apex of 180° − 2·target (the other angles then meet the target).
+        let nearest = 0.5 * l * (target_angle_deg.to_radians()).tan();
+        wanted = wanted.min((r + (r * r - 0.25 * l * l).sqrt()).max(nearest));
+    }
     let have = len(m, c);
     if have <= wanted || have == 0.0 {
         return Some(c);

@@ -340,3 +340,64 @@ fn export_then_import_round_trip() {
         .collect();
     assert!(import_fill(&retained_mesh, &node, &flipped, 20.0).is_err());
 }
+
+/// Signed area enclosed by the lines of `region` (each oriented with the fluid on its left).
+fn enclosed(m: &Mesh, region: Region) -> f64 {
+    cells_of(m, region)
+        .iter()
+        .map(|&i| {
+            let (a, b) = (xy(m, m.cell(i)[0]), xy(m, m.cell(i)[1]));
+            0.5 * (a[0] * b[1] - a[1] * b[0])
+        })
+        .sum()
+}
+
+/// The real 2D cases through the library stages without iterating (initial mesh → air → retain →
+/// fill): the same properties as on the generated shapes.
+#[test]
+fn real_cases_without_iterating() {
+    use blmesh::front2d::{build_initial_mesh, compute_front, InitialOptions, NormalsOptions};
+    use blmesh::formats::{self, Format};
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/2d");
+    let mut results = Vec::new();
+    for file in ["IMR.wrl", "crmhl.wrl", "twocube.wrl", "sharp.wrl", "bunny.wrl", "naca2412.dat"] {
+        let path = dir.join(file);
+        let mut walls = formats::read(&std::fs::read(&path).unwrap(), Format::from_path(&path).unwrap()).unwrap();
+        formats::orient::orient_walls(&mut walls).unwrap();
+        let (front, _) = compute_front(&walls, &NormalsOptions::default()).unwrap();
+        let (initial, _) = build_initial_mesh(&front, &InitialOptions::new(0.01, 1.15)).unwrap();
+        let with_air = build_air_mesh(&initial).unwrap();
+        // Air: positive triangles; air + layers = frame − bodies.
+        let frame = enclosed(&with_air, Region::FarField);
+        let bodies = -enclosed(&with_air, Region::Wall);
+        let cells_area = |m: &Mesh, regions: &[Region]| -> f64 {
+            regions.iter().flat_map(|&r| cells_of(m, r)).map(|i| layered::cell_area(m, m.cell(i))).sum()
+        };
+        for i in cells_of(&with_air, Region::Air) {
+            let c = with_air.cell(i);
+            assert!(orient(xy(&with_air, c[0]), xy(&with_air, c[1]), xy(&with_air, c[2])) > 0.0, "{file}");
+        }
+        let covered = cells_area(&with_air, &[Region::Air, Region::WallLayer, Region::Retention]) + bodies;
+        assert!(((covered - frame) / frame).abs() < 1e-9, "{file}: air + layers + bodies {covered} vs frame {frame}");
+
+        let retained_mesh = retain(&with_air).unwrap();
+        let (filled, report) = fill(&retained_mesh, 1.2, &FillOptions::default()).unwrap();
+        let fluid = enclosed(&filled, Region::FarField) + enclosed(&filled, Region::Wall);
+        let area = cells_area(&filled, &[Region::WallLayer, Region::Fill]);
+        assert!(((area - fluid) / fluid).abs() < 1e-9, "{file}: layers + fill {area} vs fluid {fluid}");
+        eprintln!(
+            "{file}: {} air, {} fill triangles ({} interior points), min angle {:.2}° ({:.2}° non-exempt, {} exempt corners), {} angles < 20° ({} boundary-only triangles), passage {:.3e}",
+            cells_of(&with_air, Region::Air).len(),
+            report.triangles,
+            report.interior_points,
+            report.min_angle_deg,
+            report.min_angle_non_exempt_deg,
+            report.exempt_corners.len(),
+            report.angles_below_min,
+            report.boundary_only_bad_triangles,
+            narrowest_passage(&retained_mesh)
+        );
+        results.push((file, report.angles_below_min));
+    }
+    assert!(results.iter().all(|r| r.1 == 0), "{results:?}");
+}
