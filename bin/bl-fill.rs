@@ -8,7 +8,7 @@
 
 mod common;
 
-use blmesh::fill_2d::{fill, FillOptions, FillReport};
+use blmesh::fill_2d::{fill, FillError, FillOptions, FillReport};
 use blmesh::fill_exchange::{cavity_poly, import_fill};
 use clap::Parser;
 use common::{Log, StageError};
@@ -78,7 +78,13 @@ fn stage(args: &Args) -> Result<(), StageError> {
             target_angle_deg: (args.min_angle + 5.0).min(33.0),
             max_steiner: args.max_vertices,
         };
-        fill(&input.mesh, args.gradation, &options).map_err(|e| StageError::failed_on(&input.name, e))?
+        fill(&input.mesh, args.gradation, &options).map_err(|e| match e {
+            // What the input lacks or contains (exit 2) versus the fill failing on it (exit 1).
+            FillError::NotTwoDimensional(_) | FillError::MissingInput(_) | FillError::BadOption(_) | FillError::Triangulation(_) => {
+                StageError::input(&input.name, e)
+            }
+            FillError::VertexBudget { .. } | FillError::Check(_) => StageError::failed_on(&input.name, e),
+        })?
     };
     summarise(log, &report);
     args.io.write_mesh(&mesh)

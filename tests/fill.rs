@@ -409,3 +409,48 @@ fn real_cases_without_iterating() {
         assert!(below <= allowed, "{file}: {below} angles below 20°");
     }
 }
+
+/// The binaries: bl-retain, bl-fill (own refinement, `--export poly`, `--import NODE ELE`), files
+/// in a temporary directory; one-line errors on bad input.
+#[test]
+fn binaries_retain_fill_export_import() {
+    use blmesh::formats::{self, Format};
+    use std::process::Command;
+    let dir = tempfile::tempdir().unwrap();
+    let path = |name: &str| dir.path().join(name).to_str().unwrap().to_string();
+    let lay = layered::layered(&layered::letter_with_pocket(), &Layering::default());
+    let with_air = build_air_mesh(&lay.mesh).unwrap();
+    std::fs::write(path("iterated.vtu"), formats::write(&with_air, Format::Vtu).unwrap()).unwrap();
+    let run = |exe: &str, args: &[&str]| {
+        let out = Command::new(exe).args(args).output().unwrap();
+        (out.status.code(), String::from_utf8_lossy(&out.stderr).to_string())
+    };
+    let (code, err) = run(env!("CARGO_BIN_EXE_bl-retain"), &[&path("iterated.vtu"), "-q", "-o", &path("retained.vtu")]);
+    assert_eq!(code, Some(0), "{err}");
+    let (code, err) = run(env!("CARGO_BIN_EXE_bl-fill"), &[&path("retained.vtu"), "-q", "-o", &path("mesh.vtu"), "--gradation", "1.3"]);
+    assert_eq!(code, Some(0), "{err}");
+    let mesh = formats::read(&std::fs::read(path("mesh.vtu")).unwrap(), Format::Vtu).unwrap();
+    assert!(!cells_of(&mesh, Region::Fill).is_empty());
+
+    let (code, err) = run(env!("CARGO_BIN_EXE_bl-fill"), &[&path("retained.vtu"), "-q", "--export", "poly", &path("cavity.poly")]);
+    assert_eq!(code, Some(0), "{err}");
+    let (node, ele) = external_triangulation(&std::fs::read_to_string(path("cavity.poly")).unwrap());
+    std::fs::write(path("cavity.1.node"), node).unwrap();
+    std::fs::write(path("cavity.1.ele"), ele).unwrap();
+    let (code, err) = run(
+        env!("CARGO_BIN_EXE_bl-fill"),
+        &[&path("retained.vtu"), "-q", "--import", &path("cavity.1.node"), &path("cavity.1.ele"), "-o", &path("imported.vtu")],
+    );
+    assert_eq!(code, Some(0), "{err}");
+    let imported = formats::read(&std::fs::read(path("imported.vtu")).unwrap(), Format::Vtu).unwrap();
+    assert!(!cells_of(&imported, Region::Fill).is_empty());
+
+    // Bad input: one line, exit 2, nothing written.
+    let (code, err) = run(env!("CARGO_BIN_EXE_bl-fill"), &[&path("iterated.vtu"), "-q", "-o", &path("bad.vtu")]);
+    assert_eq!(code, Some(2), "{err}");
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert!(err.contains("bl-retain"), "{err}");
+    assert!(!dir.path().join("bad.vtu").exists());
+    let (code, _) = run(env!("CARGO_BIN_EXE_bl-fill"), &[&path("retained.vtu"), "-q", "--gradation", "0.5", "-o", &path("bad.vtu")]);
+    assert_eq!(code, Some(2));
+}
