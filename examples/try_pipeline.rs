@@ -23,8 +23,8 @@ fn main() {
     let o = IterateOptions { max_iterations: iters, air_rebuild_ratio: env("RB", 0.5), air_weight: env("AW", 1e-3), tolerance: env("TOL", 1e-4), layer_weighting: if env("AP", 0.0) > 0.0 { LayerWeighting::AreaPower } else { LayerWeighting::Unweighted }, ..Default::default() };
     let out = iterate_layers(&air, &o, &mut |r| {
         if r.iteration % 10 == 1 || r.iteration < 5 {
-            println!("{} E={:.4e} dec={:.2e} t={:.2e} tmax={:.2e} worst={:.2e} h={:.3}/{:.3} air={} rb={} tot={:.3}s loc={:.3} asm={:.3} fac={:.3} sol={:.3} ls={:.3} drv={:.3}",
-                r.iteration, r.energy, r.relative_decrease, r.step, r.max_step, r.worst_layer_ratio, r.min_height_ratio, r.median_height_ratio, r.air_triangles, r.air_rebuilt,
+            println!("{} E={:.4e} dec={:.2e} t={:.2e} tmax={:.2e} by={} worst={:.2e} h={:.3}/{:.3} air={} rb={} tot={:.3}s loc={:.3} asm={:.3} fac={:.3} sol={:.3} ls={:.3} drv={:.3}",
+                r.iteration, r.energy, r.relative_decrease, r.step, r.max_step, r.step_limited_by, r.worst_layer_ratio, r.min_height_ratio, r.median_height_ratio, r.air_triangles, r.air_rebuilt,
                 r.seconds_total, r.seconds_local, r.seconds_assembly, r.seconds_factorization, r.seconds_solve, r.seconds_line_search, r.seconds_driver);
         }
     }).unwrap();
@@ -51,6 +51,18 @@ fn main() {
             let a = signed(&m.points, m.cell(c)); let t = 0.5*(tw[2*c]+tw[2*c+1])*th[c]; v.push((a/t, c)); } }
         v.sort_by(|a,b| a.0.total_cmp(&b.0));
         for (r, c) in v.iter().take(12) { let p = m.points[m.cell(*c)[0]]; eprintln!("cell {} layer {} area/target {:.4} at ({:.3},{:.3}) tw {:.4} {:.4} th {:.4}", c, layer[*c], r, p[0], p[1], tw[2*c], tw[2*c+1], th[*c]); }
+    }
+    {
+        let m = &out.mesh;
+        let stacks = blmesh::layer_stack::layer_stacks(m).unwrap();
+        let (mut virt, mut real_conc, mut n) = (0, 0, 0);
+        let mut by_layer = vec![0usize; 31];
+        for st in &stacks.stacks { let v = st.is_virtual(m); for (k, &c) in st.cells.iter().enumerate() {
+            if m.cell_types[c] != blmesh::formats::CellType::Quad { continue; }
+            let sh = blmesh::quality::skewness::cell_shape(m, c).unwrap();
+            if sh.skewness > 0.6 { n += 1; by_layer[k] += 1; if v { virt += 1 } else { real_conc += 1 } }
+        }}
+        eprintln!("quads skew>0.6: {} (virtual strap {}, real {}), by layer {:?}", n, virt, real_conc, by_layer);
     }
     let q = blmesh::quality::measure(&out.mesh).unwrap();
     println!("{}", serde_json::to_string(&q).unwrap().chars().take(3000).collect::<String>());

@@ -5,7 +5,9 @@
 //! triangle (0, 1, 2) and its top (3, 4, 5), vertex 3 above 0, 4 above 1, 5 above 2; blmesh's
 //! convention (SPEC.md §2: a wall triangle's right-hand normal points into the fluid, and the
 //! wall triangle is a prism's bottom) makes a valid wedge one whose bottom triangle's right-hand
-//! normal points towards its top.
+//! normal points towards its top. That is also the orientation of VTK's own reference wedge
+//! (`vtkWedge` parametric coordinates (0,0,0) (1,0,0) (0,1,0) / z = 1, so a positive Jacobian) and
+//! of Gmsh's prism, although vtkWedge's header comment words it the other way round.
 //!
 //! The 4 corner triangles of a quad are both diagonal splits; all 4 positive ⇔ strictly convex
 //! (DESIGN.md, "Cells"). The 18 tets of a prism are the 3 tets of each of its 6 valid diagonal
@@ -18,20 +20,32 @@
 pub const QUAD_CORNER_TRIANGLES: [[usize; 3]; 4] = [[0, 1, 2], [0, 2, 3], [0, 1, 3], [1, 2, 3]];
 
 /// The 18 tets of a wedge: 3 per diagonal split, for the 6 orders of the vertical edges.
-/// Each is positively oriented (`tet_volume > 0`) in a valid wedge.
+/// Each is positively oriented (`inverted::tet_is_inverted` false) in a valid wedge.
 pub const WEDGE_SPLIT_TETS: [[usize; 4]; 18] = [
     // vertical edges in the order 0, 1, 2
-    [0, 1, 2, 5], [0, 1, 5, 4], [0, 3, 4, 5],
+    [0, 1, 2, 5],
+    [0, 1, 5, 4],
+    [0, 3, 4, 5],
     // order 0, 2, 1
-    [0, 2, 4, 1], [0, 2, 5, 4], [0, 3, 4, 5],
+    [0, 2, 4, 1],
+    [0, 2, 5, 4],
+    [0, 3, 4, 5],
     // order 1, 0, 2
-    [1, 0, 5, 2], [1, 0, 3, 5], [1, 4, 5, 3],
+    [1, 0, 5, 2],
+    [1, 0, 3, 5],
+    [1, 4, 5, 3],
     // order 1, 2, 0
-    [1, 2, 0, 3], [1, 2, 3, 5], [1, 4, 5, 3],
+    [1, 2, 0, 3],
+    [1, 2, 3, 5],
+    [1, 4, 5, 3],
     // order 2, 0, 1
-    [2, 0, 1, 4], [2, 0, 4, 3], [2, 5, 3, 4],
+    [2, 0, 1, 4],
+    [2, 0, 4, 3],
+    [2, 5, 3, 4],
     // order 2, 1, 0
-    [2, 1, 3, 0], [2, 1, 4, 3], [2, 5, 3, 4],
+    [2, 1, 3, 0],
+    [2, 1, 4, 3],
+    [2, 5, 3, 4],
 ];
 
 /// Triangular faces of a tet (orientation irrelevant: used for angles only).
