@@ -170,3 +170,14 @@ fn bad_inputs_are_errors() {
     three.dimension = 3;
     assert!(matches!(build_air_mesh(&three), Err(AirMeshError::NotTwoDimensional(3))));
 }
+
+#[test]
+fn near_coincident_front_points_are_refused() {
+    let Layered { mesh: mut layers, .. } = layered::layered(&layered::circle(), &Layering::default());
+    let level = layers.point_int("level").unwrap().to_vec();
+    let top: Vec<usize> = (0..layers.point_count()).filter(|&i| level[i] == 4).collect();
+    // Move one top point to within 1e-14 of its neighbour.
+    let (a, b) = (top[0], top[1]);
+    layers.points[b] = [layers.points[a][0] + 1e-14, layers.points[a][1], 0.0];
+    assert!(matches!(build_air_mesh(&layers), Err(AirMeshError::NearCoincident { .. })));
+}

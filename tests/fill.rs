@@ -454,3 +454,33 @@ fn binaries_retain_fill_export_import() {
     let (code, _) = run(env!("CARGO_BIN_EXE_bl-fill"), &[&path("retained.vtu"), "-q", "--gradation", "0.5", "-o", &path("bad.vtu")]);
     assert_eq!(code, Some(2));
 }
+
+/// One regular layer: the virtual segments' first-layer triangles are the top cells; retain and
+/// fill still close the front through them.
+#[test]
+fn single_layer_with_fans() {
+    let shape = layered::two_squares();
+    let lay = layered::layered(&shape, &Layering { layers: 1, ..Layering::default() });
+    let retained_mesh = retain(&build_air_mesh(&lay.mesh).unwrap()).unwrap();
+    let front: Vec<[usize; 2]> =
+        cells_of(&retained_mesh, Region::Front).iter().map(|&i| [retained_mesh.cell(i)[0], retained_mesh.cell(i)[1]]).collect();
+    assert_closed_loops(&front);
+    let triangles = cells_of(&retained_mesh, Region::WallLayer)
+        .into_iter()
+        .filter(|&i| retained_mesh.cell_types[i] == CellType::Triangle)
+        .count();
+    assert_eq!(triangles, 8, "one fan triangle per square corner");
+    let (mesh, report) = fill(&retained_mesh, 1.2, &FillOptions::default()).unwrap();
+    // A known limitation, measured: the fan edges on a one-layer front (0.006 long) sit beside
+    // 0.1-long front edges; the transition fits in the 105° between the fan edge and the long
+    // edge's ideal triangle, but the refinement does not find it and leaves one skinny triangle
+    // on each side of each fan (2 angles near 7° per corner, 16 in all).
+    assert!(report.angles_below_min <= 2 * triangles, "{report:?}");
+    let area: f64 = cells_of(&mesh, Region::WallLayer)
+        .iter()
+        .chain(&cells_of(&mesh, Region::Fill))
+        .map(|&i| layered::cell_area(&mesh, mesh.cell(i)))
+        .sum();
+    let fluid = layered::signed_area(&shape.farfield) + shape.walls.iter().map(|w| layered::signed_area(w)).sum::<f64>();
+    assert!(((area - fluid) / fluid).abs() < 1e-9);
+}
