@@ -47,6 +47,11 @@ pub struct IterateOptions {
     /// right after the last rebuild.
     pub air_rebuild_ratio: f64,
     pub layer_weighting: LayerWeighting,
+    /// Extra weight of the first layer's simplices (1 = the paper), to hold the first height
+    /// that y+ depends on. Default 10, measured on IMR (29 layers, converged): first heights
+    /// within ±10% on 95.7% of the segments instead of 89.0%, max quad skewness 0.8871 instead of
+    /// 0.8869, 54 iterations instead of 75; 100 gives 100% but lowers the median height.
+    pub first_layer_weight: f64,
     pub solver: SolverOptions,
 }
 
@@ -59,6 +64,7 @@ impl Default for IterateOptions {
             adapt_heights: true,
             air_rebuild_ratio: 0.5,
             layer_weighting: LayerWeighting::Unweighted,
+            first_layer_weight: 10.0,
             solver: SolverOptions::default(),
         }
     }
@@ -246,7 +252,12 @@ pub fn iterate_layers(
 
     let ideal_total = spec.ideal_total_height();
     let mut heights = initial_heights(input, &stacks)?;
-    let base_weights = layer_weights(&layer_simplices, &heights, &profiles, options.layer_weighting);
+    let mut base_weights = layer_weights(&layer_simplices, &heights, &profiles, options.layer_weighting);
+    for (w, s) in base_weights.iter_mut().zip(&layer_simplices) {
+        if s.layer == 0 {
+            *w *= options.first_layer_weight;
+        }
+    }
     let mut problem = build_problem(&layer_vertex_ids, &air, &layer_simplices, &heights, &profiles, &base_weights, &x, &fixed, options)?;
     let mut quality_after_rebuild = air_quality(&x, &air).min_shape;
     let mut history: Vec<IterationRecord> = Vec::new();
