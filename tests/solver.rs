@@ -292,6 +292,17 @@ fn rest_shapes_change_between_iterations_without_a_new_problem() {
     assert!(monitor.converged(), "not converged in 200 iterations");
     let second = mean_top_height(&strip.x, nx, ny);
     assert!((second / (ny as f64 * 60.0 * h0) - 1.0).abs() < 0.05, "height {second}");
+    // The bulk setter agrees with the per-simplex one and refuses degenerate shapes atomically.
+    let edges: Vec<Mat<2>> = problem.rest_inverses()[..8].iter().map(|t| t.try_inverse().unwrap()).collect();
+    let before = problem.rest_inverses()[..8].to_vec();
+    problem.set_rest_edges(0, &edges).unwrap();
+    for (a, b) in before.iter().zip(&problem.rest_inverses()[..8]) {
+        assert!((a - b).norm() < 1e-9 * a.norm());
+    }
+    let mut bad = edges.clone();
+    bad[3] = Matrix2::new(1.0, 2.0, 2.0, 4.0);
+    assert!(matches!(problem.set_rest_edges(0, &bad), Err(SolverError::DegenerateRestShape { simplex: 3 })));
+    assert!(problem.set_rest_edges(n - 2, &edges).is_err());
     // Invalid updates are refused.
     assert!(matches!(
         problem.set_rest_inverse(0, Matrix2::new(1.0, 0.0, 0.0, -1.0)),

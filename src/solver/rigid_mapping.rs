@@ -260,6 +260,23 @@ where
         Ok(())
     }
 
+    /// Sets the rest shapes of simplices `first..first + edges.len()` from their rest edge
+    /// matrices T (columns p_k − p_0), in parallel: the bulk form of [`Self::set_rest_inverse`]
+    /// for drivers that update every target each iteration. Nothing changes on `Err`.
+    pub fn set_rest_edges(&mut self, first: usize, edges: &[Mat<D>]) -> Result<(), SolverError> {
+        let end = first.checked_add(edges.len()).filter(|&e| e <= self.n_simplices()).ok_or_else(|| {
+            SolverError::InvalidInput(format!("rest shapes {first}..+{} beyond {} simplices", edges.len(), self.n_simplices()))
+        })?;
+        let inverses: Vec<Option<Mat<D>>> = edges.par_iter().map(rest_inverse_from_edges::<D>).collect();
+        if let Some(k) = inverses.iter().position(Option::is_none) {
+            return Err(SolverError::DegenerateRestShape { simplex: first + k });
+        }
+        for (slot, inverse) in self.rest_inverse[first..end].iter_mut().zip(inverses) {
+            *slot = inverse.expect("checked above");
+        }
+        Ok(())
+    }
+
     /// Sets the rest shapes of `simplices` to their current shapes in `x` (the air mesh's
     /// rest shape each iteration). Parallel; Err on the first non-positive one.
     pub fn reset_rest_shapes_to_current(
