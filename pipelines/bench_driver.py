@@ -2,7 +2,7 @@
 """blmesh against Gmsh and against its own limit (issue 6). Run through `pipelines/bench`.
 
 For every 2D case it runs blmesh's eight stages as separate processes (wall time and peak resident
-memory of each, from os.wait4) and Gmsh's 2D BoundaryLayer field on the same walls
+memory of each, from /usr/bin/time) and Gmsh's 2D BoundaryLayer field on the same walls
 (pipelines/bench_gmsh.py, its own process), scores both meshes with the same code (bl-quality
 --json), then runs a scaling study (one case refined 1×, 2×, 4×, 8× in wall segments with
 `bl-normals --max-segment`), and writes bench/RESULTS.md (generated, never hand-typed),
@@ -49,23 +49,31 @@ SCALING_BUDGET_SECONDS = 540  # stop refining before the study would pass 10 min
 
 
 def run_stage(cmd, timeout=None):
-    """Runs cmd; its wall seconds, its own peak resident memory (os.wait4 on its pid), exit code."""
-    t0 = time.perf_counter()
-    proc = subprocess.Popen([str(c) for c in cmd], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
-    # Read stderr until EOF (the child closes it when it exits), then reap with wait4.
-    timed_out = False
-    try:
-        err = proc.stderr.read() if timeout is None else _read_with_timeout(proc, timeout)
-    except TimeoutError:
-        proc.kill()
-        err, timed_out = proc.stderr.read(), True
-    _, status, usage = os.wait4(proc.pid, 0)
-    proc.returncode = os.waitstatus_to_exitcode(status)
-    seconds = time.perf_counter() - t0
+    """Runs cmd; its wall seconds, its peak resident memory, exit code and the tail of stderr.
+
+    The peak comes from /usr/bin/time (%M): a child forked straight from this Python would report
+    at least this Python's own resident size (Linux keeps the pre-exec high-water mark in maxrss).
+    """
+    import tempfile
+
+    with tempfile.NamedTemporaryFile("r", suffix=".rss") as rss:
+        t0 = time.perf_counter()
+        proc = subprocess.Popen(["/usr/bin/time", "-f", "%M", "-o", rss.name, *[str(c) for c in cmd]],
+                                stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, start_new_session=True)
+        timed_out = False
+        try:
+            err = proc.stderr.read() if timeout is None else _read_with_timeout(proc, timeout)
+        except TimeoutError:
+            os.killpg(proc.pid, 9)  # the process group this call started: /usr/bin/time and its child
+            err, timed_out = proc.stderr.read(), True
+        proc.wait()
+        seconds = time.perf_counter() - t0
+        lines = open(rss.name).read().split()
+    peak_kb = int(lines[-1]) if lines and lines[-1].isdigit() else None
     tail = err.decode(errors="replace").strip().splitlines()[-3:]
     return {
         "seconds": seconds,
-        "peak_mib": usage.ru_maxrss / 1024.0,  # Linux: kilobytes
+        "peak_mib": None if peak_kb is None else peak_kb / 1024.0,
         "exit_code": proc.returncode,
         "timed_out": timed_out,
         "stderr_tail": tail,
@@ -197,8 +205,8 @@ def run_blmesh(name, input_file, normals_flags, initial_flags, work, extra_norma
     return result, files
 
 
-def run_gmsh(python, normals_vtu, layers, work, timeout):
-    out, report = work / "gmsh.vtu", work / "gmsh.json"
+def run_gmsh(python, normals_vtu, layers, work, timeout, tag="gmsh"):
+    out, report = work / f"{tag}.vtu", work / f"{tag}.json"
     for stale in (out, report):
         stale.unlink(missing_ok=True)
     r = run_stage([python, ROOT / "pipelines" / "bench_gmsh.py", normals_vtu, out, "--layers", int(layers),
@@ -212,8 +220,23 @@ def run_gmsh(python, normals_vtu, layers, work, timeout):
     s = result.get("seconds", {})
     result["seconds_mesher"] = s.get("geometry", 0.0) + s.get("mesh", 0.0)  # Gmsh's own work
     if result.get("status") == "ok":
-        result["quality"] = quality(out, work / "gmsh_quality.json")
+        result["quality"] = quality(out, work / f"{tag}_quality.json")
     return result
+
+
+def largest_gmsh_layers(python, normals_vtu, layers, work, timeout):
+    """When Gmsh fails with N layers: the largest N' < N it meshes (bisection), and that run."""
+    lo, hi, best, last = 0, int(layers), None, None
+    while hi - lo > 1:
+        last = (lo + hi) // 2
+        r = run_gmsh(python, normals_vtu, last, work, timeout, tag="gmsh_reduced")
+        if r.get("status") == "ok":
+            lo, best = last, r
+        else:
+            hi = last
+    if best is not None and last != lo:
+        best = run_gmsh(python, normals_vtu, lo, work, timeout, tag="gmsh_reduced")  # leave its files behind
+    return lo, best
 
 
 def least_squares_slope(xs, ys):
@@ -248,7 +271,7 @@ def scaling_study(work):
             cells = pv.read(str(files["airmesh"]))
             region = np.asarray(cells.cell_data["region"])
             row.update({
-                "wall_segments": q["segments"] - (q["virtual_segments"] or 0),
+                "wall_segments": q["segments"],  # real segments (fan columns are counted apart)
                 "layer_cells": int(np.sum((region == 1) | (region == 2))),
                 "system_cells": int(np.sum((region == 1) | (region == 2) | (region == 3))),
                 "iterations": it["iterations"],
@@ -310,19 +333,27 @@ def markdown(results):
             "| case | mesher | status | cells | inverted | layers min / mean (of N) | segments short of N | total height / ideal min / median | quad skew max / p99 | triangle skew max / p99 | fill min angle (° ; cells < 20°) |",
             "|---|---|---|---|---|---|---|---|---|---|---|"]
     for c in results["cases"]:
-        for mesher in ("blmesh", "gmsh"):
+        for mesher in ("blmesh", "gmsh", "gmsh_reduced"):
+            if mesher not in c:
+                continue
             r = c[mesher]
             q = r.get("quality") or {}
             status = r.get("status", "?")
             if status != "ok":
                 status = f"{status}: {r.get('error', '')}"[:90].replace("|", "/")
+            label = f"gmsh, N reduced to {r['layers']}" if mesher == "gmsh_reduced" else mesher
+            inverted = fmt(q.get('inverted'))
+            if mesher != "blmesh" and r.get("gmsh_negative_jacobians") is not None:
+                inverted += f" (Gmsh's minSJ ≤ 0: {r['gmsh_negative_jacobians']})"
             out.append(
-                f"| {c['name']} | {mesher} | {status} | {fmt(q.get('cells'))} | {fmt(q.get('inverted'))} | "
+                f"| {c['name']} | {label} | {status} | {fmt(q.get('cells'))} | {inverted} | "
                 f"{fmt(q.get('layers_min'))} / {fmt(q.get('layers_mean'), 2)} (of {fmt(q.get('layers_requested'))}) | "
                 f"{fmt(q.get('segments_short'))} | {fmt(q.get('height_ratio_min'))} / {fmt(q.get('height_ratio_median'))} | "
                 f"{fmt(q.get('quad_skew_max'))} / {fmt(q.get('quad_skew_p99'))} | {fmt(q.get('tri_skew_max'))} / {fmt(q.get('tri_skew_p99'))} | "
                 f"{fmt(q.get('fill_min_angle'), 2)} ; {fmt(q.get('fill_below_20'))} |")
-    out += ["", "Layers are counted per real wall segment (fan/virtual segments apart); \"fill\" is every 2D cell outside "
+    out += ["", "\"gmsh, N reduced to n\": when Gmsh fails with the case's N, the largest layer count it meshes "
+            "(bisection over 1..N−1, assuming success is monotone in N), to show what it can do there. "
+            "Layers are counted per real wall segment (fan/virtual segments apart); \"fill\" is every 2D cell outside "
             "the layers (for Gmsh also any fan cell the walk did not attribute to a column).", ""]
 
     out += ["## Wall time and memory", "",
@@ -333,9 +364,15 @@ def markdown(results):
         stages = [fmt(b["stages"][s]["seconds"], 2) if s in b["stages"] else "–" for s in STAGES]
         it = (b.get("iteration") or {}).get("iterations")
         ratio = c.get("time_ratio")
+        gmsh_time = fmt(g.get('seconds_mesher'), 2) if g.get('status') == 'ok' else 'failed'
+        ratio_text = fmt(ratio, 1) if ratio else '–'
+        red = c.get("gmsh_reduced")
+        if red and red.get("status") == "ok":
+            gmsh_time += f" (N = {red['layers']}: {fmt(red['seconds_mesher'], 2)})"
+            ratio_text += f" (vs N = {red['layers']}: {fmt(b['seconds_total'] / red['seconds_mesher'], 1)})"
         out.append(f"| {c['name']} | " + " | ".join(stages) + f" | {fmt(b['seconds_total'], 2)} | {fmt(it)} | "
-                   f"{fmt(g.get('seconds_mesher'), 2) if g.get('status') == 'ok' else 'failed'} | {fmt(g['process']['seconds'], 2)} | "
-                   f"{fmt(ratio, 1) if ratio else '–'} | {fmt(b['peak_mib'], 0)} / {fmt(g['process']['peak_mib'], 0)} |")
+                   f"{gmsh_time} | {fmt(g['process']['seconds'], 2)} | "
+                   f"{ratio_text} | {fmt(b['peak_mib'], 0)} / {fmt(g['process']['peak_mib'], 0)} |")
     out += ["", "Stage times are whole processes (start-up, reading and writing the intermediate .vtu included); "
             "\"Gmsh geometry + mesh\" is measured inside its process around geometry building and `mesh.generate(2)` "
             "(Python start-up, gmsh import and the conversion for scoring excluded); the ratio uses it.", ""]
@@ -380,7 +417,7 @@ def main():
     parser.add_argument("--python", default=sys.executable, help="python with gmsh and pyvista (the venv)")
     parser.add_argument("--cases", nargs="*", help="only these cases (names as in the table)")
     parser.add_argument("--no-scaling", action="store_true")
-    parser.add_argument("--gmsh-timeout", type=float, default=600)
+    parser.add_argument("--gmsh-timeout", type=float, default=300)
     parser.add_argument("--work", default=str(ROOT / "pipelines" / "out" / "bench"), help="intermediate files")
     parser.add_argument("--results", default=str(ROOT / "bench"), help="where RESULTS.md and the JSON go")
     args = parser.parse_args()
@@ -404,6 +441,10 @@ def main():
         else:
             case["gmsh"] = {"status": "not run (no walls from bl-normals)", "process": {"seconds": None, "peak_mib": None}}
         g = case["gmsh"]
+        if g.get("status") == "failed" and layers:
+            print(f"{name}: gmsh failed with {int(layers)} layers; searching the largest count it meshes", flush=True)
+            n, reduced = largest_gmsh_layers(args.python, files["normals"], layers, work / name, args.gmsh_timeout)
+            case["gmsh_reduced"] = {"layers": n, **(reduced or {"status": "failed at every layer count"})}
         if blmesh["status"] == "ok" and g.get("status") == "ok" and g["seconds_mesher"] > 0:
             case["time_ratio"] = blmesh["seconds_total"] / g["seconds_mesher"]
         results["cases"].append(case)
@@ -422,6 +463,11 @@ def main():
         lines.append(f"{c['name']}: blmesh/Gmsh total time {t}; blmesh iteration/(factorisation+solve) "
                      f"{r:.2f}" if r else f"{c['name']}: blmesh {b['status']}")
         lines[-1] += f"; inverted blmesh {bq.get('inverted', '–')}, Gmsh {gq.get('inverted', '–')}"
+        red = c.get("gmsh_reduced")
+        if red and red.get("status") == "ok" and b["status"] == "ok":
+            lines[-1] += (f"; Gmsh's largest layer count (bisection): N = {red['layers']} of {int(b['layers'])} layers: blmesh/Gmsh(N = "
+                          f"{red['layers']}) time {b['seconds_total'] / red['seconds_mesher']:.2f}, Gmsh inverted "
+                          f"{(red.get('quality') or {}).get('inverted', '–')}")
     if results.get("scaling"):
         e = results["scaling"]["exponents_vs_layer_cells"]
         lines.append(f"scaling ({results['scaling']['case']}): time per iteration ∝ cells^{fmt(e.get('seconds_per_iteration'), 2)}, "

@@ -24,7 +24,7 @@ are only rotated (never reflected) into SPEC.md's vertex order, so an inverted G
 inverted. The layer parameters travel as FieldData, as in blmesh's own files.
 
 --json writes {"status": "ok" | "failed", "error", "seconds": {"geometry", "mesh", "convert"},
-"nodes", "elements", ...}. A Gmsh failure is a result: status "failed" and exit code 0.
+"nodes", "quads", "triangles", "layer_cells", "gmsh_negative_jacobians", ...}. A Gmsh failure is a result: status "failed" and exit code 0.
 """
 
 import argparse
@@ -276,6 +276,16 @@ def convert(gmsh, wall_segments, fan_tags, point_tag, layers, first_height, grow
                   "layer_cells": int(np.sum(layer >= 0))}
 
 
+def negative_jacobians(gmsh):
+    """Gmsh's own count of 2D elements with minimal scaled Jacobian ≤ 0: a cross-check of bl-quality."""
+    count = 0
+    for etype in (2, 3):
+        tags, _ = gmsh.model.mesh.getElementsByType(etype)
+        if len(tags):
+            count += int(np.sum(np.asarray(gmsh.model.mesh.getElementQualities(tags, "minSJ")) <= 0))
+    return count
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("normals")
@@ -308,6 +318,7 @@ def main():
         finally:
             result["seconds"]["mesh"] = time.perf_counter() - t1
         t2 = time.perf_counter()
+        result["gmsh_negative_jacobians"] = negative_jacobians(gmsh)
         grid, counts = convert(gmsh, segments, fan_tags, point_tag, args.layers, args.first_height, args.growth)
         if counts["quads"] + counts["triangles"] == 0:
             raise RuntimeError("Gmsh produced no 2D element")
