@@ -49,7 +49,7 @@ SCALING_BUDGET_SECONDS = 540  # stop refining before the study would pass 10 min
 
 
 def run_stage(cmd, timeout=None):
-    """Runs cmd; its wall seconds, its peak resident memory, exit code and the tail of stderr.
+    """Runs cmd; its wall and CPU (user + system) seconds, peak resident memory, exit code, stderr tail.
 
     The peak comes from /usr/bin/time (%M): a child forked straight from this Python would report
     at least this Python's own resident size (Linux keeps the pre-exec high-water mark in maxrss).
@@ -58,7 +58,7 @@ def run_stage(cmd, timeout=None):
 
     with tempfile.NamedTemporaryFile("r", suffix=".rss") as rss:
         t0 = time.perf_counter()
-        proc = subprocess.Popen(["/usr/bin/time", "-f", "%M", "-o", rss.name, *[str(c) for c in cmd]],
+        proc = subprocess.Popen(["/usr/bin/time", "-f", "%U %S %M", "-o", rss.name, *[str(c) for c in cmd]],
                                 stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, start_new_session=True)
         timed_out = False
         try:
@@ -68,11 +68,16 @@ def run_stage(cmd, timeout=None):
             err, timed_out = proc.stderr.read(), True
         proc.wait()
         seconds = time.perf_counter() - t0
-        lines = open(rss.name).read().split()
-    peak_kb = int(lines[-1]) if lines and lines[-1].isdigit() else None
+        usage = open(rss.name).read().strip().splitlines()
+    fields = usage[-1].split() if usage else []
+    try:
+        user, system, peak_kb = float(fields[0]), float(fields[1]), int(fields[2])
+    except (IndexError, ValueError):  # killed: /usr/bin/time wrote nothing
+        user, system, peak_kb = None, None, None
     tail = err.decode(errors="replace").strip().splitlines()[-3:]
     return {
         "seconds": seconds,
+        "cpu_seconds": None if user is None else user + system,
         "peak_mib": None if peak_kb is None else peak_kb / 1024.0,
         "exit_code": proc.returncode,
         "timed_out": timed_out,
@@ -197,6 +202,7 @@ def run_blmesh(name, input_file, normals_flags, initial_flags, work, extra_norma
             break
     done = result["stages"].values()
     result["seconds_total"] = sum(r["seconds"] for r in done)
+    result["cpu_seconds_total"] = sum(r["cpu_seconds"] or 0.0 for r in done)
     result["peak_mib"] = max(r["peak_mib"] for r in done)
     if result["status"] == "ok":
         result["iteration"] = iteration_log(work / "iterate.csv")
@@ -219,6 +225,7 @@ def run_gmsh(python, normals_vtu, layers, work, timeout, tag="gmsh"):
         result["error"] = "timed out" if r["timed_out"] else (" ".join(r["stderr_tail"]) or f"exit {r['exit_code']}")
     s = result.get("seconds", {})
     result["seconds_mesher"] = s.get("geometry", 0.0) + s.get("mesh", 0.0)  # Gmsh's own work
+    result["cpu_seconds_mesher"] = s.get("cpu_geometry_mesh")
     if result.get("status") == "ok":
         result["quality"] = quality(out, work / f"{tag}_quality.json")
     return result
@@ -247,7 +254,16 @@ def least_squares_slope(xs, ys):
     return sum((x - mx) * (y - my) for x, y in zip(lx, ly)) / sxx if sxx > 0 else None
 
 
-def scaling_study(work):
+def fastest(runs, seconds):
+    """The fastest successful run of repeated ones (the least disturbed on a shared machine)."""
+    ok = [r for r in runs if r[0].get("status") == "ok"]
+    best = min(ok, key=lambda r: seconds(r[0])) if ok else runs[-1]
+    best[0]["repeats"] = len(runs)
+    best[0]["seconds_all_repeats"] = [seconds(r[0]) for r in runs]
+    return best
+
+
+def scaling_study(work, repeats):
     name, input_file, normals_flags, initial_flags = SCALING_CASE
     base = work / "scaling_probe"
     base.mkdir(parents=True, exist_ok=True)
@@ -263,7 +279,9 @@ def scaling_study(work):
     rows, started = [], time.perf_counter()
     for factor in SCALING_FACTORS:
         extra = [] if factor == 1 else ["--max-segment", repr(longest / factor * 1.0000001)]
-        result, files = run_blmesh(name, input_file, normals_flags, initial_flags, work / f"scaling_{factor}x", extra)
+        result, files = fastest(
+            [run_blmesh(name, input_file, normals_flags, initial_flags, work / f"scaling_{factor}x", extra)
+             for _ in range(repeats)], lambda r: r["stages"].get("iterate", {}).get("seconds", math.inf))
         row = {"factor": factor, "max_segment": None if factor == 1 else longest / factor, "status": result["status"],
                "seconds_total": result["seconds_total"]}
         if result["status"] == "ok":
@@ -277,6 +295,7 @@ def scaling_study(work):
                 "iterations": it["iterations"],
                 "seconds_iterate": result["stages"]["iterate"]["seconds"],
                 "seconds_per_iteration": it["sum"]["total"] / it["iterations"],
+                "cpu_seconds_per_iteration": result["stages"]["iterate"]["cpu_seconds"] / it["iterations"],
                 "seconds_factorization_solve_per_iteration":
                     (it["sum"]["factorization"] + it["sum"]["solve"]) / it["iterations"],
                 "ratio_to_factorization_solve": it["ratio_to_factorization_solve"],
@@ -297,6 +316,7 @@ def scaling_study(work):
         cells = [r["layer_cells"] for r in ok]
         fits["seconds_per_iteration"] = least_squares_slope(cells, [r["seconds_per_iteration"] for r in ok])
         fits["iterations"] = least_squares_slope(cells, [r["iterations"] for r in ok])
+        fits["cpu_seconds_per_iteration"] = least_squares_slope(cells, [r["cpu_seconds_per_iteration"] for r in ok])
         fits["seconds_iterate"] = least_squares_slope(cells, [r["seconds_iterate"] for r in ok])
         fits["factorization_solve_per_iteration"] = least_squares_slope(
             cells, [r["seconds_factorization_solve_per_iteration"] for r in ok])
@@ -319,7 +339,8 @@ def markdown(results):
            "## Machine", "",
            f"- date (UTC): {m['date_utc']}; git commit `{m['git_commit']}`{' (with uncommitted changes)' if m['git_dirty'] else ''}",
            f"- CPU: {m['cpu_model']}, nproc {m['nproc']}; memory {m['memory_gib']} GiB; Linux {m['kernel']}; {m['rustc']}",
-           f"- Gmsh {results.get('gmsh_version', '?')} (Python API, 1 thread); blmesh release build",
+           f"- Gmsh {results.get('gmsh_version', '?')} (Python API, 1 thread); blmesh release build; every "
+           f"measurement run {results['repeats']}× and the fastest run kept",
            f"- load average (1/5/15 min) at start {' / '.join(results['load_start'])}, at end {' / '.join(results['load_end'])}"
            " — the machine is shared, so absolute timings are noisy; ratios measured within one run are more telling.",
            "",
@@ -357,8 +378,8 @@ def markdown(results):
             "the layers (for Gmsh also any fan cell the walk did not attribute to a column).", ""]
 
     out += ["## Wall time and memory", "",
-            "| case | " + " | ".join(STAGES) + " | blmesh total (s) | iterations | Gmsh geometry + mesh (s) | Gmsh process (s) | blmesh / Gmsh | peak MiB blmesh (largest stage) / Gmsh |",
-            "|---|" + "---|" * len(STAGES) + "---|---|---|---|---|---|"]
+            "| case | " + " | ".join(STAGES) + " | blmesh total (s) | blmesh CPU (s) | iterations | Gmsh geometry + mesh (s) | Gmsh CPU (s) | Gmsh process (s) | blmesh / Gmsh | blmesh / Gmsh CPU | peak MiB blmesh (largest stage) / Gmsh |",
+            "|---|" + "---|" * len(STAGES) + "---|---|---|---|---|---|---|---|---|"]
     for c in results["cases"]:
         b, g = c["blmesh"], c["gmsh"]
         stages = [fmt(b["stages"][s]["seconds"], 2) if s in b["stages"] else "–" for s in STAGES]
@@ -370,12 +391,14 @@ def markdown(results):
         if red and red.get("status") == "ok":
             gmsh_time += f" (N = {red['layers']}: {fmt(red['seconds_mesher'], 2)})"
             ratio_text += f" (vs N = {red['layers']}: {fmt(b['seconds_total'] / red['seconds_mesher'], 1)})"
-        out.append(f"| {c['name']} | " + " | ".join(stages) + f" | {fmt(b['seconds_total'], 2)} | {fmt(it)} | "
-                   f"{gmsh_time} | {fmt(g['process']['seconds'], 2)} | "
-                   f"{ratio_text} | {fmt(b['peak_mib'], 0)} / {fmt(g['process']['peak_mib'], 0)} |")
+        out.append(f"| {c['name']} | " + " | ".join(stages) + f" | {fmt(b['seconds_total'], 2)} | {fmt(b.get('cpu_seconds_total'), 2)} | {fmt(it)} | "
+                   f"{gmsh_time} | {fmt(g.get('cpu_seconds_mesher'), 2) if g.get('status') == 'ok' else '–'} | "
+                   f"{fmt(g['process']['seconds'], 2)} | {ratio_text} | {fmt(c.get('cpu_ratio'), 1) if c.get('cpu_ratio') else '–'} | {fmt(b['peak_mib'], 0)} / {fmt(g['process']['peak_mib'], 0)} |")
     out += ["", "Stage times are whole processes (start-up, reading and writing the intermediate .vtu included); "
             "\"Gmsh geometry + mesh\" is measured inside its process around geometry building and `mesh.generate(2)` "
-            "(Python start-up, gmsh import and the conversion for scoring excluded); the ratio uses it.", ""]
+            "(Python start-up, gmsh import and the conversion for scoring excluded); \"blmesh / Gmsh\" is the ratio of "
+            "these wall times. CPU columns: user + system time (blmesh: the seven stage processes; Gmsh: its process "
+            "over geometry + mesh), less disturbed by the load than wall time.", ""]
 
     out += ["## bl-iterate per-iteration split (median ms per iteration)", "",
             "| case | iterations | local | assembly | factorization | solve | line search | driver | total | Σ total / Σ (factorization + solve) |",
@@ -393,21 +416,24 @@ def markdown(results):
     if s:
         out += [f"## Scaling: {s['case']} refined in wall segments ({' '.join(s['initial_flags'])}; "
                 f"`bl-normals --max-segment L`, L = longest segment / factor)", "",
-                "| factor | wall segments | layer cells | cells in the system (layer + air) | iterations | s / iteration | factorization + solve s / iteration | Σ total / Σ (fact. + solve) | bl-iterate (s) | inverted | peak MiB (bl-iterate) |",
-                "|---|---|---|---|---|---|---|---|---|---|---|"]
+                "| factor | wall segments | layer cells | cells in the system (layer + air) | iterations | s / iteration | CPU s / iteration | factorization + solve s / iteration | Σ total / Σ (fact. + solve) | bl-iterate (s) | inverted | peak MiB (bl-iterate) |",
+                "|---|---|---|---|---|---|---|---|---|---|---|---|"]
         for r in s["rows"]:
             if r.get("status") != "ok":
-                out.append(f"| {r['factor']}× | {r.get('status')} |" + " |" * 9)
+                out.append(f"| {r['factor']}× | {r.get('status')} |" + " |" * 10)
                 continue
             out.append(f"| {r['factor']}× | {r['wall_segments']} | {r['layer_cells']} | {r['system_cells']} | {r['iterations']} | "
-                       f"{fmt(r['seconds_per_iteration'], 4)} | {fmt(r['seconds_factorization_solve_per_iteration'], 4)} | "
+                       f"{fmt(r['seconds_per_iteration'], 4)} | {fmt(r['cpu_seconds_per_iteration'], 4)} | {fmt(r['seconds_factorization_solve_per_iteration'], 4)} | "
                        f"{fmt(r['ratio_to_factorization_solve'], 2)} | {fmt(r['seconds_iterate'], 2)} | {r['inverted']} | {fmt(r['peak_mib_iterate'], 0)} |")
         e = s["exponents_vs_layer_cells"]
         out += ["", "Fitted exponents (least squares on log–log, against layer cells): "
-                f"time per iteration ∝ cells^{fmt(e.get('seconds_per_iteration'), 2)}, "
+                f"time per iteration ∝ cells^{fmt(e.get('seconds_per_iteration'), 2)} "
+                f"(CPU time per iteration: ^{fmt(e.get('cpu_seconds_per_iteration'), 2)}), "
                 f"factorization + solve per iteration ∝ cells^{fmt(e.get('factorization_solve_per_iteration'), 2)}, "
                 f"iterations ∝ cells^{fmt(e.get('iterations'), 2)}, whole bl-iterate ∝ cells^{fmt(e.get('seconds_iterate'), 2)}. "
-                f"Study wall time: {fmt(s['seconds'], 0)} s.", ""]
+                f"Study wall time: {fmt(s['seconds'], 0)} s. \"s / iteration\" and the split are bl-iterate's own wall "
+                "clock (--log); \"CPU s / iteration\" is the bl-iterate process's user + system time over its iterations "
+                "(set-up and file I/O included), less disturbed by other processes than wall time.", ""]
     out += ["## Ratios", ""] + [f"- {line}" for line in results["ratio_lines"]] + [""]
     return "\n".join(out)
 
@@ -417,6 +443,7 @@ def main():
     parser.add_argument("--python", default=sys.executable, help="python with gmsh and pyvista (the venv)")
     parser.add_argument("--cases", nargs="*", help="only these cases (names as in the table)")
     parser.add_argument("--no-scaling", action="store_true")
+    parser.add_argument("--repeats", type=int, default=2, help="runs per measurement; the fastest is kept")
     parser.add_argument("--gmsh-timeout", type=float, default=300)
     parser.add_argument("--work", default=str(ROOT / "pipelines" / "out" / "bench"), help="intermediate files")
     parser.add_argument("--results", default=str(ROOT / "bench"), help="where RESULTS.md and the JSON go")
@@ -424,19 +451,21 @@ def main():
 
     work, results_dir = Path(args.work), Path(args.results)
     results_dir.mkdir(parents=True, exist_ok=True)
-    results = {"machine": machine("bench"), "load_start": loadavg(), "cases": []}
+    results = {"machine": machine("bench"), "load_start": loadavg(), "repeats": args.repeats, "cases": []}
     for name, input_file, normals_flags, initial_flags in CASES:
         if args.cases and name not in args.cases:
             continue
         print(f"{name}: blmesh", flush=True)
-        blmesh, files = run_blmesh(name, input_file, normals_flags, initial_flags, work / name)
+        blmesh, files = fastest([run_blmesh(name, input_file, normals_flags, initial_flags, work / name)
+                                 for _ in range(args.repeats)], lambda r: r["seconds_total"])
         case = {"name": name, "input": input_file, "blmesh": blmesh}
         layers = blmesh.get("layers")
         if layers is None and files["initial"].exists():
             layers = read_parameter(files["initial"], "layers")
         if files["normals"].exists() and layers:
             print(f"{name}: gmsh", flush=True)
-            case["gmsh"] = run_gmsh(args.python, files["normals"], layers, work / name, args.gmsh_timeout)
+            case["gmsh"] = fastest([(run_gmsh(args.python, files["normals"], layers, work / name, args.gmsh_timeout),)
+                                    for _ in range(args.repeats)], lambda r: r["seconds_mesher"])[0]
             results.setdefault("gmsh_version", case["gmsh"].get("gmsh_version"))
         else:
             case["gmsh"] = {"status": "not run (no walls from bl-normals)", "process": {"seconds": None, "peak_mib": None}}
@@ -447,10 +476,12 @@ def main():
             case["gmsh_reduced"] = {"layers": n, **(reduced or {"status": "failed at every layer count"})}
         if blmesh["status"] == "ok" and g.get("status") == "ok" and g["seconds_mesher"] > 0:
             case["time_ratio"] = blmesh["seconds_total"] / g["seconds_mesher"]
+            if g.get("cpu_seconds_mesher"):
+                case["cpu_ratio"] = blmesh["cpu_seconds_total"] / g["cpu_seconds_mesher"]
         results["cases"].append(case)
     if not args.no_scaling:
         print("scaling study", flush=True)
-        results["scaling"] = scaling_study(work)
+        results["scaling"] = scaling_study(work, args.repeats)
     results["load_end"] = loadavg()
 
     lines = []
@@ -458,6 +489,8 @@ def main():
         b, g = c["blmesh"], c["gmsh"]
         bq, gq = b.get("quality") or {}, g.get("quality") or {}
         t = f"{c['time_ratio']:.2f}" if c.get("time_ratio") else f"– (Gmsh {g.get('status')})"
+        if c.get("cpu_ratio"):
+            t += f" (CPU time {c['cpu_ratio']:.2f})"
         it = b.get("iteration") or {}
         r = it.get("ratio_to_factorization_solve")
         lines.append(f"{c['name']}: blmesh/Gmsh total time {t}; blmesh iteration/(factorisation+solve) "

@@ -23,13 +23,13 @@ of their own (SPEC.md §3's virtual segment layout). Every other 2D cell is fill
 are only rotated (never reflected) into SPEC.md's vertex order, so an inverted Gmsh cell stays
 inverted. The layer parameters travel as FieldData, as in blmesh's own files.
 
---json writes {"status": "ok" | "failed", "error", "seconds": {"geometry", "mesh", "convert"},
+--json writes {"status": "ok" | "failed", "error", "seconds": {"geometry", "mesh", "convert",
+"cpu_geometry_mesh" (this process's CPU time over geometry + mesh)},
 "nodes", "quads", "triangles", "layer_cells", "gmsh_negative_jacobians", ...}. A Gmsh failure is a result: status "failed" and exit code 0.
 """
 
 import argparse
 import json
-import math
 import sys
 import time
 
@@ -304,7 +304,7 @@ def main():
     gmsh.option.setNumber("General.NumThreads", args.threads)
     try:
         points, loops, fans = read_walls(args.normals)
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         gmsh.model.add("bench")
         segments, fan_tags, point_tag = build_geometry(
             gmsh, points, loops, fans, args.first_height, args.growth, args.layers)
@@ -317,6 +317,7 @@ def main():
             gmsh.model.mesh.generate(2)
         finally:
             result["seconds"]["mesh"] = time.perf_counter() - t1
+            result["seconds"]["cpu_geometry_mesh"] = time.process_time() - c0
         t2 = time.perf_counter()
         result["gmsh_negative_jacobians"] = negative_jacobians(gmsh)
         grid, counts = convert(gmsh, segments, fan_tags, point_tag, args.layers, args.first_height, args.growth)
