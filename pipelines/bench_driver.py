@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """blmesh against Gmsh and against its own limit (issue 6). Run through `pipelines/bench`.
 
-For every 2D case it runs blmesh's eight stages as separate processes (wall time and peak resident
+For every 2D case it runs blmesh's seven stages (bl-normals … bl-fill) as separate processes (wall time and peak resident
 memory of each, from /usr/bin/time) and Gmsh's 2D BoundaryLayer field on the same walls
 (pipelines/bench_gmsh.py, its own process), scores both meshes with the same code (bl-quality
 --json), then runs a scaling study (one case refined 1×, 2×, 4×, 8× in wall segments with
@@ -179,7 +179,7 @@ def quality(vtu, json_path):
 
 
 def run_blmesh(name, input_file, normals_flags, initial_flags, work, extra_normals=()):
-    """The eight stages, each a process reading the previous stage's file."""
+    """The seven stages, each a process reading the previous stage's file; then bl-quality."""
     work.mkdir(parents=True, exist_ok=True)
     files = {s: work / f"{s}.vtu" for s in STAGES}
     commands = {
@@ -203,7 +203,7 @@ def run_blmesh(name, input_file, normals_flags, initial_flags, work, extra_norma
     done = result["stages"].values()
     result["seconds_total"] = sum(r["seconds"] for r in done)
     result["cpu_seconds_total"] = sum(r["cpu_seconds"] or 0.0 for r in done)
-    result["peak_mib"] = max(r["peak_mib"] for r in done)
+    result["peak_mib"] = max(r["peak_mib"] or 0.0 for r in done)
     if result["status"] == "ok":
         result["iteration"] = iteration_log(work / "iterate.csv")
         result["layers"] = read_parameter(files["initial"], "layers")

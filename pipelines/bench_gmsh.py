@@ -17,8 +17,9 @@ Thickness = the ideal total height Σ_{k<N} A G^k, Quads = 1 (quads in the layer
 The result is converted to the blmesh data model (formats/SPEC.md) so that the same metric code
 (bl-quality) scores both meshes: wall lines get region 5 and their segment index as `source`, far
 field lines region 7; layer cells are found by walking out from each wall edge through the quads
-stacked on it (the cell across the top edge of the previous one), giving `layer` k and the wall
-segment as `source`; the first-layer triangles of Gmsh's fans at a fan point start virtual columns
+stacked on it (the cell across the top edge of the previous one; all columns one layer at a time,
+at most N, ending where the next cell is markedly thinner — the facing wall's layers in a slot),
+giving `layer` k and the wall segment as `source`; the first-layer triangles of Gmsh's fans at a fan point start virtual columns
 of their own (SPEC.md §3's virtual segment layout). Every other 2D cell is fill (region 4). Cells
 are only rotated (never reflected) into SPEC.md's vertex order, so an inverted Gmsh cell stays
 inverted. The layer parameters travel as FieldData, as in blmesh's own files.
@@ -203,23 +204,29 @@ def convert(gmsh, wall_segments, fan_tags, point_tag, layers, first_height, grow
     layer = np.full(len(cells), -1, dtype=np.int32)
     source = np.full(len(cells), -1, dtype=np.int32)
     ordered = list(cells)
-    max_walk = 2 * layers + 10  # a guard: never walk on through a quad-only region
+    max_walk = layers  # Gmsh's NbLayers: a column never has more
 
-    def walk(ci, bottom, src):
-        """Stacks quads on cell ci, whose bottom edge is `bottom` (SPEC.md §3 order)."""
-        k = 0
-        while True:
-            cell = rotate_to(cells[ci], *bottom) if len(bottom) == 2 else None
-            if cell is None:  # the first-layer fan triangle: rotate its fan point to the front
-                j = cells[ci].index(bottom[0])
-                cell = cells[ci][j:] + cells[ci][:j]
-            ordered[ci], layer[ci], source[ci] = cell, k, src
-            top = (cell[2], cell[3]) if len(cell) == 4 else (cell[1], cell[2])
-            nxt = [c for c in edge_cells.get(frozenset(top), []) if c != ci]
-            if not nxt or len(cells[nxt[0]]) != 4 or layer[nxt[0]] >= 0 or k + 1 >= max_walk:
-                return
-            ci, bottom, k = nxt[0], (top[1], top[0]), k + 1
+    def claim(ci, bottom, k, src):
+        """Puts cell ci in layer k of column src, rotated so `bottom` comes first (SPEC.md §3)."""
+        cell = rotate_to(cells[ci], *bottom) if len(bottom) == 2 else None
+        if cell is None:  # a first-layer fan triangle: its fan point goes first
+            j = cells[ci].index(bottom[0])
+            cell = cells[ci][j:] + cells[ci][:j]
+        ordered[ci], layer[ci], source[ci] = cell, k, src
+        return ci
 
+    def top_edge(ci):
+        cell = ordered[ci]
+        return (cell[2], cell[3]) if len(cell) == 4 else (cell[1], cell[2])
+
+    def height(ci):
+        """Bottom (edge midpoint, or the fan point) to top edge midpoint."""
+        cell = ordered[ci]
+        bottom = cell[:2] if len(cell) == 4 else cell[:1]
+        return float(np.linalg.norm(points[list(top_edge(ci))].mean(0) - points[bottom].mean(0)))
+
+    # Layer 0: the quad on each wall edge; the triangles of Gmsh's fans at each fan point.
+    fronts = []
     wall_lines = []
     for s, (_, a, b) in enumerate(wall_segments):
         na, nb = point_node(point_tag[a]), point_node(point_tag[b])
@@ -229,8 +236,7 @@ def convert(gmsh, wall_segments, fan_tags, point_tag, layers, first_height, grow
             ci = on_edge[0]
             # An inverted quad runs b → a; it still is this segment's first layer.
             bottom = (na, nb) if rotate_to(cells[ci], na, nb) else (nb, na)
-            walk(ci, bottom, s)
-    # Fans: first-layer triangles at a fan point whose opposite edge carries a layer quad.
+            fronts.append(claim(ci, bottom, 0, s))
     next_source = len(wall_segments)
     for geo_point in fan_tags:
         w = point_node(geo_point)
@@ -241,8 +247,27 @@ def convert(gmsh, wall_segments, fan_tags, point_tag, layers, first_height, grow
             top = frozenset((c[(j + 1) % 3], c[(j + 2) % 3]))
             above = [x for x in edge_cells.get(top, []) if x != ci]
             if above and len(cells[above[0]]) == 4 and layer[above[0]] < 0:
-                walk(ci, (w,), next_source)
+                fronts.append(claim(ci, (w,), 0, next_source))
                 next_source += 1
+    # Upwards, one layer at a time for all columns together, so that where the layers of facing walls
+    # meet (a narrow slot) each column keeps its own cells; a column also ends where the cell above is
+    # markedly thinner than its top cell (Gmsh's layers grow outwards: a thinner one belongs to the
+    # facing wall's column).
+    for k in range(1, max_walk):
+        grown = []
+        for ci in fronts:
+            top = top_edge(ci)
+            nxt = [c for c in edge_cells.get(frozenset(top), []) if c != ci]
+            if not nxt or len(cells[nxt[0]]) != 4 or layer[nxt[0]] >= 0:
+                continue
+            up = claim(nxt[0], (top[1], top[0]), k, int(source[ci]))
+            if height(up) < 0.9 * height(ci):
+                layer[up], source[up], ordered[up] = -1, -1, cells[up]
+                continue
+            grown.append(up)
+        if not grown:
+            break
+        fronts = grown
 
     far_lines = []
     for dim, tag in gmsh.model.getEntities(1):
