@@ -314,12 +314,16 @@ pub fn iterate_layers(
         let quality = air_quality(&x, &air);
         let mut air_rebuilt = false;
         if quality.min_shape < options.air_rebuild_ratio * quality_after_rebuild {
-            air = air_triangles(&x, &topology).map_err(IterateError::Air)?;
-            problem = build_problem(&layer_vertex_ids, &air, &layer_simplices, &heights, &profiles, &base_weights, &x, &fixed, options)?;
+            // A rebuild that fails (near-coincident front points, say) keeps the current air
+            // mesh: it is still valid, since every air triangle stayed positive.
+            if let Ok(rebuilt) = air_triangles(&x, &topology) {
+                air = rebuilt;
+                problem = build_problem(&layer_vertex_ids, &air, &layer_simplices, &heights, &profiles, &base_weights, &x, &fixed, options)?;
+                air_simplices = (n_layer..n_layer + air.len()).collect();
+                air_rebuilt = true;
+                air_rebuilds += 1;
+            }
             quality_after_rebuild = air_quality(&x, &air).min_shape;
-            air_simplices = (n_layer..n_layer + air.len()).collect();
-            air_rebuilt = true;
-            air_rebuilds += 1;
         }
         layer_energy = problem.energy_of(&x, 0..n_layer);
         let (min_ratio, median_ratio) = height_ratios(input, &x, &stacks, spec.layers, ideal_total);
