@@ -630,6 +630,7 @@ fn json_keys_are_the_documented_ones_in_order() {
         "angles",
         "layers",
         "fill",
+        "available_height",
         "narrowest_passage",
     ];
     // serde_json's Map sorts keys; the text keeps the struct's order: check both.
