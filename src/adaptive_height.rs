@@ -46,11 +46,20 @@ pub fn adapted_total_height(current: f64, ideal: f64) -> f64 {
     (current.max(0.0) * ideal).sqrt()
 }
 
+/// Σ_{k<n} α γ^k, by repeated multiplication (it is evaluated in every bisection step of every
+/// column every iteration: no `powi`).
 fn geometric_sum(alpha: f64, gamma: f64, n: usize) -> f64 {
-    (0..n).map(|k| alpha * gamma.powi(k as i32)).sum()
+    let mut term = alpha;
+    let mut sum = 0.0;
+    for _ in 0..n {
+        sum += term;
+        term *= gamma;
+    }
+    sum
 }
 
-/// Solves Σ_{k<n} α γ^k = total for γ ≥ 1 (requires total ≥ n α), by bisection on the monotone sum.
+/// Solves Σ_{k<n} α γ^k = total for γ ≥ 1 (requires total ≥ n α), by bisection on the monotone sum
+/// down to a relative width of 1e-15 (about 50 steps).
 fn growth_for_total(alpha: f64, n: usize, total: f64) -> f64 {
     if n <= 1 {
         return 1.0;
@@ -60,15 +69,15 @@ fn growth_for_total(alpha: f64, n: usize, total: f64) -> f64 {
     while geometric_sum(alpha, high, n) < total && high < 1e6 {
         high *= 2.0;
     }
-    for _ in 0..200 {
+    while high - low > 1e-15 * high {
         let mid = 0.5 * (low + high);
+        if mid <= low || mid >= high {
+            break;
+        }
         if geometric_sum(alpha, mid, n) < total {
             low = mid;
         } else {
             high = mid;
-        }
-        if high - low <= 1e-15 * high {
-            break;
         }
     }
     0.5 * (low + high)

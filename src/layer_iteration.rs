@@ -19,6 +19,7 @@ use crate::layer_stack::{layer_stacks, LayerStacks};
 use crate::mesh_cells::{self, CellTags};
 use crate::quality::cell_split::QUAD_CORNER_TRIANGLES;
 use crate::solver::rigid_mapping::rest_inverse_from_points;
+use crate::solver::simplex::edge_matrix_of_points;
 use crate::solver::{IterationReport, Mat, RigidMappingProblem, SolverError, SolverOptions};
 use rayon::prelude::*;
 use std::fmt;
@@ -79,7 +80,8 @@ pub struct IterationRecord {
     pub iteration: usize,
     /// Total energy (layers + weighted air) after the step, with this iteration's targets.
     pub energy: f64,
-    /// Layer energy after the step.
+    /// Layer energy after the step, estimated as E / (1 + 4η): each air simplex weighs
+    /// η·E_layers/|F_A| and starts the iteration at its minimum energy 4 (2·dimension).
     pub layer_energy: f64,
     pub relative_decrease: f64,
     pub step: f64,
@@ -256,14 +258,16 @@ pub fn iterate_layers(
     let fixed = fixed_vertices(input, &regions, &layer_vertex_ids, &air)?;
 
     let ideal_total = spec.ideal_total_height();
-    let mut heights = initial_heights(input, &stacks)?;
-    let mut base_weights = layer_weights(&layer_simplices, &heights, &profiles, options.layer_weighting);
+    let heights = initial_heights(input, &stacks)?;
+    let mut targets: Vec<Vec<Trapezoid>> =
+        heights.iter().zip(&profiles).map(|(h, p)| column_targets(h, p)).collect();
+    let mut base_weights = layer_weights(&layer_simplices, &targets, options.layer_weighting);
     for (w, s) in base_weights.iter_mut().zip(&layer_simplices) {
         if s.layer == 0 {
             *w *= options.first_layer_weight;
         }
     }
-    let mut problem = build_problem(&layer_vertex_ids, &air, &layer_simplices, &heights, &profiles, &base_weights, &x, &fixed, options)?;
+    let mut problem = build_problem(&layer_vertex_ids, &air, &layer_simplices, &targets, &base_weights, &x, &fixed, options)?;
     let mut quality_after_rebuild = air_quality(&x, &air).min_shape;
     let mut history: Vec<IterationRecord> = Vec::new();
     let mut converged = false;
@@ -286,18 +290,16 @@ pub fn iterate_layers(
                 })
                 .collect();
             scaled = updated.iter().filter(|(_, was_scaled)| *was_scaled).count();
-            heights = updated.into_iter().map(|(h, _)| h).collect();
-            let rests: Vec<[[f64; 2]; 3]> = layer_simplices
+            targets = updated.par_iter().zip(&profiles).map(|((h, _), p)| column_targets(h, p)).collect();
+            let rests: Vec<Mat<2>> = layer_simplices
                 .par_iter()
-                .map(|s| rest_triangle(s, &heights[s.stack], &profiles[s.stack]))
+                .map(|s| edge_matrix_of_points(&rest_triangle(s, &targets)))
                 .collect();
-            for (f, rest) in rests.iter().enumerate() {
-                problem.set_rest_shape(f, rest)?;
-            }
+            problem.set_rest_edges(0, &rests)?;
         }
-        // 2. air: rest shape = current shape, weight relative to the layer energy (that of the
-        //    previous iteration's end: the targets moved a little since, which does not matter
-        //    for a scale factor and saves an energy evaluation)
+        // 2. air: rest shape = current shape, weight relative to the layer energy, estimated
+        //    from the previous step's total (see `IterationRecord::layer_energy`; the targets
+        //    moved a little since): a scale factor needs no extra energy evaluation.
         problem.reset_rest_shapes_to_current(&air_simplices, &x)?;
         let air_each = options.air_weight * layer_energy / air.len() as f64;
         for &f in &air_simplices {
@@ -318,14 +320,14 @@ pub fn iterate_layers(
             // mesh: it is still valid, since every air triangle stayed positive.
             if let Ok(rebuilt) = air_triangles(&x, &topology) {
                 air = rebuilt;
-                problem = build_problem(&layer_vertex_ids, &air, &layer_simplices, &heights, &profiles, &base_weights, &x, &fixed, options)?;
+                problem = build_problem(&layer_vertex_ids, &air, &layer_simplices, &targets, &base_weights, &x, &fixed, options)?;
                 air_simplices = (n_layer..n_layer + air.len()).collect();
                 air_rebuilt = true;
                 air_rebuilds += 1;
             }
             quality_after_rebuild = air_quality(&x, &air).min_shape;
         }
-        layer_energy = problem.energy_of(&x, 0..n_layer);
+        layer_energy = report.energy_after / (1.0 + 4.0 * options.air_weight);
         let (min_ratio, median_ratio) = height_ratios(input, &x, &stacks, spec.layers, ideal_total);
         let t = &report.timings;
         let record = IterationRecord {
@@ -340,7 +342,7 @@ pub fn iterate_layers(
                 Some(_) => "air",
                 None => "",
             },
-            worst_layer_ratio: worst_layer_ratio(&layer_vertex_ids, &layer_simplices, &heights, &profiles, &x),
+            worst_layer_ratio: worst_layer_ratio(&layer_vertex_ids, &layer_simplices, &targets, &x),
             min_height_ratio: min_ratio,
             median_height_ratio: median_ratio,
             non_positive: report.non_positive,
@@ -366,7 +368,7 @@ pub fn iterate_layers(
         }
     }
 
-    let mesh = output_mesh(input, &x, &air, &stacks, &heights, &profiles, &history)?;
+    let mesh = output_mesh(input, &x, &air, &stacks, &targets, &history)?;
     Ok(IterateOutcome { mesh, history, converged, segments_with_scaled_first_height: scaled, air_rebuilds })
 }
 
@@ -451,25 +453,46 @@ fn layer_simplices(mesh: &Mesh, stacks: &LayerStacks) -> Vec<LayerSimplex> {
     out
 }
 
-/// Rest coordinates of a layer simplex: the cell's target trapezoid (bottom width centred on the
+/// The target of one layer cell: a symmetric trapezoid.
+#[derive(Clone, Copy, Debug)]
+struct Trapezoid {
+    bottom: f64,
+    top: f64,
+    height: f64,
+}
+
+/// The target trapezoids of a column with the given layer heights: widths read off the column's
+/// width profile at the level heights.
+fn column_targets(heights: &[f64], profile: &WidthProfile) -> Vec<Trapezoid> {
+    let mut z = 0.0;
+    let mut bottom = profile.at(0.0);
+    heights
+        .iter()
+        .map(|&height| {
+            z += height;
+            let top = profile.at(z);
+            let t = Trapezoid { bottom, top, height };
+            bottom = top;
+            t
+        })
+        .collect()
+}
+
+/// Rest coordinates of a layer simplex: its cell's target trapezoid (bottom width centred on the
 /// origin, top width at height h), restricted to the simplex's corners.
-fn rest_triangle(s: &LayerSimplex, heights: &[f64], profile: &WidthProfile) -> [[f64; 2]; 3] {
-    let z0: f64 = heights[..s.layer].iter().sum();
-    let h = heights[s.layer];
-    let top = profile.at(z0 + h);
+fn rest_triangle(s: &LayerSimplex, targets: &[Vec<Trapezoid>]) -> [[f64; 2]; 3] {
+    let Trapezoid { bottom, top, height: h } = targets[s.stack][s.layer];
     if s.triangle_cell {
         // (i_0, j_1, i_1): apex on the wall, the top edge from i_1 (left) to j_1 (right)
         return [[0.0, 0.0], [0.5 * top, h], [-0.5 * top, h]];
     }
-    let bottom = profile.at(z0);
     let corners = [[-0.5 * bottom, 0.0], [0.5 * bottom, 0.0], [0.5 * top, h], [-0.5 * top, h]];
     s.corners.map(|c| corners[c])
 }
 
 fn layer_weights(
     simplices: &[LayerSimplex],
-    heights: &[Vec<f64>],
-    profiles: &[WidthProfile],
+    targets: &[Vec<Trapezoid>],
     weighting: LayerWeighting,
 ) -> Vec<f64> {
     match weighting {
@@ -478,7 +501,7 @@ fn layer_weights(
             let areas: Vec<f64> = simplices
                 .iter()
                 .map(|s| {
-                    let [a, b, c] = rest_triangle(s, &heights[s.stack], &profiles[s.stack]);
+                    let [a, b, c] = rest_triangle(s, targets);
                     0.5 * ((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]))
                 })
                 .collect();
@@ -520,8 +543,7 @@ fn build_problem(
     layer_ids: &[[usize; 3]],
     air: &[[usize; 3]],
     layer_simplices: &[LayerSimplex],
-    heights: &[Vec<f64>],
-    profiles: &[WidthProfile],
+    targets: &[Vec<Trapezoid>],
     base_weights: &[f64],
     x: &[[f64; 2]],
     fixed: &[bool],
@@ -531,7 +553,7 @@ fn build_problem(
     simplices.extend_from_slice(air);
     let mut rest: Vec<Mat<2>> = Vec::with_capacity(simplices.len());
     for (f, s) in layer_simplices.iter().enumerate() {
-        let r = rest_triangle(s, &heights[s.stack], &profiles[s.stack]);
+        let r = rest_triangle(s, targets);
         rest.push(rest_inverse_from_points(&r).ok_or_else(|| {
             IterateError::BadInput(format!("layer simplex {f} has a degenerate target"))
         })?);
@@ -565,14 +587,13 @@ fn height_ratios(mesh: &Mesh, x: &[[f64; 2]], stacks: &LayerStacks, layers: usiz
 fn worst_layer_ratio(
     ids: &[[usize; 3]],
     simplices: &[LayerSimplex],
-    heights: &[Vec<f64>],
-    profiles: &[WidthProfile],
+    targets: &[Vec<Trapezoid>],
     x: &[[f64; 2]],
 ) -> f64 {
     let area = |[a, b, c]: [[f64; 2]; 3]| (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
     ids.par_iter()
         .zip(simplices)
-        .map(|(t, s)| area(t.map(|v| x[v])) / area(rest_triangle(s, &heights[s.stack], &profiles[s.stack])))
+        .map(|(t, s)| area(t.map(|v| x[v])) / area(rest_triangle(s, targets)))
         .reduce(|| f64::INFINITY, f64::min)
 }
 
@@ -582,8 +603,7 @@ fn output_mesh(
     x: &[[f64; 2]],
     air: &[[usize; 3]],
     stacks: &LayerStacks,
-    heights: &[Vec<f64>],
-    profiles: &[WidthProfile],
+    targets: &[Vec<Trapezoid>],
     history: &[IterationRecord],
 ) -> Result<Mesh, IterateError> {
     let mut mesh = input.clone();
@@ -592,14 +612,11 @@ fn output_mesh(
     }
     if let (Some(w), Some(h)) = (mesh.cell_float(names::TARGET_WIDTH), mesh.cell_float(names::TARGET_HEIGHT)) {
         let (mut w, mut h) = (w.to_vec(), h.to_vec());
-        for (s, stack) in stacks.stacks.iter().enumerate() {
-            let mut z = 0.0;
-            for (k, &c) in stack.cells.iter().enumerate() {
-                let hk = heights[s][k];
-                w[2 * c] = if mesh.cell_types[c] == CellType::Triangle { 0.0 } else { profiles[s].at(z) };
-                w[2 * c + 1] = profiles[s].at(z + hk);
-                h[c] = hk;
-                z += hk;
+        for (stack, column) in stacks.stacks.iter().zip(targets) {
+            for (&c, t) in stack.cells.iter().zip(column) {
+                w[2 * c] = if mesh.cell_types[c] == CellType::Triangle { 0.0 } else { t.bottom };
+                w[2 * c + 1] = t.top;
+                h[c] = t.height;
             }
         }
         mesh.cell_data.insert(names::TARGET_WIDTH.into(), Array::Float { components: 2, values: w });
