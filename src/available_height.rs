@@ -30,7 +30,7 @@ pub fn segment_rooms(mesh: &Mesh) -> Result<Vec<SegmentRoom>, String> {
         retention: get(parameter::RETENTION)?,
     };
     let stacks = layer_stacks(mesh)?;
-    let layers = stacks.regular_layers;
+    let layers = spec.layers;
     let ideal = spec.ideal_total_height();
     let retention_height = spec.retention * spec.first_height * spec.growth.powi(layers as i32 - 1);
     let points: Vec<[f64; 2]> = mesh.points.iter().map(|p| [p[0], p[1]]).collect();
@@ -53,7 +53,8 @@ pub fn segment_rooms(mesh: &Mesh) -> Result<Vec<SegmentRoom>, String> {
         .zip(&walls)
         .zip(&clearance)
         .map(|((stack, wall), &clearance)| {
-            let (_, top) = stack.wall_and_top(mesh, layers - 1);
+            // the last regular layer (N - 1), whether or not the retention layer is still there
+            let (_, top) = stack.wall_and_top(mesh, (layers - 1).min(stack.cells.len() - 1));
             let (m0, m1) = (mid(wall[0], wall[1]), mid(top[0], top[1]));
             SegmentRoom {
                 source: stack.source,
