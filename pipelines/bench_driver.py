@@ -443,7 +443,7 @@ def main():
     parser.add_argument("--python", default=sys.executable, help="python with gmsh and pyvista (the venv)")
     parser.add_argument("--cases", nargs="*", help="only these cases (names as in the table)")
     parser.add_argument("--no-scaling", action="store_true")
-    parser.add_argument("--repeats", type=int, default=2, help="runs per measurement; the fastest is kept")
+    parser.add_argument("--repeats", type=int, default=3, help="runs per measurement; the fastest is kept")
     parser.add_argument("--gmsh-timeout", type=float, default=300)
     parser.add_argument("--work", default=str(ROOT / "pipelines" / "out" / "bench"), help="intermediate files")
     parser.add_argument("--results", default=str(ROOT / "bench"), help="where RESULTS.md and the JSON go")
