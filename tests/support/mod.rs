@@ -18,13 +18,20 @@ pub fn python() -> PathBuf {
     let p = std::env::var_os("BLMESH_PYTHON")
         .map(PathBuf::from)
         .unwrap_or_else(|| repo().join(".venv/bin/python"));
-    assert!(p.exists(), "no Python with pyvista at {}: run scripts/setup-python.sh", p.display());
+    assert!(
+        p.exists(),
+        "no Python with pyvista at {}: run scripts/setup-python.sh",
+        p.display()
+    );
     p
 }
 
 /// Runs `bin` (a stage's executable path) with `args`; returns its output.
 pub fn run(bin: &str, args: &[&str]) -> Output {
-    Command::new(bin).args(args).output().unwrap_or_else(|e| panic!("cannot run {bin}: {e}"))
+    Command::new(bin)
+        .args(args)
+        .output()
+        .unwrap_or_else(|e| panic!("cannot run {bin}: {e}"))
 }
 
 /// Runs a stage that must succeed; panics with its stderr otherwise.
@@ -74,5 +81,7 @@ pub fn quality(file: &Path, dir: &Path) -> serde_json::Value {
 
 /// A JSON number at a /-separated path (panics with the path when absent).
 pub fn num(v: &serde_json::Value, path: &str) -> f64 {
-    v.pointer(path).and_then(|x| x.as_f64()).unwrap_or_else(|| panic!("no number at {path} in {v}"))
+    v.pointer(path)
+        .and_then(|x| x.as_f64())
+        .unwrap_or_else(|| panic!("no number at {path} in {v}"))
 }
