@@ -4,6 +4,7 @@
 #   make -C pipelines imr         one case (imr crmhl twocube sharp bunny naca2412)
 #   make -C pipelines all         every case
 #   make -C pipelines pipe        the pure-pipe example (no intermediate files)
+#   make -C pipelines bench       blmesh against Gmsh on every case + scaling study -> bench/RESULTS.md
 #
 # Parameters follow the paper's code: first height 0.01, growth 1.15, its layer counts.
 
@@ -34,7 +35,7 @@ naca2412_INPUT := $(DATA)/naca2412.dat
 naca2412_FLAGS := --layers 20
 naca2412_NORMALS_FLAGS := --farfield 20
 
-.PHONY: all demo build pipe clean $(CASES)
+.PHONY: all demo build pipe bench clean $(CASES)
 .DELETE_ON_ERROR:
 
 all: $(CASES)
@@ -87,6 +88,9 @@ pipe: build
 	  | $(BIN)/bl-target -q | $(BIN)/bl-airmesh -q | $(BIN)/bl-iterate -q \
 	  | $(BIN)/bl-retain -q | $(BIN)/bl-fill -q > $(OUT)/pipe/mesh.vtu
 	@echo "pipe result: $(abspath $(OUT))/pipe/mesh.vtu"
+
+bench: build
+	./bench
 
 clean:
 	rm -rf $(OUT)
