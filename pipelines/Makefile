@@ -4,6 +4,8 @@
 #   make -C pipelines imr         one case (imr crmhl twocube sharp bunny naca2412)
 #   make -C pipelines all         every case
 #   make -C pipelines pipe        the pure-pipe example (no intermediate files)
+#   make -C pipelines external-fill  IMR's cavity meshed by Shewchuk's Triangle (PyPI `triangle`)
+#                                 through bl-fill --export / --import -> out/imr/mesh-triangle.vtu
 #   make -C pipelines bench       blmesh against Gmsh on every case + scaling study -> bench/RESULTS.md
 #
 # Parameters follow the paper's code: first height 0.01, growth 1.15, its layer counts.
@@ -35,7 +37,7 @@ naca2412_INPUT := $(DATA)/naca2412.dat
 naca2412_FLAGS := --layers 20
 naca2412_NORMALS_FLAGS := --farfield 20
 
-.PHONY: all demo build pipe bench clean $(CASES)
+.PHONY: all demo build pipe bench external-fill clean $(CASES)
 .DELETE_ON_ERROR:
 
 all: $(CASES)
@@ -88,6 +90,14 @@ pipe: build
 	  | $(BIN)/bl-target -q | $(BIN)/bl-airmesh -q | $(BIN)/bl-iterate -q \
 	  | $(BIN)/bl-retain -q | $(BIN)/bl-fill -q > $(OUT)/pipe/mesh.vtu
 	@echo "pipe result: $(abspath $(OUT))/pipe/mesh.vtu"
+
+# An external filler: bl-fill writes the cavity (front segments never to be split), Triangle
+# meshes it without Steiner points on segments (-pYq20), bl-fill merges the result back.
+external-fill: $(OUT)/imr/retained.vtu
+	$(BIN)/bl-fill -q $< --export poly $(OUT)/imr/cavity.poly
+	PY=$$(bash $(ROOT)/scripts/setup-python.sh | tail -n 1) && $$PY triangle_fill.py $(OUT)/imr/cavity.poly $(OUT)/imr/cavity.1
+	$(BIN)/bl-fill $< --import $(OUT)/imr/cavity.1.node $(OUT)/imr/cavity.1.ele -o $(OUT)/imr/mesh-triangle.vtu
+	@echo "external fill: $(abspath $(OUT))/imr/mesh-triangle.vtu"
 
 bench: build
 	./bench

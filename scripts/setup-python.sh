@@ -8,7 +8,7 @@ root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 venv="$root/.venv"
 python="$venv/bin/python"
 
-if [ -x "$python" ] && "$python" -c 'import pyvista, gmsh, numpy' >/dev/null 2>&1; then
+if [ -x "$python" ] && "$python" -c 'import pyvista, gmsh, numpy, triangle' >/dev/null 2>&1; then
     echo "$python"
     exit 0
 fi
@@ -27,6 +27,6 @@ if [ ! -x "$python" ]; then
     fi
 fi
 "$python" -m pip install --quiet --disable-pip-version-check --upgrade pip
-"$python" -m pip install --quiet --disable-pip-version-check pyvista gmsh numpy
-"$python" -c 'import pyvista, gmsh, numpy' >/dev/null
+"$python" -m pip install --quiet --disable-pip-version-check pyvista gmsh numpy triangle
+"$python" -c 'import pyvista, gmsh, numpy, triangle' >/dev/null
 echo "$python"
