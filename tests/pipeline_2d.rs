@@ -4,9 +4,9 @@
 
 mod support;
 
-use blmesh::formats::{self, CellType, Format, Mesh, Region};
-use std::collections::HashMap;
+use blmesh::formats::{self, Format, Mesh};
 use std::path::{Path, PathBuf};
+use support::mesh_checks::{check_conforming, fluid_area};
 use support::*;
 
 struct Case {
@@ -33,61 +33,6 @@ impl Stages {
 
 fn read(path: &Path) -> Mesh {
     formats::read(&std::fs::read(path).unwrap(), Format::from_path(path).unwrap()).unwrap()
-}
-
-fn signed_area(points: &[[f64; 3]], cell: &[usize]) -> f64 {
-    let n = cell.len();
-    (0..n)
-        .map(|k| {
-            let (a, b) = (points[cell[k]], points[cell[(k + 1) % n]]);
-            a[0] * b[1] - a[1] * b[0]
-        })
-        .sum::<f64>()
-        * 0.5
-}
-
-/// Every edge of the 2D cells is shared by two cells, except boundary edges (walls, far field),
-/// which have exactly one; returns the summed cell area.
-fn assert_conforming(mesh: &Mesh) -> f64 {
-    let mut edges: HashMap<(usize, usize), usize> = HashMap::new();
-    let mut boundary: HashMap<(usize, usize), usize> = HashMap::new();
-    let mut area = 0.0;
-    let key = |a: usize, b: usize| (a.min(b), a.max(b));
-    let regions = mesh.regions().unwrap();
-    for (c, (kind, cell)) in mesh.cells().enumerate() {
-        match kind {
-            CellType::Triangle | CellType::Quad => {
-                area += signed_area(&mesh.points, cell);
-                for k in 0..cell.len() {
-                    *edges.entry(key(cell[k], cell[(k + 1) % cell.len()])).or_default() += 1;
-                }
-            }
-            CellType::Line if matches!(regions[c], Some(Region::Wall | Region::FarField | Region::Boundary)) => {
-                *boundary.entry(key(cell[0], cell[1])).or_default() += 1;
-            }
-            _ => {}
-        }
-    }
-    for (e, n) in &edges {
-        let expected = if boundary.contains_key(e) { 1 } else { 2 };
-        assert_eq!(*n, expected, "edge {e:?} is used by {n} cells (expected {expected})");
-    }
-    for e in boundary.keys() {
-        assert!(edges.contains_key(e) || e.0 == e.1, "boundary edge {e:?} has no cell");
-    }
-    area
-}
-
-/// Fluid area from the input walls: far field minus bodies (signed loop areas, fluid on the left).
-fn fluid_area(walls: &Mesh) -> f64 {
-    walls
-        .cells()
-        .filter(|(k, _)| *k == CellType::Line)
-        .map(|(_, c)| {
-            let (a, b) = (walls.points[c[0]], walls.points[c[1]]);
-            0.5 * (a[0] * b[1] - a[1] * b[0])
-        })
-        .sum()
 }
 
 fn run_case(spec: &Case) {
@@ -147,7 +92,7 @@ fn run_case(spec: &Case) {
     let q = quality(&st.path("mesh.vtu"), tmp.path());
     assert_eq!(num(&q, "/inverted/total"), 0.0, "inverted cells in the final mesh");
     let mesh = read(&st.path("mesh.vtu"));
-    let area = assert_conforming(&mesh);
+    let area = check_conforming(&mesh).unwrap_or_else(|e| panic!("{}: {e}", case.file));
     let normals = read(&st.path("normals.vtu"));
     let fluid = fluid_area(&normals);
     assert!((area - fluid).abs() <= 1e-9 * fluid, "{}: cells cover {area}, the fluid is {fluid}", case.file);

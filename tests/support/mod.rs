@@ -2,6 +2,8 @@
 //! independent pyvista checker (tests/check.py), read bl-quality's JSON.
 #![allow(dead_code)]
 
+pub mod mesh_checks;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
