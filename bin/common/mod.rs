@@ -269,10 +269,3 @@ pub fn run(program: &'static str, stage: impl FnOnce() -> Result<(), StageError>
         Err(_) => ExitCode::from(1),
     }
 }
-
-/// For binaries whose stage is not built yet: parses its arguments, then exits 1 saying so.
-pub fn not_built_yet(program: &'static str, issue: u32) -> Result<(), StageError> {
-    Err(StageError::failed(format!(
-        "this stage is not built yet (issue {issue}); {program} writes nothing"
-    )))
-}
