@@ -39,7 +39,10 @@ struct Args {
 }
 
 fn main() -> ExitCode {
-    let args = Args::parse();
+    let args = match common::parse_args::<Args>("bl-fill") {
+        Ok(args) => args,
+        Err(code) => return code,
+    };
     common::run("bl-fill", || stage(&args))
 }
 

@@ -48,7 +48,10 @@ struct Args {
 }
 
 fn main() -> ExitCode {
-    let args = Args::parse();
+    let args = match common::parse_args::<Args>("bl-initial") {
+        Ok(args) => args,
+        Err(code) => return code,
+    };
     common::run("bl-initial", || stage(&args))
 }
 

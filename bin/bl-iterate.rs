@@ -53,7 +53,10 @@ struct Args {
 }
 
 fn main() -> ExitCode {
-    let args = Args::parse();
+    let args = match common::parse_args::<Args>("bl-iterate") {
+        Ok(args) => args,
+        Err(code) => return code,
+    };
     common::run("bl-iterate", || iterate(&args))
 }
 

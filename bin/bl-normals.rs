@@ -34,7 +34,10 @@ struct Args {
 }
 
 fn main() -> ExitCode {
-    let args = Args::parse();
+    let args = match common::parse_args::<Args>("bl-normals") {
+        Ok(args) => args,
+        Err(code) => return code,
+    };
     common::run("bl-normals", || stage(&args))
 }
 

@@ -56,7 +56,10 @@ enum ColorBy {
 }
 
 fn main() -> ExitCode {
-    let args = Args::parse();
+    let args = match common::parse_args::<Args>("bl-quality") {
+        Ok(args) => args,
+        Err(code) => return code,
+    };
     common::run("bl-quality", || {
         let io = common::IoArgs {
             inputs: args.input.iter().cloned().collect(),

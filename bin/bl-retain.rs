@@ -20,7 +20,10 @@ struct Args {
 }
 
 fn main() -> ExitCode {
-    let args = Args::parse();
+    let args = match common::parse_args::<Args>("bl-retain") {
+        Ok(args) => args,
+        Err(code) => return code,
+    };
     common::run("bl-retain", || stage(&args))
 }
 

@@ -52,7 +52,10 @@ struct Args {
 }
 
 fn main() -> ExitCode {
-    let args = Args::parse();
+    let args = match common::parse_args::<Args>("bl-target") {
+        Ok(args) => args,
+        Err(code) => return code,
+    };
     common::run("bl-target", || stage(&args))
 }
 

@@ -20,7 +20,7 @@ use crate::mesh_cells::{self, CellTags};
 use crate::quality::cell_split::QUAD_CORNER_TRIANGLES;
 use crate::solver::rigid_mapping::rest_inverse_from_points;
 use crate::solver::simplex::edge_matrix_of_points;
-use crate::solver::{IterationReport, Mat, RigidMappingProblem, SolverError, SolverOptions};
+use crate::solver::{ConvergenceMonitor, IterationReport, Mat, RigidMappingProblem, SolverError, SolverOptions};
 use rayon::prelude::*;
 use std::fmt;
 use std::time::Instant;
@@ -270,6 +270,7 @@ pub fn iterate_layers(
     let mut problem = build_problem(&layer_vertex_ids, &air, &layer_simplices, &targets, &base_weights, &x, &fixed, options)?;
     let mut quality_after_rebuild = air_quality(&x, &air).min_shape;
     let mut history: Vec<IterationRecord> = Vec::new();
+    let mut convergence = ConvergenceMonitor::new(CONVERGENCE_WINDOW, options.tolerance);
     let mut converged = false;
     let mut air_rebuilds = 0;
     let mut scaled = 0;
@@ -357,14 +358,11 @@ pub fn iterate_layers(
             seconds_total: started.elapsed().as_secs_f64(),
         };
         on_iteration(&record);
+        let decrease = record.relative_decrease;
         history.push(record);
-        if history.len() >= CONVERGENCE_WINDOW {
-            let window = &history[history.len() - CONVERGENCE_WINDOW..];
-            let mean = window.iter().map(|r| r.relative_decrease).sum::<f64>() / CONVERGENCE_WINDOW as f64;
-            if mean < options.tolerance {
-                converged = true;
-                break;
-            }
+        if convergence.record_decrease(decrease) {
+            converged = true;
+            break;
         }
     }
 

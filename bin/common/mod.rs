@@ -269,3 +269,23 @@ pub fn run(program: &'static str, stage: impl FnOnce() -> Result<(), StageError>
         Err(_) => ExitCode::from(1),
     }
 }
+
+/// Parses the command line. A usage error becomes one line `program: what is wrong` with exit 2
+/// (clap's own report spans several lines); `--help` and `--version` print as usual, exit 0.
+pub fn parse_args<T: clap::Parser>(program: &'static str) -> Result<T, ExitCode> {
+    T::try_parse().map_err(|e| {
+        use clap::error::ErrorKind;
+        match e.kind() {
+            ErrorKind::DisplayHelp | ErrorKind::DisplayVersion | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand => {
+                let _ = e.print();
+                ExitCode::SUCCESS
+            }
+            _ => {
+                let text = e.to_string();
+                let first = text.lines().find(|l| !l.trim().is_empty()).unwrap_or("bad usage");
+                eprintln!("{program}: {} (see --help)", first.trim_start_matches("error: ").trim());
+                ExitCode::from(2)
+            }
+        }
+    })
+}
