@@ -20,11 +20,7 @@ struct Args {
 }
 
 fn main() -> ExitCode {
-    let args = match common::parse_args::<Args>("bl-airmesh") {
-        Ok(args) => args,
-        Err(code) => return code,
-    };
-    common::run("bl-airmesh", || stage(&args))
+    common::run("bl-airmesh", stage)
 }
 
 fn stage(args: &Args) -> Result<(), StageError> {

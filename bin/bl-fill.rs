@@ -39,11 +39,7 @@ struct Args {
 }
 
 fn main() -> ExitCode {
-    let args = match common::parse_args::<Args>("bl-fill") {
-        Ok(args) => args,
-        Err(code) => return code,
-    };
-    common::run("bl-fill", || stage(&args))
+    common::run("bl-fill", stage)
 }
 
 fn stage(args: &Args) -> Result<(), StageError> {

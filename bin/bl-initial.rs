@@ -48,11 +48,7 @@ struct Args {
 }
 
 fn main() -> ExitCode {
-    let args = match common::parse_args::<Args>("bl-initial") {
-        Ok(args) => args,
-        Err(code) => return code,
-    };
-    common::run("bl-initial", || stage(&args))
+    common::run("bl-initial", stage)
 }
 
 fn stage(args: &Args) -> Result<(), StageError> {

@@ -53,11 +53,7 @@ struct Args {
 }
 
 fn main() -> ExitCode {
-    let args = match common::parse_args::<Args>("bl-iterate") {
-        Ok(args) => args,
-        Err(code) => return code,
-    };
-    common::run("bl-iterate", || iterate(&args))
+    common::run("bl-iterate", iterate)
 }
 
 fn iterate(args: &Args) -> Result<(), StageError> {

@@ -34,11 +34,7 @@ struct Args {
 }
 
 fn main() -> ExitCode {
-    let args = match common::parse_args::<Args>("bl-normals") {
-        Ok(args) => args,
-        Err(code) => return code,
-    };
-    common::run("bl-normals", || stage(&args))
+    common::run("bl-normals", stage)
 }
 
 fn stage(args: &Args) -> Result<(), StageError> {

@@ -56,11 +56,7 @@ enum ColorBy {
 }
 
 fn main() -> ExitCode {
-    let args = match common::parse_args::<Args>("bl-quality") {
-        Ok(args) => args,
-        Err(code) => return code,
-    };
-    common::run("bl-quality", || {
+    common::run("bl-quality", |args: &Args| {
         let io = common::IoArgs {
             inputs: args.input.iter().cloned().collect(),
             output: None,

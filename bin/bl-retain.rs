@@ -20,11 +20,7 @@ struct Args {
 }
 
 fn main() -> ExitCode {
-    let args = match common::parse_args::<Args>("bl-retain") {
-        Ok(args) => args,
-        Err(code) => return code,
-    };
-    common::run("bl-retain", || stage(&args))
+    common::run("bl-retain", stage)
 }
 
 fn stage(args: &Args) -> Result<(), StageError> {

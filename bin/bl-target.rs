@@ -52,11 +52,7 @@ struct Args {
 }
 
 fn main() -> ExitCode {
-    let args = match common::parse_args::<Args>("bl-target") {
-        Ok(args) => args,
-        Err(code) => return code,
-    };
-    common::run("bl-target", || stage(&args))
+    common::run("bl-target", stage)
 }
 
 fn stage(args: &Args) -> Result<(), StageError> {

@@ -244,9 +244,14 @@ pub fn resolve_parameter(
     value
 }
 
-/// Runs a stage: prints a failure as one line `program: FILE: message` and maps it to the exit code.
-/// A panic is a bug; it is still reported as one line (exit 1) instead of a backtrace.
-pub fn run(program: &'static str, stage: impl FnOnce() -> Result<(), StageError>) -> ExitCode {
+/// A stage's `main`: parses its arguments (`T`), runs `stage`, prints a failure as one line
+/// `program: FILE: message` and maps it to the exit code. A panic is a bug; it is still reported
+/// as one line (exit 1) instead of a backtrace.
+pub fn run<T: clap::Parser>(program: &'static str, stage: impl FnOnce(&T) -> Result<(), StageError>) -> ExitCode {
+    let args = match parse_args::<T>(program) {
+        Ok(args) => args,
+        Err(code) => return code,
+    };
     std::panic::set_hook(Box::new(move |info| {
         let what = info
             .payload()
@@ -257,7 +262,7 @@ pub fn run(program: &'static str, stage: impl FnOnce() -> Result<(), StageError>
         let place = info.location().map(|l| format!(" at {}:{}", l.file(), l.line())).unwrap_or_default();
         eprintln!("{program}: internal error (a bug, please report it): {what}{place}");
     }));
-    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(stage)) {
+    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| stage(&args))) {
         Ok(Ok(())) => ExitCode::SUCCESS,
         Ok(Err(e)) => {
             match &e.file {
@@ -272,7 +277,7 @@ pub fn run(program: &'static str, stage: impl FnOnce() -> Result<(), StageError>
 
 /// Parses the command line. A usage error becomes one line `program: what is wrong` with exit 2
 /// (clap's own report spans several lines); `--help` and `--version` print as usual, exit 0.
-pub fn parse_args<T: clap::Parser>(program: &'static str) -> Result<T, ExitCode> {
+fn parse_args<T: clap::Parser>(program: &'static str) -> Result<T, ExitCode> {
     T::try_parse().map_err(|e| {
         use clap::error::ErrorKind;
         match e.kind() {
