@@ -208,7 +208,7 @@ impl WidthProfile {
         // Above the profile (layers grown past their initial height) a narrowing column's
         // extrapolated width reaches 0: a degenerate rest shape, and bl-iterate stopped with
         // "rest shape of simplex K has non-positive volume" (issue 7, random geometry). Keep a
-        // sliver instead, as the solver's layer_driver does.
+        // sliver instead.
         let widest = w.iter().copied().fold(0.0, f64::max);
         (w0 + t * (w1 - w0)).max(1e-3 * widest)
     }
