@@ -20,8 +20,7 @@ struct Args {
 }
 
 fn main() -> ExitCode {
-    let args = Args::parse();
-    common::run("bl-airmesh", || stage(&args))
+    common::run("bl-airmesh", stage)
 }
 
 fn stage(args: &Args) -> Result<(), StageError> {

@@ -39,8 +39,7 @@ struct Args {
 }
 
 fn main() -> ExitCode {
-    let args = Args::parse();
-    common::run("bl-fill", || stage(&args))
+    common::run("bl-fill", stage)
 }
 
 fn stage(args: &Args) -> Result<(), StageError> {
@@ -78,13 +77,12 @@ fn stage(args: &Args) -> Result<(), StageError> {
             target_angle_deg: (args.min_angle + 5.0).min(33.0),
             max_steiner: args.max_vertices,
         };
-        // A file from the wrong stage (no front, not 2D) or a bad option is bad input (exit 2);
-        // the rest is the algorithm failing (exit 1).
         fill(&input.mesh, args.gradation, &options).map_err(|e| match e {
-            FillError::NotTwoDimensional(_) | FillError::MissingInput(_) | FillError::BadOption(_) => {
+            // What the input lacks or contains (exit 2) versus the fill failing on it (exit 1).
+            FillError::NotTwoDimensional(_) | FillError::MissingInput(_) | FillError::BadOption(_) | FillError::Triangulation(_) => {
                 StageError::input(&input.name, e)
             }
-            _ => StageError::failed_on(&input.name, e),
+            FillError::VertexBudget { .. } | FillError::Check(_) => StageError::failed_on(&input.name, e),
         })?
     };
     summarise(log, &report);
@@ -93,8 +91,8 @@ fn stage(args: &Args) -> Result<(), StageError> {
 
 fn summarise(log: Log, r: &FillReport) {
     log.info(format!(
-        "{} fill triangles, {} interior + {} outer-boundary points (budget {}), smallest angle {:.2}° ({:.2}° away from exempt corners), {} angles below the minimum, {} exempt corners",
-        r.triangles, r.interior_points, r.outer_points, r.vertex_budget, r.min_angle_deg, r.min_angle_non_exempt_deg, r.angles_below_min, r.exempt_corners.len()
+        "{} fill triangles, {} interior + {} outer-boundary points (budget {}), smallest angle {:.2}° ({:.2}° away from exempt corners), {} angles below the minimum ({} triangles between boundary vertices only), {} exempt corners",
+        r.triangles, r.interior_points, r.outer_points, r.vertex_budget, r.min_angle_deg, r.min_angle_non_exempt_deg, r.angles_below_min, r.boundary_only_bad_triangles, r.exempt_corners.len()
     ));
     for (point, angle) in r.exempt_corners.iter().take(10) {
         log.info(format!("exempt corner: point {point}, fluid-side angle {angle:.1}°"));

@@ -40,6 +40,10 @@ struct Args {
     /// last rebuild.
     #[arg(long, default_value_t = 0.5)]
     air_rebuild_ratio: f64,
+    /// Weight of the first layer's simplices relative to the others (1 = the paper's energy);
+    /// holds the first-layer height that y+ depends on.
+    #[arg(long, default_value_t = 10.0)]
+    first_layer_weight: f64,
     /// Weighting of the layer simplices in the energy.
     #[arg(long, value_enum, default_value_t = Weighting::Unweighted)]
     layer_weighting: Weighting,
@@ -49,8 +53,7 @@ struct Args {
 }
 
 fn main() -> ExitCode {
-    let args = Args::parse();
-    common::run("bl-iterate", || iterate(&args))
+    common::run("bl-iterate", iterate)
 }
 
 fn iterate(args: &Args) -> Result<(), StageError> {
@@ -60,6 +63,9 @@ fn iterate(args: &Args) -> Result<(), StageError> {
     }
     if !(args.air_rebuild_ratio >= 0.0 && args.air_rebuild_ratio < 1.0) {
         return Err(StageError::usage("--air-rebuild-ratio must be in [0, 1)"));
+    }
+    if !(args.first_layer_weight > 0.0) || !args.first_layer_weight.is_finite() {
+        return Err(StageError::usage("--first-layer-weight must be finite and > 0"));
     }
     if args.max_iterations == 0 {
         return Err(StageError::usage("--max-iterations must be at least 1"));
@@ -71,6 +77,7 @@ fn iterate(args: &Args) -> Result<(), StageError> {
         tolerance: args.tol,
         air_weight: args.air_weight,
         adapt_heights: !args.no_adapt_height,
+        first_layer_weight: args.first_layer_weight,
         air_rebuild_ratio: args.air_rebuild_ratio,
         layer_weighting: match args.layer_weighting {
             Weighting::Unweighted => LayerWeighting::Unweighted,

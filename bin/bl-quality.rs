@@ -56,8 +56,7 @@ enum ColorBy {
 }
 
 fn main() -> ExitCode {
-    let args = Args::parse();
-    common::run("bl-quality", || {
+    common::run("bl-quality", |args: &Args| {
         let io = common::IoArgs {
             inputs: args.input.iter().cloned().collect(),
             output: None,
@@ -66,6 +65,14 @@ fn main() -> ExitCode {
             quiet: args.quiet,
         };
         let log = common::Log { program: "bl-quality", quiet: args.quiet };
+        if let Some(w) = &args.window {
+            if !(w[0] < w[2] && w[1] < w[3]) {
+                return Err(common::StageError::usage(format!("--window {w:?}: needs X0 < X1 and Y0 < Y1")));
+            }
+            if args.png.is_none() {
+                return Err(common::StageError::usage("--window applies to --png"));
+            }
+        }
         let input = io.read_single()?;
         let report = quality::measure(&input.mesh).map_err(|e| common::StageError::input(&input.name, e))?;
 
@@ -87,7 +94,8 @@ fn main() -> ExitCode {
                     ColorBy::Skewness => picture::Coloring::Skewness,
                 },
             };
-            let png = picture::mesh_png(&input.mesh, &options).map_err(|e| common::StageError::input(&input.name, e))?;
+            let png = picture::mesh_png(&input.mesh, &options)
+                .map_err(|e| common::StageError::input(&input.name, e))?;
             common::write_atomically(path, &png)?;
             log.info(format!("picture written to {}", path.display()));
         }
@@ -103,7 +111,10 @@ fn main() -> ExitCode {
         if args.fail_on_inverted && report.has_inverted() {
             return Err(common::StageError::failed_on(
                 &input.name,
-                format!("{} inverted cells (first: {:?})", report.inverted.total, report.inverted.first_cells),
+                format!(
+                    "{} inverted cells (first: {:?})",
+                    report.inverted.total, report.inverted.first_cells
+                ),
             ));
         }
         Ok(())

@@ -20,8 +20,7 @@ struct Args {
 }
 
 fn main() -> ExitCode {
-    let args = Args::parse();
-    common::run("bl-retain", || stage(&args))
+    common::run("bl-retain", stage)
 }
 
 fn stage(args: &Args) -> Result<(), StageError> {

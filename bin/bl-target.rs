@@ -3,6 +3,9 @@
 //! `bl-target INITIAL [-o target.vtu] [--width-rule offset|eq1] [--smoothing-passes P]
 //! [--min-width F] [--first-height H] [--growth R] [--retention B]`
 
+// `!(x > 0.0)` is meant: it also rejects NaN.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 mod common;
 
 use blmesh::formats::parameter;
@@ -49,8 +52,7 @@ struct Args {
 }
 
 fn main() -> ExitCode {
-    let args = Args::parse();
-    common::run("bl-target", || stage(&args))
+    common::run("bl-target", stage)
 }
 
 fn stage(args: &Args) -> Result<(), StageError> {

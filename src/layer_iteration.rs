@@ -19,7 +19,9 @@ use crate::layer_stack::{layer_stacks, LayerStacks};
 use crate::mesh_cells::{self, CellTags};
 use crate::quality::cell_split::QUAD_CORNER_TRIANGLES;
 use crate::solver::rigid_mapping::rest_inverse_from_points;
-use crate::solver::{IterationReport, Mat, RigidMappingProblem, SolverError, SolverOptions};
+use crate::solver::simplex::edge_matrix_of_points;
+use crate::solver::{ConvergenceMonitor, IterationReport, Mat, RigidMappingProblem, SolverError, SolverOptions};
+use rayon::prelude::*;
 use std::fmt;
 use std::time::Instant;
 
@@ -46,6 +48,11 @@ pub struct IterateOptions {
     /// right after the last rebuild.
     pub air_rebuild_ratio: f64,
     pub layer_weighting: LayerWeighting,
+    /// Extra weight of the first layer's simplices (1 = the paper), to hold the first height
+    /// that y+ depends on. Default 10, measured on IMR (29 layers, converged): first heights
+    /// within ±10% on 95.7% of the segments instead of 89.0%, max quad skewness 0.8871 instead of
+    /// 0.8869, 54 iterations instead of 75; 100 gives 100% but lowers the median height.
+    pub first_layer_weight: f64,
     pub solver: SolverOptions,
 }
 
@@ -58,6 +65,7 @@ impl Default for IterateOptions {
             adapt_heights: true,
             air_rebuild_ratio: 0.5,
             layer_weighting: LayerWeighting::Unweighted,
+            first_layer_weight: 10.0,
             solver: SolverOptions::default(),
         }
     }
@@ -72,11 +80,14 @@ pub struct IterationRecord {
     pub iteration: usize,
     /// Total energy (layers + weighted air) after the step, with this iteration's targets.
     pub energy: f64,
-    /// Layer energy after the step.
+    /// Layer energy after the step, estimated as E / (1 + 4η): each air simplex weighs
+    /// η·E_layers/|F_A| and starts the iteration at its minimum energy 4 (2·dimension).
     pub layer_energy: f64,
     pub relative_decrease: f64,
     pub step: f64,
     pub max_step: f64,
+    /// What set the largest flip-free step: "layer", "air" or "" (nothing would invert).
+    pub step_limited_by: &'static str,
     /// Smallest det J (current area / target area) over the layer simplices.
     pub worst_layer_ratio: f64,
     /// Column heights (top of the regular layers) / ideal: min and median over the segments.
@@ -97,17 +108,18 @@ pub struct IterationRecord {
 }
 
 impl IterationRecord {
-    pub const CSV_HEADER: &'static str = "iteration,energy,layer_energy,relative_decrease,step,max_step,worst_layer_ratio,min_height_ratio,median_height_ratio,non_positive,air_triangles,air_rebuilt,seconds_local,seconds_assembly,seconds_factorization,seconds_solve,seconds_line_search,seconds_driver,seconds_total";
+    pub const CSV_HEADER: &'static str = "iteration,energy,layer_energy,relative_decrease,step,max_step,step_limited_by,worst_layer_ratio,min_height_ratio,median_height_ratio,non_positive,air_triangles,air_rebuilt,seconds_local,seconds_assembly,seconds_factorization,seconds_solve,seconds_line_search,seconds_driver,seconds_total";
 
     pub fn csv_row(&self) -> String {
         format!(
-            "{},{:e},{:e},{:e},{:e},{:e},{:e},{:.6},{:.6},{},{},{},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6}",
+            "{},{:e},{:e},{:e},{:e},{:e},{},{:e},{:.6},{:.6},{},{},{},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6}",
             self.iteration,
             self.energy,
             self.layer_energy,
             self.relative_decrease,
             self.step,
             self.max_step,
+            self.step_limited_by,
             self.worst_layer_ratio,
             self.min_height_ratio,
             self.median_height_ratio,
@@ -196,7 +208,7 @@ impl WidthProfile {
         // Above the profile (layers grown past their initial height) a narrowing column's
         // extrapolated width reaches 0: a degenerate rest shape, and bl-iterate stopped with
         // "rest shape of simplex K has non-positive volume" (issue 7, random geometry). Keep a
-        // sliver instead, as the solver's layer_driver does.
+        // sliver instead.
         let widest = w.iter().copied().fold(0.0, f64::max);
         (w0 + t * (w1 - w0)).max(1e-3 * widest)
     }
@@ -246,36 +258,50 @@ pub fn iterate_layers(
     let fixed = fixed_vertices(input, &regions, &layer_vertex_ids, &air)?;
 
     let ideal_total = spec.ideal_total_height();
-    let mut heights = initial_heights(input, &stacks)?;
-    let base_weights = layer_weights(&layer_simplices, &heights, &profiles, options.layer_weighting);
-    let mut problem = build_problem(&layer_vertex_ids, &air, &layer_simplices, &heights, &profiles, &base_weights, &x, &fixed, options)?;
+    let heights = initial_heights(input, &stacks)?;
+    let mut targets: Vec<Vec<Trapezoid>> =
+        heights.iter().zip(&profiles).map(|(h, p)| column_targets(h, p)).collect();
+    let mut base_weights = layer_weights(&layer_simplices, &targets, options.layer_weighting);
+    for (w, s) in base_weights.iter_mut().zip(&layer_simplices) {
+        if s.layer == 0 {
+            *w *= options.first_layer_weight;
+        }
+    }
+    let mut problem = build_problem(&layer_vertex_ids, &air, &layer_simplices, &targets, &base_weights, &x, &fixed, options)?;
     let mut quality_after_rebuild = air_quality(&x, &air).min_shape;
     let mut history: Vec<IterationRecord> = Vec::new();
+    let mut convergence = ConvergenceMonitor::new(CONVERGENCE_WINDOW, options.tolerance);
     let mut converged = false;
     let mut air_rebuilds = 0;
     let mut scaled = 0;
     let n_layer = layer_simplices.len();
+    let mut air_simplices: Vec<usize> = (n_layer..n_layer + air.len()).collect();
+    let mut layer_energy = problem.energy_of(&x, 0..n_layer);
 
     for iteration in 1..=options.max_iterations {
         let started = Instant::now();
         // 1. targets: eq. 2 per column, widths from the profile at the new heights
         if options.adapt_heights {
-            scaled = 0;
-            for (s, stack) in stacks.stacks.iter().enumerate() {
-                let current = column_height(input, &x, stack, spec.layers);
-                let (h, was_scaled) = spec.heights_for_total(adapted_total_height(current, ideal_total));
-                scaled += was_scaled as usize;
-                heights[s] = h;
-            }
-            for (f, s) in layer_simplices.iter().enumerate() {
-                let rest = rest_triangle(s, &heights[s.stack], &profiles[s.stack]);
-                problem.set_rest_shape(f, &rest)?;
-            }
+            let updated: Vec<(Vec<f64>, bool)> = stacks
+                .stacks
+                .par_iter()
+                .map(|stack| {
+                    let current = column_height(input, &x, stack, spec.layers);
+                    spec.heights_for_total(adapted_total_height(current, ideal_total))
+                })
+                .collect();
+            scaled = updated.iter().filter(|(_, was_scaled)| *was_scaled).count();
+            targets = updated.par_iter().zip(&profiles).map(|((h, _), p)| column_targets(h, p)).collect();
+            let rests: Vec<Mat<2>> = layer_simplices
+                .par_iter()
+                .map(|s| edge_matrix_of_points(&rest_triangle(s, &targets)))
+                .collect();
+            problem.set_rest_edges(0, &rests)?;
         }
-        // 2. air: rest shape = current shape, weight relative to the layer energy
-        let air_simplices: Vec<usize> = (n_layer..n_layer + air.len()).collect();
+        // 2. air: rest shape = current shape, weight relative to the layer energy, estimated
+        //    from the previous step's total (see `IterationRecord::layer_energy`; the targets
+        //    moved a little since): a scale factor needs no extra energy evaluation.
         problem.reset_rest_shapes_to_current(&air_simplices, &x)?;
-        let layer_energy = problem.energy_of(&x, 0..n_layer);
         let air_each = options.air_weight * layer_energy / air.len() as f64;
         for &f in &air_simplices {
             problem.set_weight(f, air_each)?;
@@ -291,22 +317,33 @@ pub fn iterate_layers(
         let quality = air_quality(&x, &air);
         let mut air_rebuilt = false;
         if quality.min_shape < options.air_rebuild_ratio * quality_after_rebuild {
-            air = air_triangles(&x, &topology).map_err(IterateError::Air)?;
-            problem = build_problem(&layer_vertex_ids, &air, &layer_simplices, &heights, &profiles, &base_weights, &x, &fixed, options)?;
+            // A rebuild that fails (near-coincident front points, say) keeps the current air
+            // mesh: it is still valid, since every air triangle stayed positive.
+            if let Ok(rebuilt) = air_triangles(&x, &topology) {
+                air = rebuilt;
+                problem = build_problem(&layer_vertex_ids, &air, &layer_simplices, &targets, &base_weights, &x, &fixed, options)?;
+                air_simplices = (n_layer..n_layer + air.len()).collect();
+                air_rebuilt = true;
+                air_rebuilds += 1;
+            }
             quality_after_rebuild = air_quality(&x, &air).min_shape;
-            air_rebuilt = true;
-            air_rebuilds += 1;
         }
+        layer_energy = report.energy_after / (1.0 + 4.0 * options.air_weight);
         let (min_ratio, median_ratio) = height_ratios(input, &x, &stacks, spec.layers, ideal_total);
         let t = &report.timings;
         let record = IterationRecord {
             iteration,
             energy: report.energy_after,
-            layer_energy: problem.energy_of(&x, 0..n_layer),
+            layer_energy,
             relative_decrease: report.relative_decrease(),
             step: report.step,
             max_step: report.max_step,
-            worst_layer_ratio: worst_layer_ratio(&layer_vertex_ids, &layer_simplices, &heights, &profiles, &x),
+            step_limited_by: match report.max_step_simplex {
+                Some(f) if f < n_layer => "layer",
+                Some(_) => "air",
+                None => "",
+            },
+            worst_layer_ratio: worst_layer_ratio(&layer_vertex_ids, &layer_simplices, &targets, &x),
             min_height_ratio: min_ratio,
             median_height_ratio: median_ratio,
             non_positive: report.non_positive,
@@ -321,18 +358,15 @@ pub fn iterate_layers(
             seconds_total: started.elapsed().as_secs_f64(),
         };
         on_iteration(&record);
+        let decrease = record.relative_decrease;
         history.push(record);
-        if history.len() >= CONVERGENCE_WINDOW {
-            let window = &history[history.len() - CONVERGENCE_WINDOW..];
-            let mean = window.iter().map(|r| r.relative_decrease).sum::<f64>() / CONVERGENCE_WINDOW as f64;
-            if mean < options.tolerance {
-                converged = true;
-                break;
-            }
+        if convergence.record_decrease(decrease) {
+            converged = true;
+            break;
         }
     }
 
-    let mesh = output_mesh(input, &x, &air, &stacks, &heights, &profiles, &history)?;
+    let mesh = output_mesh(input, &x, &air, &stacks, &targets, &history)?;
     Ok(IterateOutcome { mesh, history, converged, segments_with_scaled_first_height: scaled, air_rebuilds })
 }
 
@@ -417,25 +451,46 @@ fn layer_simplices(mesh: &Mesh, stacks: &LayerStacks) -> Vec<LayerSimplex> {
     out
 }
 
-/// Rest coordinates of a layer simplex: the cell's target trapezoid (bottom width centred on the
+/// The target of one layer cell: a symmetric trapezoid.
+#[derive(Clone, Copy, Debug)]
+struct Trapezoid {
+    bottom: f64,
+    top: f64,
+    height: f64,
+}
+
+/// The target trapezoids of a column with the given layer heights: widths read off the column's
+/// width profile at the level heights.
+fn column_targets(heights: &[f64], profile: &WidthProfile) -> Vec<Trapezoid> {
+    let mut z = 0.0;
+    let mut bottom = profile.at(0.0);
+    heights
+        .iter()
+        .map(|&height| {
+            z += height;
+            let top = profile.at(z);
+            let t = Trapezoid { bottom, top, height };
+            bottom = top;
+            t
+        })
+        .collect()
+}
+
+/// Rest coordinates of a layer simplex: its cell's target trapezoid (bottom width centred on the
 /// origin, top width at height h), restricted to the simplex's corners.
-fn rest_triangle(s: &LayerSimplex, heights: &[f64], profile: &WidthProfile) -> [[f64; 2]; 3] {
-    let z0: f64 = heights[..s.layer].iter().sum();
-    let h = heights[s.layer];
-    let top = profile.at(z0 + h);
+fn rest_triangle(s: &LayerSimplex, targets: &[Vec<Trapezoid>]) -> [[f64; 2]; 3] {
+    let Trapezoid { bottom, top, height: h } = targets[s.stack][s.layer];
     if s.triangle_cell {
         // (i_0, j_1, i_1): apex on the wall, the top edge from i_1 (left) to j_1 (right)
         return [[0.0, 0.0], [0.5 * top, h], [-0.5 * top, h]];
     }
-    let bottom = profile.at(z0);
     let corners = [[-0.5 * bottom, 0.0], [0.5 * bottom, 0.0], [0.5 * top, h], [-0.5 * top, h]];
     s.corners.map(|c| corners[c])
 }
 
 fn layer_weights(
     simplices: &[LayerSimplex],
-    heights: &[Vec<f64>],
-    profiles: &[WidthProfile],
+    targets: &[Vec<Trapezoid>],
     weighting: LayerWeighting,
 ) -> Vec<f64> {
     match weighting {
@@ -444,7 +499,7 @@ fn layer_weights(
             let areas: Vec<f64> = simplices
                 .iter()
                 .map(|s| {
-                    let [a, b, c] = rest_triangle(s, &heights[s.stack], &profiles[s.stack]);
+                    let [a, b, c] = rest_triangle(s, targets);
                     0.5 * ((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]))
                 })
                 .collect();
@@ -486,8 +541,7 @@ fn build_problem(
     layer_ids: &[[usize; 3]],
     air: &[[usize; 3]],
     layer_simplices: &[LayerSimplex],
-    heights: &[Vec<f64>],
-    profiles: &[WidthProfile],
+    targets: &[Vec<Trapezoid>],
     base_weights: &[f64],
     x: &[[f64; 2]],
     fixed: &[bool],
@@ -497,7 +551,7 @@ fn build_problem(
     simplices.extend_from_slice(air);
     let mut rest: Vec<Mat<2>> = Vec::with_capacity(simplices.len());
     for (f, s) in layer_simplices.iter().enumerate() {
-        let r = rest_triangle(s, &heights[s.stack], &profiles[s.stack]);
+        let r = rest_triangle(s, targets);
         rest.push(rest_inverse_from_points(&r).ok_or_else(|| {
             IterateError::BadInput(format!("layer simplex {f} has a degenerate target"))
         })?);
@@ -522,7 +576,7 @@ fn column_height(mesh: &Mesh, x: &[[f64; 2]], stack: &crate::layer_stack::Stack,
 }
 
 fn height_ratios(mesh: &Mesh, x: &[[f64; 2]], stacks: &LayerStacks, layers: usize, ideal: f64) -> (f64, f64) {
-    let mut r: Vec<f64> = stacks.stacks.iter().map(|s| column_height(mesh, x, s, layers) / ideal).collect();
+    let mut r: Vec<f64> = stacks.stacks.par_iter().map(|s| column_height(mesh, x, s, layers) / ideal).collect();
     r.sort_by(f64::total_cmp);
     (r[0], r[r.len() / 2])
 }
@@ -531,15 +585,14 @@ fn height_ratios(mesh: &Mesh, x: &[[f64; 2]], stacks: &LayerStacks, layers: usiz
 fn worst_layer_ratio(
     ids: &[[usize; 3]],
     simplices: &[LayerSimplex],
-    heights: &[Vec<f64>],
-    profiles: &[WidthProfile],
+    targets: &[Vec<Trapezoid>],
     x: &[[f64; 2]],
 ) -> f64 {
     let area = |[a, b, c]: [[f64; 2]; 3]| (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
-    ids.iter()
+    ids.par_iter()
         .zip(simplices)
-        .map(|(t, s)| area(t.map(|v| x[v])) / area(rest_triangle(s, &heights[s.stack], &profiles[s.stack])))
-        .fold(f64::INFINITY, f64::min)
+        .map(|(t, s)| area(t.map(|v| x[v])) / area(rest_triangle(s, targets)))
+        .reduce(|| f64::INFINITY, f64::min)
 }
 
 /// The input with the iterated positions, the final air mesh and the final targets.
@@ -548,8 +601,7 @@ fn output_mesh(
     x: &[[f64; 2]],
     air: &[[usize; 3]],
     stacks: &LayerStacks,
-    heights: &[Vec<f64>],
-    profiles: &[WidthProfile],
+    targets: &[Vec<Trapezoid>],
     history: &[IterationRecord],
 ) -> Result<Mesh, IterateError> {
     let mut mesh = input.clone();
@@ -558,14 +610,11 @@ fn output_mesh(
     }
     if let (Some(w), Some(h)) = (mesh.cell_float(names::TARGET_WIDTH), mesh.cell_float(names::TARGET_HEIGHT)) {
         let (mut w, mut h) = (w.to_vec(), h.to_vec());
-        for (s, stack) in stacks.stacks.iter().enumerate() {
-            let mut z = 0.0;
-            for (k, &c) in stack.cells.iter().enumerate() {
-                let hk = heights[s][k];
-                w[2 * c] = if mesh.cell_types[c] == CellType::Triangle { 0.0 } else { profiles[s].at(z) };
-                w[2 * c + 1] = profiles[s].at(z + hk);
-                h[c] = hk;
-                z += hk;
+        for (stack, column) in stacks.stacks.iter().zip(targets) {
+            for (&c, t) in stack.cells.iter().zip(column) {
+                w[2 * c] = if mesh.cell_types[c] == CellType::Triangle { 0.0 } else { t.bottom };
+                w[2 * c + 1] = t.top;
+                h[c] = t.height;
             }
         }
         mesh.cell_data.insert(names::TARGET_WIDTH.into(), Array::Float { components: 2, values: w });

@@ -31,7 +31,11 @@ fn inverted_count(m: &Mesh) -> usize {
 
 #[test]
 fn clockwise_quad_is_inverted() {
-    let m = mesh_of(2, &[[0., 0., 0.], [0., 1., 0.], [1., 1., 0.], [1., 0., 0.]], &[(CellType::Quad, &[0, 1, 2, 3])]);
+    let m = mesh_of(
+        2,
+        &[[0., 0., 0.], [0., 1., 0.], [1., 1., 0.], [1., 0., 0.]],
+        &[(CellType::Quad, &[0, 1, 2, 3])],
+    );
     let r = report(&m);
     assert_eq!(r.inverted.total, 1);
     assert_eq!(r.inverted.by_type["quad"], 1);
@@ -40,7 +44,11 @@ fn clockwise_quad_is_inverted() {
 
 #[test]
 fn convex_quad_is_not_inverted() {
-    let m = mesh_of(2, &[[0., 0., 0.], [2., 0., 0.], [2.5, 1., 0.], [0.2, 1.3, 0.]], &[(CellType::Quad, &[0, 1, 2, 3])]);
+    let m = mesh_of(
+        2,
+        &[[0., 0., 0.], [2., 0., 0.], [2.5, 1., 0.], [0.2, 1.3, 0.]],
+        &[(CellType::Quad, &[0, 1, 2, 3])],
+    );
     let r = report(&m);
     assert_eq!(r.inverted.total, 0);
     assert_eq!(r.inverted.by_type["quad"], 0);
@@ -50,10 +58,13 @@ fn convex_quad_is_not_inverted() {
 fn dart_quad_with_positive_area_is_inverted_by_the_four_triangle_rule() {
     let pts = [[0., 0., 0.], [2., 0., 0.], [0.5, 0.5, 0.], [0., 2., 0.]];
     // Shoelace: the total area is positive (counter-clockwise outline) ...
-    let area: f64 = (0..4).map(|k| {
-        let (a, b) = (pts[k], pts[(k + 1) % 4]);
-        a[0] * b[1] - b[0] * a[1]
-    }).sum::<f64>() / 2.0;
+    let area: f64 = (0..4)
+        .map(|k| {
+            let (a, b) = (pts[k], pts[(k + 1) % 4]);
+            a[0] * b[1] - b[0] * a[1]
+        })
+        .sum::<f64>()
+        / 2.0;
     assert!(area > 0.0, "area {area}");
     // ... but the corner at (0.5, 0.5) is reflex, so triangle (b, c, d) is clockwise.
     let m = mesh_of(2, &pts, &[(CellType::Quad, &[0, 1, 2, 3])]);
@@ -68,7 +79,11 @@ fn degenerate_cells_are_inverted() {
     let m = mesh_of(
         2,
         &[[0., 0., 0.], [1., 0., 0.], [2., 0., 0.], [1., 1., 0.]],
-        &[(CellType::Quad, &[0, 1, 2, 3]), (CellType::Triangle, &[0, 1, 2]), (CellType::Triangle, &[0, 1, 3])],
+        &[
+            (CellType::Quad, &[0, 1, 2, 3]),
+            (CellType::Triangle, &[0, 1, 2]),
+            (CellType::Triangle, &[0, 1, 3]),
+        ],
     );
     let r = report(&m);
     assert_eq!(r.inverted.by_type["quad"], 1);
@@ -77,7 +92,11 @@ fn degenerate_cells_are_inverted() {
 
 #[test]
 fn clockwise_triangle_is_inverted_in_2d() {
-    let m = mesh_of(2, &[[0., 0., 0.], [1., 0., 0.], [0., 1., 0.]], &[(CellType::Triangle, &[0, 2, 1]), (CellType::Triangle, &[0, 1, 2])]);
+    let m = mesh_of(
+        2,
+        &[[0., 0., 0.], [1., 0., 0.], [0., 1., 0.]],
+        &[(CellType::Triangle, &[0, 2, 1]), (CellType::Triangle, &[0, 1, 2])],
+    );
     assert_eq!(report(&m).inverted.first_cells, vec![0]);
 }
 
@@ -85,13 +104,15 @@ fn det3(a: P, b: P, c: P, d: P) -> f64 {
     let u = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
     let v = [c[0] - a[0], c[1] - a[1], c[2] - a[2]];
     let w = [d[0] - a[0], d[1] - a[1], d[2] - a[2]];
-    u[0] * (v[1] * w[2] - v[2] * w[1]) - u[1] * (v[0] * w[2] - v[2] * w[0]) + u[2] * (v[0] * w[1] - v[1] * w[0])
+    u[0] * (v[1] * w[2] - v[2] * w[1]) - u[1] * (v[0] * w[2] - v[2] * w[0])
+        + u[2] * (v[0] * w[1] - v[1] * w[0])
 }
 
 /// The 18 tets of a prism computed here independently: for every order (a, b, c) of the vertical
 /// edges, {a,b,c,C}, {a,b,B,C}, {a,A,B,C}, each oriented to be positive in the reference prism.
 fn independent_prism_tets() -> Vec<[usize; 4]> {
-    let reference: [P; 6] = [[0., 0., 0.], [1., 0., 0.], [0., 1., 0.], [0., 0., 1.], [1., 0., 1.], [0., 1., 1.]];
+    let reference: [P; 6] =
+        [[0., 0., 0.], [1., 0., 0.], [0., 1., 0.], [0., 0., 1.], [1., 0., 1.], [0., 1., 1.]];
     let orders = [[0, 1, 2], [0, 2, 1], [1, 0, 2], [1, 2, 0], [2, 0, 1], [2, 1, 0]];
     let mut tets = Vec::new();
     for [a, b, c] in orders {
@@ -112,7 +133,8 @@ fn negative_tets(p: &[P; 6]) -> usize {
 
 #[test]
 fn regular_prism_is_not_inverted() {
-    let p: [P; 6] = [[0., 0., 0.], [1., 0., 0.], [0.5, 0.8, 0.], [0.1, 0., 0.7], [1.1, 0.05, 0.75], [0.55, 0.85, 0.7]];
+    let p: [P; 6] =
+        [[0., 0., 0.], [1., 0., 0.], [0.5, 0.8, 0.], [0.1, 0., 0.7], [1.1, 0.05, 0.75], [0.55, 0.85, 0.7]];
     assert_eq!(negative_tets(&p), 0);
     let m = mesh_of(3, &p, &[(CellType::Wedge, &[0, 1, 2, 3, 4, 5])]);
     let r = report(&m);
@@ -140,7 +162,15 @@ fn prism_upside_down_is_inverted() {
 #[test]
 fn tet_sign_follows_the_right_hand_rule() {
     let p: [P; 4] = [[0., 0., 0.], [1., 0., 0.], [0., 1., 0.], [0., 0., 1.]];
-    let m = mesh_of(3, &p, &[(CellType::Tetra, &[0, 1, 2, 3]), (CellType::Tetra, &[0, 2, 1, 3]), (CellType::Triangle, &[0, 1, 2])]);
+    let m = mesh_of(
+        3,
+        &p,
+        &[
+            (CellType::Tetra, &[0, 1, 2, 3]),
+            (CellType::Tetra, &[0, 2, 1, 3]),
+            (CellType::Triangle, &[0, 1, 2]),
+        ],
+    );
     let r = report(&m);
     assert_eq!(r.inverted.first_cells, vec![1]);
     // The boundary triangle of a 3D mesh is counted but not measured.
@@ -154,7 +184,8 @@ fn every_prism_split_fills_the_prism() {
     use blmesh::quality::cell_split::WEDGE_SPLIT_TETS;
     // An irregular convex prism with planar side faces (a frustum): each split's volumes add up
     // to the same total.
-    let p: [P; 6] = [[0., 0., 0.], [2., 0., 0.], [0., 2., 0.], [0.25, 0.25, 1.], [1.25, 0.25, 1.], [0.25, 1.25, 1.]];
+    let p: [P; 6] =
+        [[0., 0., 0.], [2., 0., 0.], [0., 2., 0.], [0.25, 0.25, 1.], [1.25, 0.25, 1.], [0.25, 1.25, 1.]];
     let volumes: Vec<f64> = WEDGE_SPLIT_TETS
         .chunks(3)
         .map(|split| split.iter().map(|t| det3(p[t[0]], p[t[1]], p[t[2]], p[t[3]]) / 6.0).sum())
@@ -215,7 +246,11 @@ fn triangle_and_quad_skewness_match_an_independent_computation() {
         let r = report(&m);
         let angles = interior_angles(t);
         let expected = reference_skewness(&angles, 60.0);
-        assert!((r.skewness["triangle"].max - expected).abs() < 1e-12, "{t:?}: {} vs {expected}", r.skewness["triangle"].max);
+        assert!(
+            (r.skewness["triangle"].max - expected).abs() < 1e-12,
+            "{t:?}: {} vs {expected}",
+            r.skewness["triangle"].max
+        );
         let a = r.angles["triangle"];
         let min = angles.iter().cloned().fold(f64::MAX, f64::min);
         let max = angles.iter().cloned().fold(f64::MIN, f64::max);
@@ -225,7 +260,11 @@ fn triangle_and_quad_skewness_match_an_independent_computation() {
         let m = mesh_of(2, q, &[(CellType::Quad, &[0, 1, 2, 3])]);
         let r = report(&m);
         let expected = reference_skewness(&interior_angles(q), 90.0);
-        assert!((r.skewness["quad"].max - expected).abs() < 1e-12, "{q:?}: {} vs {expected}", r.skewness["quad"].max);
+        assert!(
+            (r.skewness["quad"].max - expected).abs() < 1e-12,
+            "{q:?}: {} vs {expected}",
+            r.skewness["quad"].max
+        );
     }
     // Known values: equilateral 0, right isosceles 0.25, rectangle 0, 60° rhombus 1/3.
     let known = [(0, 0.0), (1, 0.25)];
@@ -241,11 +280,22 @@ fn triangle_and_quad_skewness_match_an_independent_computation() {
 fn skewness_distribution_of_several_cells() {
     // Equilateral (0), right isosceles (0.25), and a 40-40-100 triangle (max(40/120, 20/60) = 1/3).
     let h = 0.75_f64.sqrt();
-    let pts = [[0., 0., 0.], [1., 0., 0.], [0.5, h, 0.], [0., 1., 0.], [2., 0., 0.], [1., 40f64.to_radians().tan(), 0.]];
+    let pts = [
+        [0., 0., 0.],
+        [1., 0., 0.],
+        [0.5, h, 0.],
+        [0., 1., 0.],
+        [2., 0., 0.],
+        [1., 40f64.to_radians().tan(), 0.],
+    ];
     let m = mesh_of(
         2,
         &pts,
-        &[(CellType::Triangle, &[0, 1, 2]), (CellType::Triangle, &[0, 1, 3]), (CellType::Triangle, &[0, 4, 5])],
+        &[
+            (CellType::Triangle, &[0, 1, 2]),
+            (CellType::Triangle, &[0, 1, 3]),
+            (CellType::Triangle, &[0, 4, 5]),
+        ],
     );
     let s = &report(&m).skewness["triangle"];
     assert_eq!(s.count, 3);
@@ -261,11 +311,16 @@ fn prism_skewness_is_the_worst_face() {
     // 30° along x: side faces get 60°/120° or less, skew = 1/3 on the face parallel to x.
     let h = 0.75_f64.sqrt();
     let base = [[0., 0., 0.], [1., 0., 0.], [0.5, h, 0.]];
-    let straight: Vec<P> = base.iter().chain(base.iter().map(|p| [p[0], p[1], 1.0]).collect::<Vec<_>>().iter()).cloned().collect();
+    let straight: Vec<P> = base
+        .iter()
+        .chain(base.iter().map(|p| [p[0], p[1], 1.0]).collect::<Vec<_>>().iter())
+        .cloned()
+        .collect();
     let m = mesh_of(3, &straight, &[(CellType::Wedge, &[0, 1, 2, 3, 4, 5])]);
     assert!(report(&m).skewness["wedge"].max < 1e-12);
     let shift = 30f64.to_radians().tan();
-    let sheared: Vec<P> = base.iter().cloned().chain(base.iter().map(|p| [p[0] + shift, p[1], 1.0])).collect();
+    let sheared: Vec<P> =
+        base.iter().cloned().chain(base.iter().map(|p| [p[0] + shift, p[1], 1.0])).collect();
     let m = mesh_of(3, &sheared, &[(CellType::Wedge, &[0, 1, 2, 3, 4, 5])]);
     let r = report(&m);
     // Face 0-1-4-3 lies in the plane y = 0: a parallelogram with angles 60° and 120°.
@@ -300,7 +355,7 @@ fn straight_wall() -> Mesh {
                 _ => c as f64,
             };
             m.points.push([x, y, 0.0]);
-            column.push(c as i32);
+            column.push(c);
             level.push(k as i32);
         }
     }
@@ -325,7 +380,14 @@ fn straight_wall() -> Mesh {
             if s == 3 && k == 0 {
                 cell(&mut m, CellType::Triangle, &[at(i, 0), at(j, 1), at(i, 1)], r, 0, 3);
             } else {
-                cell(&mut m, CellType::Quad, &[at(i, k), at(j, k), at(j, k + 1), at(i, k + 1)], r, k as i32, s as i32);
+                cell(
+                    &mut m,
+                    CellType::Quad,
+                    &[at(i, k), at(j, k), at(j, k + 1), at(i, k + 1)],
+                    r,
+                    k as i32,
+                    s as i32,
+                );
             }
         }
     }
@@ -381,6 +443,7 @@ fn layer_counts_and_heights_on_a_straight_wall() {
     let o = l.orthogonality.unwrap();
     assert_eq!(o.side_edges, 6);
     assert!((o.worst_deg - 10.0).abs() < 1e-9);
+    assert_eq!(o.worst_at, [3.0, 0.0, 0.0]);
     assert!((o.mean_deg - 10.0 / 6.0).abs() < 1e-9);
 }
 
@@ -416,6 +479,33 @@ fn fill_min_angle_counts_bad_triangles() {
     assert_eq!((f.cells, f.below_20_deg), (2, 1));
     let expected = (0.5f64).atan2(1.5).to_degrees();
     assert!((f.min_angle_deg - expected).abs() < 1e-9);
+    // No front: the sliver's small corners are not at a front vertex.
+    assert_eq!(f.below_20_deg_exempt, Some(0));
+}
+
+#[test]
+fn small_fill_angles_at_a_sharp_front_vertex_are_exempt() {
+    // Front lines A → V → B meeting at V = (0, 0) with a 30° fluid-side angle, filled by two
+    // 15° triangles at V; elsewhere a sliver of 18.4° away from the front.
+    let d = |deg: f64| [deg.to_radians().cos(), deg.to_radians().sin(), 0.0];
+    let pts = [[0., 0., 0.], d(0.0), d(15.0), d(30.0), [3., 0., 0.], [6., 0., 0.], [4.5, 0.5, 0.]];
+    let mut m = mesh_of(
+        2,
+        &pts,
+        &[
+            (CellType::Triangle, &[0, 1, 2]),
+            (CellType::Triangle, &[0, 2, 3]),
+            (CellType::Triangle, &[4, 5, 6]),
+            (CellType::Line, &[3, 0]),
+            (CellType::Line, &[0, 1]),
+        ],
+    );
+    let (fill, front) = (Region::Fill.code(), Region::Front.code());
+    set_cell_int(&mut m, names::REGION, vec![fill, fill, fill, front, front]);
+    let f = report(&m).fill.unwrap();
+    assert_eq!((f.cells, f.below_20_deg, f.below_20_deg_exempt), (3, 3, Some(2)));
+    assert!((f.min_angle_deg - 15.0).abs() < 1e-9);
+    assert_eq!(f.min_angle_at, [0.0, 0.0, 0.0]);
 }
 
 /// A closed front polygon as region-front line cells appended to `m`.
@@ -458,10 +548,12 @@ fn narrowest_passage_between_two_fronts() {
 fn a_convex_front_has_no_passage_and_a_slot_has_its_width() {
     let mut m = Mesh::new(2);
     let mut region = Vec::new();
-    let circle: Vec<[f64; 2]> = (0..200).map(|k| {
-        let a = k as f64 * std::f64::consts::TAU / 200.0;
-        [a.cos(), a.sin()]
-    }).collect();
+    let circle: Vec<[f64; 2]> = (0..200)
+        .map(|k| {
+            let a = k as f64 * std::f64::consts::TAU / 200.0;
+            [a.cos(), a.sin()]
+        })
+        .collect();
     add_front_loop(&mut m, &circle, &mut region);
     set_cell_int(&mut m, names::REGION, region);
     let p = report(&m).narrowest_passage.unwrap();
@@ -502,9 +594,18 @@ fn passage_from_the_top_layer_when_there_is_no_front() {
 
 #[test]
 fn a_mesh_without_arrays_is_measured_with_absent_figures() {
-    let m = mesh_of(2, &[[0., 0., 0.], [1., 0., 0.], [0., 1., 0.]], &[(CellType::Triangle, &[0, 1, 2]), (CellType::Line, &[0, 1])]);
+    let m = mesh_of(
+        2,
+        &[[0., 0., 0.], [1., 0., 0.], [0., 1., 0.]],
+        &[(CellType::Triangle, &[0, 1, 2]), (CellType::Line, &[0, 1])],
+    );
     let r = report(&m);
-    assert!(r.cells_by_region.is_none() && r.layers.is_none() && r.fill.is_none() && r.narrowest_passage.is_none());
+    assert!(
+        r.cells_by_region.is_none()
+            && r.layers.is_none()
+            && r.fill.is_none()
+            && r.narrowest_passage.is_none()
+    );
     let json: serde_json::Value = serde_json::from_str(&r.to_json()).unwrap();
     assert!(json["layers"].is_null() && json["narrowest_passage"].is_null());
     assert_eq!(json["cells_by_type"]["line"], 1);
@@ -518,11 +619,23 @@ fn json_keys_are_the_documented_ones_in_order() {
         v.as_object().unwrap().keys().cloned().collect()
     };
     let mut expected = vec![
-        "report_version", "dimension", "points", "cells", "cells_by_type", "cells_by_region", "inverted", "skewness",
-        "angles", "layers", "fill", "narrowest_passage",
+        "report_version",
+        "dimension",
+        "points",
+        "cells",
+        "cells_by_type",
+        "cells_by_region",
+        "inverted",
+        "skewness",
+        "angles",
+        "layers",
+        "fill",
+        "available_height",
+        "narrowest_passage",
     ];
     // serde_json's Map sorts keys; the text keeps the struct's order: check both.
-    let positions: Vec<usize> = expected.iter().map(|k| json.find(&format!("\n  \"{k}\"")).unwrap()).collect();
+    let positions: Vec<usize> =
+        expected.iter().map(|k| json.find(&format!("\n  \"{k}\"")).unwrap()).collect();
     assert!(positions.windows(2).all(|w| w[0] < w[1]), "{positions:?}");
     expected.sort();
     let mut top_sorted = top.clone();
@@ -640,10 +753,12 @@ fn passage_search_is_fast_on_a_large_convex_front() {
     // 20,000 front edges with no passage: the worst case of the doubling search.
     let mut m = Mesh::new(2);
     let mut region = Vec::new();
-    let circle: Vec<[f64; 2]> = (0..20_000).map(|k| {
-        let a = k as f64 * std::f64::consts::TAU / 20_000.0;
-        [a.cos(), a.sin()]
-    }).collect();
+    let circle: Vec<[f64; 2]> = (0..20_000)
+        .map(|k| {
+            let a = k as f64 * std::f64::consts::TAU / 20_000.0;
+            [a.cos(), a.sin()]
+        })
+        .collect();
     add_front_loop(&mut m, &circle, &mut region);
     set_cell_int(&mut m, names::REGION, region);
     let start = std::time::Instant::now();
@@ -692,7 +807,11 @@ fn bl_quality_writes_json_and_fails_on_inverted() {
     assert_eq!(v["inverted"]["total"], 0);
 
     // An inverted quad: exit 1 with one line naming the file; the report is still written.
-    let bad = mesh_of(2, &[[0., 0., 0.], [0., 1., 0.], [1., 1., 0.], [1., 0., 0.]], &[(CellType::Quad, &[0, 1, 2, 3])]);
+    let bad = mesh_of(
+        2,
+        &[[0., 0., 0.], [0., 1., 0.], [1., 1., 0.], [1., 0., 0.]],
+        &[(CellType::Quad, &[0, 1, 2, 3])],
+    );
     let bad = write_vtu(dir.path(), "bad.vtu", &bad);
     let json2 = dir.path().join("bad.json");
     let out = bl_quality(&[&bad, "--json", json2.to_str().unwrap(), "--fail-on-inverted", "-q"], None);
@@ -707,7 +826,8 @@ fn bl_quality_writes_json_and_fails_on_inverted() {
 
 #[test]
 fn bl_quality_reads_stdin_and_rejects_garbage() {
-    let bytes = blmesh::formats::write(&straight_wall(), blmesh::formats::Format::Vtu).expect("the .vtu writer works");
+    let bytes = blmesh::formats::write(&straight_wall(), blmesh::formats::Format::Vtu)
+        .expect("the .vtu writer works");
     let out = bl_quality(&["--json", "-"], Some(&bytes));
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
@@ -742,7 +862,10 @@ fn pixel(img: &(u32, u32, Vec<u8>), x: u32, y: u32) -> [u8; 3] {
 fn picture_mesh() -> Mesh {
     let mut m = annuli(&[0.0, 4.0], 64, 5);
     let first = m.points.len();
-    m.points.extend([[4.5, -0.5, 0.0], [4.5, 0.5, 0.0], [5.5, 0.5, 0.0], [5.5, -0.5, 0.0]].map(|p| [p[0] + 1.5, p[1], p[2]]));
+    m.points.extend(
+        [[4.5, -0.5, 0.0], [4.5, 0.5, 0.0], [5.5, 0.5, 0.0], [5.5, -0.5, 0.0]]
+            .map(|p| [p[0] + 1.5, p[1], p[2]]),
+    );
     m.push_cell(CellType::Quad, &[first, first + 1, first + 2, first + 3]);
     for (name, v) in [(names::REGION, Region::WallLayer.code()), (names::LAYER, 0), (names::SOURCE, 999)] {
         if let Some(Array::Int { values, .. }) = m.cell_data.get_mut(name) {
@@ -763,8 +886,10 @@ fn mesh_picture_colours_regions_skewness_and_inverted_cells() {
     let bytes = mesh_png(&m, &options).unwrap();
     std::fs::write(out_dir.join("annuli-region.png"), &bytes).unwrap();
     let img = decode_png(&bytes);
-    assert_eq!((img.0, img.1), (1000, 500));
-    let at = |x: f64, y: f64| (((x + 2.0) * 100.0).round() as u32, ((3.0 - y) * 100.0).round() as u32);
+    // The legend strip (if a font exists) sits above the mesh.
+    let strip = blmesh::quality::picture::legend_height();
+    assert_eq!((img.0, img.1), (1000, 500 + strip));
+    let at = |x: f64, y: f64| (((x + 2.0) * 100.0).round() as u32, ((3.0 - y) * 100.0).round() as u32 + strip);
     // Inside a layer cell of the left body (between columns and levels): the layer colour.
     let a = 92.8f64.to_radians();
     let (px, py) = at(1.29 * a.cos(), 1.29 * a.sin());
@@ -797,7 +922,8 @@ fn mesh_picture_colours_regions_skewness_and_inverted_cells() {
     let bytes = mesh_png(&m, &zoom).unwrap();
     std::fs::write(out_dir.join("annuli-gap.png"), &bytes).unwrap();
     let img = decode_png(&bytes);
-    assert_eq!((img.0, img.1), (400, 200));
+    assert_eq!((img.0, img.1), (400, 200 + strip));
+    let pixel = |img: &(u32, u32, Vec<u8>), x: u32, y: u32| pixel(img, x, y + strip);
     // x = 1.6 … 2.4: the left body's retention layer ends at 1.993·cos(small), the right one's
     // starts at 4 − 1.993: the middle of the picture (x = 2) is empty.
     assert_eq!(pixel(&img, 200, 100), [255, 255, 255]);
@@ -805,7 +931,11 @@ fn mesh_picture_colours_regions_skewness_and_inverted_cells() {
     assert_eq!(pixel(&img, 20, 140), [107, 174, 214]);
 
     // Errors, not panics: a 3D mesh, an empty window.
-    let m3 = mesh_of(3, &[[0., 0., 0.], [1., 0., 0.], [0., 1., 0.], [0., 0., 1.]], &[(CellType::Tetra, &[0, 1, 2, 3])]);
+    let m3 = mesh_of(
+        3,
+        &[[0., 0., 0.], [1., 0., 0.], [0., 1., 0.], [0., 0., 1.]],
+        &[(CellType::Tetra, &[0, 1, 2, 3])],
+    );
     assert!(mesh_png(&m3, &PictureOptions::default()).is_err());
     let flat = PictureOptions { window: Some([0.0, 0.0, 0.0, 1.0]), ..PictureOptions::default() };
     assert!(mesh_png(&m, &flat).is_err());
@@ -824,4 +954,182 @@ fn skewness_histogram_picture() {
     // A mesh without measured cells has no histogram.
     let lines = mesh_of(2, &[[0., 0., 0.], [1., 0., 0.]], &[(CellType::Line, &[0, 1])]);
     assert!(skewness_histogram_png(&report(&lines), 900, 500).is_err());
+}
+
+// ---------- 3D: prism layers on a flat wall ----------
+
+#[test]
+fn prism_layers_on_a_flat_wall() {
+    // Facets (0,1,2) and (0,2,3) of the unit square z = 0, right-hand normals +z into the fluid;
+    // N = 2 layers (z = 0.1, 0.22) + retention (0.4). Vertex 2's column leans 10° towards +x.
+    let t10 = 10f64.to_radians().tan();
+    let base = [[0., 0.], [1., 0.], [1., 1.], [0., 1.]];
+    let levels = [0.0, 0.1, 0.22, 0.4];
+    let mut m = Mesh::new(3);
+    for (v, b) in base.iter().enumerate() {
+        for &z in &levels {
+            let lean = if v == 2 { z * t10 } else { 0.0 };
+            m.points.push([b[0] + lean, b[1], z]);
+        }
+    }
+    let at = |v: usize, k: usize| v * 4 + k;
+    let (mut region, mut layer, mut source) = (Vec::new(), Vec::new(), Vec::new());
+    for (s, f) in [[0usize, 1, 2], [0, 2, 3]].iter().enumerate() {
+        m.push_cell(CellType::Triangle, &[at(f[0], 0), at(f[1], 0), at(f[2], 0)]);
+        region.push(Region::Wall.code());
+        layer.push(-1);
+        source.push(s as i32);
+        for k in 0..3 {
+            m.push_cell(
+                CellType::Wedge,
+                &[at(f[0], k), at(f[1], k), at(f[2], k), at(f[0], k + 1), at(f[1], k + 1), at(f[2], k + 1)],
+            );
+            region.push(if k == 2 { Region::Retention.code() } else { Region::WallLayer.code() });
+            layer.push(k as i32);
+            source.push(s as i32);
+        }
+    }
+    set_cell_int(&mut m, names::REGION, region);
+    set_cell_int(&mut m, names::LAYER, layer);
+    set_cell_int(&mut m, names::SOURCE, source);
+    m.parameters.insert(parameter::FIRST_HEIGHT.into(), ALPHA);
+    m.parameters.insert(parameter::GROWTH.into(), GROWTH);
+    m.parameters.insert(parameter::LAYERS.into(), 2.0);
+    let r = report(&m);
+    assert_eq!(r.inverted.by_type["wedge"], 0);
+    assert!(r.narrowest_passage.is_none(), "2D only");
+    let l = r.layers.unwrap();
+    assert_eq!((l.segments, l.virtual_segments), (2, 0));
+    let reached = l.layers_reached.unwrap();
+    assert_eq!((reached.min, reached.max), (2, 2));
+    // Both facets contain vertex 2: their top centroids shift by h tan10° / 3 in x.
+    let ratio = (1.0 + t10 * t10 / 9.0).sqrt();
+    let total = l.total_height_ratio.unwrap();
+    let first = l.first_height_ratio.unwrap();
+    assert!((total.min - ratio).abs() < 1e-12 && (total.max - ratio).abs() < 1e-12);
+    assert!((first.median - ratio).abs() < 1e-12);
+    let o = l.orthogonality.unwrap();
+    assert_eq!(o.side_edges, 6);
+    assert!((o.worst_deg - 10.0).abs() < 1e-9);
+    assert_eq!(o.worst_at, [1.0, 1.0, 0.0]);
+    // Wedge skewness: the worst face is the most sheared top triangle, (0,0) (1,0) (1 + δ, 1) at
+    // z = 0.4, δ = 0.4 tan10° (the right-isosceles faces give 0.25, the leaning sides 10/90).
+    let delta = 0.4 * t10;
+    let worst_face =
+        reference_skewness(&interior_angles(&[[0., 0., 0.], [1., 0., 0.], [1. + delta, 1., 0.]]), 60.0);
+    assert!(worst_face > 0.25);
+    assert!(
+        (r.skewness["wedge"].max - worst_face).abs() < 1e-12,
+        "{} vs {worst_face}",
+        r.skewness["wedge"].max
+    );
+}
+
+#[test]
+fn bl_quality_draws_pictures() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = write_vtu(dir.path(), "annuli.vtu", &picture_mesh());
+    let (png, hist) = (dir.path().join("m.png"), dir.path().join("h.png"));
+    let out = bl_quality(
+        &[
+            &input,
+            "-q",
+            "--png",
+            png.to_str().unwrap(),
+            "--color",
+            "skewness",
+            "--window",
+            "-2",
+            "-2",
+            "2",
+            "2",
+            "--width",
+            "300",
+            "--hist",
+            hist.to_str().unwrap(),
+        ],
+        None,
+    );
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let img = decode_png(&std::fs::read(&png).unwrap());
+    assert_eq!((img.0, img.1), (300, 300 + blmesh::quality::picture::legend_height()));
+    assert!(std::fs::read(&hist).unwrap().starts_with(b"\x89PNG"));
+    // A reversed window is a usage error; nothing is written.
+    let bad = dir.path().join("bad.png");
+    let out = bl_quality(&[&input, "--png", bad.to_str().unwrap(), "--window", "1", "0", "0", "1"], None);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(!bad.exists());
+}
+
+#[test]
+fn measuring_a_quarter_million_layer_quads_is_fast() {
+    // A straight wall of 500 segments with 500 layers each: columns x = c, levels y = k / 100.
+    let (n, layers) = (500usize, 500usize);
+    let mut m = Mesh::new(2);
+    for c in 0..=n {
+        for k in 0..=layers {
+            m.points.push([c as f64, k as f64 / 100.0, 0.0]);
+        }
+    }
+    let at = |c: usize, k: usize| c * (layers + 1) + k;
+    let (mut region, mut layer, mut source) = (Vec::new(), Vec::new(), Vec::new());
+    for s in 0..n {
+        for k in 0..layers {
+            m.push_cell(CellType::Quad, &[at(s, k), at(s + 1, k), at(s + 1, k + 1), at(s, k + 1)]);
+            region.push(Region::WallLayer.code());
+            layer.push(k as i32);
+            source.push(s as i32);
+        }
+    }
+    set_cell_int(&mut m, names::REGION, region);
+    set_cell_int(&mut m, names::LAYER, layer);
+    set_cell_int(&mut m, names::SOURCE, source);
+    m.parameters.insert(parameter::FIRST_HEIGHT.into(), 0.01);
+    m.parameters.insert(parameter::GROWTH.into(), 1.0);
+    m.parameters.insert(parameter::LAYERS.into(), layers as f64);
+    let start = std::time::Instant::now();
+    let r = report(&m);
+    let seconds = start.elapsed().as_secs_f64();
+    eprintln!("250k quads measured in {seconds:.3} s");
+    assert!(seconds < 10.0);
+    assert_eq!(r.inverted.total, 0);
+    let l = r.layers.unwrap();
+    assert_eq!(l.layers_reached.unwrap().min, layers);
+    assert!((l.total_height_ratio.unwrap().min - 1.0).abs() < 1e-9);
+    assert!(r.skewness["quad"].max < 1e-12);
+    let p = r.narrowest_passage.unwrap();
+    assert_eq!(p.front_edges, n);
+    assert!(p.distance.is_none());
+}
+
+#[test]
+fn layer_cells_against_their_targets() {
+    let mut m = straight_wall();
+    // Targets: ideal heights α γ^k and unit widths on real segments; virtual cells get zeros
+    // (left out).
+    let (layer, source) =
+        (m.cell_int(names::LAYER).unwrap().to_vec(), m.cell_int(names::SOURCE).unwrap().to_vec());
+    let mut height = Vec::new();
+    let mut width = Vec::new();
+    for c in 0..m.cell_count() {
+        let real = source[c] < 3 && layer[c] >= 0;
+        height.push(if real { ALPHA * GROWTH.powi(layer[c]) } else { 0.0 });
+        width.extend(if real { [1.0, 1.0] } else { [0.0, 0.0] });
+    }
+    m.cell_data.insert(names::TARGET_HEIGHT.into(), Array::Float { components: 1, values: height });
+    m.cell_data.insert(names::TARGET_WIDTH.into(), Array::Float { components: 2, values: width });
+    let l = report(&m).layers.unwrap();
+    let h = l.target_height_ratio.unwrap();
+    // Segment 0's first layer is 0.08 high for 0.1 and its second 0.14 for 0.12.
+    assert!(
+        (h.min - 0.8).abs() < 1e-12 && (h.max - 0.14 / 0.12).abs() < 1e-12 && (h.median - 1.0).abs() < 1e-12,
+        "{h:?}"
+    );
+    let w = l.target_width_ratio.unwrap();
+    // Column 3 leans 10°: segment 2's top edge at y = 0.22 is 1 + 0.22 tan10° long.
+    let t10 = 10f64.to_radians().tan();
+    assert!((w.min - 1.0).abs() < 1e-12 && (w.max - (1.0 + 0.22 * t10)).abs() < 1e-12, "{w:?}");
+    // Without the arrays: absent.
+    let l = report(&straight_wall()).layers.unwrap();
+    assert!(l.target_height_ratio.is_none() && l.target_width_ratio.is_none());
 }

@@ -244,9 +244,14 @@ pub fn resolve_parameter(
     value
 }
 
-/// Runs a stage: prints a failure as one line `program: FILE: message` and maps it to the exit code.
-/// A panic is a bug; it is still reported as one line (exit 1) instead of a backtrace.
-pub fn run(program: &'static str, stage: impl FnOnce() -> Result<(), StageError>) -> ExitCode {
+/// A stage's `main`: parses its arguments (`T`), runs `stage`, prints a failure as one line
+/// `program: FILE: message` and maps it to the exit code. A panic is a bug; it is still reported
+/// as one line (exit 1) instead of a backtrace.
+pub fn run<T: clap::Parser>(program: &'static str, stage: impl FnOnce(&T) -> Result<(), StageError>) -> ExitCode {
+    let args = match parse_args::<T>(program) {
+        Ok(args) => args,
+        Err(code) => return code,
+    };
     std::panic::set_hook(Box::new(move |info| {
         let what = info
             .payload()
@@ -257,7 +262,7 @@ pub fn run(program: &'static str, stage: impl FnOnce() -> Result<(), StageError>
         let place = info.location().map(|l| format!(" at {}:{}", l.file(), l.line())).unwrap_or_default();
         eprintln!("{program}: internal error (a bug, please report it): {what}{place}");
     }));
-    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(stage)) {
+    match std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| stage(&args))) {
         Ok(Ok(())) => ExitCode::SUCCESS,
         Ok(Err(e)) => {
             match &e.file {
@@ -270,9 +275,22 @@ pub fn run(program: &'static str, stage: impl FnOnce() -> Result<(), StageError>
     }
 }
 
-/// For binaries whose stage is not built yet: parses its arguments, then exits 1 saying so.
-pub fn not_built_yet(program: &'static str, issue: u32) -> Result<(), StageError> {
-    Err(StageError::failed(format!(
-        "this stage is not built yet (issue {issue}); {program} writes nothing"
-    )))
+/// Parses the command line. A usage error becomes one line `program: what is wrong` with exit 2
+/// (clap's own report spans several lines); `--help` and `--version` print as usual, exit 0.
+fn parse_args<T: clap::Parser>(program: &'static str) -> Result<T, ExitCode> {
+    T::try_parse().map_err(|e| {
+        use clap::error::ErrorKind;
+        match e.kind() {
+            ErrorKind::DisplayHelp | ErrorKind::DisplayVersion | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand => {
+                let _ = e.print();
+                ExitCode::SUCCESS
+            }
+            _ => {
+                let text = e.to_string();
+                let first = text.lines().find(|l| !l.trim().is_empty()).unwrap_or("bad usage");
+                eprintln!("{program}: {} (see --help)", first.trim_start_matches("error: ").trim());
+                ExitCode::from(2)
+            }
+        }
+    })
 }

@@ -19,7 +19,7 @@
 //! fan vertex (one that a virtual segment starts from), where each segment uses its own normal,
 //! because there the fan, not one column, turns the corner.
 
-use super::geometry::{angle_between_deg, centroid, cross, distance, normalized, sub, P3};
+use super::geometry::{add, angle_between_deg, centroid, cross, distance, norm, normalized, sub, P3};
 use super::report::{FirstHeightRatio, LayerReport, LayersReached, Orthogonality, RatioSummary};
 use super::stats::{mean, median_sorted, sorted};
 use crate::formats::{names, parameter, CellType, Mesh, Region};
@@ -62,7 +62,7 @@ fn wall_measure(mesh: &Mesh, wall: &[usize]) -> f64 {
     let p = |k: usize| mesh.points[wall[k]];
     match wall.len() {
         2 => distance(p(0), p(1)),
-        3 => 0.5 * super::geometry::norm(cross(sub(p(1), p(0)), sub(p(2), p(0)))),
+        3 => 0.5 * norm(cross(sub(p(1), p(0)), sub(p(2), p(0)))),
         _ => 0.0,
     }
 }
@@ -114,11 +114,7 @@ fn summary(values: &[f64]) -> Option<RatioSummary> {
 
 fn reached(counts: &[usize]) -> Option<LayersReached> {
     let as_f64: Vec<f64> = counts.iter().map(|&c| c as f64).collect();
-    Some(LayersReached {
-        min: *counts.iter().min()?,
-        mean: mean(&as_f64)?,
-        max: *counts.iter().max()?,
-    })
+    Some(LayersReached { min: *counts.iter().min()?, mean: mean(&as_f64)?, max: *counts.iter().max()? })
 }
 
 /// Layer figures, or `None` when the mesh has no `region`/`layer`/`source` arrays or no segment.
@@ -218,10 +214,11 @@ pub fn layer_report(mesh: &Mesh) -> Option<LayerReport> {
     for (wall, _, normal) in &firsts {
         for &v in wall {
             let sum = vertex_normal.entry(v).or_insert([0.0; 3]);
-            *sum = super::geometry::add(*sum, *normal);
+            *sum = add(*sum, *normal);
         }
     }
     let mut angles = Vec::new();
+    let mut worst = (0.0, [0.0; 3]);
     for (_, cell, own_normal) in &firsts {
         for (bottom, top) in side_edges(mesh.cell_types[*cell], mesh.cell(*cell)) {
             let normal = if fan_vertices.contains(&bottom) {
@@ -230,7 +227,11 @@ pub fn layer_report(mesh: &Mesh) -> Option<LayerReport> {
                 vertex_normal.get(&bottom).and_then(|&s| normalized(s))
             };
             if let Some(normal) = normal {
-                angles.push(angle_between_deg(sub(mesh.points[top], mesh.points[bottom]), normal));
+                let angle = angle_between_deg(sub(mesh.points[top], mesh.points[bottom]), normal);
+                if angles.is_empty() || angle > worst.0 {
+                    worst = (angle, mesh.points[bottom]);
+                }
+                angles.push(angle);
             }
         }
     }
@@ -242,6 +243,7 @@ pub fn layer_report(mesh: &Mesh) -> Option<LayerReport> {
         within_10_percent: first_ratios.iter().filter(|&&r| (r - 1.0).abs() <= 0.1).count() as f64
             / first_ratios.len() as f64,
     });
+    let (target_height_ratio, target_width_ratio) = super::targets::target_ratios(mesh);
     Some(LayerReport {
         requested_layers: n,
         segments: real_counts.len(),
@@ -254,9 +256,12 @@ pub fn layer_report(mesh: &Mesh) -> Option<LayerReport> {
         total_height_ratio: summary(&total_ratios),
         first_height_ratio,
         orthogonality: (!angles.is_empty()).then(|| Orthogonality {
-            worst_deg: angles.iter().copied().fold(0.0, f64::max),
+            worst_deg: worst.0,
+            worst_at: worst.1,
             mean_deg: mean(&angles).unwrap_or(0.0),
             side_edges: angles.len(),
         }),
+        target_height_ratio,
+        target_width_ratio,
     })
 }

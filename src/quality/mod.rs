@@ -7,6 +7,7 @@
 
 pub mod canvas;
 pub mod cell_split;
+pub mod fill;
 pub mod geometry;
 pub mod histogram;
 pub mod inverted;
@@ -17,19 +18,17 @@ pub mod report;
 pub mod skewness;
 pub mod stats;
 pub mod table;
+pub mod targets;
 
 pub use report::QualityReport;
 
 use crate::formats::{CellType, Mesh, Region};
-use report::{AngleRange, FillReport, Inverted, REPORT_VERSION};
+use report::{AngleRange, Inverted, REPORT_VERSION};
 use stats::UnitDistribution;
 use std::collections::BTreeMap;
 
 /// How many inverted cell indices the report lists.
 const LISTED_INVERTED: usize = 20;
-
-/// Angle below which a fill cell counts as bad (issue 5: fill minimum angle ≥ 20°).
-pub const FILL_MIN_ANGLE_DEG: f64 = 20.0;
 
 /// Measures a mesh. Errors only when the mesh is inconsistent (`Mesh::validate`).
 pub fn measure(mesh: &Mesh) -> Result<QualityReport, String> {
@@ -51,7 +50,6 @@ pub fn measure(mesh: &Mesh) -> Result<QualityReport, String> {
     let mut inverted = Inverted { total: 0, by_type: BTreeMap::new(), first_cells: Vec::new() };
     let mut skew_by_type: BTreeMap<CellType, Vec<f64>> = BTreeMap::new();
     let mut angles = BTreeMap::new();
-    let mut fill: Option<FillReport> = None;
     for i in 0..mesh.cell_count() {
         let kind = mesh.cell_types[i];
         if let Some(bad) = inverted::cell_is_inverted(mesh, i) {
@@ -71,14 +69,6 @@ pub fn measure(mesh: &Mesh) -> Result<QualityReport, String> {
             .or_insert(AngleRange { min_deg: f64::INFINITY, max_deg: f64::NEG_INFINITY });
         range.min_deg = range.min_deg.min(shape.min_angle_deg);
         range.max_deg = range.max_deg.max(shape.max_angle_deg);
-        if regions.as_ref().is_some_and(|r| r[i] == Some(Region::Fill)) {
-            let f = fill.get_or_insert(FillReport { cells: 0, min_angle_deg: f64::INFINITY, below_20_deg: 0 });
-            f.cells += 1;
-            f.min_angle_deg = f.min_angle_deg.min(shape.min_angle_deg);
-            if shape.min_angle_deg < FILL_MIN_ANGLE_DEG {
-                f.below_20_deg += 1;
-            }
-        }
     }
     let skewness = skew_by_type
         .iter()
@@ -96,7 +86,29 @@ pub fn measure(mesh: &Mesh) -> Result<QualityReport, String> {
         skewness,
         angles,
         layers: layers::layer_report(mesh),
-        fill,
+        fill: fill::fill_report(mesh),
+        available_height: available_height_report(mesh),
         narrowest_passage: passage::narrowest_passage(mesh),
+    })
+}
+
+/// Reached height over available height per real wall segment (2D layered meshes only).
+fn available_height_report(mesh: &Mesh) -> Option<report::AvailableHeight> {
+    if mesh.dimension != 2 {
+        return None;
+    }
+    let rooms = crate::available_height::segment_rooms(mesh).ok()?;
+    let mut ratios: Vec<f64> =
+        rooms.iter().filter(|r| r.available > 0.0).map(|r| r.reached / r.available).collect();
+    ratios.sort_by(f64::total_cmp);
+    let ratio = (!ratios.is_empty()).then(|| report::AvailableRatio {
+        min: ratios[0],
+        p5: stats::percentile_sorted(&ratios, 0.05).unwrap_or(ratios[0]),
+        median: stats::median_sorted(&ratios).unwrap_or(ratios[0]),
+    });
+    Some(report::AvailableHeight {
+        segments: rooms.len(),
+        without_room: rooms.len() - ratios.len(),
+        ratio,
     })
 }

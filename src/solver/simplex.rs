@@ -89,7 +89,8 @@ impl SimplexDim<2> for Dim<2> {
         }
         let p = j[(0, 0)] + j[(1, 1)];
         let q = j[(1, 0)] - j[(0, 1)];
-        let norm = p.hypot(q);
+        // sqrt of the sum of squares: glibc's hypot is slow, and J never nears overflow here.
+        let norm = (p * p + q * q).sqrt();
         if !(norm > 0.0) || !norm.is_finite() {
             return None;
         }
@@ -105,7 +106,7 @@ impl SimplexDim<2> for Dim<2> {
         let off = 0.5 * (p[(0, 1)] + p[(1, 0)]);
         let half_trace = 0.5 * (p[(0, 0)] + p[(1, 1)]);
         let half_diff = 0.5 * (p[(0, 0)] - p[(1, 1)]);
-        let radius = half_diff.hypot(off);
+        let radius = (half_diff * half_diff + off * off).sqrt();
         let larger = half_trace + radius;
         let det = p[(0, 0)] * p[(1, 1)] - off * off;
         let smaller = if larger > 0.0 { det / larger } else { half_trace - radius };
@@ -168,7 +169,8 @@ impl SimplexDim<3> for Dim<3> {
         if Self::determinant(&x) <= 0.0 {
             return None;
         }
-        for _ in 0..100 {
+        // Quadratic convergence: typically 6–9 iterations; the cap only guards pathological input.
+        for _ in 0..60 {
             let det = Self::determinant(&x);
             if !(det > 0.0) || !det.is_finite() {
                 return None;
@@ -178,7 +180,9 @@ impl SimplexDim<3> for Dim<3> {
             let next = 0.5 * (gamma * x + inverse_transpose / gamma);
             let change = (next - x).norm();
             x = next;
-            if change <= 4.0 * f64::EPSILON {
+            // X converges to a rotation (‖X‖_F = √3): stop at a relative change of 1e-13, which
+            // rounding can always reach (an absolute 4ε is not, and would run to the cap).
+            if change <= 1e-13 {
                 break;
             }
         }
