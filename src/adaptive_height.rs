@@ -6,6 +6,8 @@
 //! what y+ needs) and the column's growth ratio γ_e ≥ 1 is solved for; only when V_e < N·α is α
 //! scaled down. The retention layer's target is β × the height of the layer below it.
 
+use crate::formats::{parameter, Mesh};
+
 /// The requested layer distribution.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LayerSpec {
@@ -20,6 +22,31 @@ pub struct LayerSpec {
 }
 
 impl LayerSpec {
+    /// The layer distribution recorded in a mesh's parameters (bl-initial writes them), checked:
+    /// α > 0, γ ≥ 1, N a whole number ≥ 1, β > 0.
+    pub fn from_parameters(mesh: &Mesh) -> Result<LayerSpec, String> {
+        let get = |key: &str| {
+            mesh.parameters
+                .get(key)
+                .copied()
+                .ok_or_else(|| format!("parameter '{key}' missing (run bl-initial first)"))
+        };
+        let layers = get(parameter::LAYERS)?;
+        let spec = LayerSpec {
+            first_height: get(parameter::FIRST_HEIGHT)?,
+            growth: get(parameter::GROWTH)?,
+            layers: layers as usize,
+            retention: get(parameter::RETENTION)?,
+        };
+        if !(spec.first_height > 0.0) || !(spec.growth >= 1.0) || !(layers >= 1.0) || layers.fract() != 0.0 || !(spec.retention > 0.0) {
+            return Err(format!(
+                "bad layer parameters: first height {}, growth {}, layers {}, retention {}",
+                spec.first_height, spec.growth, layers, spec.retention
+            ));
+        }
+        Ok(spec)
+    }
+
     /// V_ideal = Σ_{k<N} α γ^k.
     pub fn ideal_total_height(&self) -> f64 {
         geometric_sum(self.first_height, self.growth, self.layers)

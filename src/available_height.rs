@@ -5,7 +5,7 @@
 //! regular layer (N − 1).
 
 use crate::adaptive_height::LayerSpec;
-use crate::formats::{names, parameter, CellType, Mesh, Region};
+use crate::formats::{names, CellType, Mesh, Region};
 use crate::layer_stack::layer_stacks;
 use crate::wall_clearance::wall_clearance;
 
@@ -22,13 +22,7 @@ pub struct SegmentRoom {
 
 /// Room and reached height of every real wall segment of a layered 2D mesh.
 pub fn segment_rooms(mesh: &Mesh) -> Result<Vec<SegmentRoom>, String> {
-    let get = |k: &str| mesh.parameters.get(k).copied().ok_or(format!("parameter '{k}' missing"));
-    let spec = LayerSpec {
-        first_height: get(parameter::FIRST_HEIGHT)?,
-        growth: get(parameter::GROWTH)?,
-        layers: get(parameter::LAYERS)? as usize,
-        retention: get(parameter::RETENTION)?,
-    };
+    let spec = LayerSpec::from_parameters(mesh)?;
     let stacks = layer_stacks(mesh)?;
     let layers = spec.layers;
     let ideal = spec.ideal_total_height();

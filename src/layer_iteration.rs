@@ -224,7 +224,7 @@ pub fn iterate_layers(
     if input.dimension != 2 {
         return Err(bad(format!("bl-iterate handles 2D meshes, this one has dimension {}", input.dimension)));
     }
-    let spec = layer_spec(input)?;
+    let spec = LayerSpec::from_parameters(input).map_err(bad)?;
     let stacks = layer_stacks(input).map_err(bad)?;
     if stacks.regular_layers != spec.layers {
         return Err(bad(format!(
@@ -368,28 +368,6 @@ pub fn iterate_layers(
 
     let mesh = output_mesh(input, &x, &air, &stacks, &targets, &history)?;
     Ok(IterateOutcome { mesh, history, converged, segments_with_scaled_first_height: scaled, air_rebuilds })
-}
-
-fn layer_spec(mesh: &Mesh) -> Result<LayerSpec, IterateError> {
-    let get = |key: &str| {
-        mesh.parameters.get(key).copied().ok_or_else(|| {
-            IterateError::BadInput(format!("parameter '{key}' missing (run bl-initial first)"))
-        })
-    };
-    let layers = get(parameter::LAYERS)?;
-    let spec = LayerSpec {
-        first_height: get(parameter::FIRST_HEIGHT)?,
-        growth: get(parameter::GROWTH)?,
-        layers: layers as usize,
-        retention: get(parameter::RETENTION)?,
-    };
-    if !(spec.first_height > 0.0) || !(spec.growth >= 1.0) || !(layers >= 1.0) || layers.fract() != 0.0 || !(spec.retention > 0.0) {
-        return Err(IterateError::BadInput(format!(
-            "bad layer parameters: first height {}, growth {}, layers {}, retention {}",
-            spec.first_height, spec.growth, layers, spec.retention
-        )));
-    }
-    Ok(spec)
 }
 
 /// The target heights bl-target stored, per stack and layer (N + 1 values).
