@@ -36,6 +36,10 @@ struct Args {
     /// Keep the target heights static (no eq. 2 adaptation).
     #[arg(long)]
     no_adapt_height: bool,
+    /// Let eq. 2 aim every column at V_ideal, even where the walls leave less room (the paper);
+    /// by default the aim is A = min(V_ideal, ½·clearance − retention height).
+    #[arg(long)]
+    no_room_cap: bool,
     /// Rebuild the air mesh when its worst shape falls below this fraction of its value after the
     /// last rebuild.
     #[arg(long, default_value_t = 0.5)]
@@ -77,6 +81,7 @@ fn iterate(args: &Args) -> Result<(), StageError> {
         tolerance: args.tol,
         air_weight: args.air_weight,
         adapt_heights: !args.no_adapt_height,
+        cap_at_room: !args.no_room_cap,
         first_layer_weight: args.first_layer_weight,
         air_rebuild_ratio: args.air_rebuild_ratio,
         layer_weighting: match args.layer_weighting {

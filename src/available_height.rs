@@ -3,10 +3,15 @@
 //! midpoint along its normal to the nearest other wall or the far field ([`crate::wall_clearance`]).
 //! Reached = distance from the segment's midpoint to the midpoint of the top edge of its last
 //! regular layer (N − 1).
+//!
+//! bl-iterate caps eq. 2's target at A ([`column_rooms`]); bl-quality judges the reached height
+//! against it ([`segment_rooms`]).
+
+use std::collections::HashMap;
 
 use crate::adaptive_height::LayerSpec;
 use crate::formats::{names, CellType, Mesh, Region};
-use crate::layer_stack::layer_stacks;
+use crate::layer_stack::{layer_stacks, LayerStacks};
 use crate::wall_clearance::wall_clearance;
 
 /// One real (non-virtual) wall segment.
@@ -20,14 +25,31 @@ pub struct SegmentRoom {
     pub reached: f64,
 }
 
-/// Room and reached height of every real wall segment of a layered 2D mesh.
-pub fn segment_rooms(mesh: &Mesh) -> Result<Vec<SegmentRoom>, String> {
-    let spec = LayerSpec::from_parameters(mesh)?;
-    let stacks = layer_stacks(mesh)?;
-    let layers = spec.layers;
+/// The room of one stack of a layered mesh.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ColumnRoom {
+    pub clearance: f64,
+    /// A = min(V_ideal, ½·clearance − retention height); ≤ 0 where a wall is within two
+    /// retention heights.
+    pub available: f64,
+}
+
+/// The nominal retention height: β × the ideal height of the last regular layer.
+pub fn nominal_retention_height(spec: &LayerSpec) -> f64 {
+    spec.retention * spec.first_height * spec.growth.powi(spec.layers as i32 - 1)
+}
+
+/// Room of every stack, measured from the wall points of `points` (the current positions of the
+/// mesh's points; only the wall and boundary lines are used). A virtual (fan) stack has no
+/// normal of its own: it takes the smaller room of the real stacks that meet at its corner.
+pub fn column_rooms(
+    mesh: &Mesh,
+    points: &[[f64; 2]],
+    stacks: &LayerStacks,
+    spec: &LayerSpec,
+) -> Result<Vec<ColumnRoom>, String> {
     let ideal = spec.ideal_total_height();
-    let retention_height = spec.retention * spec.first_height * spec.growth.powi(layers as i32 - 1);
-    let points: Vec<[f64; 2]> = mesh.points.iter().map(|p| [p[0], p[1]]).collect();
+    let retention_height = nominal_retention_height(spec);
     let region = mesh.cell_int(names::REGION).ok_or("no 'region' cell array")?;
     let boundary: Vec<[usize; 2]> = (0..mesh.cell_count())
         .filter(|&c| mesh.cell_types[c] == CellType::Line)
@@ -37,23 +59,59 @@ pub fn segment_rooms(mesh: &Mesh) -> Result<Vec<SegmentRoom>, String> {
         .map(|c| [mesh.cell(c)[0], mesh.cell(c)[1]])
         .filter(|s| points[s[0]] != points[s[1]])
         .collect();
-    let real: Vec<&crate::layer_stack::Stack> =
-        stacks.stacks.iter().filter(|s| !s.is_virtual(mesh)).collect();
-    let walls: Vec<[usize; 2]> = real.iter().map(|s| s.wall_and_top(mesh, 0).0).collect();
-    let clearance = wall_clearance(&points, &walls, &boundary);
+    let real: Vec<usize> = (0..stacks.stacks.len()).filter(|&s| !stacks.stacks[s].is_virtual(mesh)).collect();
+    let walls: Vec<[usize; 2]> = real.iter().map(|&s| stacks.stacks[s].wall_and_top(mesh, 0).0).collect();
+    let clearance = wall_clearance(points, &walls, &boundary);
+    let room = |clearance: f64| ColumnRoom { clearance, available: ideal.min(0.5 * clearance - retention_height) };
+
+    let mut rooms: Vec<Option<ColumnRoom>> = vec![None; stacks.stacks.len()];
+    // real stacks by the position of their wall end points (fan copies of a corner coincide)
+    let key = |v: usize| (points[v][0].to_bits(), points[v][1].to_bits());
+    let mut at_point: HashMap<(u64, u64), Vec<usize>> = HashMap::new();
+    for ((&s, wall), &c) in real.iter().zip(&walls).zip(&clearance) {
+        rooms[s] = Some(room(c));
+        for &v in wall {
+            at_point.entry(key(v)).or_default().push(s);
+        }
+    }
+    Ok((0..stacks.stacks.len())
+        .map(|s| {
+            rooms[s].unwrap_or_else(|| {
+                let corner = stacks.stacks[s].wall_and_top(mesh, 0).0[0];
+                at_point
+                    .get(&key(corner))
+                    .into_iter()
+                    .flatten()
+                    .filter_map(|&r| rooms[r])
+                    .min_by(|a, b| a.available.total_cmp(&b.available))
+                    .unwrap_or(room(f64::INFINITY))
+            })
+        })
+        .collect())
+}
+
+/// Room and reached height of every real wall segment of a layered 2D mesh.
+pub fn segment_rooms(mesh: &Mesh) -> Result<Vec<SegmentRoom>, String> {
+    let spec = LayerSpec::from_parameters(mesh)?;
+    let stacks = layer_stacks(mesh)?;
+    let layers = spec.layers;
+    let points: Vec<[f64; 2]> = mesh.points.iter().map(|p| [p[0], p[1]]).collect();
+    let rooms = column_rooms(mesh, &points, &stacks, &spec)?;
     let mid = |a: usize, b: usize| [0.5 * (points[a][0] + points[b][0]), 0.5 * (points[a][1] + points[b][1])];
-    Ok(real
+    Ok(stacks
+        .stacks
         .iter()
-        .zip(&walls)
-        .zip(&clearance)
-        .map(|((stack, wall), &clearance)| {
+        .zip(&rooms)
+        .filter(|(stack, _)| !stack.is_virtual(mesh))
+        .map(|(stack, room)| {
             // the last regular layer (N - 1), whether or not the retention layer is still there
+            let (wall, _) = stack.wall_and_top(mesh, 0);
             let (_, top) = stack.wall_and_top(mesh, (layers - 1).min(stack.cells.len() - 1));
             let (m0, m1) = (mid(wall[0], wall[1]), mid(top[0], top[1]));
             SegmentRoom {
                 source: stack.source,
-                clearance,
-                available: ideal.min(0.5 * clearance - retention_height),
+                clearance: room.clearance,
+                available: room.available,
                 reached: ((m1[0] - m0[0]).powi(2) + (m1[1] - m0[1]).powi(2)).sqrt(),
             }
         })

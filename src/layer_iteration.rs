@@ -13,6 +13,8 @@
 //! Fixed: the wall vertices (level 0) and the frame; every other layer point moves.
 
 use crate::adaptive_height::{adapted_total_height, LayerSpec};
+use crate::available_height::column_rooms;
+use crate::room_cap::room_capped_ideals;
 use crate::air_mesh_2d::{air_quality, air_triangles, AirMeshError, AirTopology};
 use crate::formats::{names, parameter, Array, CellType, Mesh, Region};
 use crate::layer_stack::{layer_stacks, LayerStacks};
@@ -53,6 +55,10 @@ pub struct IterateOptions {
     /// within ±10% on 95.7% of the segments instead of 89.0%, max quad skewness 0.8871 instead of
     /// 0.8869, 54 iterations instead of 75; 100 gives 100% but lowers the median height.
     pub first_layer_weight: f64,
+    /// Cap eq. 2's ideal height per column at the room it has, A = min(V_ideal, ½·clearance −
+    /// retention height) (never below N·α): a column that cannot reach V_ideal is not pushed
+    /// towards it, which sheared the columns of narrow notches sideways to gain height.
+    pub cap_at_room: bool,
     pub solver: SolverOptions,
 }
 
@@ -66,6 +72,7 @@ impl Default for IterateOptions {
             air_rebuild_ratio: 0.5,
             layer_weighting: LayerWeighting::Unweighted,
             first_layer_weight: 10.0,
+            cap_at_room: true,
             solver: SolverOptions::default(),
         }
     }
@@ -258,6 +265,12 @@ pub fn iterate_layers(
     let fixed = fixed_vertices(input, &regions, &layer_vertex_ids, &air)?;
 
     let ideal_total = spec.ideal_total_height();
+    let column_ideals: Vec<f64> = if options.cap_at_room {
+        let rooms = column_rooms(input, &x, &stacks, &spec).map_err(bad)?;
+        room_capped_ideals(input, &x, &stacks, &spec, &rooms)
+    } else {
+        vec![ideal_total; stacks.stacks.len()]
+    };
     let heights = initial_heights(input, &stacks)?;
     let mut targets: Vec<Vec<Trapezoid>> =
         heights.iter().zip(&profiles).map(|(h, p)| column_targets(h, p)).collect();
@@ -285,9 +298,10 @@ pub fn iterate_layers(
             let updated: Vec<(Vec<f64>, bool)> = stacks
                 .stacks
                 .par_iter()
-                .map(|stack| {
+                .zip(&column_ideals)
+                .map(|(stack, &ideal)| {
                     let current = column_height(input, &x, stack, spec.layers);
-                    spec.heights_for_total(adapted_total_height(current, ideal_total))
+                    spec.heights_for_total(adapted_total_height(current, ideal))
                 })
                 .collect();
             scaled = updated.iter().filter(|(_, was_scaled)| *was_scaled).count();

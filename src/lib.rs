@@ -21,4 +21,5 @@ pub mod refine_2d;
 pub mod size_field_2d;
 pub mod wall_clearance;
 pub mod available_height;
+pub mod room_cap;
 pub mod fill_exchange;

@@ -6,9 +6,10 @@
 //!
 //! **Width** at level height z (z_l = Σ_{k<l} target heights), two rules:
 //! - [`WidthRule::Offset`] (default, DESIGN.md "Target width"): the wall segment offset by z,
-//!   W(z) = H⁰ + z·(φ_a + φ_b), where φ is the angle between the segment's own normal and the
-//!   column's marching normal at each end (positive where the front lengthens, i.e. convex; with a
-//!   plain average normal φ = θ/2 of the turning angle θ, so this is H⁰ + z·(θ_a + θ_b)/2), floored
+//!   W(z) = H⁰ + z·(s(φ_a) + s(φ_b)), where φ is the angle between the segment's own normal and
+//!   the column's marching normal at each end (positive where the front lengthens, i.e. convex;
+//!   with a plain average normal φ = θ/2 of the turning angle θ), s(φ) = φ at a convex end (the
+//!   arc: H⁰ + z·(θ_a + θ_b)/2) and tan φ at a concave one (the mitre of the offset lines), floored
 //!   at `min_width` × H⁰ in concave corners; then smoothed along the front in the spirit of eq. 1:
 //!   W_l = (1 − t)·W(z_l) + t·S[W(z_l)], S = Laplace smoothing along the loop, with the blend
 //!   t = z_l / z_{N+1} taken in height rather than in layer index (an offset curve smooths in
@@ -54,7 +55,7 @@ impl Default for TargetOptions {
 pub struct SegmentGeometry {
     /// H⁰: wall length (0 for a virtual segment).
     pub length: f64,
-    /// φ_a + φ_b for a real segment; Δθ for a virtual one (radians).
+    /// s(φ_a) + s(φ_b) for a real segment ([`end_spread`]); Δθ for a virtual one (radians).
     pub spread: f64,
     pub is_virtual: bool,
     /// Neighbouring segments along the front.
@@ -62,13 +63,27 @@ pub struct SegmentGeometry {
     pub next: usize,
 }
 
-/// Spread φ_a + φ_b of the real segment a → b with unit normals `na`, `nb` at its ends.
-pub fn end_angle_sum(a: P2, b: P2, na: P2, nb: P2) -> f64 {
+/// Spread s(φ_a) + s(φ_b) of the real segment a → b with unit normals `na`, `nb` at its ends: how
+/// fast its offset lengthens per unit height ([`end_spread`]).
+pub fn end_spread_sum(a: P2, b: P2, na: P2, nb: P2) -> f64 {
     let Some(t) = vec2::unit(vec2::sub(b, a)) else { return 0.0 };
     let n = vec2::left_normal(t);
     let phi_a = (-vec2::dot(na, t)).atan2(vec2::dot(na, n));
     let phi_b = vec2::dot(nb, t).atan2(vec2::dot(nb, n));
-    phi_a + phi_b
+    end_spread(phi_a) + end_spread(phi_b)
+}
+
+/// How fast one end of an offset segment moves along it per unit height: φ where it is convex (a
+/// fan or a gentle turn: the arc), tan φ where it is concave (the mitre of two offset lines; at
+/// IMR's 23° notch tan 78.5° = 4.9 against φ = 1.37: with φ the targets next to the notch's tip
+/// were far wider than the room there and sheared the columns beside them). Capped at
+/// φ = −1.5 rad (tan = −14): the width floor takes over beyond.
+fn end_spread(phi: f64) -> f64 {
+    if phi < 0.0 {
+        phi.max(-1.5).tan()
+    } else {
+        phi
+    }
 }
 
 /// Laplace smoothing of per-segment values along the front, `passes` times with λ = ½; only the
@@ -228,7 +243,7 @@ pub fn segment_geometry(mesh: &Mesh) -> Result<Vec<SegmentGeometry>, FrontError>
         let (length, spread) = if tri {
             (0.0, vec2::signed_angle(nrm(a), nrm(b)))
         } else {
-            (vec2::distance(pos(a), pos(b)), end_angle_sum(pos(a), pos(b), nrm(a), nrm(b)))
+            (vec2::distance(pos(a), pos(b)), end_spread_sum(pos(a), pos(b), nrm(a), nrm(b)))
         };
         segments.push(SegmentGeometry { length, spread, is_virtual: tri, prev: usize::MAX, next });
     }

@@ -1,0 +1,117 @@
+//! The height eq. 2 aims each column at ([`crate::layer_iteration`]): the room the column has,
+//! A = min(V_ideal, ½·clearance − retention height) ([`crate::available_height`]), never below
+//! N·α, with dips at most a few columns wide closed (a morphological closing along the wall).
+//!
+//! Why a cap: aiming at V_ideal where the walls leave less room (a narrow V-notch, a slot) makes
+//! eq. 2 ask every column for more than fits, and the columns shear sideways towards the open side
+//! to gain height (IMR's M: 875 quads with skewness > 0.6, p99 0.80; capped: p99 0.58). Why the
+//! closing: the ray that measures the clearance is blind to the layers of a neighbouring wall, so
+//! A dips at isolated columns near a corner (IMR's R: 0.30 between columns with 3.77); the level
+//! lines are continuous, so those few low caps held a dozen neighbours down to a quarter of their
+//! room. A wide dip (a slot, a notch) is real and stays; so does a step (a slot's mouth: an
+//! envelope that lifted the slot's columns near the mouth sheared them out of it).
+
+use std::collections::HashMap;
+
+use crate::adaptive_height::LayerSpec;
+use crate::available_height::ColumnRoom;
+use crate::formats::Mesh;
+use crate::layer_stack::LayerStacks;
+
+/// Dips up to 2 × this many stacks wide are closed.
+pub const CLOSING_HOPS: usize = 3;
+
+/// Eq. 2's aim per stack (see the module comment).
+pub fn room_capped_ideals(
+    mesh: &Mesh,
+    points: &[[f64; 2]],
+    stacks: &LayerStacks,
+    spec: &LayerSpec,
+    rooms: &[ColumnRoom],
+) -> Vec<f64> {
+    let ideal = spec.ideal_total_height();
+    let floor = spec.layers as f64 * spec.first_height;
+    let raw: Vec<f64> = rooms.iter().map(|r| r.available.max(floor).min(ideal)).collect();
+    closing(&raw, &wall_neighbours(mesh, points, stacks), CLOSING_HOPS)
+}
+
+/// The stacks sharing a wall point with each stack (fan copies of a corner coincide: points are
+/// matched by position).
+fn wall_neighbours(mesh: &Mesh, points: &[[f64; 2]], stacks: &LayerStacks) -> Vec<Vec<usize>> {
+    let key = |v: usize| (points[v][0].to_bits(), points[v][1].to_bits());
+    let mut at_point: HashMap<(u64, u64), Vec<usize>> = HashMap::new();
+    for (s, stack) in stacks.stacks.iter().enumerate() {
+        let [a, b] = stack.wall_and_top(mesh, 0).0;
+        at_point.entry(key(a)).or_default().push(s);
+        if b != a {
+            at_point.entry(key(b)).or_default().push(s);
+        }
+    }
+    let mut neighbours = vec![Vec::new(); stacks.stacks.len()];
+    for group in at_point.values() {
+        for &s in group {
+            neighbours[s].extend(group.iter().copied().filter(|&t| t != s));
+        }
+    }
+    for n in &mut neighbours {
+        n.sort_unstable();
+        n.dedup();
+    }
+    neighbours
+}
+
+/// The stacks within `hops` steps of each stack along the wall (itself included).
+fn neighbourhoods(neighbours: &[Vec<usize>], hops: usize) -> Vec<Vec<usize>> {
+    (0..neighbours.len())
+        .map(|s| {
+            let mut within = vec![s];
+            let mut frontier = vec![s];
+            for _ in 0..hops {
+                let mut next = Vec::new();
+                for &f in &frontier {
+                    for &n in &neighbours[f] {
+                        if !within.contains(&n) {
+                            within.push(n);
+                            next.push(n);
+                        }
+                    }
+                }
+                frontier = next;
+            }
+            within
+        })
+        .collect()
+}
+
+/// Morphological closing of per-stack values along the wall: the largest value within `hops`
+/// (dilation), then the smallest of those within `hops` (erosion). Removes dips at most 2·hops
+/// stacks wide and leaves steps and wider dips as they are.
+fn closing(values: &[f64], neighbours: &[Vec<usize>], hops: usize) -> Vec<f64> {
+    let around = neighbourhoods(neighbours, hops);
+    let dilated: Vec<f64> = around.iter().map(|n| n.iter().map(|&j| values[j]).fold(f64::NEG_INFINITY, f64::max)).collect();
+    around.iter().map(|n| n.iter().map(|&j| dilated[j]).fold(f64::INFINITY, f64::min)).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn chain(n: usize) -> Vec<Vec<usize>> {
+        (0..n).map(|i: usize| [i.wrapping_sub(1), i + 1].into_iter().filter(|&j| j < n).collect()).collect()
+    }
+
+    #[test]
+    fn closing_fills_a_narrow_dip_and_keeps_steps_and_wide_dips() {
+        // a step up (slot mouth), a 2-wide dip, a 10-wide dip
+        let mut v = vec![1.0; 6];
+        v.extend([5.0; 6]);
+        v.extend([0.5, 0.3]);
+        v.extend([5.0; 6]);
+        v.extend([0.2; 10]);
+        v.extend([5.0; 6]);
+        let c = closing(&v, &chain(v.len()), 3);
+        assert_eq!(&c[..12], &v[..12], "the step stays");
+        assert_eq!(&c[12..14], &[5.0, 5.0], "the narrow dip is closed");
+        assert_eq!(&c[20..30], &[0.2; 10], "the wide dip stays");
+    }
+}
