@@ -5,10 +5,18 @@
 mod common;
 
 use blmesh::layer_iteration::{iterate_layers, IterateError, IterateOptions, IterationRecord, LayerWeighting};
+use blmesh::room_cap::RoomMeasure;
 use clap::{Parser, ValueEnum};
 use common::{IoArgs, Log, StageError};
 use std::path::PathBuf;
 use std::process::ExitCode;
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+enum RoomCap {
+    Ray,
+    Medial,
+    None,
+}
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
 enum Weighting {
@@ -36,10 +44,12 @@ struct Args {
     /// Keep the target heights static (no eq. 2 adaptation).
     #[arg(long)]
     no_adapt_height: bool,
-    /// Let eq. 2 aim every column at V_ideal, even where the walls leave less room (the paper);
-    /// by default the aim is A = min(V_ideal, ½·clearance − retention height).
-    #[arg(long)]
-    no_room_cap: bool,
+    /// Cap each column's target height at the room it has: `ray` = ½·clearance along its normal
+    /// − retention height (issue 4's A), `medial` = the distance to the medial axis instead (less
+    /// shear in V-notches, less height where the ray overstates the room), `none` = the paper
+    /// (every column aims at the ideal height).
+    #[arg(long, value_enum, default_value_t = RoomCap::Ray)]
+    room_cap: RoomCap,
     /// Rebuild the air mesh when its worst shape falls below this fraction of its value after the
     /// last rebuild.
     #[arg(long, default_value_t = 0.5)]
@@ -81,7 +91,11 @@ fn iterate(args: &Args) -> Result<(), StageError> {
         tolerance: args.tol,
         air_weight: args.air_weight,
         adapt_heights: !args.no_adapt_height,
-        cap_at_room: !args.no_room_cap,
+        room_cap: match args.room_cap {
+            RoomCap::Ray => Some(RoomMeasure::Ray),
+            RoomCap::Medial => Some(RoomMeasure::Medial),
+            RoomCap::None => None,
+        },
         first_layer_weight: args.first_layer_weight,
         air_rebuild_ratio: args.air_rebuild_ratio,
         layer_weighting: match args.layer_weighting {

@@ -12,6 +12,7 @@ use std::collections::HashMap;
 use crate::adaptive_height::LayerSpec;
 use crate::formats::{names, CellType, Mesh, Region};
 use crate::layer_stack::{layer_stacks, LayerStacks};
+use crate::medial_room::medial_room;
 use crate::wall_clearance::wall_clearance;
 
 /// One real (non-virtual) wall segment.
@@ -32,6 +33,9 @@ pub struct ColumnRoom {
     /// A = min(V_ideal, ½·clearance − retention height); ≤ 0 where a wall is within two
     /// retention heights.
     pub available: f64,
+    /// The same with the distance to the medial axis ([`crate::medial_room`]) in place of
+    /// ½·clearance: what bl-iterate caps the layers at.
+    pub medial_available: f64,
 }
 
 /// The nominal retention height: β × the ideal height of the last regular layer.
@@ -41,7 +45,7 @@ pub fn nominal_retention_height(spec: &LayerSpec) -> f64 {
 
 /// Room of every stack, measured from the wall points of `points` (the current positions of the
 /// mesh's points; only the wall and boundary lines are used). A virtual (fan) stack has no
-/// normal of its own: it takes the smaller room of the real stacks that meet at its corner.
+/// normal of its own: it takes the smaller rooms of the real stacks that meet at its corner.
 pub fn column_rooms(
     mesh: &Mesh,
     points: &[[f64; 2]],
@@ -62,14 +66,19 @@ pub fn column_rooms(
     let real: Vec<usize> = (0..stacks.stacks.len()).filter(|&s| !stacks.stacks[s].is_virtual(mesh)).collect();
     let walls: Vec<[usize; 2]> = real.iter().map(|&s| stacks.stacks[s].wall_and_top(mesh, 0).0).collect();
     let clearance = wall_clearance(points, &walls, &boundary);
-    let room = |clearance: f64| ColumnRoom { clearance, available: ideal.min(0.5 * clearance - retention_height) };
+    let medial = medial_room(points, &walls, &boundary, ideal + retention_height);
+    let room = |clearance: f64, medial: f64| ColumnRoom {
+        clearance,
+        available: ideal.min(0.5 * clearance - retention_height),
+        medial_available: ideal.min(medial - retention_height),
+    };
 
     let mut rooms: Vec<Option<ColumnRoom>> = vec![None; stacks.stacks.len()];
     // real stacks by the position of their wall end points (fan copies of a corner coincide)
     let key = |v: usize| (points[v][0].to_bits(), points[v][1].to_bits());
     let mut at_point: HashMap<(u64, u64), Vec<usize>> = HashMap::new();
-    for ((&s, wall), &c) in real.iter().zip(&walls).zip(&clearance) {
-        rooms[s] = Some(room(c));
+    for (((&s, wall), &c), &m) in real.iter().zip(&walls).zip(&clearance).zip(&medial) {
+        rooms[s] = Some(room(c, m));
         for &v in wall {
             at_point.entry(key(v)).or_default().push(s);
         }
@@ -83,8 +92,12 @@ pub fn column_rooms(
                     .into_iter()
                     .flatten()
                     .filter_map(|&r| rooms[r])
-                    .min_by(|a, b| a.available.total_cmp(&b.available))
-                    .unwrap_or(room(f64::INFINITY))
+                    .reduce(|a, b| ColumnRoom {
+                        clearance: a.clearance.min(b.clearance),
+                        available: a.available.min(b.available),
+                        medial_available: a.medial_available.min(b.medial_available),
+                    })
+                    .unwrap_or(room(f64::INFINITY, f64::INFINITY))
             })
         })
         .collect())

@@ -14,7 +14,7 @@
 
 use crate::adaptive_height::{adapted_total_height, LayerSpec};
 use crate::available_height::column_rooms;
-use crate::room_cap::room_capped_ideals;
+use crate::room_cap::{room_capped_ideals, RoomMeasure};
 use crate::air_mesh_2d::{air_quality, air_triangles, AirMeshError, AirTopology};
 use crate::formats::{names, parameter, Array, CellType, Mesh, Region};
 use crate::layer_stack::{layer_stacks, LayerStacks};
@@ -55,10 +55,9 @@ pub struct IterateOptions {
     /// within ±10% on 95.7% of the segments instead of 89.0%, max quad skewness 0.8871 instead of
     /// 0.8869, 54 iterations instead of 75; 100 gives 100% but lowers the median height.
     pub first_layer_weight: f64,
-    /// Cap eq. 2's ideal height per column at the room it has, A = min(V_ideal, ½·clearance −
-    /// retention height) (never below N·α): a column that cannot reach V_ideal is not pushed
-    /// towards it, which sheared the columns of narrow notches sideways to gain height.
-    pub cap_at_room: bool,
+    /// Cap eq. 2's target height per column at the room it has ([`crate::room_cap`]); None: the
+    /// paper (every column aims at V_ideal).
+    pub room_cap: Option<RoomMeasure>,
     pub solver: SolverOptions,
 }
 
@@ -72,7 +71,7 @@ impl Default for IterateOptions {
             air_rebuild_ratio: 0.5,
             layer_weighting: LayerWeighting::Unweighted,
             first_layer_weight: 10.0,
-            cap_at_room: true,
+            room_cap: Some(RoomMeasure::Ray),
             solver: SolverOptions::default(),
         }
     }
@@ -265,9 +264,9 @@ pub fn iterate_layers(
     let fixed = fixed_vertices(input, &regions, &layer_vertex_ids, &air)?;
 
     let ideal_total = spec.ideal_total_height();
-    let column_ideals: Vec<f64> = if options.cap_at_room {
+    let column_caps: Vec<f64> = if let Some(measure) = options.room_cap {
         let rooms = column_rooms(input, &x, &stacks, &spec).map_err(bad)?;
-        room_capped_ideals(input, &x, &stacks, &spec, &rooms)
+        room_capped_ideals(input, &x, &stacks, &spec, &rooms, measure)
     } else {
         vec![ideal_total; stacks.stacks.len()]
     };
@@ -298,10 +297,13 @@ pub fn iterate_layers(
             let updated: Vec<(Vec<f64>, bool)> = stacks
                 .stacks
                 .par_iter()
-                .zip(&column_ideals)
-                .map(|(stack, &ideal)| {
+                .zip(&column_caps)
+                .map(|(stack, &cap)| {
+                    // eq. 2 as in the paper, then no higher than the column's room: aiming eq. 2
+                    // at the room instead, √(V·A), pushed the columns that lag below their room
+                    // less (IMR: 5th percentile of height / A 0.68 instead of 0.73)
                     let current = column_height(input, &x, stack, spec.layers);
-                    spec.heights_for_total(adapted_total_height(current, ideal))
+                    spec.heights_for_total(adapted_total_height(current, ideal_total).min(cap))
                 })
                 .collect();
             scaled = updated.iter().filter(|(_, was_scaled)| *was_scaled).count();

@@ -21,5 +21,6 @@ pub mod refine_2d;
 pub mod size_field_2d;
 pub mod wall_clearance;
 pub mod available_height;
+pub mod medial_room;
 pub mod room_cap;
 pub mod fill_exchange;

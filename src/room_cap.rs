@@ -1,16 +1,21 @@
-//! The height eq. 2 aims each column at ([`crate::layer_iteration`]): the room the column has,
+//! The height eq. 2 may aim each column at ([`crate::layer_iteration`]): the room the column has,
 //! A = min(V_ideal, ½·clearance − retention height) ([`crate::available_height`]), never below
-//! N·α, with dips at most a few columns wide closed (a morphological closing along the wall).
+//! N·α; then dips at most a few columns wide are closed (a morphological closing along the wall),
+//! and the cap may rise by at most [`RAMP_SLOPE`] per unit length along the wall.
 //!
 //! Why a cap: aiming at V_ideal where the walls leave less room (a narrow V-notch, a slot) makes
 //! eq. 2 ask every column for more than fits, and the columns shear sideways towards the open side
-//! to gain height (IMR's M: 875 quads with skewness > 0.6, p99 0.80; capped: p99 0.58). Why the
-//! closing: the ray that measures the clearance is blind to the layers of a neighbouring wall, so
-//! A dips at isolated columns near a corner (IMR's R: 0.30 between columns with 3.77); the level
-//! lines are continuous, so those few low caps held a dozen neighbours down to a quarter of their
-//! room. A wide dip (a slot, a notch) is real and stays; so does a step (a slot's mouth: an
-//! envelope that lifted the slot's columns near the mouth sheared them out of it).
-
+//! to gain height (IMR's M: 875 quads with skewness > 0.6, p99 0.80; capped: p99 0.58).
+//!
+//! Why the closing: the ray that measures the clearance is blind to the layers of a neighbouring
+//! wall, so A dips at isolated columns near a corner (IMR's R: 0.30 between columns with 3.77);
+//! the level lines are continuous, so those few low caps held a dozen neighbours down to a
+//! quarter of their room (5th percentile of height / A 0.68 instead of 0.73).
+//!
+//! Why the ramp: where a slot opens onto a free wall (twocube) the room jumps from 0.87 to 20.5 at
+//! the corner and the fan strap there had to join 41 layers 0.02 thick to 41 layers up to 1.5
+//! thick: quads with 30° corners, p99 0.61. Rising at most 4 per unit length the jump takes one
+//! more column: p99 0.50, with the 5th percentile of height / A still 0.85.
 use std::collections::HashMap;
 
 use crate::adaptive_height::LayerSpec;
@@ -20,6 +25,21 @@ use crate::layer_stack::LayerStacks;
 
 /// Dips up to 2 × this many stacks wide are closed.
 pub const CLOSING_HOPS: usize = 3;
+/// The cap rises by at most this much per unit length along the wall.
+pub const RAMP_SLOPE: f64 = 4.0;
+
+/// Which room the cap follows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RoomMeasure {
+    /// A = min(V_ideal, ½·clearance along the normal − retention height): the room issue 4
+    /// judges the heights against.
+    Ray,
+    /// The same with the distance to the medial axis for ½·clearance ([`crate::medial_room`]):
+    /// also sees a notch's bisector that the normal never crosses. Less shear (IMR's quad
+    /// skewness p99 0.54 instead of 0.58, the bunny's 0.54 instead of 0.61) for less height where
+    /// the ray sees more room than there is (5th percentile of height / A: IMR 0.26, bunny 0.25).
+    Medial,
+}
 
 /// Eq. 2's aim per stack (see the module comment).
 pub fn room_capped_ideals(
@@ -28,11 +48,68 @@ pub fn room_capped_ideals(
     stacks: &LayerStacks,
     spec: &LayerSpec,
     rooms: &[ColumnRoom],
+    measure: RoomMeasure,
 ) -> Vec<f64> {
     let ideal = spec.ideal_total_height();
     let floor = spec.layers as f64 * spec.first_height;
-    let raw: Vec<f64> = rooms.iter().map(|r| r.available.max(floor).min(ideal)).collect();
-    closing(&raw, &wall_neighbours(mesh, points, stacks), CLOSING_HOPS)
+    let raw: Vec<f64> = rooms
+        .iter()
+        .map(|r| match measure {
+            RoomMeasure::Ray => r.available,
+            RoomMeasure::Medial => r.medial_available,
+        })
+        .map(|a| a.max(floor).min(ideal))
+        .collect();
+    let neighbours = wall_neighbours(mesh, points, stacks);
+    let closed = closing(&raw, &neighbours, CLOSING_HOPS);
+    lower_envelope(&closed, &midpoints(mesh, points, stacks), &neighbours, RAMP_SLOPE)
+}
+
+fn midpoints(mesh: &Mesh, points: &[[f64; 2]], stacks: &LayerStacks) -> Vec<[f64; 2]> {
+    stacks
+        .stacks
+        .iter()
+        .map(|stack| {
+            let [a, b] = stack.wall_and_top(mesh, 0).0;
+            [0.5 * (points[a][0] + points[b][0]), 0.5 * (points[a][1] + points[b][1])]
+        })
+        .collect()
+}
+
+/// L_i = min_j (v_j + s·d_ij), d the distance along the wall graph (edges: midpoint distances),
+/// by Dijkstra's algorithm from the smallest values up.
+fn lower_envelope(values: &[f64], midpoints: &[[f64; 2]], neighbours: &[Vec<usize>], slope: f64) -> Vec<f64> {
+    use std::cmp::Reverse;
+    use std::collections::BinaryHeap;
+    #[derive(PartialEq)]
+    struct Key(f64);
+    impl Eq for Key {}
+    impl PartialOrd for Key {
+        fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
+            Some(self.cmp(o))
+        }
+    }
+    impl Ord for Key {
+        fn cmp(&self, o: &Self) -> std::cmp::Ordering {
+            self.0.total_cmp(&o.0)
+        }
+    }
+    let mut envelope = values.to_vec();
+    let mut queue: BinaryHeap<Reverse<(Key, usize)>> = values.iter().enumerate().map(|(s, &v)| Reverse((Key(v), s))).collect();
+    while let Some(Reverse((Key(value), stack))) = queue.pop() {
+        if value > envelope[stack] {
+            continue;
+        }
+        for &n in &neighbours[stack] {
+            let d = ((midpoints[n][0] - midpoints[stack][0]).powi(2) + (midpoints[n][1] - midpoints[stack][1]).powi(2)).sqrt();
+            let lowered = value + slope * d;
+            if lowered < envelope[n] {
+                envelope[n] = lowered;
+                queue.push(Reverse((Key(lowered), n)));
+            }
+        }
+    }
+    envelope
 }
 
 /// The stacks sharing a wall point with each stack (fan copies of a corner coincide: points are

@@ -1,0 +1,132 @@
+//! How far a wall segment's layers can grow before they meet another wall's: the distance t from
+//! the segment's midpoint m along its fluid-side normal n to the medial axis of the boundary, the
+//! first t at which m + t·n is as close to some other boundary segment as to this one,
+//! dist(m + t·n, others) = t.
+//!
+//! Where the normal faces another wall squarely this is half the ray clearance
+//! ([`crate::wall_clearance`]). It also sees what the ray is blind to: the bisector of a V-notch
+//! whose other wall the normal never hits (the bunny's lip and chin), and the centre of a concave
+//! arc (t = its radius: thicker layers would fold). bl-iterate caps eq. 2 with it
+//! ([`crate::room_cap`]).
+//!
+//! Root finding by sphere tracing, then bisection: g(t) = dist(m + t·n, others) − (1 − ε)·t falls
+//! at most 2 − ε per unit t, so stepping t += g(t)/(2 − ε) never passes its first root; below that
+//! root lies the first t with dist = t, found by bisection. (Tracing dist − t itself crawls along
+//! a straight wall, whose points beside the segment are at √(d² + t²) → t.)
+
+use rayon::prelude::*;
+
+type P2 = [f64; 2];
+
+/// Distance from p to segment ab.
+fn point_segment_distance(p: P2, a: P2, b: P2) -> f64 {
+    let e = [b[0] - a[0], b[1] - a[1]];
+    let w = [p[0] - a[0], p[1] - a[1]];
+    let length2 = e[0] * e[0] + e[1] * e[1];
+    let s = if length2 > 0.0 { ((w[0] * e[0] + w[1] * e[1]) / length2).clamp(0.0, 1.0) } else { 0.0 };
+    let d = [w[0] - s * e[0], w[1] - s * e[1]];
+    (d[0] * d[0] + d[1] * d[1]).sqrt()
+}
+
+/// Steps before giving up on one ray (along a straight wall each step grows t by about ε/2).
+const MAX_STEPS: usize = 400;
+/// ε of the trace (see [`medial_room`]).
+const TRACE_MARGIN: f64 = 0.1;
+/// Bisection steps of the final root (2⁻⁴⁰ of the bracket).
+const BISECTIONS: usize = 40;
+
+/// For each segment in `walls` (point index pairs with the fluid on the left), the distance along
+/// its left normal to the medial axis of `boundary` (which holds the walls themselves, matched by
+/// the positions of their end points, and the far field), at most `limit`.
+pub fn medial_room(points: &[P2], walls: &[[usize; 2]], boundary: &[[usize; 2]], limit: f64) -> Vec<f64> {
+    walls
+        .par_iter()
+        .map(|w| {
+            let (a, b) = (points[w[0]], points[w[1]]);
+            let e = [b[0] - a[0], b[1] - a[1]];
+            let length = (e[0] * e[0] + e[1] * e[1]).sqrt();
+            if length == 0.0 {
+                return limit;
+            }
+            let m = [0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1])];
+            let n = [-e[1] / length, e[0] / length];
+            // the wall's own boundary line may use other point indices (a layer mesh's copies):
+            // match it by position, in either direction
+            let is_own = |s: &[usize; 2]| {
+                let (p, q) = (points[s[0]], points[s[1]]);
+                (p == a && q == b) || (p == b && q == a)
+            };
+            let nearest = |t: f64| {
+                let p = [m[0] + t * n[0], m[1] + t * n[1]];
+                boundary
+                    .iter()
+                    .filter(|s| !is_own(s))
+                    .map(|s| point_segment_distance(p, points[s[0]], points[s[1]]))
+                    .fold(f64::INFINITY, f64::min)
+            };
+            // trace g_ε(t) = nearest(t) − (1 − ε)·t (slope ≥ −(2 − ε)) to its first root: the
+            // ε keeps the points of a straight wall beside this segment, at √(d² + t²) > t,
+            // from being approached forever; then bisect nearest(t) = t below it
+            let shrink = 1.0 - TRACE_MARGIN;
+            // below: the largest traced t with nearest(t) > t (t = 0 qualifies)
+            let mut below = 0.0;
+            let mut t = 0.0;
+            let mut found = false;
+            for _ in 0..MAX_STEPS {
+                let d = nearest(t);
+                if d > t {
+                    below = t;
+                } else if d <= (1.0 - 0.5 * TRACE_MARGIN) * t {
+                    // past the root of nearest(t) = t by a margin: bracketed
+                    found = true;
+                    break;
+                }
+                t += (d - shrink * t) / (1.0 + shrink);
+                if t >= limit {
+                    break;
+                }
+            }
+            if !found {
+                return limit;
+            }
+            let mut above = t;
+            for _ in 0..BISECTIONS {
+                let mid = 0.5 * (below + above);
+                if nearest(mid) > mid {
+                    below = mid;
+                } else {
+                    above = mid;
+                }
+            }
+                        (0.5 * (below + above)).min(limit)
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn facing_walls_give_half_the_gap_and_a_notch_its_bisector() {
+        // a floor y = 0 (fluid above) under a ceiling y = 2 (fluid below): room 1
+        let points = vec![[0.0, 0.0], [1.0, 0.0], [1.0, 2.0], [0.0, 2.0]];
+        let walls = vec![[0, 1], [2, 3]];
+        let room = medial_room(&points, &walls, &walls, 10.0);
+        assert!((room[0] - 1.0).abs() < 1e-6 && (room[1] - 1.0).abs() < 1e-6, "{room:?}");
+
+        // a V-notch of 40° at the origin O, walls U -> O -> F (fluid between them, on the
+        // left): the floor's midpoint (0.5, 0) meets the bisector at 0.5·tan 20° = 0.182, less
+        // than half the ray clearance (0.5·tan 40° / 2 = 0.210)
+        let angle = 40f64.to_radians();
+        let points = vec![[0.0, 0.0], [1.0, 0.0], [angle.cos(), angle.sin()]];
+        let walls = vec![[2, 0], [0, 1]];
+        let room = medial_room(&points, &walls, &walls, 10.0);
+        let expected = 0.5 * (0.5 * angle).tan();
+        assert!((room[1] - expected).abs() < 1e-6, "{} vs {expected}", room[1]);
+        assert!((room[0] - expected).abs() < 1e-6, "symmetric: {}", room[0]);
+        // and the limit caps an open wall
+        let lone = vec![[0.0, 0.0], [1.0, 0.0]];
+        assert_eq!(medial_room(&lone, &[[0, 1]], &[[0, 1]], 3.0), vec![3.0]);
+    }
+}
