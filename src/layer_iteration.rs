@@ -453,14 +453,26 @@ struct Trapezoid {
     height: f64,
 }
 
-/// The target trapezoids of a column with the given layer heights: widths read off the column's
-/// width profile at the level heights.
+/// The retention layer's target height is at least this fraction of its bottom width (the front
+/// edge under it). bl-retain removes the retention layers, and the gap they leave between two
+/// fronts that met is all the room the isotropic fill gets: its triangles reach 20° only where the
+/// gap is ≳ 0.2 × the front edge (base angle atan(2·gap/edge)). Where the layers are compressed, β
+/// × the last layer's height was far less (IMR's notch: gaps of 0.03 under edges of 0.4, fill
+/// angles down to 4.8°). Measured with [`crate::room_cap::NO_ROOM_FRACTION`]: fill triangles
+/// below 20° on IMR 19 → 3, crmhl 14 → 12, twocube 4 → 0.
+pub const RETENTION_HEIGHT_PER_WIDTH: f64 = 0.5;
+
+/// The target trapezoids of a column with the given layer heights (the last one the retention
+/// layer): widths read off the column's width profile at the level heights.
 fn column_targets(heights: &[f64], profile: &WidthProfile) -> Vec<Trapezoid> {
     let mut z = 0.0;
     let mut bottom = profile.at(0.0);
+    let last = heights.len() - 1;
     heights
         .iter()
-        .map(|&height| {
+        .enumerate()
+        .map(|(k, &height)| {
+            let height = if k == last { height.max(RETENTION_HEIGHT_PER_WIDTH * bottom) } else { height };
             z += height;
             let top = profile.at(z);
             let t = Trapezoid { bottom, top, height };

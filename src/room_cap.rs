@@ -1,6 +1,6 @@
 //! The height eq. 2 may aim each column at ([`crate::layer_iteration`]): the room the column has,
 //! A = min(V_ideal, ½·clearance − retention height) ([`crate::available_height`]), never below
-//! N·α; then dips at most a few columns wide are closed (a morphological closing along the wall),
+//! a small fraction of N·α ([`NO_ROOM_FRACTION`]); then dips at most a few columns wide are closed (a morphological closing along the wall),
 //! and the cap may rise by at most [`RAMP_SLOPE`] per unit length along the wall.
 //!
 //! Why a cap: aiming at V_ideal where the walls leave less room (a narrow V-notch, a slot) makes
@@ -23,6 +23,12 @@ use crate::available_height::ColumnRoom;
 use crate::formats::Mesh;
 use crate::layer_stack::LayerStacks;
 
+/// Where a column has no room (A ≤ 0: another wall within two retention heights, at the tip of a
+/// notch), its regular layers aim at this fraction of N·α, so that the retention layer, whose
+/// height follows the front edge ([`crate::layer_iteration::RETENTION_HEIGHT_PER_WIDTH`]), takes
+/// what room there is: that gap is what the fill gets (IMR: fill triangles below 20° 7 with a
+/// floor of N·α, 3 with 0.05·N·α; the first layer keeps its height on 96% of the segments).
+pub const NO_ROOM_FRACTION: f64 = 0.05;
 /// Dips up to 2 × this many stacks wide are closed.
 pub const CLOSING_HOPS: usize = 3;
 /// The cap rises by at most this much per unit length along the wall.
@@ -51,7 +57,7 @@ pub fn room_capped_ideals(
     measure: RoomMeasure,
 ) -> Vec<f64> {
     let ideal = spec.ideal_total_height();
-    let floor = spec.layers as f64 * spec.first_height;
+    let floor = NO_ROOM_FRACTION * spec.layers as f64 * spec.first_height;
     let raw: Vec<f64> = rooms
         .iter()
         .map(|r| match measure {
