@@ -44,6 +44,10 @@ struct Args {
     /// Keep the target heights static (no eq. 2 adaptation).
     #[arg(long)]
     no_adapt_height: bool,
+    /// Keep the target widths of bl-target (by default they are pulled towards the widths the
+    /// layers have, as eq. 2 does for the heights).
+    #[arg(long)]
+    no_adapt_width: bool,
     /// Cap each column's target height at the room it has: `ray` = ½·clearance along its normal
     /// − retention height (issue 4's A), `medial` = the distance to the medial axis instead (less
     /// shear in V-notches, less height where the ray overstates the room), `none` = the paper
@@ -91,6 +95,7 @@ fn iterate(args: &Args) -> Result<(), StageError> {
         tolerance: args.tol,
         air_weight: args.air_weight,
         adapt_heights: !args.no_adapt_height,
+        adapt_widths: !args.no_adapt_width,
         room_cap: match args.room_cap {
             RoomCap::Ray => Some(RoomMeasure::Ray),
             RoomCap::Medial => Some(RoomMeasure::Medial),

@@ -55,6 +55,9 @@ pub struct IterateOptions {
     /// within ±10% on 95.7% of the segments instead of 89.0%, max quad skewness 0.8871 instead of
     /// 0.8869, 54 iterations instead of 75; 100 gives 100% but lowers the median height.
     pub first_layer_weight: f64,
+    /// Pull the target widths towards the current ones each iteration ([`adapt_widths`]; with
+    /// `adapt_heights`, which recomputes the targets).
+    pub adapt_widths: bool,
     /// Cap eq. 2's target height per column at the room it has ([`crate::room_cap`]); None: the
     /// paper (every column aims at V_ideal).
     pub room_cap: Option<RoomMeasure>,
@@ -72,6 +75,7 @@ impl Default for IterateOptions {
             layer_weighting: LayerWeighting::Unweighted,
             first_layer_weight: 10.0,
             room_cap: Some(RoomMeasure::Ray),
+            adapt_widths: true,
             solver: SolverOptions::default(),
         }
     }
@@ -308,6 +312,9 @@ pub fn iterate_layers(
                 .collect();
             scaled = updated.iter().filter(|(_, was_scaled)| *was_scaled).count();
             targets = updated.par_iter().zip(&profiles).map(|((h, _), p)| column_targets(h, p)).collect();
+            if options.adapt_widths {
+                adapt_widths(&mut targets, input, &stacks, &x);
+            }
             let rests: Vec<Mat<2>> = layer_simplices
                 .par_iter()
                 .map(|s| edge_matrix_of_points(&rest_triangle(s, &targets)))
@@ -453,6 +460,13 @@ struct Trapezoid {
     height: f64,
 }
 
+/// e of the width adaptation ([`adapt_widths`]). Measured on the pipelines' cases, quad skewness
+/// p99 for e = 0 / 0.25 / 0.3 / 0.35 / 0.4 / 0.5: crmhl 0.573 / 0.591 / 0.597 / 0.595 / 0.607 /
+/// 0.612, bunny 0.605 / 0.601 / 0.601 / 0.598 / 0.597 / 0.589, IMR 0.573 / 0.550 / 0.545 / 0.541 /
+/// 0.542 / 0.546, twocube 0.521 / 0.509 / 0.508 / 0.507 / 0.502 / 0.494: 0.35 is where all four
+/// stay at or below 0.6. IMR converges in 34 iterations instead of 47.
+pub const WIDTH_ADAPTATION_EXPONENT: f64 = 0.35;
+
 /// The retention layer's target height is at least this fraction of its bottom width (the front
 /// edge under it). bl-retain removes the retention layers, and the gap they leave between two
 /// fronts that met is all the room the isotropic fill gets: its triangles reach 20° only where the
@@ -480,6 +494,26 @@ fn column_targets(heights: &[f64], profile: &WidthProfile) -> Vec<Trapezoid> {
             t
         })
         .collect()
+}
+
+/// Target widths pulled towards the widths the levels have: w_target ← w^e · w_profile^(1−e) at
+/// the top of every cell (the next cell's bottom is the same level), e =
+/// [`WIDTH_ADAPTATION_EXPONENT`]. The width profile comes from the wall alone (its offset curve);
+/// where the layers of two walls meet, in a notch or a gap, the level lines are cut short and a
+/// width they cannot have shears the columns sideways, as eq. 2 avoids for heights.
+fn adapt_widths(targets: &mut [Vec<Trapezoid>], mesh: &Mesh, stacks: &LayerStacks, x: &[[f64; 2]]) {
+    let e = WIDTH_ADAPTATION_EXPONENT;
+    targets.par_iter_mut().zip(&stacks.stacks).for_each(|(column, stack)| {
+        for k in 0..column.len() {
+            let (_, top) = stack.wall_and_top(mesh, k);
+            let width = ((x[top[0]][0] - x[top[1]][0]).powi(2) + (x[top[0]][1] - x[top[1]][1]).powi(2)).sqrt();
+            let adapted = width.powf(e) * column[k].top.powf(1.0 - e);
+            column[k].top = adapted;
+            if let Some(next) = column.get_mut(k + 1) {
+                next.bottom = adapted;
+            }
+        }
+    });
 }
 
 /// Rest coordinates of a layer simplex: its cell's target trapezoid (bottom width centred on the
