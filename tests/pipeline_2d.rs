@@ -14,7 +14,8 @@ struct Case {
     /// `--layers` (None: from the wall spacing).
     layers: Option<usize>,
     /// The case's largest admissible max quad skewness after iterating (issue 4:
-    /// max(0.85, (90 − φ/2)/90 + 0.03), φ = smallest fluid-side wall corner angle).
+    /// max(0.85, (90 − φ/2)/90 + 0.03), φ = smallest fluid-side wall corner angle: IMR 23.1°,
+    /// bunny 70.8°, crmhl 143°, twocube and sharp none below 180°).
     max_skewness: f64,
 }
 
@@ -73,6 +74,10 @@ fn run_case(spec: &Case) {
     assert_eq!(num(&q, "/layers/layers_reached/max"), n);
     let skew = num(&q, "/skewness/quad/max");
     assert!(skew <= case.max_skewness, "{}: max quad skewness {skew} > {}", case.file, case.max_skewness);
+    let p99 = num(&q, "/skewness/quad/p99");
+    assert!(p99 <= 0.6, "{}: 99th percentile of quad skewness {p99} > 0.6", case.file);
+    let thinnest = num(&q, "/layers/target_height_ratio/min");
+    assert!(thinnest >= 0.3, "{}: a layer is {thinnest} of its target height (< 0.3)", case.file);
     // issue 4's height criteria against the room each segment has (A), and the first height
     assert!(num(&q, "/available_height/ratio/median") >= 0.95, "{}: median height / A {}", case.file, num(&q, "/available_height/ratio/median"));
     assert!(num(&q, "/available_height/ratio/p5") >= 0.7, "{}: 5th percentile height / A {}", case.file, num(&q, "/available_height/ratio/p5"));
@@ -83,6 +88,9 @@ fn run_case(spec: &Case) {
     let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
     let col = header.iter().position(|h| *h == "non_positive").unwrap();
     assert!(csv.lines().skip(1).all(|l| l.split(',').nth(col) == Some("0")));
+    // converged by the default criterion, not stopped at the default --max-iterations (1000)
+    let iterations = csv.lines().count() - 1;
+    assert!(iterations < 1000, "{}: not converged in {iterations} iterations", case.file);
 
     run_ok(env!("CARGO_BIN_EXE_bl-retain"), &[&st.s("iterated.vtu"), "-q", "-o", &st.s("retained.vtu")]);
     check_stage_file(&st.path("retained.vtu"), "retain");
@@ -105,20 +113,20 @@ fn imr() {
 
 #[test]
 fn crmhl() {
-    run_case(&Case { file: "2d/crmhl.wrl", layers: Some(18), max_skewness: 0.90 });
+    run_case(&Case { file: "2d/crmhl.wrl", layers: Some(18), max_skewness: 0.85 });
 }
 
 #[test]
 fn twocube() {
-    run_case(&Case { file: "2d/twocube.wrl", layers: Some(41), max_skewness: 0.90 });
+    run_case(&Case { file: "2d/twocube.wrl", layers: Some(41), max_skewness: 0.85 });
 }
 
 #[test]
 fn sharp() {
-    run_case(&Case { file: "2d/sharp.wrl", layers: Some(42), max_skewness: 0.90 });
+    run_case(&Case { file: "2d/sharp.wrl", layers: Some(42), max_skewness: 0.85 });
 }
 
 #[test]
 fn bunny() {
-    run_case(&Case { file: "2d/bunny.wrl", layers: None, max_skewness: 0.90 });
+    run_case(&Case { file: "2d/bunny.wrl", layers: None, max_skewness: 0.85 });
 }
