@@ -11,6 +11,7 @@ use blmesh::air_mesh_2d::build_air_mesh;
 use blmesh::formats::{names, parameter, CellType, Mesh, Region};
 use blmesh::front2d::{compute_targets, TargetOptions};
 use blmesh::layer_iteration::{iterate_layers, IterateOptions, IterateOutcome};
+use blmesh::room_cap::RoomMeasure;
 use blmesh::solver::{Dim, SimplexDim};
 use layered::{Layering, Shape};
 
@@ -61,7 +62,10 @@ fn non_positive(mesh: &Mesh) -> usize {
 }
 
 fn run(mesh: &Mesh, max_iterations: usize) -> IterateOutcome {
-    let options = IterateOptions { max_iterations, ..Default::default() };
+    run_with(mesh, IterateOptions { max_iterations, ..Default::default() })
+}
+
+fn run_with(mesh: &Mesh, options: IterateOptions) -> IterateOutcome {
     let mut iterations = 0;
     let outcome = iterate_layers(mesh, &options, &mut |record| {
         iterations += 1;
@@ -132,6 +136,54 @@ fn a_letter_with_a_pocket_and_a_notch_stays_positive() {
     describe("letter", &summary);
     assert!(summary.converged);
     assert!(summary.history.last().unwrap().median_height_ratio > 0.8);
+}
+
+#[test]
+fn every_room_cap_and_width_choice_stays_positive_and_converges() {
+    // the letter has a pocket and a notch: where the room measures differ most
+    let lay = Layering { layers: 6, first: 0.01, growth: 1.2, retention: 1.0 };
+    let mesh = thin_mesh(&layered::letter_with_pocket(), &lay, 0.02);
+    let base = IterateOptions { max_iterations: 400, ..Default::default() };
+    let variants = [
+        ("paper aim (no cap)", IterateOptions { room_cap: None, ..base.clone() }),
+        ("medial room", IterateOptions { room_cap: Some(RoomMeasure::Medial), ..base.clone() }),
+        ("static widths", IterateOptions { adapt_widths: false, ..base.clone() }),
+    ];
+    for (name, options) in variants {
+        let summary = run_with(&mesh, options);
+        describe(name, &summary);
+        assert!(summary.converged, "{name}");
+        assert!(summary.history.last().unwrap().median_height_ratio > 0.7, "{name}");
+    }
+}
+
+#[test]
+fn the_room_cap_holds_a_slot_s_columns_to_their_half_of_it() {
+    // Two squares 0.1 apart, each side asking for ≈ 0.14: with the cap (A = ½·0.1 − retention
+    // height) no slot column is aimed past the slot's middle, so none is pushed into the other
+    // side's layers; without it every column aims at the full 0.14.
+    let lay = Layering { layers: 8, first: 0.006, growth: 1.25, retention: 1.0 };
+    let mesh = thin_mesh(&layered::two_squares(), &lay, 0.02);
+    let capped = run_with(&mesh, IterateOptions { max_iterations: 400, ..Default::default() });
+    let uncapped = run_with(&mesh, IterateOptions { max_iterations: 400, room_cap: None, ..Default::default() });
+    let shortest_column_target = |out: &IterateOutcome| {
+        let regions = out.mesh.regions().unwrap();
+        let layer = out.mesh.cell_int(names::LAYER).unwrap();
+        let height = out.mesh.cell_float(names::TARGET_HEIGHT).unwrap();
+        // the slot's columns have the smallest summed targets
+        let source = out.mesh.cell_int(names::SOURCE).unwrap();
+        let mut totals = std::collections::BTreeMap::new();
+        for c in 0..out.mesh.cell_count() {
+            if regions[c] == Some(Region::WallLayer) && (layer[c] as usize) < lay.layers {
+                *totals.entry(source[c]).or_insert(0.0) += height[c];
+            }
+        }
+        totals.values().copied().fold(f64::INFINITY, f64::min)
+    };
+    let (with_cap, without) = (shortest_column_target(&capped), shortest_column_target(&uncapped));
+    eprintln!("slot column target: capped {with_cap:.4}, uncapped {without:.4}");
+    assert!(with_cap < 0.05, "capped slot target {with_cap} reaches past the slot's middle");
+    assert!(without > with_cap, "the cap changed nothing: {without} vs {with_cap}");
 }
 
 #[test]
