@@ -6,6 +6,7 @@
 mod common;
 
 use blmesh::formats::Region;
+use blmesh::column_splitting::split_long_front_columns;
 use blmesh::retain::{narrowest_passage, retain};
 use clap::Parser;
 use common::{Log, StageError};
@@ -17,6 +18,12 @@ use std::process::ExitCode;
 struct Args {
     #[command(flatten)]
     io: common::IoArgs,
+    /// Split (from the top down to the wall, so no hanging node) every layer column whose top
+    /// edge is longer than RATIO times the gap in front of it, so that the fill keeps its angles
+    /// in narrow passages; 2.5 on crmhl: fill triangles below 20° 12 -> 3, 24 more columns (the
+    /// skewed quads of its gaps split in two, quad p99 0.595 -> 0.614). 0: never split.
+    #[arg(long, value_name = "RATIO", default_value_t = 0.0)]
+    split_ratio: f64,
 }
 
 fn main() -> ExitCode {
@@ -25,9 +32,19 @@ fn main() -> ExitCode {
 
 fn stage(args: &Args) -> Result<(), StageError> {
     let log = Log { program: "bl-retain", quiet: args.io.quiet };
+    if !(args.split_ratio >= 0.0) || !args.split_ratio.is_finite() {
+        return Err(StageError::usage("--split-ratio must be finite and >= 0"));
+    }
     args.io.check_output()?;
     let input = args.io.read_single()?;
-    let mesh = retain(&input.mesh).map_err(|e| StageError::input(&input.name, e))?;
+    let mut mesh = retain(&input.mesh).map_err(|e| StageError::input(&input.name, e))?;
+    let splits = split_long_front_columns(&mut mesh, args.split_ratio).map_err(|e| StageError::input(&input.name, e))?;
+    if splits.columns_split > 0 {
+        log.info(format!(
+            "narrow passages: {} columns split in {} rounds (front edges longer than {} x their gap)",
+            splits.columns_split, splits.rounds, args.split_ratio
+        ));
+    }
     let regions = mesh.regions().unwrap_or_default();
     let count = |r: Region| regions.iter().filter(|&&x| x == Some(r)).count();
     log.info(format!(

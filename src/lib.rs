@@ -13,6 +13,7 @@ pub mod solver;
 pub mod front2d;
 pub mod air_mesh_2d;
 pub mod cdt_2d;
+pub mod column_splitting;
 pub mod mesh_cells;
 pub mod layer_iteration;
 pub mod retain;

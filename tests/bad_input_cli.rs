@@ -173,6 +173,7 @@ struct ValidInputs {
     initial: String,
     target: String,
     airmesh: String,
+    iterated: String,
     retained: String,
 }
 
@@ -204,6 +205,7 @@ fn valid_inputs() -> &'static ValidInputs {
             initial: path("initial.vtu"),
             target: path("target.vtu"),
             airmesh: path("airmesh.vtu"),
+            iterated: path("iterated.vtu"),
             retained: path("retained.vtu"),
             _dir: dir,
         }
@@ -258,6 +260,8 @@ fn bad_parameters() {
         ("bl-iterate", with(&v.airmesh, &["--tol", "NaN"]), false, "--tol"),
         ("bl-iterate", with(&v.airmesh, &["--air-weight=-1"]), false, "--air-weight"),
         ("bl-iterate", with(&v.airmesh, &["--air-rebuild-ratio", "NaN"]), false, "--air-rebuild-ratio"),
+        ("bl-retain", with(&v.iterated, &["--split-ratio=-1"]), false, "--split-ratio"),
+        ("bl-retain", with(&v.iterated, &["--split-ratio", "NaN"]), false, "--split-ratio"),
         ("bl-fill", with(&v.retained, &["--min-angle", "NaN"]), false, "--min-angle"),
         ("bl-fill", with(&v.retained, &["--min-angle", "80"]), false, "--min-angle"),
         ("bl-fill", with(&v.retained, &["--gradation", "0.5"]), false, "--gradation"),

@@ -17,6 +17,8 @@ struct Case {
     /// max(0.85, (90 − φ/2)/90 + 0.03), φ = smallest fluid-side wall corner angle: IMR 23.1°,
     /// bunny 70.8°, crmhl 143°, twocube and sharp none below 180°).
     max_skewness: f64,
+    /// Also run bl-retain --split-ratio 2.5 and check that mesh the same way.
+    split_columns: bool,
 }
 
 struct Stages {
@@ -104,29 +106,48 @@ fn run_case(spec: &Case) {
     let normals = read(&st.path("normals.vtu"));
     let fluid = fluid_area(&normals);
     assert!((area - fluid).abs() <= 1e-9 * fluid, "{}: cells cover {area}, the fluid is {fluid}", case.file);
+
+    if case.split_columns {
+        // columns split at narrow passages: still conforming, same area, nothing inverted, every
+        // segment (the new halves included) with all its layers, and fewer fill angles below 20°
+        let args = [st.s("iterated.vtu"), "-q".into(), "--split-ratio".into(), "2.5".into(), "-o".into(), st.s("split.vtu")];
+        run_ok(env!("CARGO_BIN_EXE_bl-retain"), &args.iter().map(String::as_str).collect::<Vec<_>>());
+        check_stage_file(&st.path("split.vtu"), "retain");
+        run_ok(env!("CARGO_BIN_EXE_bl-fill"), &[&st.s("split.vtu"), "-q", "-o", &st.s("mesh-split.vtu")]);
+        check_stage_file(&st.path("mesh-split.vtu"), "fill");
+        let split = quality(&st.path("mesh-split.vtu"), tmp.path());
+        assert_eq!(num(&split, "/inverted/total"), 0.0);
+        assert_eq!(num(&split, "/layers/layers_reached/min"), n);
+        assert!(num(&split, "/layers/segments") > num(&q, "/layers/segments"), "nothing was split");
+        let below = |q: &serde_json::Value| num(q, "/fill/below_20_deg");
+        assert!(below(&split) < below(&q), "split: {} fill angles below 20°, unsplit {}", below(&split), below(&q));
+        let mesh = read(&st.path("mesh-split.vtu"));
+        let area = check_conforming(&mesh).unwrap_or_else(|e| panic!("{} split: {e}", case.file));
+        assert!((area - fluid).abs() <= 1e-9 * fluid, "{} split: cells cover {area}, the fluid is {fluid}", case.file);
+    }
 }
 
 #[test]
 fn imr() {
-    run_case(&Case { file: "2d/IMR.wrl", layers: Some(29), max_skewness: 0.90 });
+    run_case(&Case { file: "2d/IMR.wrl", layers: Some(29), max_skewness: 0.90, split_columns: false });
 }
 
 #[test]
 fn crmhl() {
-    run_case(&Case { file: "2d/crmhl.wrl", layers: Some(18), max_skewness: 0.85 });
+    run_case(&Case { file: "2d/crmhl.wrl", layers: Some(18), max_skewness: 0.85, split_columns: true });
 }
 
 #[test]
 fn twocube() {
-    run_case(&Case { file: "2d/twocube.wrl", layers: Some(41), max_skewness: 0.85 });
+    run_case(&Case { file: "2d/twocube.wrl", layers: Some(41), max_skewness: 0.85, split_columns: false });
 }
 
 #[test]
 fn sharp() {
-    run_case(&Case { file: "2d/sharp.wrl", layers: Some(42), max_skewness: 0.85 });
+    run_case(&Case { file: "2d/sharp.wrl", layers: Some(42), max_skewness: 0.85, split_columns: false });
 }
 
 #[test]
 fn bunny() {
-    run_case(&Case { file: "2d/bunny.wrl", layers: None, max_skewness: 0.85 });
+    run_case(&Case { file: "2d/bunny.wrl", layers: None, max_skewness: 0.85, split_columns: false });
 }
