@@ -16,6 +16,8 @@
 
 use rayon::prelude::*;
 
+use crate::wall_clearance::midpoint_and_normal;
+
 type P2 = [f64; 2];
 
 /// Distance from p to segment ab.
@@ -43,13 +45,7 @@ pub fn medial_room(points: &[P2], walls: &[[usize; 2]], boundary: &[[usize; 2]],
         .par_iter()
         .map(|w| {
             let (a, b) = (points[w[0]], points[w[1]]);
-            let e = [b[0] - a[0], b[1] - a[1]];
-            let length = (e[0] * e[0] + e[1] * e[1]).sqrt();
-            if length == 0.0 {
-                return limit;
-            }
-            let m = [0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1])];
-            let n = [-e[1] / length, e[0] / length];
+            let Some((m, n, _)) = midpoint_and_normal(a, b) else { return limit };
             // the wall's own boundary line may use other point indices (a layer mesh's copies):
             // match it by position, in either direction
             let is_own = |s: &[usize; 2]| {

@@ -82,18 +82,18 @@ pub fn wall_clearance(points: &[P2], walls: &[[usize; 2]], boundary: &[[usize; 2
     let grid = Grid::new(points, boundary);
     walls
         .par_iter()
-        .map(|w| {
-            let (a, b) = (points[w[0]], points[w[1]]);
-            let t = [b[0] - a[0], b[1] - a[1]];
-            let length = (t[0] * t[0] + t[1] * t[1]).sqrt();
-            if length == 0.0 {
-                return f64::INFINITY;
-            }
-            let origin = [0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1])];
-            let direction = [-t[1] / length, t[0] / length];
-            march(&grid, points, boundary, origin, direction, *w)
+        .map(|w| match midpoint_and_normal(points[w[0]], points[w[1]]) {
+            Some((origin, direction, _)) => march(&grid, points, boundary, origin, direction, *w),
+            None => f64::INFINITY,
         })
         .collect()
+}
+
+/// The midpoint of segment ab, its left unit normal and its length; None for a zero-length one.
+pub(crate) fn midpoint_and_normal(a: P2, b: P2) -> Option<(P2, P2, f64)> {
+    let t = [b[0] - a[0], b[1] - a[1]];
+    let length = (t[0] * t[0] + t[1] * t[1]).sqrt();
+    (length > 0.0).then(|| ([0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1])], [-t[1] / length, t[0] / length], length))
 }
 
 fn march(grid: &Grid, points: &[P2], boundary: &[[usize; 2]], origin: P2, direction: P2, own: [usize; 2]) -> f64 {
