@@ -44,13 +44,15 @@ pub fn nominal_retention_height(spec: &LayerSpec) -> f64 {
 }
 
 /// Room of every stack, measured from the wall points of `points` (the current positions of the
-/// mesh's points; only the wall and boundary lines are used). A virtual (fan) stack has no
-/// normal of its own: it takes the smaller rooms of the real stacks that meet at its corner.
+/// mesh's points; only the wall and boundary lines are used), the medial room only `with_medial`.
+/// A virtual (fan) stack has no normal of its own: it takes the smaller rooms of the real stacks
+/// that meet at its corner.
 pub fn column_rooms(
     mesh: &Mesh,
     points: &[[f64; 2]],
     stacks: &LayerStacks,
     spec: &LayerSpec,
+    with_medial: bool,
 ) -> Result<Vec<ColumnRoom>, String> {
     let ideal = spec.ideal_total_height();
     let retention_height = nominal_retention_height(spec);
@@ -66,7 +68,8 @@ pub fn column_rooms(
     let real: Vec<usize> = (0..stacks.stacks.len()).filter(|&s| !stacks.stacks[s].is_virtual(mesh)).collect();
     let walls: Vec<[usize; 2]> = real.iter().map(|&s| stacks.stacks[s].wall_and_top(mesh, 0).0).collect();
     let clearance = wall_clearance(points, &walls, &boundary);
-    let medial = medial_room(points, &walls, &boundary, ideal + retention_height);
+    let medial =
+        if with_medial { medial_room(points, &walls, &boundary, ideal + retention_height) } else { vec![f64::INFINITY; walls.len()] };
     let room = |clearance: f64, medial: f64| ColumnRoom {
         clearance,
         available: ideal.min(0.5 * clearance - retention_height),
@@ -109,7 +112,7 @@ pub fn segment_rooms(mesh: &Mesh) -> Result<Vec<SegmentRoom>, String> {
     let stacks = layer_stacks(mesh)?;
     let layers = spec.layers;
     let points: Vec<[f64; 2]> = mesh.points.iter().map(|p| [p[0], p[1]]).collect();
-    let rooms = column_rooms(mesh, &points, &stacks, &spec)?;
+    let rooms = column_rooms(mesh, &points, &stacks, &spec, false)?;
     let mid = |a: usize, b: usize| [0.5 * (points[a][0] + points[b][0]), 0.5 * (points[a][1] + points[b][1])];
     Ok(stacks
         .stacks

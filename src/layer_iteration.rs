@@ -269,7 +269,7 @@ pub fn iterate_layers(
 
     let ideal_total = spec.ideal_total_height();
     let column_caps: Vec<f64> = if let Some(measure) = options.room_cap {
-        let rooms = column_rooms(input, &x, &stacks, &spec).map_err(bad)?;
+        let rooms = column_rooms(input, &x, &stacks, &spec, measure == RoomMeasure::Medial).map_err(bad)?;
         room_capped_ideals(input, &x, &stacks, &spec, &rooms, measure)
     } else {
         vec![ideal_total; stacks.stacks.len()]
