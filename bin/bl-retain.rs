@@ -5,8 +5,8 @@
 
 mod common;
 
-use blmesh::formats::Region;
 use blmesh::column_splitting::split_long_front_columns;
+use blmesh::formats::Region;
 use blmesh::retain::{narrowest_passage, retain};
 use clap::Parser;
 use common::{Log, StageError};

@@ -4,8 +4,8 @@
 //! Reached = distance from the segment's midpoint to the midpoint of the top edge of its last
 //! regular layer (N − 1).
 //!
-//! bl-iterate caps eq. 2's target at A ([`column_rooms`]); bl-quality judges the reached height
-//! against it ([`segment_rooms`]).
+//! bl-iterate caps eq. 2's target at A ([`column_rooms`], [`crate::room_cap`]); bl-quality judges
+//! the reached height against it ([`segment_rooms`]).
 
 use std::collections::HashMap;
 
@@ -34,7 +34,8 @@ pub struct ColumnRoom {
     /// retention heights.
     pub available: f64,
     /// The same with the distance to the medial axis ([`crate::medial_room`]) in place of
-    /// ½·clearance: what bl-iterate caps the layers at.
+    /// ½·clearance, what `bl-iterate --room-cap medial` caps the layers at; V_ideal unless
+    /// `column_rooms` was asked for it (it costs a search over every boundary segment per step).
     pub medial_available: f64,
 }
 
@@ -68,8 +69,11 @@ pub fn column_rooms(
     let real: Vec<usize> = (0..stacks.stacks.len()).filter(|&s| !stacks.stacks[s].is_virtual(mesh)).collect();
     let walls: Vec<[usize; 2]> = real.iter().map(|&s| stacks.stacks[s].wall_and_top(mesh, 0).0).collect();
     let clearance = wall_clearance(points, &walls, &boundary);
-    let medial =
-        if with_medial { medial_room(points, &walls, &boundary, ideal + retention_height) } else { vec![f64::INFINITY; walls.len()] };
+    let medial = if with_medial {
+        medial_room(points, &walls, &boundary, ideal + retention_height)
+    } else {
+        vec![f64::INFINITY; walls.len()]
+    };
     let room = |clearance: f64, medial: f64| ColumnRoom {
         clearance,
         available: ideal.min(0.5 * clearance - retention_height),

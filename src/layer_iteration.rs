@@ -2,8 +2,9 @@
 //! the layers and the air mesh form one [`RigidMappingProblem`]; each iteration
 //!
 //! 1. adapts every wall segment's target column height by eq. 2 (first height kept, the growth
-//!    ratio solved for — [`crate::adaptive_height`]) and re-derives the target widths at the new
-//!    heights from the width profile bl-target gave,
+//!    ratio solved for — [`crate::adaptive_height`]), no higher than the room the column has
+//!    ([`crate::room_cap`]), re-derives the target widths at the new heights from the width
+//!    profile bl-target gave and pulls them towards the widths the levels have ([`adapt_widths`]),
 //! 2. resets the air simplices' rest shapes to their current shapes and weighs each air simplex
 //!    η·E_layers/|F_A| (scaffold-mapping style, so the air matters whatever the mesh size),
 //! 3. runs one local/global step with the flip-free line search,
@@ -13,13 +14,13 @@
 //! Fixed: the wall vertices (level 0) and the frame; every other layer point moves.
 
 use crate::adaptive_height::{adapted_total_height, LayerSpec};
-use crate::available_height::column_rooms;
-use crate::room_cap::{room_capped_ideals, RoomMeasure};
 use crate::air_mesh_2d::{air_quality, air_triangles, AirMeshError, AirTopology};
+use crate::available_height::column_rooms;
 use crate::formats::{names, parameter, Array, CellType, Mesh, Region};
 use crate::layer_stack::{layer_stacks, LayerStacks};
 use crate::mesh_cells::{self, CellTags};
 use crate::quality::cell_split::QUAD_CORNER_TRIANGLES;
+use crate::room_cap::{room_capped_ideals, RoomMeasure};
 use crate::solver::rigid_mapping::rest_inverse_from_points;
 use crate::solver::simplex::edge_matrix_of_points;
 use crate::solver::{ConvergenceMonitor, IterationReport, Mat, RigidMappingProblem, SolverError, SolverOptions};
