@@ -20,7 +20,7 @@ use crate::formats::{names, parameter, Array, CellType, Mesh, Region};
 use crate::layer_stack::{layer_stacks, LayerStacks};
 use crate::mesh_cells::{self, CellTags};
 use crate::quality::cell_split::QUAD_CORNER_TRIANGLES;
-use crate::room_cap::{room_capped_ideals, RoomMeasure};
+use crate::room_cap::{self, RoomMeasure};
 use crate::solver::rigid_mapping::rest_inverse_from_points;
 use crate::solver::simplex::edge_matrix_of_points;
 use crate::solver::{ConvergenceMonitor, IterationReport, Mat, RigidMappingProblem, SolverError, SolverOptions};
@@ -271,7 +271,7 @@ pub fn iterate_layers(
     let ideal_total = spec.ideal_total_height();
     let column_caps: Vec<f64> = if let Some(measure) = options.room_cap {
         let rooms = column_rooms(input, &x, &stacks, &spec, measure == RoomMeasure::Medial).map_err(bad)?;
-        room_capped_ideals(input, &x, &stacks, &spec, &rooms, measure)
+        room_cap::column_caps(input, &x, &stacks, &spec, &rooms, measure)
     } else {
         vec![ideal_total; stacks.stacks.len()]
     };

@@ -1,11 +1,13 @@
-//! The height eq. 2 may aim each column at ([`crate::layer_iteration`]): the room the column has,
-//! A = min(V_ideal, ½·clearance − retention height) ([`crate::available_height`]), never below
-//! a small fraction of N·α ([`NO_ROOM_FRACTION`]); then dips at most a few columns wide are closed (a morphological closing along the wall),
-//! and the cap may rise by at most [`RAMP_SLOPE`] per unit length along the wall.
+//! The cap on each column's target height under eq. 2 ([`crate::layer_iteration`]): the room the
+//! column has, A = min(V_ideal, ½·clearance − retention height) ([`crate::available_height`]),
+//! never below a small fraction of N·α ([`NO_ROOM_FRACTION`]); then dips at most a few columns
+//! wide are closed (a morphological closing along the wall), and the cap may rise by at most
+//! [`RAMP_SLOPE`] per unit length along the wall.
 //!
 //! Why a cap: aiming at V_ideal where the walls leave less room (a narrow V-notch, a slot) makes
 //! eq. 2 ask every column for more than fits, and the columns shear sideways towards the open side
-//! to gain height (IMR's M: 875 quads with skewness > 0.6, p99 0.80; capped: p99 0.58).
+//! to gain height (IMR's M: 875 quads with skewness > 0.6, p99 0.80; capped: p99 0.58, 0.54 with
+//! the width adaptation of [`crate::layer_iteration`]).
 //!
 //! Why the closing: the ray that measures the clearance is blind to the layers of a neighbouring
 //! wall, so A dips at isolated columns near a corner (IMR's R: 0.30 between columns with 3.77);
@@ -16,6 +18,7 @@
 //! the corner and the fan strap there had to join 41 layers 0.02 thick to 41 layers up to 1.5
 //! thick: quads with 30° corners, p99 0.61. Rising at most 4 per unit length the jump takes one
 //! more column: p99 0.50, with the 5th percentile of height / A still 0.85.
+
 use std::collections::HashMap;
 
 use crate::adaptive_height::LayerSpec;
@@ -47,8 +50,8 @@ pub enum RoomMeasure {
     Medial,
 }
 
-/// Eq. 2's aim per stack (see the module comment).
-pub fn room_capped_ideals(
+/// The cap per stack (see the module comment).
+pub fn column_caps(
     mesh: &Mesh,
     points: &[[f64; 2]],
     stacks: &LayerStacks,
