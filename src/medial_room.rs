@@ -6,8 +6,8 @@
 //! Where the normal faces another wall squarely this is half the ray clearance
 //! ([`crate::wall_clearance`]). It also sees what the ray is blind to: the bisector of a V-notch
 //! whose other wall the normal never hits (the bunny's lip and chin), and the centre of a concave
-//! arc (t = its radius: thicker layers would fold). bl-iterate caps eq. 2 with it
-//! ([`crate::room_cap`]).
+//! arc (t = its radius: thicker layers would fold). `bl-iterate --room-cap medial` caps eq. 2
+//! with it ([`crate::room_cap`]).
 //!
 //! Root finding by sphere tracing, then bisection: g(t) = dist(m + t·n, others) − (1 − ε)·t falls
 //! at most 2 − ε per unit t, so stepping t += g(t)/(2 − ε) never passes its first root; below that
@@ -32,7 +32,7 @@ fn point_segment_distance(p: P2, a: P2, b: P2) -> f64 {
 
 /// Steps before giving up on one ray (along a straight wall each step grows t by about ε/2).
 const MAX_STEPS: usize = 400;
-/// ε of the trace (see [`medial_room`]).
+/// ε of the trace (see the module comment).
 const TRACE_MARGIN: f64 = 0.1;
 /// Bisection steps of the final root (2⁻⁴⁰ of the bracket).
 const BISECTIONS: usize = 40;
