@@ -20,9 +20,9 @@ struct Args {
     io: common::IoArgs,
     /// Split (from the top down to the wall, so no hanging node) every layer column whose top
     /// edge is longer than RATIO times the gap in front of it, so that the fill keeps its angles
-    /// in narrow passages; 2.5 on crmhl: fill triangles below 20° 12 -> 3, 24 more columns (the
-    /// skewed quads of its gaps split in two, quad p99 0.595 -> 0.614). 0: never split.
-    #[arg(long, value_name = "RATIO", default_value_t = 0.0)]
+    /// in narrow passages (front edges over a gap g make fill angles of about atan(g / edge)).
+    /// 0: never split.
+    #[arg(long, value_name = "RATIO", default_value_t = 2.5)]
     split_ratio: f64,
 }
 

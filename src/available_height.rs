@@ -13,7 +13,7 @@ use crate::adaptive_height::LayerSpec;
 use crate::formats::{names, CellType, Mesh, Region};
 use crate::layer_stack::{layer_stacks, LayerStacks};
 use crate::medial_room::medial_room;
-use crate::wall_clearance::wall_clearance;
+use crate::wall_clearance::wall_clearance_hits;
 
 /// One real (non-virtual) wall segment.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -37,6 +37,9 @@ pub struct ColumnRoom {
     /// ½·clearance, what `bl-iterate --room-cap medial` caps the layers at; V_ideal unless
     /// `column_rooms` was asked for it (it costs a search over every boundary segment per step).
     pub medial_available: f64,
+    /// The normal ray meets another boundary loop first (another body, the far field): its
+    /// clearance is a real gap, not one wall's own corner.
+    pub faces_other_loop: bool,
 }
 
 /// The nominal retention height: β × the ideal height of the last regular layer.
@@ -68,24 +71,41 @@ pub fn column_rooms(
         .collect();
     let real: Vec<usize> = (0..stacks.stacks.len()).filter(|&s| !stacks.stacks[s].is_virtual(mesh)).collect();
     let walls: Vec<[usize; 2]> = real.iter().map(|&s| stacks.stacks[s].wall_and_top(mesh, 0).0).collect();
-    let clearance = wall_clearance(points, &walls, &boundary);
+    let hits = wall_clearance_hits(points, &walls, &boundary);
+    let clearance: Vec<f64> = hits.iter().map(|h| h.0).collect();
+    // a ray that meets another loop (another body, the far field) crosses a real gap
+    let loops = boundary_loops(points, &boundary);
+    let loop_at: HashMap<(u64, u64), usize> = boundary
+        .iter()
+        .zip(&loops)
+        .map(|(s, &l)| ((points[s[0]][0].to_bits(), points[s[0]][1].to_bits()), l))
+        .collect();
+    let other: Vec<bool> = walls
+        .iter()
+        .zip(&hits)
+        .map(|(w, h)| {
+            let own = loop_at.get(&(points[w[0]][0].to_bits(), points[w[0]][1].to_bits()));
+            h.1.is_some_and(|i| Some(&loops[i]) != own)
+        })
+        .collect();
     let medial = if with_medial {
         medial_room(points, &walls, &boundary, ideal + retention_height)
     } else {
         vec![f64::INFINITY; walls.len()]
     };
-    let room = |clearance: f64, medial: f64| ColumnRoom {
+    let room = |clearance: f64, medial: f64, other: bool| ColumnRoom {
         clearance,
         available: ideal.min(0.5 * clearance - retention_height),
         medial_available: ideal.min(medial - retention_height),
+        faces_other_loop: other,
     };
 
     let mut rooms: Vec<Option<ColumnRoom>> = vec![None; stacks.stacks.len()];
     // real stacks by the position of their wall end points (fan copies of a corner coincide)
     let key = |v: usize| (points[v][0].to_bits(), points[v][1].to_bits());
     let mut at_point: HashMap<(u64, u64), Vec<usize>> = HashMap::new();
-    for (((&s, wall), &c), &m) in real.iter().zip(&walls).zip(&clearance).zip(&medial) {
-        rooms[s] = Some(room(c, m));
+    for ((((&s, wall), &c), &m), &o) in real.iter().zip(&walls).zip(&clearance).zip(&medial).zip(&other) {
+        rooms[s] = Some(room(c, m, o));
         for &v in wall {
             at_point.entry(key(v)).or_default().push(s);
         }
@@ -103,11 +123,37 @@ pub fn column_rooms(
                         clearance: a.clearance.min(b.clearance),
                         available: a.available.min(b.available),
                         medial_available: a.medial_available.min(b.medial_available),
+                        faces_other_loop: a.faces_other_loop || b.faces_other_loop,
                     })
-                    .unwrap_or(room(f64::INFINITY, f64::INFINITY))
+                    .unwrap_or(room(f64::INFINITY, f64::INFINITY, false))
             })
         })
         .collect())
+}
+
+/// Loop id of every boundary segment: segments joined through shared end positions (union-find).
+fn boundary_loops(points: &[[f64; 2]], boundary: &[[usize; 2]]) -> Vec<usize> {
+    fn find(parent: &mut [usize], mut i: usize) -> usize {
+        while parent[i] != i {
+            parent[i] = parent[parent[i]];
+            i = parent[i];
+        }
+        i
+    }
+    let key = |v: usize| (points[v][0].to_bits(), points[v][1].to_bits());
+    let mut parent: Vec<usize> = (0..boundary.len()).collect();
+    let mut first_at: HashMap<(u64, u64), usize> = HashMap::new();
+    for (i, s) in boundary.iter().enumerate() {
+        for &v in s {
+            if let Some(&j) = first_at.get(&key(v)) {
+                let (a, b) = (find(&mut parent, i), find(&mut parent, j));
+                parent[a] = b;
+            } else {
+                first_at.insert(key(v), i);
+            }
+        }
+    }
+    (0..boundary.len()).map(|i| find(&mut parent, i)).collect()
 }
 
 /// Room and reached height of every real wall segment of a layered 2D mesh.

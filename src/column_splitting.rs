@@ -13,11 +13,16 @@
 //! segment) and `column`. Repeated for a few rounds, since halving once may not be enough.
 
 use crate::formats::{names, Array, CellType, Mesh, Region};
+use crate::quality::skewness::{equiangle_skewness, planar_corner_angles};
 use crate::retain::segment_distance;
 use std::collections::{BTreeSet, HashMap};
 
 /// Rounds of measuring and splitting.
 const ROUNDS: usize = 3;
+/// A column with a quad more skewed than this is not split: the skewed quads of a sharp notch's
+/// tip would count twice (IMR: quad p99 0.54 → 0.76 when they were), and the fill's angles at
+/// such a tip are exempt anyway (fluid-side angle < 40°).
+const MAX_SPLIT_SKEWNESS: f64 = 0.7;
 
 /// What [`split_long_front_columns`] did.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -27,8 +32,10 @@ pub struct ColumnSplits {
 }
 
 /// Splits every column whose front edge is longer than `ratio` × the gap in front of it (the
-/// distance from the edge's midpoint to the nearest facing front edge, or to the far field), in
-/// rounds (see the module comment). `ratio` ≤ 0 does nothing.
+/// distance from the edge to the nearest facing front edge — on another loop, far along its own,
+/// or folded back towards it across a funnel — or from its midpoint to the far field), in rounds
+/// (see the module comment), except columns with a quad skewed past [`MAX_SPLIT_SKEWNESS`].
+/// `ratio` ≤ 0 does nothing.
 pub fn split_long_front_columns(mesh: &mut Mesh, ratio: f64) -> Result<ColumnSplits, String> {
     let mut outcome = ColumnSplits::default();
     if !(ratio > 0.0) {
@@ -66,15 +73,23 @@ fn columns_to_split(mesh: &Mesh, ratio: f64) -> Result<BTreeSet<i32>, String> {
         let l = length(e);
         let mid = [0.5 * (points[e[0]][0] + points[e[1]][0]), 0.5 * (points[e[0]][1] + points[e[1]][1])];
         let (loop_e, s_e, perimeter) = along[&e[0]];
+        let normal_e = left_normal(points[e[0]], points[e[1]]);
         let facing = front
             .iter()
             .map(|&g| edge(g))
             .filter(|g| g[0] != e[0] && g[0] != e[1] && g[1] != e[0] && g[1] != e[1])
             .filter_map(|g| {
-                let d = segment_distance(mid, mid, points[g[0]], points[g[1]]);
+                let d = segment_distance(points[e[0]], points[e[1]], points[g[0]], points[g[1]]);
                 let (loop_g, s_g, _) = along[&g[0]];
                 let apart = (s_g - s_e).rem_euclid(perimeter).min((s_e - s_g).rem_euclid(perimeter));
-                (loop_g != loop_e || apart > 2.0 * d + l).then_some(d)
+                // near along the same front, g still faces e across the cavity where the front
+                // folds back on itself (a funnel at the tip of a V): g in front of e, turned
+                // more than 120° against it; around a convex fan neighbours turn away instead
+                let mid_g = [0.5 * (points[g[0]][0] + points[g[1]][0]), 0.5 * (points[g[0]][1] + points[g[1]][1])];
+                let normal_g = left_normal(points[g[0]], points[g[1]]);
+                let in_front = (mid_g[0] - mid[0]) * normal_e[0] + (mid_g[1] - mid[1]) * normal_e[1] > 0.0;
+                let folded = in_front && normal_e[0] * normal_g[0] + normal_e[1] * normal_g[1] < -0.5;
+                (loop_g != loop_e || apart > 2.0 * d + l || folded).then_some(d)
             })
             .fold(f64::INFINITY, f64::min);
         let outer_gap = outer
@@ -88,6 +103,15 @@ fn columns_to_split(mesh: &Mesh, ratio: f64) -> Result<BTreeSet<i32>, String> {
             out.insert(source[f]);
         }
     }
+    // columns already skewed past MAX_SPLIT_SKEWNESS (at a notch's tip) are left whole
+    let mut worst: HashMap<i32, f64> = HashMap::new();
+    for c in (0..mesh.cell_count()).filter(|&c| regions[c] == Some(Region::WallLayer) && mesh.cell_types[c] == CellType::Quad) {
+        let corners: Vec<[f64; 3]> = mesh.cell(c).iter().map(|&v| mesh.points[v]).collect();
+        let skewness = equiangle_skewness(&planar_corner_angles(&corners), 90.0);
+        let entry = worst.entry(source[c]).or_insert(0.0);
+        *entry = entry.max(skewness);
+    }
+    out.retain(|s| worst.get(s).copied().unwrap_or(0.0) <= MAX_SPLIT_SKEWNESS);
     Ok(out)
 }
 
@@ -277,6 +301,12 @@ fn extend_point_array(name: &str, array: &mut Array, a: usize, b: usize, column:
             values.extend(tuple);
         }
     }
+}
+
+/// Unit normal on the left of a → b (into the cavity for a front line).
+fn left_normal(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
+    let l = dist(a, b).max(f64::MIN_POSITIVE);
+    [-(b[1] - a[1]) / l, (b[0] - a[0]) / l]
 }
 
 fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {

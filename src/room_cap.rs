@@ -70,7 +70,13 @@ pub fn column_caps(
         .map(|a| a.max(floor).min(ideal))
         .collect();
     let neighbours = wall_neighbours(mesh, points, stacks);
-    let closed = closing(&raw, &neighbours, CLOSING_HOPS);
+    let mut closed = closing(&raw, &neighbours, CLOSING_HOPS);
+    // a dip across a gap to another body is real: only a wall's own corners are closed over
+    for ((c, r), room) in closed.iter_mut().zip(&raw).zip(rooms) {
+        if room.faces_other_loop {
+            *c = *r;
+        }
+    }
     lower_envelope(&closed, &midpoints(mesh, points, stacks), &neighbours, RAMP_SLOPE)
 }
 

@@ -76,15 +76,20 @@ fn ray_segment(origin: P2, direction: P2, a: P2, b: P2) -> Option<f64> {
 /// its left normal to the nearest segment of `boundary` other than itself (`walls[i]` is matched
 /// by equal endpoints). `f64::INFINITY` where the ray leaves the domain unobstructed.
 pub fn wall_clearance(points: &[P2], walls: &[[usize; 2]], boundary: &[[usize; 2]]) -> Vec<f64> {
+    wall_clearance_hits(points, walls, boundary).into_iter().map(|(t, _)| t).collect()
+}
+
+/// [`wall_clearance`] with the boundary segment each ray meets first (its index in `boundary`).
+pub fn wall_clearance_hits(points: &[P2], walls: &[[usize; 2]], boundary: &[[usize; 2]]) -> Vec<(f64, Option<usize>)> {
     if boundary.is_empty() {
-        return vec![f64::INFINITY; walls.len()];
+        return vec![(f64::INFINITY, None); walls.len()];
     }
     let grid = Grid::new(points, boundary);
     walls
         .par_iter()
         .map(|w| match midpoint_and_normal(points[w[0]], points[w[1]]) {
             Some((origin, direction, _)) => march(&grid, points, boundary, origin, direction, *w),
-            None => f64::INFINITY,
+            None => (f64::INFINITY, None),
         })
         .collect()
 }
@@ -96,7 +101,8 @@ pub(crate) fn midpoint_and_normal(a: P2, b: P2) -> Option<(P2, P2, f64)> {
     (length > 0.0).then(|| ([0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1])], [-t[1] / length, t[0] / length], length))
 }
 
-fn march(grid: &Grid, points: &[P2], boundary: &[[usize; 2]], origin: P2, direction: P2, own: [usize; 2]) -> f64 {
+/// The ray's first hit: (t, index into `boundary`), (+∞, None) when it leaves unobstructed.
+fn march(grid: &Grid, points: &[P2], boundary: &[[usize; 2]], origin: P2, direction: P2, own: [usize; 2]) -> (f64, Option<usize>) {
     let (mut i, mut j) = grid.cell_of(origin);
     let step = |d: f64| if d > 0.0 { 1i64 } else { -1i64 };
     let (si, sj) = (step(direction[0]), step(direction[1]));
@@ -111,7 +117,7 @@ fn march(grid: &Grid, points: &[P2], boundary: &[[usize; 2]], origin: P2, direct
     let mut t_next_y = boundary_of(1, sj, j as f64 * grid.cell, direction[1]);
     let dt_x = if direction[0] != 0.0 { grid.cell / direction[0].abs() } else { f64::INFINITY };
     let dt_y = if direction[1] != 0.0 { grid.cell / direction[1].abs() } else { f64::INFINITY };
-    let mut best = f64::INFINITY;
+    let mut best = (f64::INFINITY, None);
     loop {
         for &id in &grid.bins[j * grid.nx + i] {
             let s = boundary[id];
@@ -119,11 +125,13 @@ fn march(grid: &Grid, points: &[P2], boundary: &[[usize; 2]], origin: P2, direct
                 continue;
             }
             if let Some(t) = ray_segment(origin, direction, points[s[0]], points[s[1]]) {
-                best = best.min(t);
+                if t < best.0 || (t == best.0 && Some(id) < best.1) {
+                    best = (t, Some(id));
+                }
             }
         }
         let t_exit = t_next_x.min(t_next_y);
-        if best <= t_exit {
+        if best.0 <= t_exit {
             return best;
         }
         if t_next_x < t_next_y {

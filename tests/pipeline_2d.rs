@@ -17,8 +17,9 @@ struct Case {
     /// max(0.85, (90 − φ/2)/90 + 0.03), φ = smallest fluid-side wall corner angle: IMR 23.1°,
     /// bunny 70.8°, crmhl 143°, twocube and sharp none below 180°).
     max_skewness: f64,
-    /// Also run bl-retain --split-ratio 2.5 and check that mesh the same way.
-    split_columns: bool,
+    /// Also mesh without splitting columns (bl-retain --split-ratio 0): it must hold the same
+    /// invariants and be worse for the fill.
+    compare_unsplit: bool,
 }
 
 struct Stages {
@@ -107,47 +108,50 @@ fn run_case(spec: &Case) {
     let fluid = fluid_area(&normals);
     assert!((area - fluid).abs() <= 1e-9 * fluid, "{}: cells cover {area}, the fluid is {fluid}", case.file);
 
-    if case.split_columns {
-        // columns split at narrow passages: still conforming, same area, nothing inverted, every
-        // segment (the new halves included) with all its layers, and fewer fill angles below 20°
-        let args = [st.s("iterated.vtu"), "-q".into(), "--split-ratio".into(), "2.5".into(), "-o".into(), st.s("split.vtu")];
+    // issue 5: fill angles >= 20° except at front vertices sharper than 40° on the fluid side
+    let below = |q: &serde_json::Value| num(q, "/fill/below_20_deg") - num(q, "/fill/below_20_deg_exempt");
+    assert_eq!(below(&q), 0.0, "{}: {} fill angles below 20° away from sharp front vertices", case.file, below(&q));
+
+    if case.compare_unsplit {
+        // without column splitting at narrow passages: still conforming, same area, nothing
+        // inverted, every segment with all its layers, but fewer segments and worse fill angles
+        let args = [st.s("iterated.vtu"), "-q".into(), "--split-ratio".into(), "0".into(), "-o".into(), st.s("unsplit.vtu")];
         run_ok(env!("CARGO_BIN_EXE_bl-retain"), &args.iter().map(String::as_str).collect::<Vec<_>>());
-        check_stage_file(&st.path("split.vtu"), "retain");
-        run_ok(env!("CARGO_BIN_EXE_bl-fill"), &[&st.s("split.vtu"), "-q", "-o", &st.s("mesh-split.vtu")]);
-        check_stage_file(&st.path("mesh-split.vtu"), "fill");
-        let split = quality(&st.path("mesh-split.vtu"), tmp.path());
-        assert_eq!(num(&split, "/inverted/total"), 0.0);
-        assert_eq!(num(&split, "/layers/layers_reached/min"), n);
-        assert!(num(&split, "/layers/segments") > num(&q, "/layers/segments"), "nothing was split");
-        let below = |q: &serde_json::Value| num(q, "/fill/below_20_deg");
-        assert!(below(&split) < below(&q), "split: {} fill angles below 20°, unsplit {}", below(&split), below(&q));
-        let mesh = read(&st.path("mesh-split.vtu"));
-        let area = check_conforming(&mesh).unwrap_or_else(|e| panic!("{} split: {e}", case.file));
-        assert!((area - fluid).abs() <= 1e-9 * fluid, "{} split: cells cover {area}, the fluid is {fluid}", case.file);
+        check_stage_file(&st.path("unsplit.vtu"), "retain");
+        run_ok(env!("CARGO_BIN_EXE_bl-fill"), &[&st.s("unsplit.vtu"), "-q", "-o", &st.s("mesh-unsplit.vtu")]);
+        check_stage_file(&st.path("mesh-unsplit.vtu"), "fill");
+        let unsplit = quality(&st.path("mesh-unsplit.vtu"), tmp.path());
+        assert_eq!(num(&unsplit, "/inverted/total"), 0.0);
+        assert_eq!(num(&unsplit, "/layers/layers_reached/min"), n);
+        assert!(num(&unsplit, "/layers/segments") < num(&q, "/layers/segments"), "nothing was split");
+        assert!(below(&unsplit) > below(&q), "unsplit: {} fill angles below 20°, split {}", below(&unsplit), below(&q));
+        let mesh = read(&st.path("mesh-unsplit.vtu"));
+        let area = check_conforming(&mesh).unwrap_or_else(|e| panic!("{} unsplit: {e}", case.file));
+        assert!((area - fluid).abs() <= 1e-9 * fluid, "{} unsplit: cells cover {area}, the fluid is {fluid}", case.file);
     }
 }
 
 #[test]
 fn imr() {
-    run_case(&Case { file: "2d/IMR.wrl", layers: Some(29), max_skewness: 0.90, split_columns: false });
+    run_case(&Case { file: "2d/IMR.wrl", layers: Some(29), max_skewness: 0.90, compare_unsplit: false });
 }
 
 #[test]
 fn crmhl() {
-    run_case(&Case { file: "2d/crmhl.wrl", layers: Some(18), max_skewness: 0.85, split_columns: true });
+    run_case(&Case { file: "2d/crmhl.wrl", layers: Some(18), max_skewness: 0.85, compare_unsplit: true });
 }
 
 #[test]
 fn twocube() {
-    run_case(&Case { file: "2d/twocube.wrl", layers: Some(41), max_skewness: 0.85, split_columns: false });
+    run_case(&Case { file: "2d/twocube.wrl", layers: Some(41), max_skewness: 0.85, compare_unsplit: false });
 }
 
 #[test]
 fn sharp() {
-    run_case(&Case { file: "2d/sharp.wrl", layers: Some(42), max_skewness: 0.85, split_columns: false });
+    run_case(&Case { file: "2d/sharp.wrl", layers: Some(42), max_skewness: 0.85, compare_unsplit: false });
 }
 
 #[test]
 fn bunny() {
-    run_case(&Case { file: "2d/bunny.wrl", layers: None, max_skewness: 0.85, split_columns: false });
+    run_case(&Case { file: "2d/bunny.wrl", layers: None, max_skewness: 0.85, compare_unsplit: false });
 }
