@@ -14,7 +14,8 @@
 
 use crate::formats::{names, Array, CellType, Mesh, Region};
 use crate::quality::skewness::{equiangle_skewness, planar_corner_angles};
-use crate::retain::segment_distance;
+use crate::front2d::vec2::distance;
+use crate::retain::{along_loops, point_segment, segment_distance};
 use std::collections::{BTreeSet, HashMap};
 
 /// Rounds of measuring and splitting.
@@ -65,11 +66,11 @@ fn columns_to_split(mesh: &Mesh, ratio: f64) -> Result<BTreeSet<i32>, String> {
     let mut outer = lines(Region::FarField);
     outer.extend(lines(Region::Boundary));
     let edge = |c: usize| [mesh.cell(c)[0], mesh.cell(c)[1]];
-    let length = |e: [usize; 2]| dist(points[e[0]], points[e[1]]);
-    let along = arc_positions(&points, &front.iter().map(|&c| edge(c)).collect::<Vec<_>>());
+    let length = |e: [usize; 2]| distance(points[e[0]], points[e[1]]);
     // only gaps below l / ratio matter: a uniform grid of every front and outer segment finds the
     // candidates within that distance of each front edge
     let segments: Vec<[usize; 2]> = front.iter().chain(&outer).map(|&c| edge(c)).collect();
+    let along = along_loops(&points, &segments[..front.len()]);
     let grid = SegmentGrid::new(&points, &segments);
     let mut out = BTreeSet::new();
     for (k, &f) in front.iter().enumerate() {
@@ -77,13 +78,13 @@ fn columns_to_split(mesh: &Mesh, ratio: f64) -> Result<BTreeSet<i32>, String> {
         let l = length(e);
         let reach = l / ratio;
         let mid = [0.5 * (points[e[0]][0] + points[e[1]][0]), 0.5 * (points[e[0]][1] + points[e[1]][1])];
-        let (loop_e, s_e, perimeter) = along[&e[0]];
+        let (loop_e, s_e, perimeter) = along[k];
         let normal_e = left_normal(points[e[0]], points[e[1]]);
         let too_close = grid.near(&points, e, reach).into_iter().any(|j| {
             let g = segments[j];
             if j >= front.len() {
                 // the far field or another outer boundary: no layers on its side
-                return segment_distance(mid, mid, points[g[0]], points[g[1]]) < reach;
+                return point_segment(mid, points[g[0]], points[g[1]]) < reach;
             }
             if g[0] == e[0] || g[0] == e[1] || g[1] == e[0] || g[1] == e[1] {
                 return false;
@@ -92,7 +93,7 @@ fn columns_to_split(mesh: &Mesh, ratio: f64) -> Result<BTreeSet<i32>, String> {
             if d >= reach {
                 return false;
             }
-            let (loop_g, s_g, _) = along[&g[0]];
+            let (loop_g, s_g, _) = along[j];
             let apart = (s_g - s_e).rem_euclid(perimeter).min((s_e - s_g).rem_euclid(perimeter));
             // near along the same front, g still faces e across the cavity where the front
             // folds back on itself (a funnel at the tip of a V): g in front of e, turned
@@ -139,7 +140,7 @@ impl SegmentGrid {
                     hi[r] = hi[r].max(points[v][r]);
                 }
             }
-            total += dist(points[s[0]], points[s[1]]);
+            total += distance(points[s[0]], points[s[1]]);
         }
         let extent = (hi[0] - lo[0]).max(hi[1] - lo[1]).max(f64::MIN_POSITIVE);
         let mean = total / segments.len().max(1) as f64;
@@ -185,34 +186,6 @@ impl SegmentGrid {
         found.dedup();
         found
     }
-}
-
-/// Per front vertex: (loop id, arc length from the loop's first vertex, loop perimeter).
-fn arc_positions(points: &[[f64; 2]], front: &[[usize; 2]]) -> HashMap<usize, (usize, f64, f64)> {
-    let next: HashMap<usize, usize> = front.iter().map(|e| (e[0], e[1])).collect();
-    let mut out: HashMap<usize, (usize, f64, f64)> = HashMap::new();
-    let mut starts: Vec<usize> = next.keys().copied().collect();
-    starts.sort_unstable();
-    for (loop_id, start) in starts.into_iter().enumerate() {
-        if out.contains_key(&start) {
-            continue;
-        }
-        let (mut members, mut arc, mut v) = (Vec::new(), 0.0, start);
-        loop {
-            out.insert(v, (loop_id, arc, 0.0));
-            members.push(v);
-            let Some(&w) = next.get(&v) else { break };
-            arc += dist(points[v], points[w]);
-            if out.contains_key(&w) {
-                break;
-            }
-            v = w;
-        }
-        for m in members {
-            out.get_mut(&m).unwrap().2 = arc.max(f64::MIN_POSITIVE);
-        }
-    }
-    out
 }
 
 /// Splits the columns grown from the wall segments `sources` (see the module comment).
@@ -295,9 +268,8 @@ fn split_columns(mesh: &mut Mesh, sources: &BTreeSet<i32>) -> Result<(), String>
             (CellType::Line, _, Some(s)) => {
                 let on_wall = regions[c] == Some(Region::Wall);
                 let m = add_midpoint(mesh, v[0], v[1], new_column[&s], on_wall);
-                // lines run with the fluid on the left; the column's left half is at v[0]'s end
-                // for a wall line (v0 = i0) and at v[1]'s end for a front line (i_N -> j_N
-                // runs the same way), so the first piece keeps the old source either way
+                // wall (i0 -> j0) and front (i_N -> j_N) lines run like the column's quads, so
+                // the piece at v[0] belongs to the left half, which keeps the old source
                 mesh.push_cell(CellType::Line, &[v[0], m]);
                 kept.push((c, None));
                 mesh.push_cell(CellType::Line, &[m, v[1]]);
@@ -309,15 +281,15 @@ fn split_columns(mesh: &mut Mesh, sources: &BTreeSet<i32>) -> Result<(), String>
             }
         }
     }
-    // cell arrays: each piece copies its cell's tuple; the right half takes the new source and
-    // half of the target widths
+    // cell arrays: each piece copies its cell's tuple; the right half takes the new source, and
+    // both halves of a layer cell half of its target widths
+    let halved: Vec<bool> = kept.iter().map(|&(c, _)| regions[c] == Some(Region::WallLayer) && is_split(c)).collect();
     for (name, array) in old.cell_data.iter() {
         let mut out = match array {
             Array::Int { components, .. } => Array::Int { components: *components, values: Vec::new() },
             Array::Float { components, .. } => Array::Float { components: *components, values: Vec::new() },
         };
-        for &(c, right) in &kept {
-            let halves = kept_is_split(&old, &regions, &source, sources, c);
+        for (&(c, right), &halves) in kept.iter().zip(&halved) {
             match (array, &mut out) {
                 (Array::Int { components, values }, Array::Int { values: o, .. }) => {
                     let tuple = &values[c * components..(c + 1) * components];
@@ -341,11 +313,6 @@ fn split_columns(mesh: &mut Mesh, sources: &BTreeSet<i32>) -> Result<(), String>
         mesh.cell_data.insert(name.clone(), out);
     }
     Ok(())
-}
-
-/// True for a layer cell of a split column (its target widths are halved).
-fn kept_is_split(mesh: &Mesh, regions: &[Option<Region>], source: &[i32], sources: &BTreeSet<i32>, c: usize) -> bool {
-    regions[c] == Some(Region::WallLayer) && source[c] >= 0 && sources.contains(&source[c]) && mesh.cell_types[c] != CellType::Line
 }
 
 /// Appends the midpoint's tuple to a point array: floats averaged (a unit normal renormalised),
@@ -377,10 +344,6 @@ fn extend_point_array(name: &str, array: &mut Array, a: usize, b: usize, column:
 
 /// Unit normal on the left of a → b (into the cavity for a front line).
 fn left_normal(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
-    let l = dist(a, b).max(f64::MIN_POSITIVE);
+    let l = distance(a, b).max(f64::MIN_POSITIVE);
     [-(b[1] - a[1]) / l, (b[0] - a[0]) / l]
-}
-
-fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
-    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt()
 }

@@ -16,19 +16,10 @@
 
 use rayon::prelude::*;
 
+use crate::retain::point_segment;
 use crate::wall_clearance::midpoint_and_normal;
 
 type P2 = [f64; 2];
-
-/// Distance from p to segment ab.
-fn point_segment_distance(p: P2, a: P2, b: P2) -> f64 {
-    let e = [b[0] - a[0], b[1] - a[1]];
-    let w = [p[0] - a[0], p[1] - a[1]];
-    let length2 = e[0] * e[0] + e[1] * e[1];
-    let s = if length2 > 0.0 { ((w[0] * e[0] + w[1] * e[1]) / length2).clamp(0.0, 1.0) } else { 0.0 };
-    let d = [w[0] - s * e[0], w[1] - s * e[1]];
-    (d[0] * d[0] + d[1] * d[1]).sqrt()
-}
 
 /// Steps before giving up on one ray (along a straight wall each step grows t by about ε/2).
 const MAX_STEPS: usize = 400;
@@ -57,7 +48,7 @@ pub fn medial_room(points: &[P2], walls: &[[usize; 2]], boundary: &[[usize; 2]],
                 boundary
                     .iter()
                     .filter(|s| !is_own(s))
-                    .map(|s| point_segment_distance(p, points[s[0]], points[s[1]]))
+                    .map(|s| point_segment(p, points[s[0]], points[s[1]]))
                     .fold(f64::INFINITY, f64::min)
             };
             // trace g_ε(t) = nearest(t) − (1 − ε)·t (slope ≥ −(2 − ε)) to its first root: the

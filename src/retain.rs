@@ -202,7 +202,7 @@ pub fn narrowest_front_pair(mesh: &Mesh) -> Option<Passage> {
 
 /// Position of each edge along its loop: (loop id, arc length at its start, loop perimeter);
 /// edges on no closed loop get their own loop id.
-fn along_loops(points: &[[f64; 2]], edges: &[[usize; 2]]) -> Vec<(usize, f64, f64)> {
+pub(crate) fn along_loops(points: &[[f64; 2]], edges: &[[usize; 2]]) -> Vec<(usize, f64, f64)> {
     let starting: HashMap<usize, usize> = edges.iter().enumerate().map(|(i, e)| (e[0], i)).collect();
     let mut result = vec![(usize::MAX, 0.0, 0.0); edges.len()];
     let mut loop_id = 0;
@@ -309,7 +309,8 @@ fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
     ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt()
 }
 
-fn point_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
+/// Distance from p to segment ab.
+pub(crate) fn point_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
     let d = [b[0] - a[0], b[1] - a[1]];
     let l2 = d[0] * d[0] + d[1] * d[1];
     let t = if l2 > 0.0 { (((p[0] - a[0]) * d[0] + (p[1] - a[1]) * d[1]) / l2).clamp(0.0, 1.0) } else { 0.0 };
