@@ -101,23 +101,16 @@ pub fn column_rooms(
     };
 
     let mut rooms: Vec<Option<ColumnRoom>> = vec![None; stacks.stacks.len()];
-    // real stacks by the position of their wall end points (fan copies of a corner coincide)
-    let key = |v: usize| (points[v][0].to_bits(), points[v][1].to_bits());
-    let mut at_point: HashMap<(u64, u64), Vec<usize>> = HashMap::new();
-    for ((((&s, wall), &c), &m), &o) in real.iter().zip(&walls).zip(&clearance).zip(&medial).zip(&other) {
+    for (((&s, &c), &m), &o) in real.iter().zip(&clearance).zip(&medial).zip(&other) {
         rooms[s] = Some(room(c, m, o));
-        for &v in wall {
-            at_point.entry(key(v)).or_default().push(s);
-        }
     }
+    // a virtual (fan) stack: the real stacks that meet at its corner
+    let neighbours = stacks.wall_neighbours(mesh, points);
     Ok((0..stacks.stacks.len())
         .map(|s| {
             rooms[s].unwrap_or_else(|| {
-                let corner = stacks.stacks[s].wall_and_top(mesh, 0).0[0];
-                at_point
-                    .get(&key(corner))
-                    .into_iter()
-                    .flatten()
+                neighbours[s]
+                    .iter()
                     .filter_map(|&r| rooms[r])
                     .reduce(|a, b| ColumnRoom {
                         clearance: a.clearance.min(b.clearance),

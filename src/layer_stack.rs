@@ -2,6 +2,7 @@
 //! one segment, indexed by layer (formats/SPEC.md §3).
 
 use crate::formats::{names, CellType, Mesh, Region};
+use std::collections::HashMap;
 
 /// The cells of one wall segment, from the wall (layer 0) up to the retention layer (layer N).
 #[derive(Clone, Debug, PartialEq)]
@@ -43,6 +44,34 @@ impl Stack {
 pub struct LayerStacks {
     pub regular_layers: usize,
     pub stacks: Vec<Stack>,
+}
+
+impl LayerStacks {
+    /// For each stack, the stacks sharing a wall point with it, sorted: its neighbours along the
+    /// wall, and at a fan corner every copy there (coincident wall points are matched by their
+    /// position in `points`).
+    pub fn wall_neighbours(&self, mesh: &Mesh, points: &[[f64; 2]]) -> Vec<Vec<usize>> {
+        let key = |v: usize| (points[v][0].to_bits(), points[v][1].to_bits());
+        let mut at_point: HashMap<(u64, u64), Vec<usize>> = HashMap::new();
+        for (s, stack) in self.stacks.iter().enumerate() {
+            let [a, b] = stack.wall_and_top(mesh, 0).0;
+            at_point.entry(key(a)).or_default().push(s);
+            if b != a {
+                at_point.entry(key(b)).or_default().push(s);
+            }
+        }
+        let mut neighbours = vec![Vec::new(); self.stacks.len()];
+        for group in at_point.values() {
+            for &s in group {
+                neighbours[s].extend(group.iter().copied().filter(|&t| t != s));
+            }
+        }
+        for n in &mut neighbours {
+            n.sort_unstable();
+            n.dedup();
+        }
+        neighbours
+    }
 }
 
 /// Groups the layer cells (regions wall layer and retention) by `source` and `layer`.

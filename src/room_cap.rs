@@ -19,8 +19,6 @@
 //! thick: quads with 30° corners, p99 0.61. Rising at most 4 per unit length the jump takes one
 //! more column: p99 0.50, with the 5th percentile of height / A still 0.85.
 
-use std::collections::HashMap;
-
 use crate::adaptive_height::LayerSpec;
 use crate::available_height::ColumnRoom;
 use crate::formats::Mesh;
@@ -69,7 +67,7 @@ pub fn column_caps(
         })
         .map(|a| a.max(floor).min(ideal))
         .collect();
-    let neighbours = wall_neighbours(mesh, points, stacks);
+    let neighbours = stacks.wall_neighbours(mesh, points);
     let mut closed = closing(&raw, &neighbours, CLOSING_HOPS);
     // a dip across a gap to another body is real: only a wall's own corners are closed over
     for ((c, r), room) in closed.iter_mut().zip(&raw).zip(rooms) {
@@ -125,31 +123,6 @@ fn lower_envelope(values: &[f64], midpoints: &[[f64; 2]], neighbours: &[Vec<usiz
         }
     }
     envelope
-}
-
-/// The stacks sharing a wall point with each stack (fan copies of a corner coincide: points are
-/// matched by position).
-fn wall_neighbours(mesh: &Mesh, points: &[[f64; 2]], stacks: &LayerStacks) -> Vec<Vec<usize>> {
-    let key = |v: usize| (points[v][0].to_bits(), points[v][1].to_bits());
-    let mut at_point: HashMap<(u64, u64), Vec<usize>> = HashMap::new();
-    for (s, stack) in stacks.stacks.iter().enumerate() {
-        let [a, b] = stack.wall_and_top(mesh, 0).0;
-        at_point.entry(key(a)).or_default().push(s);
-        if b != a {
-            at_point.entry(key(b)).or_default().push(s);
-        }
-    }
-    let mut neighbours = vec![Vec::new(); stacks.stacks.len()];
-    for group in at_point.values() {
-        for &s in group {
-            neighbours[s].extend(group.iter().copied().filter(|&t| t != s));
-        }
-    }
-    for n in &mut neighbours {
-        n.sort_unstable();
-        n.dedup();
-    }
-    neighbours
 }
 
 /// The stacks within `hops` steps of each stack along the wall (itself included).
