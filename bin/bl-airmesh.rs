@@ -5,7 +5,7 @@
 
 mod common;
 
-use blmesh::air_mesh_2d::{air_quality, build_air_mesh};
+use blmesh::air::air_mesh_2d::{air_quality, build_air_mesh};
 use blmesh::formats::Region;
 use clap::Parser;
 use common::{Log, StageError};

@@ -8,8 +8,8 @@
 
 mod common;
 
-use blmesh::fill_2d::{fill, FillError, FillOptions, FillReport};
-use blmesh::fill_exchange::{cavity_poly, import_fill};
+use blmesh::fill::fill_2d::{fill, FillError, FillOptions, FillReport};
+use blmesh::fill::fill_exchange::{cavity_poly, import_fill};
 use clap::Parser;
 use common::{Log, StageError};
 use std::path::PathBuf;

@@ -9,7 +9,8 @@
 mod common;
 
 use blmesh::formats::parameter;
-use blmesh::front2d::{build_initial_mesh, first_height_from_yplus, InitialOptions};
+use blmesh::initial::{build_initial_mesh, InitialOptions};
+use blmesh::layered::first_height_from_yplus;
 use clap::Parser;
 use common::{resolve_parameter, Log, StageError};
 use std::process::ExitCode;

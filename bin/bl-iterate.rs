@@ -4,8 +4,8 @@
 
 mod common;
 
-use blmesh::layer_iteration::{iterate_layers, IterateError, IterateOptions, IterationRecord, LayerWeighting};
-use blmesh::room_cap::RoomMeasure;
+use blmesh::iterate::layer_iteration_2d::{iterate_layers, IterateError, IterateOptions, IterationRecord, LayerWeighting};
+use blmesh::iterate::room_cap::RoomMeasure;
 use clap::{Parser, ValueEnum};
 use common::{IoArgs, Log, StageError};
 use std::path::PathBuf;

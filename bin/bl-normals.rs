@@ -8,7 +8,7 @@
 mod common;
 
 use blmesh::formats;
-use blmesh::front2d::{compute_front, FanOptions, NormalsOptions};
+use blmesh::normals::{compute_front, FanOptions, NormalsOptions};
 use clap::Parser;
 use common::{Log, StageError};
 use std::process::ExitCode;

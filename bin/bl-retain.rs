@@ -5,9 +5,9 @@
 
 mod common;
 
-use blmesh::column_splitting::split_long_front_columns;
+use blmesh::retain::column_splitting::split_long_front_columns;
 use blmesh::formats::Region;
-use blmesh::retain::{narrowest_passage, retain};
+use blmesh::retain::retain_2d::{narrowest_passage, retain};
 use clap::Parser;
 use common::{Log, StageError};
 use std::process::ExitCode;

@@ -9,7 +9,7 @@
 mod common;
 
 use blmesh::formats::parameter;
-use blmesh::front2d::{compute_targets, TargetOptions, WidthRule};
+use blmesh::target::{compute_targets, TargetOptions, WidthRule};
 use clap::{Parser, ValueEnum};
 use common::{resolve_parameter, Log, StageError};
 use std::process::ExitCode;

@@ -4,10 +4,12 @@
 //!
 //! cargo run --release --example solver_fraction -- FILE LAYERS FRACTION...
 
-use blmesh::air_mesh_2d::build_air_mesh;
+use blmesh::air::air_mesh_2d::build_air_mesh;
 use blmesh::formats::{self, Format};
-use blmesh::front2d::{build_initial_mesh, compute_front, compute_targets, InitialOptions, NormalsOptions, TargetOptions};
-use blmesh::layer_iteration::{iterate_layers, IterateOptions};
+use blmesh::initial::{build_initial_mesh, InitialOptions};
+use blmesh::normals::{compute_front, NormalsOptions};
+use blmesh::target::{compute_targets, TargetOptions};
+use blmesh::iterate::layer_iteration_2d::{iterate_layers, IterateOptions};
 use blmesh::solver::SolverOptions;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {

@@ -1,27 +1,28 @@
 //! blmesh: full-layer boundary-layer meshes by rigid mapping (Ye et al., "Robust generation of
 //! quadrilateral/prismatic boundary layer meshes based on rigid mapping").
 //!
-//! This crate holds the algorithms; file formats live in `blmesh-formats`, command-line parsing in
-//! `bin/`.
+//! This crate holds the algorithms, one folder per stage named as its binary (`normals`,
+//! `initial`, `target`, `air`, `iterate`, `retain`, `fill`, `quality`), beside what the stages
+//! share: the layered-mesh model (`layered`), the room in front of the walls (`room`), the
+//! triangulators (`mesher`), the rigid-mapping solver (`solver`) and plane/space geometry
+//! (`geometry`). File formats live in `blmesh-formats`, command-line parsing in `bin/`.
+
+// `!(x > 0.0)` is meant: it also rejects NaN.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub use blmesh_formats as formats;
 
-pub mod adaptive_height;
-pub mod layer_stack;
+pub mod air;
+pub mod error;
+pub mod fill;
+pub mod geometry;
+pub mod initial;
+pub mod iterate;
+pub mod layered;
+pub mod mesher;
+pub mod normals;
 pub mod quality;
-pub mod solver;
-pub mod front2d;
-pub mod air_mesh_2d;
-pub mod cdt_2d;
-pub mod column_splitting;
-pub mod mesh_cells;
-pub mod layer_iteration;
 pub mod retain;
-pub mod fill_2d;
-pub mod refine_2d;
-pub mod size_field_2d;
-pub mod wall_clearance;
-pub mod available_height;
-pub mod medial_room;
-pub mod room_cap;
-pub mod fill_exchange;
+pub mod room;
+pub mod solver;
+pub mod target;

@@ -4,7 +4,7 @@
 #[path = "fixture/layered.rs"]
 mod layered;
 
-use blmesh::air_mesh_2d::{air_quality, air_triangles, build_air_mesh, AirMeshError, AirTopology};
+use blmesh::air::air_mesh_2d::{air_quality, air_triangles, build_air_mesh, AirMeshError, AirTopology};
 use blmesh::formats::{CellType, Region};
 use layered::{Layered, Layering, Shape};
 use std::collections::HashSet;
@@ -151,11 +151,11 @@ fn bad_inputs_are_errors() {
     // No far field.
     let mut no_frame = layers.clone();
     let regions = no_frame.regions().unwrap();
-    blmesh::mesh_cells::retain_cells(&mut no_frame, |i| regions[i] != Some(Region::FarField));
+    blmesh::layered::mesh_cells::retain_cells(&mut no_frame, |i| regions[i] != Some(Region::FarField));
     assert_eq!(build_air_mesh(&no_frame), Err(AirMeshError::NoFrame));
     // No retention layer.
     let mut bare = layers.clone();
-    blmesh::mesh_cells::retain_cells(&mut bare, |i| regions[i] != Some(Region::Retention));
+    blmesh::layered::mesh_cells::retain_cells(&mut bare, |i| regions[i] != Some(Region::Retention));
     assert!(matches!(build_air_mesh(&bare), Err(AirMeshError::NotLayered(_))));
     // Fronts of two overlapping bodies cross.
     let shape = Shape {

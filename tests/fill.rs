@@ -3,10 +3,10 @@
 #[path = "fixture/layered.rs"]
 mod layered;
 
-use blmesh::air_mesh_2d::build_air_mesh;
-use blmesh::fill_2d::{fill, FillError, FillOptions, FillReport};
+use blmesh::air::air_mesh_2d::build_air_mesh;
+use blmesh::fill::fill_2d::{fill, FillError, FillOptions, FillReport};
 use blmesh::formats::{CellType, Mesh, Region};
-use blmesh::retain::{narrowest_passage, retain};
+use blmesh::retain::retain_2d::{narrowest_passage, retain};
 use layered::{Layered, Layering, Shape};
 use std::collections::{HashMap, HashSet};
 
@@ -253,9 +253,9 @@ fn external_triangulation(poly: &str) -> (String, String) {
         h[e[0]] = h[e[0]].max(l);
         h[e[1]] = h[e[1]].max(l);
     }
-    let sizes = blmesh::size_field_2d::SizeField::new(points.iter().zip(&h).map(|(&p, &h)| (p, h)).collect(), 1.3);
+    let sizes = blmesh::mesher::size_field_2d::SizeField::new(points.iter().zip(&h).map(|(&p, &h)| (p, h)).collect(), 1.3);
     let exempt = vec![false; points.len()];
-    let refined = blmesh::refine_2d::refine(&blmesh::refine_2d::RefineInput {
+    let refined = blmesh::mesher::refine_2d::refine(&blmesh::mesher::refine_2d::RefineInput {
         points: &points,
         edges: &segments,
         sizes: &sizes,
@@ -280,7 +280,7 @@ fn external_triangulation(poly: &str) -> (String, String) {
 
 #[test]
 fn export_then_import_round_trip() {
-    use blmesh::fill_exchange::{cavity_poly, import_fill, FRONT_MARKER};
+    use blmesh::fill::fill_exchange::{cavity_poly, import_fill, FRONT_MARKER};
     let shape = layered::letter_with_pocket();
     let (retained_mesh, _) = retained(&shape);
     let poly = cavity_poly(&retained_mesh, 1.2).unwrap();
@@ -356,7 +356,8 @@ fn enclosed(m: &Mesh, region: Region) -> f64 {
 /// fill): the same properties as on the generated shapes.
 #[test]
 fn real_cases_without_iterating() {
-    use blmesh::front2d::{build_initial_mesh, compute_front, InitialOptions, NormalsOptions};
+    use blmesh::initial::{build_initial_mesh, InitialOptions};
+    use blmesh::normals::{compute_front, NormalsOptions};
     use blmesh::formats::{self, Format};
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/2d");
     let mut results = Vec::new();

@@ -4,9 +4,9 @@
 //! halvings reported, and the targets' shape.
 
 use blmesh::formats::{self, names, parameter, Array, CellType, Mesh, Region};
-use blmesh::front2d::{
-    build_initial_mesh, compute_front, compute_targets, InitialOptions, NormalsOptions, TargetOptions, WidthRule,
-};
+use blmesh::initial::{build_initial_mesh, InitialOptions};
+use blmesh::normals::{compute_front, NormalsOptions};
+use blmesh::target::{compute_targets, TargetOptions, WidthRule};
 use std::collections::{BTreeMap, HashMap};
 
 type P2 = [f64; 2];
@@ -568,7 +568,7 @@ fn width_rules_against_the_marched_front() {
         let column = initial.point_int(names::COLUMN).unwrap();
         let level = initial.point_int(names::LEVEL).unwrap();
         let normal = initial.point_float(names::NORMAL).unwrap();
-        let total = blmesh::front2d::LayerHeights::new(0.01, 1.15, 18, 1.0).unwrap().total_height();
+        let total = blmesh::layered::LayerHeights::new(0.01, 1.15, 18, 1.0).unwrap().total_height();
         let mut top_of = HashMap::new();
         for v in 0..initial.point_count() {
             if level[v] == 0 {
@@ -611,20 +611,21 @@ fn width_rules_against_the_marched_front() {
 #[test]
 fn yplus_and_layer_count_formulas() {
     // Schlichting: c_f(1e6) = (12 − 0.65)^−2.3 = 3.7455e-3, α = 1/(1e6·√(c_f/2)) = 2.3108e-5.
-    let h = blmesh::front2d::first_height_from_yplus(1.0, 1e6, 1.0).unwrap();
+    let h = blmesh::layered::first_height_from_yplus(1.0, 1e6, 1.0).unwrap();
     assert!((h - 2.3108e-5).abs() < 1e-8, "{h}");
-    assert!(blmesh::front2d::first_height_from_yplus(1.0, 10.0, 1.0).is_err());
+    assert!(blmesh::layered::first_height_from_yplus(1.0, 10.0, 1.0).is_err());
     // N = ⌊ln(0.3/0.01)/ln 1.15⌋ + 1 = ⌊24.34⌋ + 1 = 25
-    assert_eq!(blmesh::front2d::layers_from_spacing(0.3, 0.01, 1.15).unwrap(), 25);
-    assert!(blmesh::front2d::layers_from_spacing(0.3, 0.01, 1.0).is_err());
+    assert_eq!(blmesh::layered::layers_from_spacing(0.3, 0.01, 1.15).unwrap(), 25);
+    assert!(blmesh::layered::layers_from_spacing(0.3, 0.01, 1.0).is_err());
 }
 
 /// A tiny body entirely inside the thick cell of a big body's segment crosses no edge; the
 /// containment test must still reject that layer.
 #[test]
 fn a_swallowed_body_is_an_invalid_layer() {
-    use blmesh::front2d::front_intersection::check_thick_layer;
-    use blmesh::front2d::{Front, LayerDefect};
+    use blmesh::initial::front_intersection_2d::check_thick_layer;
+    use blmesh::initial::LayerDefect;
+    use blmesh::layered::Front;
     let big = line_mesh(&[(vec![[0.0, 0.0], [0.0, 10.0], [10.0, 10.0], [10.0, 0.0]], false)]);
     let small = line_mesh(&[(vec![[5.0, 11.0], [4.95, 11.1], [5.05, 11.1]], false)]);
     let mut both = big.clone();
@@ -639,7 +640,7 @@ fn a_swallowed_body_is_an_invalid_layer() {
             values.extend_from_slice(extra);
         }
     }
-    let (front_mesh, _) = compute_front(&both, &NormalsOptions { fan: blmesh::front2d::FanOptions { fan_angle: 10.0, fan_step: 1.0 }, ..Default::default() }).unwrap();
+    let (front_mesh, _) = compute_front(&both, &NormalsOptions { fan: blmesh::normals::FanOptions { fan_angle: 10.0, fan_step: 1.0 }, ..Default::default() }).unwrap();
     let front = Front::from_mesh(&front_mesh).unwrap();
     let height = |c: usize| if front.positions[c][1] > 10.5 { 1e-3 } else { 5.0 };
     let top: Vec<P2> = (0..front.column_count())
@@ -825,8 +826,8 @@ fn resampling_follows_curvature_on_smooth_walls() {
 
 #[test]
 fn fan_counts_and_normals() {
-    use blmesh::front2d::multiple_normals::{fan_normals, virtual_segment_count};
-    let options = blmesh::front2d::FanOptions::default();
+    use blmesh::normals::multiple_normals_2d::{fan_normals, virtual_segment_count};
+    let options = blmesh::normals::FanOptions::default();
     let k = |deg: f64| virtual_segment_count(deg.to_radians(), &options);
     assert_eq!([k(-170.0), k(0.0), k(59.9), k(60.0), k(65.0), k(90.0), k(92.5), k(135.0), k(135.1), k(172.4), k(179.0)], [0, 0, 0, 1, 1, 1, 2, 2, 3, 3, 3]);
     // k = 0 is the normalised average of the two edge normals

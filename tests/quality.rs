@@ -181,7 +181,7 @@ fn tet_sign_follows_the_right_hand_rule() {
 
 #[test]
 fn every_prism_split_fills_the_prism() {
-    use blmesh::quality::cell_split::WEDGE_SPLIT_TETS;
+    use blmesh::layered::cell_topology::WEDGE_SPLIT_TETS;
     // An irregular convex prism with planar side faces (a frustum): each split's volumes add up
     // to the same total.
     let p: [P; 6] =

@@ -4,7 +4,7 @@
 //! splits) is, so a non-convex quad of positive total area is inverted; a wedge when any of its 18
 //! split tets is (DESIGN.md, "Quality measures").
 
-use super::cell_split::{QUAD_CORNER_TRIANGLES, WEDGE_SPLIT_TETS};
+use crate::layered::cell_topology::{QUAD_CORNER_TRIANGLES, WEDGE_SPLIT_TETS};
 use super::geometry::P3;
 use crate::formats::{CellType, Mesh};
 use robust::{orient2d, orient3d, Coord, Coord3D};

@@ -6,7 +6,7 @@
 //! run's parameters) are absent, never an error; only a structurally broken mesh is refused.
 
 pub mod canvas;
-pub mod cell_split;
+
 pub mod fill;
 pub mod geometry;
 pub mod histogram;
@@ -97,7 +97,7 @@ fn available_height_report(mesh: &Mesh) -> Option<report::AvailableHeight> {
     if mesh.dimension != 2 {
         return None;
     }
-    let rooms = crate::available_height::segment_rooms(mesh).ok()?;
+    let rooms = crate::room::available_height::segment_rooms(mesh).ok()?;
     let mut ratios: Vec<f64> =
         rooms.iter().filter(|r| r.available > 0.0).map(|r| r.reached / r.available).collect();
     ratios.sort_by(f64::total_cmp);

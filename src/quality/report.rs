@@ -36,7 +36,7 @@
 //! | `layers.target_height_ratio` | {`min`, `median`, `max`} \| null | regular layer cells: height over `target_height` (`targets.rs`) |
 //! | `layers.target_width_ratio` | {`min`, `median`, `max`} \| null | 2D regular layer quads: bottom and top edge lengths over `target_width` |
 //! | `fill` | {`cells`, `min_angle_deg`, `min_angle_at`, `below_20_deg`, `below_20_deg_exempt`} \| null | cells of region fill: smallest corner angle and where (2D: its corner), cells with a corner below 20°, and (2D) how many of those have each such corner at a front vertex whose fluid-side angle is below 40° (issue 5's exemption; `fill.rs`) |
-//! | `available_height` | object \| null | 2D layered meshes: layer height against the room each real segment has, A = min(V, ½·clearance − retention height), clearance = distance from the segment midpoint along its normal to the nearest other wall or the far field (`crate::available_height`) |
+//! | `available_height` | object \| null | 2D layered meshes: layer height against the room each real segment has, A = min(V, ½·clearance − retention height), clearance = distance from the segment midpoint along its normal to the nearest other wall or the far field (`crate::room::available_height`) |
 //! | `available_height.segments` | int | real segments measured |
 //! | `available_height.without_room` | int | segments with A ≤ 0 (a wall within two retention heights along the normal, e.g. across a sharp concave corner): left out of the ratios |
 //! | `available_height.ratio` | {`min`, `p5`, `median`} \| null | reached height (as in `total_height_ratio`) over A |

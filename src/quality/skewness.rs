@@ -9,7 +9,7 @@
 //! cell exceeds 180°, and its skewness is clamped to 1. In 3D the face angles are unsigned, in
 //! [0°, 180°] (a face of a solid has no preferred side).
 
-use super::cell_split::{TET_FACES, WEDGE_QUAD_FACES, WEDGE_TRIANGLE_FACES};
+use crate::layered::cell_topology::{TET_FACES, WEDGE_QUAD_FACES, WEDGE_TRIANGLE_FACES};
 use super::geometry::{angle_between_deg, sub, P3};
 use crate::formats::{CellType, Mesh};
 

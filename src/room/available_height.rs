@@ -1,19 +1,19 @@
 //! The height each wall segment has room for, and the height its layers reached (issue 4):
 //! A = min(V_ideal, ½·clearance − retention height), clearance = distance from the segment's
-//! midpoint along its normal to the nearest other wall or the far field ([`crate::wall_clearance`]).
+//! midpoint along its normal to the nearest other wall or the far field ([`crate::room::wall_clearance`]).
 //! Reached = distance from the segment's midpoint to the midpoint of the top edge of its last
 //! regular layer (N − 1).
 //!
-//! bl-iterate caps eq. 2's target at A ([`column_rooms`], [`crate::room_cap`]); bl-quality judges
+//! bl-iterate caps eq. 2's target at A ([`column_rooms`], [`crate::iterate::room_cap`]); bl-quality judges
 //! the reached height against it ([`segment_rooms`]).
 
 use std::collections::HashMap;
 
-use crate::adaptive_height::LayerSpec;
+use crate::iterate::adaptive_height::LayerSpec;
 use crate::formats::{names, CellType, Mesh, Region};
-use crate::layer_stack::{layer_stacks, LayerStacks};
-use crate::medial_room::medial_room;
-use crate::wall_clearance::wall_clearance_hits;
+use crate::layered::layer_stack::{layer_stacks, LayerStacks};
+use crate::room::medial_room::medial_room;
+use crate::room::wall_clearance::wall_clearance_hits;
 
 /// One real (non-virtual) wall segment.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -33,7 +33,7 @@ pub struct ColumnRoom {
     /// A = min(V_ideal, ½·clearance − retention height); ≤ 0 where a wall is within two
     /// retention heights.
     pub available: f64,
-    /// The same with the distance to the medial axis ([`crate::medial_room`]) in place of
+    /// The same with the distance to the medial axis ([`crate::room::medial_room`]) in place of
     /// ½·clearance, what `bl-iterate --room-cap medial` caps the layers at; V_ideal unless
     /// `column_rooms` was asked for it (it costs a search over every boundary segment per step).
     pub medial_available: f64,

@@ -1,5 +1,5 @@
-//! The cap on each column's target height under eq. 2 ([`crate::layer_iteration`]): the room the
-//! column has, A = min(V_ideal, ½·clearance − retention height) ([`crate::available_height`]),
+//! The cap on each column's target height under eq. 2 ([`crate::iterate::layer_iteration_2d`]): the room the
+//! column has, A = min(V_ideal, ½·clearance − retention height) ([`crate::room::available_height`]),
 //! never below a small fraction of N·α ([`NO_ROOM_FRACTION`]); then dips at most a few columns
 //! wide are closed (a morphological closing along the wall), and the cap may rise by at most
 //! [`RAMP_SLOPE`] per unit length along the wall.
@@ -7,7 +7,7 @@
 //! Why a cap: aiming at V_ideal where the walls leave less room (a narrow V-notch, a slot) makes
 //! eq. 2 ask every column for more than fits, and the columns shear sideways towards the open side
 //! to gain height (IMR's M: 875 quads with skewness > 0.6, p99 0.80; capped: p99 0.58, 0.54 with
-//! the width adaptation of [`crate::layer_iteration`]).
+//! the width adaptation of [`crate::iterate::layer_iteration_2d`]).
 //!
 //! Why the closing: the ray that measures the clearance is blind to the layers of a neighbouring
 //! wall, so A dips at isolated columns near a corner (IMR's R: 0.30 between columns with 3.77);
@@ -19,14 +19,14 @@
 //! thick: quads with 30° corners, p99 0.61. Rising at most 4 per unit length the jump takes one
 //! more column: p99 0.50, with the 5th percentile of height / A still 0.85.
 
-use crate::adaptive_height::LayerSpec;
-use crate::available_height::ColumnRoom;
+use crate::iterate::adaptive_height::LayerSpec;
+use crate::room::available_height::ColumnRoom;
 use crate::formats::Mesh;
-use crate::layer_stack::LayerStacks;
+use crate::layered::layer_stack::LayerStacks;
 
 /// Where a column has no room (A ≤ 0: another wall within two retention heights, at the tip of a
 /// notch), its regular layers aim at this fraction of N·α, so that the retention layer, whose
-/// height follows the front edge ([`crate::layer_iteration::RETENTION_HEIGHT_PER_WIDTH`]), takes
+/// height follows the front edge ([`crate::iterate::layer_iteration_2d::RETENTION_HEIGHT_PER_WIDTH`]), takes
 /// what room there is: that gap is what the fill gets (IMR: fill triangles below 20° 7 with a
 /// floor of N·α, 3 with 0.05·N·α; the first layer keeps its height on 96% of the segments).
 pub const NO_ROOM_FRACTION: f64 = 0.05;
@@ -41,7 +41,7 @@ pub enum RoomMeasure {
     /// A = min(V_ideal, ½·clearance along the normal − retention height): the room issue 4
     /// judges the heights against.
     Ray,
-    /// The same with the distance to the medial axis for ½·clearance ([`crate::medial_room`]):
+    /// The same with the distance to the medial axis for ½·clearance ([`crate::room::medial_room`]):
     /// also sees a notch's bisector that the normal never crosses. Less shear (IMR's quad
     /// skewness p99 0.54 instead of 0.58, the bunny's 0.54 instead of 0.61) for less height where
     /// the ray sees more room than there is (5th percentile of height / A: IMR 0.26, bunny 0.25).

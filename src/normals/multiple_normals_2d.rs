@@ -39,6 +39,6 @@ pub fn virtual_segment_count(turn: f64, options: &FanOptions) -> usize {
 /// incoming to the outgoing edge normal.
 pub fn fan_normals(incoming_normal: [f64; 2], rotation: f64, k: usize) -> Vec<[f64; 2]> {
     (0..=k)
-        .map(|m| super::vec2::rotate(incoming_normal, rotation * (m as f64 + 0.5) / (k as f64 + 1.0)))
+        .map(|m| crate::geometry::vec2::rotate(incoming_normal, rotation * (m as f64 + 0.5) / (k as f64 + 1.0)))
         .collect()
 }

@@ -5,8 +5,8 @@
 //! `marker` is 1; without either, every line is a wall. Lines run with the fluid on their left
 //! (SPEC.md §2).
 
-use super::vec2::{self, P2};
-use super::FrontError;
+use crate::geometry::vec2::{self, P2};
+use crate::error::FrontError;
 use crate::formats::{names, CellType, Mesh, Region};
 
 /// One closed wall loop: `points[i] → points[i+1]` (cyclically) is segment i with `markers[i]`.

@@ -5,8 +5,8 @@
 //! the cavity and keeps every front edge whole (run Triangle with `-Y`: no Steiner point on
 //! segments). File syntax lives in `blmesh_formats::triangle_io`.
 
-use crate::cdt_2d;
-use crate::fill_2d::{assemble, prepare_boundary, FillError, FillReport, PreparedBoundary};
+use crate::mesher::cdt_2d;
+use crate::fill::fill_2d::{assemble, prepare_boundary, FillError, FillReport, PreparedBoundary};
 use crate::formats::triangle_io::{self, Pslg};
 use crate::formats::{CellType, Mesh, Region};
 use std::collections::HashMap;

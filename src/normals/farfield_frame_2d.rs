@@ -3,7 +3,7 @@
 //! (fluid on the left, SPEC.md §2), marker 2. Each side is split into ⌈K⌉ segments (about one
 //! wall extent each) so that the air mesh and the fill see a reasonably spaced outer boundary.
 
-use super::vec2::P2;
+use crate::geometry::vec2::P2;
 
 /// The frame's corners and side points, counter-clockwise, for walls spanning `[min, max]`.
 /// `None` when the walls have no extent or K ≤ 1 (the frame would not enclose them).

@@ -6,8 +6,8 @@
 //! airfoil keeps its curvature; at a corner (turning ≥ `CORNER_TURN`) the end tangent is the
 //! segment's own direction, so straight sides and corners stay exactly as they were.
 
-use super::boundary_loops::WallLoop;
-use super::vec2::{self, P2};
+use crate::layered::boundary_loops::WallLoop;
+use crate::geometry::vec2::{self, P2};
 
 /// Turning angle (radians) from which a wall vertex counts as a corner: 30°.
 pub const CORNER_TURN: f64 = std::f64::consts::PI / 6.0;

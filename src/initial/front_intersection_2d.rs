@@ -15,8 +15,8 @@
 //! the level fraction and positive at both ends. All tests are exact (`robust::orient2d`); the
 //! broad phase is a BVH (`obvhs`, f32 boxes rounded outwards), so the check is O(n log n).
 
-use super::front_layout::Front;
-use super::vec2::{self, orient, P2};
+use crate::layered::front_2d::Front;
+use crate::geometry::vec2::{self, orient, P2};
 use obvhs::aabb::Aabb;
 use obvhs::bvh2::{builder::build_bvh2, Bvh2};
 use obvhs::BvhBuildParams;

@@ -2,8 +2,8 @@
 //! the layers and the air mesh form one [`RigidMappingProblem`]; each iteration
 //!
 //! 1. adapts every wall segment's target column height by eq. 2 (first height kept, the growth
-//!    ratio solved for — [`crate::adaptive_height`]), no higher than the room the column has
-//!    ([`crate::room_cap`]), re-derives the target widths at the new heights from the width
+//!    ratio solved for — [`crate::iterate::adaptive_height`]), no higher than the room the column has
+//!    ([`crate::iterate::room_cap`]), re-derives the target widths at the new heights from the width
 //!    profile bl-target gave and pulls them towards the widths the levels have ([`adapt_widths`]),
 //! 2. resets the air simplices' rest shapes to their current shapes and weighs each air simplex
 //!    η·E_layers/|F_A| (scaffold-mapping style, so the air matters whatever the mesh size),
@@ -13,14 +13,14 @@
 //!
 //! Fixed: the wall vertices (level 0) and the frame; every other layer point moves.
 
-use crate::adaptive_height::{adapted_total_height, LayerSpec};
-use crate::air_mesh_2d::{air_quality, air_triangles, AirMeshError, AirTopology};
-use crate::available_height::column_rooms;
+use crate::iterate::adaptive_height::{adapted_total_height, LayerSpec};
+use crate::air::air_mesh_2d::{air_quality, air_triangles, AirMeshError, AirTopology};
+use crate::room::available_height::column_rooms;
 use crate::formats::{names, parameter, Array, CellType, Mesh, Region};
-use crate::layer_stack::{layer_stacks, LayerStacks};
-use crate::mesh_cells::{self, CellTags};
-use crate::quality::cell_split::QUAD_CORNER_TRIANGLES;
-use crate::room_cap::{self, RoomMeasure};
+use crate::layered::layer_stack::{layer_stacks, LayerStacks};
+use crate::layered::mesh_cells::{self, CellTags};
+use crate::layered::cell_topology::QUAD_CORNER_TRIANGLES;
+use crate::iterate::room_cap::{self, RoomMeasure};
 use crate::solver::rigid_mapping::rest_inverse_from_points;
 use crate::solver::simplex::edge_matrix_of_points;
 use crate::solver::{ConvergenceMonitor, IterationReport, Mat, RigidMappingProblem, SolverError, SolverOptions};
@@ -59,7 +59,7 @@ pub struct IterateOptions {
     /// Pull the target widths towards the current ones each iteration ([`adapt_widths`]; with
     /// `adapt_heights`, which recomputes the targets).
     pub adapt_widths: bool,
-    /// Cap eq. 2's target height per column at the room it has ([`crate::room_cap`]); None: the
+    /// Cap eq. 2's target height per column at the room it has ([`crate::iterate::room_cap`]); None: the
     /// paper (every column aims at V_ideal).
     pub room_cap: Option<RoomMeasure>,
     pub solver: SolverOptions,
@@ -473,7 +473,7 @@ pub const WIDTH_ADAPTATION_EXPONENT: f64 = 0.35;
 /// fronts that met is all the room the isotropic fill gets: its triangles reach 20° only where the
 /// gap is ≳ 0.2 × the front edge (base angle atan(2·gap/edge)). Where the layers are compressed, β
 /// × the last layer's height was far less (IMR's notch: gaps of 0.03 under edges of 0.4, fill
-/// angles down to 4.8°). Measured with [`crate::room_cap::NO_ROOM_FRACTION`]: fill triangles
+/// angles down to 4.8°). Measured with [`crate::iterate::room_cap::NO_ROOM_FRACTION`]: fill triangles
 /// below 20° on IMR 19 → 3, crmhl 14 → 12, twocube 4 → 0.
 pub const RETENTION_HEIGHT_PER_WIDTH: f64 = 0.5;
 
@@ -610,7 +610,7 @@ fn build_problem(
 
 /// V_current of eq. 2: mean distance from the segment's wall vertices to the top of its regular
 /// layers (level N).
-fn column_height(mesh: &Mesh, x: &[[f64; 2]], stack: &crate::layer_stack::Stack, layers: usize) -> f64 {
+fn column_height(mesh: &Mesh, x: &[[f64; 2]], stack: &crate::layered::layer_stack::Stack, layers: usize) -> f64 {
     let (wall, top) = stack.wall_and_top(mesh, layers - 1);
     let d = |a: usize, b: usize| ((x[a][0] - x[b][0]).powi(2) + (x[a][1] - x[b][1]).powi(2)).sqrt();
     0.5 * (d(wall[0], top[0]) + d(wall[1], top[1]))

@@ -22,9 +22,9 @@
 //! angle between the two copies' normals (the paper's Figure 7), so the first-layer triangle has
 //! bottom width 0.
 
-use super::layer_heights::LayerHeights;
-use super::vec2::{self, P2};
-use super::FrontError;
+use crate::layered::layer_heights::LayerHeights;
+use crate::geometry::vec2::{self, P2};
+use crate::error::FrontError;
 use crate::formats::{names, parameter, Array, CellType, Mesh, Region};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -13,11 +13,11 @@
 //! source -1, marker 0). The front lines are dropped: they are internal interfaces, not boundaries
 //! a solver should see.
 
-use crate::cdt_2d::{self, CdtError};
+use crate::mesher::cdt_2d::{self, CdtError};
 use crate::formats::{names, CellType, Mesh, Region};
-use crate::mesh_cells::{self, CellTags};
-use crate::refine_2d::{self, RefineInput};
-use crate::size_field_2d::SizeField;
+use crate::layered::mesh_cells::{self, CellTags};
+use crate::mesher::refine_2d::{self, RefineInput};
+use crate::mesher::size_field_2d::SizeField;
 use std::collections::HashMap;
 use std::fmt;
 

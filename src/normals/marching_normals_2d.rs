@@ -2,16 +2,16 @@
 //! are defined on each node in PSLG as the average front normal of both edges that share this
 //! node"). Per wall vertex the normalised average of the two adjacent edge normals (into the
 //! fluid, the left of each line); fans of virtual segments at sharp convex corners
-//! ([`super::multiple_normals`]); optional resampling of long segments; the far field carried
+//! ([`crate::normals::multiple_normals_2d`]); optional resampling of long segments; the far field carried
 //! along, or a frame made when there is none.
 
-use super::boundary_loops::{check_fluid_side, split_boundaries, Carried, CarriedLine, WallLoop};
-use super::farfield_frame::frame_around;
-use super::front_intersection::{find_wall_crossing, Edge};
-use super::front_layout::Front;
-use super::multiple_normals::{fan_normals, virtual_segment_count, FanOptions};
-use super::vec2::{self, P2};
-use super::FrontError;
+use crate::layered::boundary_loops::{check_fluid_side, split_boundaries, Carried, CarriedLine, WallLoop};
+use crate::normals::farfield_frame_2d::frame_around;
+use crate::initial::front_intersection_2d::{find_wall_crossing, Edge};
+use crate::layered::front_2d::Front;
+use crate::normals::multiple_normals_2d::{fan_normals, virtual_segment_count, FanOptions};
+use crate::geometry::vec2::{self, P2};
+use crate::error::FrontError;
 use crate::formats::{Mesh, Region};
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -61,7 +61,7 @@ pub fn compute_front(walls: &Mesh, options: &NormalsOptions) -> Result<(Mesh, No
         if !(l > 0.0) || !l.is_finite() {
             return Err(FrontError::new(format!("max_segment must be positive, got {l}")));
         }
-        loops = loops.iter().map(|w| super::wall_resampling::resample_loop(w, l)).collect();
+        loops = loops.iter().map(|w| super::wall_resampling_2d::resample_loop(w, l)).collect();
     }
     if !(options.fan.fan_step > 0.0) {
         return Err(FrontError::new("fan_step must be positive"));

@@ -14,8 +14,8 @@
 
 use crate::formats::{names, Array, CellType, Mesh, Region};
 use crate::quality::skewness::{equiangle_skewness, planar_corner_angles};
-use crate::front2d::vec2::distance;
-use crate::retain::{along_loops, point_segment, segment_distance};
+use crate::geometry::vec2::distance;
+use crate::retain::retain_2d::{along_loops, point_segment, segment_distance};
 use std::collections::{BTreeSet, HashMap};
 
 /// Rounds of measuring and splitting.

@@ -1,6 +1,6 @@
 //! The initial stage (`bl-initial`; the paper, §3.1 and Algorithm 1): one thick layer of total
 //! height H_all along the fixed marching normals, halved while it folds or intersects itself,
-//! another front, a wall or the far field ([`super::front_intersection`]); then split into N
+//! another front, a wall or the far field ([`crate::initial::front_intersection_2d`]); then split into N
 //! regular layers plus the retention layer in the proportions α·γ^k (retention: β × the layer
 //! below). H_all starts from the ideal total height (regular layers + retention) or from
 //! `initial_height`.
@@ -11,11 +11,11 @@
 //! (i_0, j_1, i_1) in layer 0 — then the wall lines, the front lines (level N+1) and the carried
 //! lines.
 
-use super::front_intersection::{check_thick_layer, check_walls, LayerDefect};
-use super::front_layout::Front;
-use super::layer_heights::{layers_from_spacing, LayerHeights};
-use super::vec2::{self, orient, P2};
-use super::FrontError;
+use crate::initial::front_intersection_2d::{check_thick_layer, check_walls, LayerDefect};
+use crate::layered::front_2d::Front;
+use crate::layered::layer_heights::{layers_from_spacing, LayerHeights};
+use crate::geometry::vec2::{self, orient, P2};
+use crate::error::FrontError;
 use crate::formats::{names, parameter, Array, CellType, Mesh, Region};
 
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -5,7 +5,7 @@
 //! fill has to mesh.
 
 use crate::formats::{names, CellType, Mesh, Region};
-use crate::mesh_cells::{self, CellTags};
+use crate::layered::mesh_cells::{self, CellTags};
 use std::collections::{BTreeMap, HashMap};
 use std::fmt;
 
@@ -319,7 +319,7 @@ pub(crate) fn point_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
 
 /// Distance between segments ab and cd (0 when they cross, by exact orientation).
 pub fn segment_distance(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2]) -> f64 {
-    use crate::cdt_2d::orient;
+    use crate::mesher::cdt_2d::orient;
     let (o1, o2) = (orient(a, b, c), orient(a, b, d));
     let (o3, o4) = (orient(c, d, a), orient(c, d, b));
     if o1 * o2 < 0.0 && o3 * o4 < 0.0 {

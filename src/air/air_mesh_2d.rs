@@ -18,9 +18,9 @@
 //! flip-free line search is exact) and the air energy only has to keep fronts apart. A solver
 //! decides on rebuilding with [`air_quality`] (compare with its value right after a rebuild).
 
-use crate::cdt_2d::{self, CdtError};
+use crate::mesher::cdt_2d::{self, CdtError};
 use crate::formats::{CellType, Mesh, Region};
-use crate::mesh_cells::{self, CellTags};
+use crate::layered::mesh_cells::{self, CellTags};
 use std::collections::HashMap;
 use std::fmt;
 

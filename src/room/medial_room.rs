@@ -4,10 +4,10 @@
 //! dist(m + t·n, others) = t.
 //!
 //! Where the normal faces another wall squarely this is half the ray clearance
-//! ([`crate::wall_clearance`]). It also sees what the ray is blind to: the bisector of a V-notch
+//! ([`crate::room::wall_clearance`]). It also sees what the ray is blind to: the bisector of a V-notch
 //! whose other wall the normal never hits (the bunny's lip and chin), and the centre of a concave
 //! arc (t = its radius: thicker layers would fold). `bl-iterate --room-cap medial` caps eq. 2
-//! with it ([`crate::room_cap`]).
+//! with it ([`crate::iterate::room_cap`]).
 //!
 //! Root finding by sphere tracing, then bisection: g(t) = dist(m + t·n, others) − (1 − ε)·t falls
 //! at most 2 − ε per unit t, so stepping t += g(t)/(2 − ε) never passes its first root; below that
@@ -16,8 +16,8 @@
 
 use rayon::prelude::*;
 
-use crate::retain::point_segment;
-use crate::wall_clearance::midpoint_and_normal;
+use crate::retain::retain_2d::point_segment;
+use crate::room::wall_clearance::midpoint_and_normal;
 
 type P2 = [f64; 2];
 

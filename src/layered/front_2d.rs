@@ -7,9 +7,9 @@
 //! length, inside a fan) exactly when its end column is a virtual copy (`wall_vertex` = 2): the
 //! first vertex of a fan is the original wall vertex, the copies follow it.
 
-use super::boundary_loops::{chain, Carried, CarriedLine};
-use super::vec2::{self, P2};
-use super::FrontError;
+use crate::layered::boundary_loops::{chain, Carried, CarriedLine};
+use crate::geometry::vec2::{self, P2};
+use crate::error::FrontError;
 use crate::formats::{names, parameter, Array, CellType, Mesh, Region};
 use std::collections::BTreeMap;
 use std::ops::Range;

@@ -11,7 +11,7 @@
 //! Re_x = Re (x = C), the usual convention of y+ estimators. Then
 //! u_τ = U·√(c_f/2), ν = U·C/Re and α = Y·ν/u_τ = Y·C / (Re·√(c_f/2)).
 
-use super::FrontError;
+use crate::error::FrontError;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LayerHeights {

@@ -17,8 +17,8 @@
 //!
 //! Boundary edges must be oriented with the domain on their left (SPEC.md §2).
 
-use crate::cdt_2d::{self, Cdt, CdtError};
-use crate::size_field_2d::SizeField;
+use crate::mesher::cdt_2d::{self, Cdt, CdtError};
+use crate::mesher::size_field_2d::SizeField;
 use spade::handles::FixedVertexHandle;
 use spade::{Point2, PositionInTriangulation, Triangulation};
 use std::collections::{HashMap, HashSet};

@@ -1,0 +1,7 @@
+//! The room in front of each wall segment: how far its column can grow before it meets another
+//! front, a wall or the far field. `bl-iterate` caps its target heights at it and `bl-quality`
+//! measures the heights reached against it.
+
+pub mod available_height;
+pub mod medial_room;
+pub mod wall_clearance;
