@@ -4,11 +4,13 @@
 //! `bl-airmesh [LAYERS.vtu] [-o air.vtu] [-q]`
 
 mod common;
+#[path = "common/stage_io.rs"]
+mod stage_io;
 
 use blmesh::air::air_mesh_2d::{air_quality, build_air_mesh};
 use blmesh::formats::Region;
 use clap::Parser;
-use common::{Log, StageError};
+use common::{CommandError, InFile, Log};
 use std::process::ExitCode;
 
 /// The air mesh between the outer front and the frame (constrained Delaunay, no new vertex).
@@ -16,18 +18,18 @@ use std::process::ExitCode;
 #[command(name = "bl-airmesh", version)]
 struct Args {
     #[command(flatten)]
-    io: common::IoArgs,
+    io: stage_io::IoArgs,
 }
 
 fn main() -> ExitCode {
     common::run("bl-airmesh", stage)
 }
 
-fn stage(args: &Args) -> Result<(), StageError> {
+fn stage(args: &Args) -> Result<(), CommandError> {
     let log = Log { program: "bl-airmesh", quiet: args.io.quiet };
     args.io.check_output()?;
     let input = args.io.read_single()?;
-    let mesh = build_air_mesh(&input.mesh).map_err(|e| StageError::input(&input.name, e))?;
+    let mesh = build_air_mesh(&input.mesh).in_file(&input.name)?;
     let regions = mesh.regions().unwrap_or_default();
     let air: Vec<[usize; 3]> = (0..mesh.cell_count())
         .filter(|&i| regions[i] == Some(Region::Air))

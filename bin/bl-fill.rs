@@ -7,11 +7,14 @@
 //! `bl-fill [RETAINED.vtu] --import CAVITY.1.node CAVITY.1.ele [-o mesh.vtu]`
 
 mod common;
+#[path = "common/stage_io.rs"]
+mod stage_io;
 
-use blmesh::fill::fill_2d::{fill, FillError, FillOptions, FillReport};
-use blmesh::fill::fill_exchange::{cavity_poly, import_fill};
+use blmesh::fill::fill_2d::{fill, FillOptions, FillReport, BASE_VERTEX_BUDGET, VERTICES_PER_BOUNDARY_VERTEX};
+use blmesh::fill::fill_exchange::{export_cavity, import_fill, ExportedCavity, FRONT_MARKER};
+use blmesh::formats::triangle_io;
 use clap::Parser;
-use common::{Log, StageError};
+use common::{CommandError, InFile, Log};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -20,15 +23,16 @@ use std::process::ExitCode;
 #[command(name = "bl-fill", version)]
 struct Args {
     #[command(flatten)]
-    io: common::IoArgs,
+    io: stage_io::IoArgs,
     /// Element size growth away from the front (> 1)
-    #[arg(long, value_name = "G", default_value_t = 1.2)]
+    #[arg(long, value_name = "G", default_value_t = FillOptions::default().gradation)]
     gradation: f64,
     /// Smallest angle of the fill triangles (degrees), except at front corners sharper than 2× it
-    #[arg(long, value_name = "DEG", default_value_t = 20.0)]
+    #[arg(long, value_name = "DEG", default_value_t = FillOptions::default().min_angle_deg)]
     min_angle: f64,
-    /// Vertex budget of the refinement [default: 50 per boundary vertex + 10 000]
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", help = format!(
+        "Vertex budget of the refinement [default: {VERTICES_PER_BOUNDARY_VERTEX} per boundary vertex + {BASE_VERTEX_BUDGET}]"
+    ))]
     max_vertices: Option<usize>,
     /// Write the cavity for an external mesher instead of filling: `--export poly FILE`
     #[arg(long, num_args = 2, value_names = ["KIND", "FILE"])]
@@ -42,20 +46,24 @@ fn main() -> ExitCode {
     common::run("bl-fill", stage)
 }
 
-fn stage(args: &Args) -> Result<(), StageError> {
+fn stage(args: &Args) -> Result<(), CommandError> {
     let log = Log { program: "bl-fill", quiet: args.io.quiet };
     if !(args.gradation.is_finite() && args.gradation >= 1.0) {
-        return Err(StageError::usage("--gradation must be a number ≥ 1"));
+        return Err(CommandError::usage("--gradation must be a number ≥ 1"));
     }
     if !(args.min_angle > 0.0 && args.min_angle < 35.0) {
-        return Err(StageError::usage("--min-angle must be in (0, 35) degrees"));
+        return Err(CommandError::usage("--min-angle must be in (0, 35) degrees"));
     }
     if let Some(export) = &args.export {
         if export[0] != "poly" {
-            return Err(StageError::usage(format!("--export {}: only 'poly' (2D Triangle .poly) is available", export[0])));
+            return Err(CommandError::usage(format!(
+                "--export {}: only 'poly' (2D Triangle .poly) is available",
+                export[0]
+            )));
         }
         let input = args.io.read_single()?;
-        let text = cavity_poly(&input.mesh, args.gradation).map_err(|e| StageError::input(&input.name, e))?;
+        let cavity = export_cavity(&input.mesh, args.gradation).in_file(&input.name)?;
+        let text = triangle_io::write_poly(&cavity.pslg, &cavity_comment(&cavity));
         common::write_atomically(std::path::Path::new(&export[1]), text.as_bytes())?;
         log.info(format!("cavity written to {} (e.g. `triangle -pYq20 {}`)", export[1], export[1]));
         return Ok(());
@@ -64,29 +72,34 @@ fn stage(args: &Args) -> Result<(), StageError> {
     let input = args.io.read_single()?;
     let (mesh, report) = if let Some(files) = &args.import {
         let read = |p: &PathBuf| {
-            std::fs::read_to_string(p).map_err(|e| StageError::input(p.display().to_string(), e))
+            std::fs::read_to_string(p).map_err(|e| CommandError::input(p.display().to_string(), e))
         };
         let (node, ele) = (read(&files[0])?, read(&files[1])?);
-        import_fill(&input.mesh, &node, &ele, args.min_angle)
-            .map_err(|e| StageError::input(format!("{}, {}", files[0].display(), files[1].display()), e))?
+        // Whatever is wrong with the import, its text or how it fits the cavity, is reported
+        // against the two files.
+        let names = format!("{}, {}", files[0].display(), files[1].display());
+        let triangulation =
+            triangle_io::read_triangulation(&node, &ele).map_err(|e| CommandError::input(&names, format!("import: {e}")))?;
+        import_fill(&input.mesh, &triangulation, args.min_angle).in_file(&names)?
     } else {
-        let options = FillOptions {
-            gradation: args.gradation,
-            min_angle_deg: args.min_angle,
-            exempt_below_deg: 2.0 * args.min_angle,
-            target_angle_deg: (args.min_angle + 5.0).min(33.0),
-            max_steiner: args.max_vertices,
-        };
-        fill(&input.mesh, args.gradation, &options).map_err(|e| match e {
-            // What the input lacks or contains (exit 2) versus the fill failing on it (exit 1).
-            FillError::NotTwoDimensional(_) | FillError::MissingInput(_) | FillError::BadOption(_) | FillError::Triangulation(_) => {
-                StageError::input(&input.name, e)
-            }
-            FillError::VertexBudget { .. } | FillError::Check(_) => StageError::failed_on(&input.name, e),
-        })?
+        let options =
+            FillOptions { gradation: args.gradation, max_steiner: args.max_vertices, ..FillOptions::for_min_angle(args.min_angle) };
+        fill(&input.mesh, &options).in_file(&input.name)?
     };
     summarise(log, &report);
     args.io.write_mesh(&mesh)
+}
+
+/// The `.poly` file's header comment: what it holds and how to triangulate it.
+fn cavity_comment(cavity: &ExportedCavity) -> String {
+    format!(
+        "blmesh cavity: {} front segments (marker {FRONT_MARKER}, never to be split), {} outer segments (their \
+         boundary markers),\n{} hole points inside the layers. Triangulate keeping every segment whole, e.g.\n\
+         triangle -pYq20 FILE.poly, then bl-fill RETAINED --import FILE.1.node FILE.1.ele",
+        cavity.front_segments,
+        cavity.outer_segments(),
+        cavity.pslg.holes.len()
+    )
 }
 
 fn summarise(log: Log, r: &FillReport) {

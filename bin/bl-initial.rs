@@ -7,12 +7,17 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 mod common;
+#[path = "common/file_parameters.rs"]
+mod file_parameters;
+#[path = "common/stage_io.rs"]
+mod stage_io;
 
 use blmesh::formats::parameter;
 use blmesh::initial::{build_initial_mesh, InitialOptions};
 use blmesh::layered::first_height_from_yplus;
 use clap::Parser;
-use common::{resolve_parameter, Log, StageError};
+use common::{CommandError, InFile, Log};
+use file_parameters::resolve_parameter;
 use std::process::ExitCode;
 
 /// The thin initial layer mesh: one layer along the normals, halved while it folds or intersects,
@@ -21,18 +26,22 @@ use std::process::ExitCode;
 #[command(name = "bl-initial", version)]
 struct Args {
     #[command(flatten)]
-    io: common::IoArgs,
+    io: stage_io::IoArgs,
     /// First-layer height α
     #[arg(long, value_name = "H", conflicts_with = "yplus")]
     first_height: Option<f64>,
-    /// Growth ratio γ between neighbouring layers [default: 1.2]
-    #[arg(long, value_name = "R")]
+    #[arg(long, value_name = "R", help = format!(
+        "Growth ratio γ between neighbouring layers [default: {}]",
+        InitialOptions::DEFAULT_GROWTH
+    ))]
     growth: Option<f64>,
     /// Regular layers N (the retention layer is one more) [default: from the wall spacing]
     #[arg(long, value_name = "N")]
     layers: Option<usize>,
-    /// Retention layer height over the layer below it, β [default: 1]
-    #[arg(long, value_name = "BETA")]
+    #[arg(long, value_name = "BETA", help = format!(
+        "Retention layer height over the layer below it, β [default: {}]",
+        InitialOptions::DEFAULT_RETENTION
+    ))]
     retention: Option<f64>,
     /// Start the halving at this total height instead of the ideal one
     #[arg(long, value_name = "H_ALL")]
@@ -52,35 +61,31 @@ fn main() -> ExitCode {
     common::run("bl-initial", stage)
 }
 
-fn stage(args: &Args) -> Result<(), StageError> {
+fn stage(args: &Args) -> Result<(), CommandError> {
     let log = Log { program: "bl-initial", quiet: args.io.quiet };
     args.io.check_output()?;
     let input = args.io.read_single()?;
     let mut mesh = input.mesh;
     let first_flag = match (args.yplus, args.reynolds, args.chord) {
         (Some(y), Some(re), Some(c)) => {
-            let h = first_height_from_yplus(y, re, c).map_err(StageError::usage)?;
+            let h = first_height_from_yplus(y, re, c)?;
             log.info(format!("first height {h:.6e} for y+ {y} at Re {re:e}, chord {c} (Schlichting flat-plate c_f)"));
             Some(h)
         }
         _ => args.first_height,
     };
     let first_height = resolve_parameter(log, &mut mesh, parameter::FIRST_HEIGHT, first_flag)
-        .ok_or_else(|| StageError::usage("give --first-height H (or --yplus Y --reynolds RE --chord C)"))?;
-    let growth = resolve_parameter(log, &mut mesh, parameter::GROWTH, args.growth).unwrap_or(1.2);
-    let retention = resolve_parameter(log, &mut mesh, parameter::RETENTION, args.retention).unwrap_or(1.0);
+        .ok_or_else(|| CommandError::usage("give --first-height H (or --yplus Y --reynolds RE --chord C)"))?;
+    let growth =
+        resolve_parameter(log, &mut mesh, parameter::GROWTH, args.growth).unwrap_or(InitialOptions::DEFAULT_GROWTH);
+    let retention = resolve_parameter(log, &mut mesh, parameter::RETENTION, args.retention)
+        .unwrap_or(InitialOptions::DEFAULT_RETENTION);
     let layers = resolve_parameter(log, &mut mesh, parameter::LAYERS, args.layers.map(|n| n as f64));
     let mut options = InitialOptions::new(first_height, growth);
     options.retention = retention;
     options.layers = layers.map(|n| n as usize);
     options.initial_height = args.initial_height;
-    let (initial, report) = build_initial_mesh(&mesh, &options).map_err(|e| {
-        if e.failed {
-            StageError::failed_on(&input.name, e)
-        } else {
-            StageError::input(&input.name, e)
-        }
-    })?;
+    let (initial, report) = build_initial_mesh(&mesh, &options).in_file(&input.name)?;
     let n = report.heights.layers;
     if report.layers_from_spacing {
         log.info(format!("{n} layers from the wall spacing"));

@@ -3,11 +3,16 @@
 //! flip-free line search, eq. 2 target heights, air mesh rebuilt when it degrades.
 
 mod common;
+#[path = "common/stage_io.rs"]
+mod stage_io;
 
-use blmesh::iterate::layer_iteration_2d::{iterate_layers, IterateError, IterateOptions, IterationRecord, LayerWeighting};
+use blmesh::iterate::layer_iteration_2d::{
+    iterate_layers, IterateOptions, IterationRecord, LayerWeighting, CONVERGENCE_WINDOW,
+};
 use blmesh::iterate::room_cap::RoomMeasure;
 use clap::{Parser, ValueEnum};
-use common::{IoArgs, Log, StageError};
+use common::{CommandError, InFile, Log};
+use stage_io::IoArgs;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -18,12 +23,50 @@ enum RoomCap {
     None,
 }
 
+impl From<RoomCap> for Option<RoomMeasure> {
+    fn from(cap: RoomCap) -> Option<RoomMeasure> {
+        match cap {
+            RoomCap::Ray => Some(RoomMeasure::Ray),
+            RoomCap::Medial => Some(RoomMeasure::Medial),
+            RoomCap::None => None,
+        }
+    }
+}
+
+impl From<Option<RoomMeasure>> for RoomCap {
+    fn from(measure: Option<RoomMeasure>) -> RoomCap {
+        match measure {
+            Some(RoomMeasure::Ray) => RoomCap::Ray,
+            Some(RoomMeasure::Medial) => RoomCap::Medial,
+            None => RoomCap::None,
+        }
+    }
+}
+
 #[derive(Clone, Copy, Debug, ValueEnum)]
 enum Weighting {
     /// Every layer simplex counts equally (the paper).
     Unweighted,
     /// (Â^0.3 + Â^-0.3)/2 of the normalised target area (the authors' code).
     AreaPower,
+}
+
+impl From<Weighting> for LayerWeighting {
+    fn from(weighting: Weighting) -> LayerWeighting {
+        match weighting {
+            Weighting::Unweighted => LayerWeighting::Unweighted,
+            Weighting::AreaPower => LayerWeighting::AreaPower,
+        }
+    }
+}
+
+impl From<LayerWeighting> for Weighting {
+    fn from(weighting: LayerWeighting) -> Weighting {
+        match weighting {
+            LayerWeighting::Unweighted => Weighting::Unweighted,
+            LayerWeighting::AreaPower => Weighting::AreaPower,
+        }
+    }
 }
 
 /// Grows the layers of a bl-airmesh file to their target by rigid-mapping iterations.
@@ -33,13 +76,14 @@ struct Args {
     #[command(flatten)]
     io: IoArgs,
     /// Stop after this many iterations even if not converged.
-    #[arg(long, default_value_t = 1000)]
+    #[arg(long, default_value_t = IterateOptions::default().max_iterations)]
     max_iterations: usize,
-    /// Converged when the relative energy decrease averaged over 10 iterations is below this.
-    #[arg(long, default_value_t = 1e-4)]
+    #[arg(long, default_value_t = IterateOptions::default().tolerance, help = format!(
+        "Converged when the relative energy decrease averaged over {CONVERGENCE_WINDOW} iterations is below this"
+    ))]
     tol: f64,
     /// Air mesh weight η, relative to the layer energy.
-    #[arg(long, default_value_t = 1e-3)]
+    #[arg(long, default_value_t = IterateOptions::default().air_weight)]
     air_weight: f64,
     /// Keep the target heights static (no eq. 2 adaptation).
     #[arg(long)]
@@ -48,22 +92,23 @@ struct Args {
     /// layers have, as eq. 2 does for the heights).
     #[arg(long)]
     no_adapt_width: bool,
-    /// Cap each column's target height at the room it has: `ray` = ½·clearance along its normal
-    /// − retention height (issue 4's A), `medial` = the distance to the medial axis instead (less
-    /// shear in V-notches, less height where the ray overstates the room), `none` = the paper
-    /// (every column aims at the ideal height).
-    #[arg(long, value_enum, default_value_t = RoomCap::Ray)]
+    /// Cap each column's target height at the room it has: `ray` = half the distance from the
+    /// wall segment's midpoint along its normal to the nearest other wall or the far field, minus
+    /// the retention layer's height; `medial` = the distance to the medial axis instead of that
+    /// half (less shear in V-notches, less height where the ray overstates the room); `none` = the
+    /// paper (every column aims at the ideal height).
+    #[arg(long, value_enum, default_value_t = RoomCap::from(IterateOptions::default().room_cap))]
     room_cap: RoomCap,
     /// Rebuild the air mesh when its worst shape falls below this fraction of its value after the
     /// last rebuild.
-    #[arg(long, default_value_t = 0.5)]
+    #[arg(long, default_value_t = IterateOptions::default().air_rebuild_ratio)]
     air_rebuild_ratio: f64,
     /// Weight of the first layer's simplices relative to the others (1 = the paper's energy);
     /// holds the first-layer height that y+ depends on.
-    #[arg(long, default_value_t = 10.0)]
+    #[arg(long, default_value_t = IterateOptions::default().first_layer_weight)]
     first_layer_weight: f64,
     /// Weighting of the layer simplices in the energy.
-    #[arg(long, value_enum, default_value_t = Weighting::Unweighted)]
+    #[arg(long, value_enum, default_value_t = Weighting::from(IterateOptions::default().layer_weighting))]
     layer_weighting: Weighting,
     /// Write the iteration history as CSV.
     #[arg(long, value_name = "FILE")]
@@ -74,19 +119,19 @@ fn main() -> ExitCode {
     common::run("bl-iterate", iterate)
 }
 
-fn iterate(args: &Args) -> Result<(), StageError> {
+fn iterate(args: &Args) -> Result<(), CommandError> {
     let log = Log { program: "bl-iterate", quiet: args.io.quiet };
     if !(args.tol > 0.0) || !(args.air_weight >= 0.0) || !args.air_weight.is_finite() {
-        return Err(StageError::usage("--tol must be > 0 and --air-weight finite and >= 0"));
+        return Err(CommandError::usage("--tol must be > 0 and --air-weight finite and >= 0"));
     }
     if !(args.air_rebuild_ratio >= 0.0 && args.air_rebuild_ratio < 1.0) {
-        return Err(StageError::usage("--air-rebuild-ratio must be in [0, 1)"));
+        return Err(CommandError::usage("--air-rebuild-ratio must be in [0, 1)"));
     }
     if !(args.first_layer_weight > 0.0) || !args.first_layer_weight.is_finite() {
-        return Err(StageError::usage("--first-layer-weight must be finite and > 0"));
+        return Err(CommandError::usage("--first-layer-weight must be finite and > 0"));
     }
     if args.max_iterations == 0 {
-        return Err(StageError::usage("--max-iterations must be at least 1"));
+        return Err(CommandError::usage("--max-iterations must be at least 1"));
     }
     args.io.check_output()?;
     let input = args.io.read_single()?;
@@ -96,17 +141,10 @@ fn iterate(args: &Args) -> Result<(), StageError> {
         air_weight: args.air_weight,
         adapt_heights: !args.no_adapt_height,
         adapt_widths: !args.no_adapt_width,
-        room_cap: match args.room_cap {
-            RoomCap::Ray => Some(RoomMeasure::Ray),
-            RoomCap::Medial => Some(RoomMeasure::Medial),
-            RoomCap::None => None,
-        },
+        room_cap: args.room_cap.into(),
         first_layer_weight: args.first_layer_weight,
         air_rebuild_ratio: args.air_rebuild_ratio,
-        layer_weighting: match args.layer_weighting {
-            Weighting::Unweighted => LayerWeighting::Unweighted,
-            Weighting::AreaPower => LayerWeighting::AreaPower,
-        },
+        layer_weighting: args.layer_weighting.into(),
         ..IterateOptions::default()
     };
     let mut print = |r: &IterationRecord| {
@@ -122,10 +160,7 @@ fn iterate(args: &Args) -> Result<(), StageError> {
             if r.air_rebuilt { "  air rebuilt" } else { "" }
         ))
     };
-    let outcome = iterate_layers(&input.mesh, &options, &mut print).map_err(|e| match e {
-        IterateError::BadInput(m) => StageError::input(&input.name, m),
-        other => StageError::failed_on(&input.name, other),
-    })?;
+    let outcome = iterate_layers(&input.mesh, &options, &mut print).in_file(&input.name)?;
     let seconds: f64 = outcome.history.iter().map(|r| r.seconds_total).sum();
     log.info(format!(
         "{} after {} iterations in {:.2} s, {} air rebuilds; first height scaled on {} segments",
@@ -136,13 +171,43 @@ fn iterate(args: &Args) -> Result<(), StageError> {
         outcome.segments_with_scaled_first_height
     ));
     if let Some(path) = &args.log {
-        let mut csv = String::from(IterationRecord::CSV_HEADER);
-        csv.push('\n');
-        for r in &outcome.history {
-            csv.push_str(&r.csv_row());
-            csv.push('\n');
-        }
-        common::write_atomically(path, csv.as_bytes())?;
+        common::write_atomically(path, history_csv(&outcome.history).as_bytes())?;
     }
     args.io.write_mesh(&outcome.mesh)
+}
+
+/// The `--log` file: one row per iteration, energies and ratios in full precision, seconds to the
+/// microsecond.
+fn history_csv(history: &[IterationRecord]) -> String {
+    let mut csv = String::from(
+        "iteration,energy,layer_energy,relative_decrease,step,max_step,step_limited_by,worst_layer_ratio,\
+         min_height_ratio,median_height_ratio,non_positive,air_triangles,air_rebuilt,seconds_local,\
+         seconds_assembly,seconds_factorization,seconds_solve,seconds_line_search,seconds_driver,seconds_total\n",
+    );
+    for r in history {
+        csv.push_str(&format!(
+            "{},{:e},{:e},{:e},{:e},{:e},{},{:e},{:.6},{:.6},{},{},{},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6}\n",
+            r.iteration,
+            r.energy,
+            r.layer_energy,
+            r.relative_decrease,
+            r.step,
+            r.max_step,
+            r.step_limited_by,
+            r.worst_layer_ratio,
+            r.min_height_ratio,
+            r.median_height_ratio,
+            r.non_positive,
+            r.air_triangles,
+            r.air_rebuilt as u8,
+            r.seconds_local,
+            r.seconds_assembly,
+            r.seconds_factorization,
+            r.seconds_solve,
+            r.seconds_line_search,
+            r.seconds_driver,
+            r.seconds_total
+        ));
+    }
+    csv
 }

@@ -6,11 +6,13 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 mod common;
+#[path = "common/stage_io.rs"]
+mod stage_io;
 
 use blmesh::formats;
-use blmesh::normals::{compute_front, FanOptions, NormalsOptions};
+use blmesh::normals::{compute_front, FanOptions, NormalsOptions, DEFAULT_FAN_ANGLE_DEG, DEFAULT_FAN_STEP_DEG};
 use clap::Parser;
-use common::{Log, StageError};
+use common::{CommandError, InFile, Log};
 use std::process::ExitCode;
 
 /// Marching normals (and virtual fan segments at sharp convex corners) on the walls.
@@ -18,18 +20,20 @@ use std::process::ExitCode;
 #[command(name = "bl-normals", version)]
 struct Args {
     #[command(flatten)]
-    io: common::IoArgs,
-    /// When the input has no far field: make a square frame K × the walls' largest extent [default: 20]
-    #[arg(long, value_name = "K")]
+    io: stage_io::IoArgs,
+    #[arg(long, value_name = "K", help = format!(
+        "When the input has no far field: make a square frame K × the walls' largest extent [default: {}]",
+        NormalsOptions::default().farfield
+    ))]
     farfield: Option<f64>,
     /// Split wall segments longer than L (input units)
     #[arg(long, value_name = "L")]
     max_segment: Option<f64>,
     /// Smallest convex turning angle (degrees) that gets extra normals
-    #[arg(long, value_name = "DEG", default_value_t = 60.0)]
+    #[arg(long, value_name = "DEG", default_value_t = DEFAULT_FAN_ANGLE_DEG)]
     fan_angle: f64,
     /// Largest angle (degrees) between neighbouring normals of a fan
-    #[arg(long, value_name = "DEG", default_value_t = 45.0)]
+    #[arg(long, value_name = "DEG", default_value_t = DEFAULT_FAN_STEP_DEG)]
     fan_step: f64,
 }
 
@@ -37,40 +41,40 @@ fn main() -> ExitCode {
     common::run("bl-normals", stage)
 }
 
-fn stage(args: &Args) -> Result<(), StageError> {
+fn stage(args: &Args) -> Result<(), CommandError> {
     let log = Log { program: "bl-normals", quiet: args.io.quiet };
     if !(args.fan_step > 0.0) {
-        return Err(StageError::usage("--fan-step must be positive"));
+        return Err(CommandError::usage("--fan-step must be positive"));
     }
     // Checked even when the input has its own far field (then the flag is ignored): a bad value
     // is a usage error either way.
     if !args.fan_angle.is_finite() {
-        return Err(StageError::usage("--fan-angle must be a finite angle"));
+        return Err(CommandError::usage("--fan-angle must be a finite angle"));
     }
     if let Some(k) = args.farfield {
         if !(k > 1.0 && k.is_finite()) {
-            return Err(StageError::usage(format!("--farfield {k} must be a finite factor above 1")));
+            return Err(CommandError::usage(format!("--farfield {k} must be a finite factor above 1")));
         }
     }
     args.io.check_output()?;
     // Several wall files (e.g. one .dat per airfoil element) are merged, then oriented so that
     // the fluid is on the left of every line (SPEC.md §2).
-    let inputs = args.io.read_inputs()?;
-    let name = inputs.iter().map(|i| i.name.as_str()).collect::<Vec<_>>().join(", ");
-    let mut walls = if inputs.len() == 1 {
-        inputs.into_iter().next().map(|i| i.mesh).unwrap_or_default()
+    let (name, mut walls) = if args.io.inputs.len() <= 1 {
+        let input = args.io.read_single()?;
+        (input.name, input.mesh)
     } else {
-        formats::orient::merge_walls(inputs.into_iter().map(|i| i.mesh).collect())
-            .map_err(|e| StageError::input(&name, e))?
+        let inputs = common::read_inputs(&args.io.inputs, args.io.format.as_deref())?;
+        let name = inputs.iter().map(|i| i.name.as_str()).collect::<Vec<_>>().join(", ");
+        let walls = formats::orient::merge_walls(inputs.into_iter().map(|i| i.mesh).collect()).in_file(&name)?;
+        (name, walls)
     };
-    formats::orient::orient_walls(&mut walls).map_err(|e| StageError::input(&name, e))?;
-    let input = common::Input { name, mesh: walls };
+    formats::orient::orient_walls(&mut walls).in_file(&name)?;
     let options = NormalsOptions {
-        farfield: args.farfield.unwrap_or(20.0),
+        farfield: args.farfield.unwrap_or(NormalsOptions::default().farfield),
         max_segment: args.max_segment,
         fan: FanOptions { fan_angle: args.fan_angle.to_radians(), fan_step: args.fan_step.to_radians() },
     };
-    let (front, report) = compute_front(&input.mesh, &options).map_err(|e| StageError::input(&input.name, e))?;
+    let (front, report) = compute_front(&walls, &options).in_file(&name)?;
     let virtual_segments: usize = report.fans.iter().map(|f| f.virtual_segments).sum();
     let turns = report.fans.iter().map(|f| f.turn.to_degrees());
     let (lo, hi) = turns.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), t| (lo.min(t), hi.max(t)));

@@ -1,4 +1,4 @@
-//! bl-quality: the quality report of any stage's mesh (issue 2 item 5; keys documented in
+//! bl-quality: the quality report of any stage's mesh (keys documented in
 //! `src/quality/report.rs`).
 //!
 //! `bl-quality [INPUT] [--json FILE] [--fail-on-inverted] [-q]` prints a short table on stdout;
@@ -11,6 +11,7 @@ mod common;
 
 use blmesh::quality::{self, picture};
 use clap::Parser;
+use common::{CommandError, InFile};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -33,10 +34,10 @@ struct Args {
     #[arg(long, num_args = 4, value_names = ["X0", "Y0", "X1", "Y1"], allow_negative_numbers = true)]
     window: Option<Vec<f64>>,
     /// Colour the picture's cells by region or by equiangle skewness (inverted cells: magenta).
-    #[arg(long, value_enum, default_value_t = ColorBy::Region)]
+    #[arg(long, value_enum, default_value_t = ColorBy::from(picture::PictureOptions::default().coloring))]
     color: ColorBy,
     /// Picture width in pixels (the height follows the window's aspect ratio).
-    #[arg(long, default_value_t = 1600)]
+    #[arg(long, default_value_t = picture::PictureOptions::default().width)]
     width: u32,
     /// Write a PNG histogram of the skewness per cell type to FILE.
     #[arg(long, value_name = "FILE")]
@@ -55,26 +56,41 @@ enum ColorBy {
     Skewness,
 }
 
+impl From<ColorBy> for picture::Coloring {
+    fn from(color: ColorBy) -> picture::Coloring {
+        match color {
+            ColorBy::Region => picture::Coloring::Region,
+            ColorBy::Skewness => picture::Coloring::Skewness,
+        }
+    }
+}
+
+impl From<picture::Coloring> for ColorBy {
+    fn from(coloring: picture::Coloring) -> ColorBy {
+        match coloring {
+            picture::Coloring::Region => ColorBy::Region,
+            picture::Coloring::Skewness => ColorBy::Skewness,
+        }
+    }
+}
+
+/// Size of the skewness histogram picture, pixels.
+const HISTOGRAM_SIZE: (u32, u32) = (900, 500);
+
 fn main() -> ExitCode {
     common::run("bl-quality", |args: &Args| {
-        let io = common::IoArgs {
-            inputs: args.input.iter().cloned().collect(),
-            output: None,
-            format: args.format.clone(),
-            output_format: None,
-            quiet: args.quiet,
-        };
         let log = common::Log { program: "bl-quality", quiet: args.quiet };
         if let Some(w) = &args.window {
             if !(w[0] < w[2] && w[1] < w[3]) {
-                return Err(common::StageError::usage(format!("--window {w:?}: needs X0 < X1 and Y0 < Y1")));
+                return Err(CommandError::usage(format!("--window {w:?}: needs X0 < X1 and Y0 < Y1")));
             }
             if args.png.is_none() {
-                return Err(common::StageError::usage("--window applies to --png"));
+                return Err(CommandError::usage("--window applies to --png"));
             }
         }
-        let input = io.read_single()?;
-        let report = quality::measure(&input.mesh).map_err(|e| common::StageError::input(&input.name, e))?;
+        let inputs: Vec<PathBuf> = args.input.iter().cloned().collect();
+        let input = common::read_single(&inputs, args.format.as_deref())?;
+        let report = quality::measure(&input.mesh).in_file(&input.name)?;
 
         let json_to_stdout = args.json.as_ref().is_some_and(|p| p.as_os_str() == "-");
         match &args.json {
@@ -89,19 +105,15 @@ fn main() -> ExitCode {
             let options = picture::PictureOptions {
                 width: args.width,
                 window: args.window.as_ref().map(|w| [w[0], w[1], w[2], w[3]]),
-                coloring: match args.color {
-                    ColorBy::Region => picture::Coloring::Region,
-                    ColorBy::Skewness => picture::Coloring::Skewness,
-                },
+                coloring: args.color.into(),
             };
-            let png = picture::mesh_png(&input.mesh, &options)
-                .map_err(|e| common::StageError::input(&input.name, e))?;
+            let png = picture::mesh_png(&input.mesh, &options).in_file(&input.name)?;
             common::write_atomically(path, &png)?;
             log.info(format!("picture written to {}", path.display()));
         }
         if let Some(path) = &args.hist {
-            let png = quality::histogram::skewness_histogram_png(&report, 900, 500)
-                .map_err(|e| common::StageError::input(&input.name, e))?;
+            let (width, height) = HISTOGRAM_SIZE;
+            let png = quality::histogram::skewness_histogram_png(&report, width, height).in_file(&input.name)?;
             common::write_atomically(path, &png)?;
             log.info(format!("histogram written to {}", path.display()));
         }
@@ -109,7 +121,7 @@ fn main() -> ExitCode {
             print!("{}", report.table());
         }
         if args.fail_on_inverted && report.has_inverted() {
-            return Err(common::StageError::failed_on(
+            return Err(CommandError::failed_on(
                 &input.name,
                 format!(
                     "{} inverted cells (first: {:?})",

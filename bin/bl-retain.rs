@@ -4,12 +4,14 @@
 //! `bl-retain [ITERATED.vtu] [-o retained.vtu] [-q]`
 
 mod common;
+#[path = "common/stage_io.rs"]
+mod stage_io;
 
-use blmesh::retain::column_splitting::split_long_front_columns;
 use blmesh::formats::Region;
+use blmesh::retain::column_splitting::{split_long_front_columns, DEFAULT_SPLIT_RATIO};
 use blmesh::retain::retain_2d::{narrowest_passage, retain};
 use clap::Parser;
-use common::{Log, StageError};
+use common::{CommandError, InFile, Log};
 use std::process::ExitCode;
 
 /// Drops the air mesh and the retention layer; writes the layers and the cavity boundary.
@@ -17,12 +19,12 @@ use std::process::ExitCode;
 #[command(name = "bl-retain", version)]
 struct Args {
     #[command(flatten)]
-    io: common::IoArgs,
+    io: stage_io::IoArgs,
     /// Split (from the top down to the wall, so no hanging node) every layer column whose top
     /// edge is longer than RATIO times the gap in front of it, so that the fill keeps its angles
     /// in narrow passages (front edges over a gap g make fill angles of about atan(g / edge)).
     /// 0: never split.
-    #[arg(long, value_name = "RATIO", default_value_t = 2.5)]
+    #[arg(long, value_name = "RATIO", default_value_t = DEFAULT_SPLIT_RATIO)]
     split_ratio: f64,
 }
 
@@ -30,15 +32,15 @@ fn main() -> ExitCode {
     common::run("bl-retain", stage)
 }
 
-fn stage(args: &Args) -> Result<(), StageError> {
+fn stage(args: &Args) -> Result<(), CommandError> {
     let log = Log { program: "bl-retain", quiet: args.io.quiet };
     if !(args.split_ratio >= 0.0) || !args.split_ratio.is_finite() {
-        return Err(StageError::usage("--split-ratio must be finite and >= 0"));
+        return Err(CommandError::usage("--split-ratio must be finite and >= 0"));
     }
     args.io.check_output()?;
     let input = args.io.read_single()?;
-    let mut mesh = retain(&input.mesh).map_err(|e| StageError::input(&input.name, e))?;
-    let splits = split_long_front_columns(&mut mesh, args.split_ratio).map_err(|e| StageError::input(&input.name, e))?;
+    let mut mesh = retain(&input.mesh).in_file(&input.name)?;
+    let splits = split_long_front_columns(&mut mesh, args.split_ratio).in_file(&input.name)?;
     if splits.columns_split > 0 {
         log.info(format!(
             "narrow passages: {} columns split in {} rounds (front edges longer than {} x their gap)",

@@ -7,19 +7,43 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 mod common;
+#[path = "common/file_parameters.rs"]
+mod file_parameters;
+#[path = "common/stage_io.rs"]
+mod stage_io;
 
 use blmesh::formats::parameter;
 use blmesh::target::{compute_targets, TargetOptions, WidthRule};
 use clap::{Parser, ValueEnum};
-use common::{resolve_parameter, Log, StageError};
+use common::{CommandError, InFile, Log};
+use file_parameters::resolve_parameter;
 use std::process::ExitCode;
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
 enum Rule {
-    /// The wall segment offset by the layer's height, smoothed towards the top (DESIGN.md)
+    /// The width of the wall segment offset along its normals by the layer's height (wider over
+    /// convex walls, narrower over concave ones), Laplace-smoothed more towards the top
     Offset,
     /// The paper's eq. 1: from the wall length to its Laplace-smoothed value
     Eq1,
+}
+
+impl From<Rule> for WidthRule {
+    fn from(rule: Rule) -> WidthRule {
+        match rule {
+            Rule::Offset => WidthRule::Offset,
+            Rule::Eq1 => WidthRule::Eq1,
+        }
+    }
+}
+
+impl From<WidthRule> for Rule {
+    fn from(rule: WidthRule) -> Rule {
+        match rule {
+            WidthRule::Offset => Rule::Offset,
+            WidthRule::Eq1 => Rule::Eq1,
+        }
+    }
 }
 
 /// Target widths and heights of the layer cells.
@@ -27,15 +51,15 @@ enum Rule {
 #[command(name = "bl-target", version)]
 struct Args {
     #[command(flatten)]
-    io: common::IoArgs,
+    io: stage_io::IoArgs,
     /// How the target width varies with height
-    #[arg(long, value_enum, default_value = "offset")]
+    #[arg(long, value_enum, default_value_t = Rule::from(TargetOptions::default().width_rule))]
     width_rule: Rule,
     /// Laplace smoothing passes along the front
-    #[arg(long, value_name = "P", default_value_t = 10)]
+    #[arg(long, value_name = "P", default_value_t = TargetOptions::default().smoothing_passes)]
     smoothing_passes: usize,
     /// Smallest target width as a fraction of the wall segment (concave corners)
-    #[arg(long, value_name = "F", default_value_t = 0.1)]
+    #[arg(long, value_name = "F", default_value_t = TargetOptions::default().min_width)]
     min_width: f64,
     /// Override the file's first-layer height α
     #[arg(long, value_name = "H")]
@@ -55,17 +79,17 @@ fn main() -> ExitCode {
     common::run("bl-target", stage)
 }
 
-fn stage(args: &Args) -> Result<(), StageError> {
+fn stage(args: &Args) -> Result<(), CommandError> {
     let log = Log { program: "bl-target", quiet: args.io.quiet };
     if !(args.min_width >= 0.0) {
-        return Err(StageError::usage("--min-width must be non-negative"));
+        return Err(CommandError::usage("--min-width must be non-negative"));
     }
     args.io.check_output()?;
     let input = args.io.read_single()?;
     let mut mesh = input.mesh;
     if let (Some(n), Some(&file)) = (args.layers, mesh.parameters.get(parameter::LAYERS)) {
         if n as f64 != file {
-            return Err(StageError::usage(format!(
+            return Err(CommandError::usage(format!(
                 "--layers {n}: the initial mesh has {file} layers; rerun bl-initial to change the count"
             )));
         }
@@ -74,14 +98,11 @@ fn stage(args: &Args) -> Result<(), StageError> {
     resolve_parameter(log, &mut mesh, parameter::GROWTH, args.growth);
     resolve_parameter(log, &mut mesh, parameter::RETENTION, args.retention);
     let options = TargetOptions {
-        width_rule: match args.width_rule {
-            Rule::Offset => WidthRule::Offset,
-            Rule::Eq1 => WidthRule::Eq1,
-        },
+        width_rule: args.width_rule.into(),
         smoothing_passes: args.smoothing_passes,
         min_width: args.min_width,
     };
-    let target = compute_targets(&mesh, &options).map_err(|e| StageError::input(&input.name, e))?;
+    let target = compute_targets(&mesh, &options).in_file(&input.name)?;
     log.info(format!("targets for {} layer cells ({:?} width rule)", count_layer_cells(&target), args.width_rule));
     args.io.write_mesh(&target)
 }

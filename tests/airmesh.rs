@@ -4,7 +4,8 @@
 #[path = "fixture/layered.rs"]
 mod layered;
 
-use blmesh::air::air_mesh_2d::{air_quality, air_triangles, build_air_mesh, AirMeshError, AirTopology};
+use blmesh::air::air_mesh_2d::{air_quality, air_triangles, build_air_mesh, AirTopology};
+use blmesh::error::StageError;
 use blmesh::formats::{CellType, Region};
 use layered::{Layered, Layering, Shape};
 use std::collections::HashSet;
@@ -152,11 +153,15 @@ fn bad_inputs_are_errors() {
     let mut no_frame = layers.clone();
     let regions = no_frame.regions().unwrap();
     blmesh::layered::mesh_cells::retain_cells(&mut no_frame, |i| regions[i] != Some(Region::FarField));
-    assert_eq!(build_air_mesh(&no_frame), Err(AirMeshError::NoFrame));
+    assert_eq!(
+        build_air_mesh(&no_frame),
+        Err(StageError::bad_input("the mesh carries no far-field lines (region 7): run bl-normals with --farfield"))
+    );
     // No retention layer.
     let mut bare = layers.clone();
     blmesh::layered::mesh_cells::retain_cells(&mut bare, |i| regions[i] != Some(Region::Retention));
-    assert!(matches!(build_air_mesh(&bare), Err(AirMeshError::NotLayered(_))));
+    let err = build_air_mesh(&bare).unwrap_err();
+    assert!(err.is_bad_input() && err.message.starts_with("not a layered mesh"), "{err}");
     // Fronts of two overlapping bodies cross.
     let shape = Shape {
         walls: vec![layered::circle_body([0.0, 0.0], 1.0, 40), layered::circle_body([1.5, 0.0], 1.0, 40)],
@@ -164,11 +169,11 @@ fn bad_inputs_are_errors() {
     };
     let crossing = layered::layered(&shape, &Layering::default()).mesh;
     let err = build_air_mesh(&crossing).unwrap_err();
-    assert!(matches!(err, AirMeshError::Triangulation(_)), "{err}");
+    assert!(err.is_bad_input() && err.message.starts_with("air mesh: "), "{err}");
     // 3D input.
     let mut three = layers.clone();
     three.dimension = 3;
-    assert!(matches!(build_air_mesh(&three), Err(AirMeshError::NotTwoDimensional(3))));
+    assert_eq!(build_air_mesh(&three), Err(StageError::bad_input("the air mesh needs a 2D mesh, got dimension 3")));
 }
 
 #[test]
@@ -179,5 +184,6 @@ fn near_coincident_front_points_are_refused() {
     // Move one top point to within 1e-14 of its neighbour.
     let (a, b) = (top[0], top[1]);
     layers.points[b] = [layers.points[a][0] + 1e-14, layers.points[a][1], 0.0];
-    assert!(matches!(build_air_mesh(&layers), Err(AirMeshError::NearCoincident { .. })));
+    let err = build_air_mesh(&layers).unwrap_err();
+    assert!(err.is_bad_input() && err.message.contains("near-coincident"), "{err}");
 }

@@ -4,7 +4,8 @@
 mod layered;
 
 use blmesh::air::air_mesh_2d::build_air_mesh;
-use blmesh::fill::fill_2d::{fill, FillError, FillOptions, FillReport};
+use blmesh::error::StageError;
+use blmesh::fill::fill_2d::{fill, FillOptions, FillReport};
 use blmesh::formats::{CellType, Mesh, Region};
 use blmesh::retain::retain_2d::{narrowest_passage, retain};
 use layered::{Layered, Layering, Shape};
@@ -107,7 +108,7 @@ fn narrowest_passage_is_the_slot() {
 /// Checks the fill's properties; returns its report.
 fn check_fill(shape: &Shape, options: &FillOptions) -> FillReport {
     let before = check_retain(shape);
-    let (mesh, report) = fill(&before, options.gradation, options).expect("fill");
+    let (mesh, report) = fill(&before, options).expect("fill");
     mesh.validate().unwrap();
     eprintln!("{report:?}");
     assert!(report.refinement_complete);
@@ -210,15 +211,20 @@ fn gradation_controls_the_count() {
 fn vertex_budget_is_enforced() {
     let (mesh, _) = retained(&layered::circle());
     let options = FillOptions { max_steiner: Some(10), ..FillOptions::default() };
-    assert_eq!(fill(&mesh, 1.2, &options).unwrap_err(), FillError::VertexBudget { budget: 10 });
+    assert_eq!(
+        fill(&mesh, &options).unwrap_err(),
+        StageError::failed("fill refinement did not finish within its budget of 10 vertices")
+    );
 }
 
 #[test]
 fn fill_needs_a_retained_mesh() {
     let lay = layered::layered(&layered::circle(), &Layering::default());
-    assert!(matches!(fill(&lay.mesh, 1.2, &FillOptions::default()), Err(FillError::MissingInput(_))));
+    let err = fill(&lay.mesh, &FillOptions::default()).unwrap_err();
+    assert!(err.is_bad_input() && err.message.contains("run bl-retain first"), "{err}");
     let (mesh, _) = retained(&layered::circle());
-    assert!(matches!(fill(&mesh, 0.5, &FillOptions::default()), Err(FillError::BadOption(_))));
+    let err = fill(&mesh, &FillOptions { gradation: 0.5, ..FillOptions::default() }).unwrap_err();
+    assert_eq!(err, StageError::bad_input("gradation 0.5 must be a number ≥ 1"));
 }
 
 /// Parses the `.poly` bl-fill exports (the test's stand-in for an external triangulator).
@@ -280,10 +286,11 @@ fn external_triangulation(poly: &str) -> (String, String) {
 
 #[test]
 fn export_then_import_round_trip() {
-    use blmesh::fill::fill_exchange::{cavity_poly, import_fill, FRONT_MARKER};
+    use blmesh::fill::fill_exchange::{export_cavity, import_fill, FRONT_MARKER};
+    use blmesh::formats::triangle_io::{read_triangulation, write_poly};
     let shape = layered::letter_with_pocket();
     let (retained_mesh, _) = retained(&shape);
-    let poly = cavity_poly(&retained_mesh, 1.2).unwrap();
+    let poly = write_poly(&export_cavity(&retained_mesh, 1.2).unwrap().pslg, "a test's cavity");
     let (points, segments, markers, holes) = parse_poly(&poly);
     let front = cells_of(&retained_mesh, Region::Front).len();
     assert_eq!(markers.iter().filter(|&&m| m == FRONT_MARKER).count(), front);
@@ -296,7 +303,7 @@ fn export_then_import_round_trip() {
     }
 
     let (node, ele) = external_triangulation(&poly);
-    let (mesh, report) = import_fill(&retained_mesh, &node, &ele, 20.0).expect("import");
+    let (mesh, report) = import_fill(&retained_mesh, &read_triangulation(&node, &ele).unwrap(), 20.0).expect("import");
     mesh.validate().unwrap();
     assert_eq!(report.angles_below_min, 0);
     // The same properties as bl-fill's own output: conformity and areas.
@@ -325,7 +332,8 @@ fn export_then_import_round_trip() {
     let header = format!("{} 3 0", count - 1);
     lines[0] = &header;
     lines.remove(1);
-    assert!(import_fill(&retained_mesh, &node, &lines.join("\n"), 20.0).is_err());
+    let missing = read_triangulation(&node, &lines.join("\n")).unwrap();
+    assert!(import_fill(&retained_mesh, &missing, 20.0).unwrap_err().is_bad_input());
     let flipped: String = ele
         .lines()
         .enumerate()
@@ -338,7 +346,8 @@ fn export_then_import_round_trip() {
             }
         })
         .collect();
-    assert!(import_fill(&retained_mesh, &node, &flipped, 20.0).is_err());
+    let flipped = read_triangulation(&node, &flipped).unwrap();
+    assert!(import_fill(&retained_mesh, &flipped, 20.0).unwrap_err().is_bad_input());
 }
 
 /// Signed area enclosed by the lines of `region` (each oriented with the fluid on its left).
@@ -382,7 +391,7 @@ fn real_cases_without_iterating() {
         assert!(((covered - frame) / frame).abs() < 1e-9, "{file}: air + layers + bodies {covered} vs frame {frame}");
 
         let retained_mesh = retain(&with_air).unwrap();
-        let (filled, report) = fill(&retained_mesh, 1.2, &FillOptions::default()).unwrap();
+        let (filled, report) = fill(&retained_mesh, &FillOptions::default()).unwrap();
         let fluid = enclosed(&filled, Region::FarField) + enclosed(&filled, Region::Wall);
         let area = cells_area(&filled, &[Region::WallLayer, Region::Fill]);
         assert!(((area - fluid) / fluid).abs() < 1e-9, "{file}: layers + fill {area} vs fluid {fluid}");
@@ -471,7 +480,7 @@ fn single_layer_with_fans() {
         .filter(|&i| retained_mesh.cell_types[i] == CellType::Triangle)
         .count();
     assert_eq!(triangles, 8, "one fan triangle per square corner");
-    let (mesh, report) = fill(&retained_mesh, 1.2, &FillOptions::default()).unwrap();
+    let (mesh, report) = fill(&retained_mesh, &FillOptions::default()).unwrap();
     // A known limitation, measured: the fan edges on a one-layer front (0.006 long) sit beside
     // 0.1-long front edges; the transition fits in the 105° between the fan edge and the long
     // edge's ideal triangle, but the refinement does not find it and leaves one skinny triangle

@@ -650,7 +650,7 @@ fn json_keys_are_the_documented_ones_in_order() {
 #[test]
 fn an_inconsistent_mesh_is_an_error_not_a_panic() {
     let m = mesh_of(2, &[[0., 0., 0.], [1., 0., 0.]], &[(CellType::Triangle, &[0, 1, 2])]);
-    assert!(measure(&m).unwrap_err().contains("point 2"));
+    assert!(measure(&m).unwrap_err().message.contains("point 2"));
 }
 
 // ---------- a layered annulus: figures with closed forms ----------

@@ -1,4 +1,4 @@
-//! The command-line convention shared by the eight `bl-*` binaries (issue 2, item 6):
+//! The command-line convention shared by the eight `bl-*` binaries:
 //!
 //! `bl-X [INPUT...] [-o OUTPUT] [-q]`. INPUT `-` or absent = stdin, OUTPUT absent = stdout; pipes
 //! carry the intermediate `.vtu`, files are typed by extension (`--format` / `--output-format`
@@ -7,63 +7,75 @@
 //! written to a temporary file beside the target and renamed, so a failed or killed run never
 //! leaves a partial file.
 //!
-//! Each binary includes this module with `mod common;`; not every binary uses every helper.
-#![allow(dead_code)]
+//! Every binary includes this module (`mod common;`); the helpers only some of them need are
+//! beside it and included by those: `stage_io.rs` (the input/output flags of the seven stages that
+//! write a mesh) and `file_parameters.rs` (layer parameters taken from the flags or the file).
 
-use blmesh::formats::{self, Format, Mesh};
-use std::io::{IsTerminal, Read, Write};
+use blmesh::error::{ErrorKind, StageError};
+use blmesh::formats::{self, Format, FormatError, Mesh};
+use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-/// Name used for standard input and output in messages.
+/// Name used for standard input in messages.
 pub const STDIN: &str = "<stdin>";
-pub const STDOUT: &str = "<stdout>";
 
-/// Why a stage stopped: exit code 1 (the algorithm failed) or 2 (bad input or usage).
+/// Why a command stopped: exit code 1 (the algorithm failed) or 2 (bad input or usage), and the
+/// line it prints.
 #[derive(Debug)]
-pub struct StageError {
+pub struct CommandError {
     pub exit_code: u8,
     /// The file the message is about, if any.
     pub file: Option<String>,
     pub message: String,
 }
 
-impl StageError {
-    /// Bad input in `file` (exit 2).
-    pub fn input(file: impl Into<String>, message: impl std::fmt::Display) -> StageError {
-        StageError { exit_code: 2, file: Some(file.into()), message: message.to_string() }
-    }
-    /// Bad usage: a wrong flag or parameter (exit 2).
-    pub fn usage(message: impl std::fmt::Display) -> StageError {
-        StageError { exit_code: 2, file: None, message: message.to_string() }
-    }
-    /// The algorithm failed on valid input (exit 1).
-    pub fn failed(message: impl std::fmt::Display) -> StageError {
-        StageError { exit_code: 1, file: None, message: message.to_string() }
-    }
-    /// The algorithm failed on the given input file (exit 1).
-    pub fn failed_on(file: impl Into<String>, message: impl std::fmt::Display) -> StageError {
-        StageError { exit_code: 1, file: Some(file.into()), message: message.to_string() }
+/// The exit code of a library error.
+fn exit_code(kind: ErrorKind) -> u8 {
+    match kind {
+        ErrorKind::BadInput => 2,
+        ErrorKind::Failed => 1,
     }
 }
 
-/// Input/output flags every stage takes.
-#[derive(clap::Args, Debug, Clone)]
-pub struct IoArgs {
-    /// Input files; `-` or none reads the intermediate .vtu from stdin.
-    pub inputs: Vec<PathBuf>,
-    /// Output file (format by extension); none writes the intermediate .vtu to stdout.
-    #[arg(short = 'o', long = "output", value_name = "OUTPUT")]
-    pub output: Option<PathBuf>,
-    /// Input format, overriding the extension (vtu, vtk, wrl, poly, dat, stl, obj, gltf, glb).
-    #[arg(long, value_name = "FMT")]
-    pub format: Option<String>,
-    /// Output format, overriding the extension (vtu, vtk, msh, su2).
-    #[arg(long, value_name = "FMT")]
-    pub output_format: Option<String>,
-    /// No progress on stderr.
-    #[arg(short, long)]
-    pub quiet: bool,
+impl CommandError {
+    /// Bad input in `file` (exit 2).
+    pub fn input(file: impl Into<String>, message: impl std::fmt::Display) -> CommandError {
+        CommandError { exit_code: 2, file: Some(file.into()), message: message.to_string() }
+    }
+    /// Bad usage: a wrong flag or parameter (exit 2).
+    pub fn usage(message: impl std::fmt::Display) -> CommandError {
+        CommandError { exit_code: 2, file: None, message: message.to_string() }
+    }
+    /// The command failed on `file`: writing it, or a check the user asked for (exit 1).
+    pub fn failed_on(file: impl Into<String>, message: impl std::fmt::Display) -> CommandError {
+        CommandError { exit_code: 1, file: Some(file.into()), message: message.to_string() }
+    }
+}
+
+/// A library error becomes a usage error (no file) with its own exit code.
+impl From<StageError> for CommandError {
+    fn from(error: StageError) -> CommandError {
+        CommandError { exit_code: exit_code(error.kind), file: None, message: error.message }
+    }
+}
+
+/// Names the file a library error is about: `stage(&input.mesh).in_file(&input.name)?`.
+pub trait InFile<T> {
+    fn in_file(self, file: &str) -> Result<T, CommandError>;
+}
+
+impl<T> InFile<T> for Result<T, StageError> {
+    fn in_file(self, file: &str) -> Result<T, CommandError> {
+        self.map_err(|e| CommandError { file: Some(file.to_string()), ..CommandError::from(e) })
+    }
+}
+
+/// A file the readers refuse is bad input.
+impl<T> InFile<T> for Result<T, FormatError> {
+    fn in_file(self, file: &str) -> Result<T, CommandError> {
+        self.map_err(|e| CommandError::input(file, e))
+    }
 }
 
 /// One input read: its display name and its mesh.
@@ -72,123 +84,60 @@ pub struct Input {
     pub mesh: Mesh,
 }
 
-fn parse_format(name: &str) -> Result<Format, StageError> {
-    Format::from_name(name).ok_or_else(|| StageError::usage(format!("unknown format '{name}'")))
+pub fn parse_format(name: &str) -> Result<Format, CommandError> {
+    Format::from_name(name).ok_or_else(|| CommandError::usage(format!("unknown format '{name}'")))
 }
 
-impl IoArgs {
-    /// Reads every input (stdin when there is none). Each mesh is validated.
-    pub fn read_inputs(&self) -> Result<Vec<Input>, StageError> {
-        let forced = self.format.as_deref().map(parse_format).transpose()?;
-        if self.inputs.is_empty() {
-            return Ok(vec![read_one(None, forced)?]);
-        }
-        let stdin_count = self.inputs.iter().filter(|p| p.as_os_str() == "-").count();
-        if stdin_count > 1 {
-            return Err(StageError::usage("stdin (-) given more than once"));
-        }
-        self.inputs
-            .iter()
-            .map(|p| read_one(if p.as_os_str() == "-" { None } else { Some(p) }, forced))
-            .collect()
+/// Reads every input of `paths` (stdin when there is none or for `-`), in the `format` given or
+/// by extension. Each mesh is validated.
+pub fn read_inputs(paths: &[PathBuf], format: Option<&str>) -> Result<Vec<Input>, CommandError> {
+    let forced = format.map(parse_format).transpose()?;
+    if paths.is_empty() {
+        return Ok(vec![read_one(None, forced)?]);
     }
-
-    /// Reads exactly one input.
-    pub fn read_single(&self) -> Result<Input, StageError> {
-        if self.inputs.len() > 1 {
-            return Err(StageError::usage(format!(
-                "expects one input, got {}",
-                self.inputs.len()
-            )));
-        }
-        Ok(self.read_inputs()?.remove(0))
+    let stdin_count = paths.iter().filter(|p| p.as_os_str() == "-").count();
+    if stdin_count > 1 {
+        return Err(CommandError::usage("stdin (-) given more than once"));
     }
-
-    /// Name of the output for messages.
-    pub fn output_name(&self) -> String {
-        self.output.as_ref().map(|p| p.display().to_string()).unwrap_or_else(|| STDOUT.into())
-    }
-
-    /// Format the output will be written in.
-    pub fn output_format(&self) -> Result<Format, StageError> {
-        if let Some(f) = &self.output_format {
-            return parse_format(f);
-        }
-        match &self.output {
-            None => Ok(Format::Vtu),
-            Some(p) => Format::from_path(p).ok_or_else(|| {
-                StageError::usage(format!(
-                    "{}: unknown output extension (use .vtu, .vtk, .msh, .su2 or --output-format)",
-                    p.display()
-                ))
-            }),
-        }
-    }
-
-    /// Fails early (before any work) when the output would go to a terminal or has an unknown
-    /// type. Call it at the start of a stage that writes a mesh.
-    pub fn check_output(&self) -> Result<(), StageError> {
-        self.output_format()?;
-        if self.output.is_none() && std::io::stdout().is_terminal() {
-            return Err(StageError::usage(
-                "refusing to write a mesh to a terminal: give -o FILE or pipe the output",
-            ));
-        }
-        Ok(())
-    }
-
-    /// Validates and writes `mesh` to the output (temp file + rename, or stdout).
-    pub fn write_mesh(&self, mesh: &Mesh) -> Result<(), StageError> {
-        mesh.validate()
-            .map_err(|e| StageError::failed(format!("internal error, output mesh invalid: {e}")))?;
-        let format = self.output_format()?;
-        let bytes = formats::write(mesh, format)
-            .map_err(|e| StageError::failed_on(self.output_name(), e))?;
-        match &self.output {
-            Some(path) => write_atomically(path, &bytes),
-            None => {
-                self.check_output()?;
-                let mut out = std::io::stdout().lock();
-                out.write_all(&bytes)
-                    .and_then(|_| out.flush())
-                    .map_err(|e| StageError::failed_on(STDOUT, e))
-            }
-        }
-    }
+    paths.iter().map(|p| read_one(if p.as_os_str() == "-" { None } else { Some(p) }, forced)).collect()
 }
 
-fn read_one(path: Option<&PathBuf>, forced: Option<Format>) -> Result<Input, StageError> {
+/// Reads exactly one input (see [`read_inputs`]).
+pub fn read_single(paths: &[PathBuf], format: Option<&str>) -> Result<Input, CommandError> {
+    if paths.len() > 1 {
+        return Err(CommandError::usage(format!("expects one input, got {}", paths.len())));
+    }
+    Ok(read_inputs(paths, format)?.remove(0))
+}
+
+fn read_one(path: Option<&PathBuf>, forced: Option<Format>) -> Result<Input, CommandError> {
     let (name, bytes, format) = match path {
         None => {
             let mut bytes = Vec::new();
-            std::io::stdin()
-                .lock()
-                .read_to_end(&mut bytes)
-                .map_err(|e| StageError::input(STDIN, e))?;
+            std::io::stdin().lock().read_to_end(&mut bytes).map_err(|e| CommandError::input(STDIN, e))?;
             (STDIN.to_string(), bytes, forced.unwrap_or(Format::Vtu))
         }
         Some(p) => {
             let name = p.display().to_string();
             let format = match forced {
                 Some(f) => f,
-                None => Format::from_path(p).ok_or_else(|| {
-                    StageError::input(&name, "unknown file extension (use --format)")
-                })?,
+                None => Format::from_path(p)
+                    .ok_or_else(|| CommandError::input(&name, "unknown file extension (use --format)"))?,
             };
-            let bytes = std::fs::read(p).map_err(|e| StageError::input(&name, e))?;
+            let bytes = std::fs::read(p).map_err(|e| CommandError::input(&name, e))?;
             (name, bytes, format)
         }
     };
     if bytes.is_empty() {
-        return Err(StageError::input(name, "empty file"));
+        return Err(CommandError::input(name, "empty file"));
     }
-    let mesh = formats::read(&bytes, format).map_err(|e| StageError::input(&name, e))?;
-    mesh.validate().map_err(|e| StageError::input(&name, e))?;
+    let mesh = formats::read(&bytes, format).in_file(&name)?;
+    mesh.validate().map_err(|e| CommandError::input(&name, e))?;
     Ok(Input { name, mesh })
 }
 
 /// Writes `bytes` to a temporary file beside `path`, then renames it over `path`.
-pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), StageError> {
+pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), CommandError> {
     let name = path.display().to_string();
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
@@ -198,11 +147,11 @@ pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), StageError> {
         .prefix(".blmesh-")
         .suffix(".tmp")
         .tempfile_in(dir)
-        .map_err(|e| StageError::failed_on(&name, e))?;
+        .map_err(|e| CommandError::failed_on(&name, e))?;
     tmp.write_all(bytes)
         .and_then(|_| tmp.as_file().sync_all())
-        .map_err(|e| StageError::failed_on(&name, e))?;
-    tmp.persist(path).map_err(|e| StageError::failed_on(&name, e.error))?;
+        .map_err(|e| CommandError::failed_on(&name, e))?;
+    tmp.persist(path).map_err(|e| CommandError::failed_on(&name, e.error))?;
     Ok(())
 }
 
@@ -221,33 +170,10 @@ impl Log {
     }
 }
 
-/// Takes a parameter from the command line if given (saying on stderr when it overrides the
-/// file's value), else from the file's parameters; records the result in the mesh.
-pub fn resolve_parameter(
-    log: Log,
-    mesh: &mut Mesh,
-    key: &str,
-    flag: Option<f64>,
-) -> Option<f64> {
-    let from_file = mesh.parameters.get(key).copied();
-    let value = match (flag, from_file) {
-        (Some(v), Some(old)) if v != old => {
-            log.info(format!("--{} {v} overrides the file's {old}", key.replace('_', "-")));
-            Some(v)
-        }
-        (Some(v), _) => Some(v),
-        (None, old) => old,
-    };
-    if let Some(v) = value {
-        mesh.parameters.insert(key.to_string(), v);
-    }
-    value
-}
-
 /// A stage's `main`: parses its arguments (`T`), runs `stage`, prints a failure as one line
 /// `program: FILE: message` and maps it to the exit code. A panic is a bug; it is still reported
 /// as one line (exit 1) instead of a backtrace.
-pub fn run<T: clap::Parser>(program: &'static str, stage: impl FnOnce(&T) -> Result<(), StageError>) -> ExitCode {
+pub fn run<T: clap::Parser>(program: &'static str, stage: impl FnOnce(&T) -> Result<(), CommandError>) -> ExitCode {
     let args = match parse_args::<T>(program) {
         Ok(args) => args,
         Err(code) => return code,

@@ -2,7 +2,8 @@
 //! `.poly`, `.node`, `.ele`), the exchange with an external 2D triangulator: bl-fill writes the
 //! cavity as a `.poly`, the triangulator writes `.node` + `.ele`, bl-fill reads them back.
 //!
-//! Text only: which points and segments make the cavity is decided in `blmesh::fill_exchange`.
+//! Text only: which points and segments make the cavity, and whether a triangulation fills it, is
+//! decided in `blmesh::fill::fill_exchange`.
 
 use crate::FormatError;
 use std::fmt::Write;
@@ -14,6 +15,13 @@ pub struct Pslg {
     /// (0-based point indices, boundary marker).
     pub segments: Vec<([usize; 2], i32)>,
     pub holes: Vec<[f64; 2]>,
+}
+
+/// A triangulation read back: points (0-based, in file order) and counter-clockwise triangles.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Triangulation {
+    pub points: Vec<[f64; 2]>,
+    pub triangles: Vec<[usize; 3]>,
 }
 
 /// The `.poly` text of `pslg`, 1-based, coordinates written exactly (shortest round-trip form).
@@ -84,6 +92,13 @@ pub fn read_node(text: &str) -> Result<(Vec<[f64; 2]>, usize), FormatError> {
     Ok((points, first.unwrap_or(0)))
 }
 
+/// The triangulation of a `.node` file and its `.ele` file (corner indices made 0-based).
+pub fn read_triangulation(node: &str, ele: &str) -> Result<Triangulation, FormatError> {
+    let (points, first) = read_node(node)?;
+    let triangles = read_ele(ele, first, points.len())?;
+    Ok(Triangulation { points, triangles })
+}
+
 /// Triangles of an `.ele` file (corner indices, 0-based given the `.node` file's first number;
 /// the extra nodes of 6-node triangles are ignored).
 pub fn read_ele(text: &str, first_index: usize, point_count: usize) -> Result<Vec<[usize; 3]>, FormatError> {
@@ -149,5 +164,17 @@ mod tests {
         assert!(read_node("2 3 0 0\n1 0 0 0\n2 1 1 1\n").is_err());
         assert!(read_node("3 2 0 0\n1 0 0\n2 1 1\n").is_err());
         assert!(read_ele("1 4 0\n0 0 1 2 3\n", 0, 4).is_err());
+    }
+
+    #[test]
+    fn triangulation_counts_from_the_node_files_first_number() {
+        let one_based = read_triangulation("3 2 0 0\n1 0 0\n2 1 0\n3 0 1\n", "1 3 0\n1 1 2 3\n").unwrap();
+        let zero_based = read_triangulation("3 2 0 0\n0 0 0\n1 1 0\n2 0 1\n", "1 3 0\n0 0 1 2\n").unwrap();
+        assert_eq!(one_based, zero_based);
+        assert_eq!(one_based.triangles, vec![[0, 1, 2]]);
+        assert_eq!(one_based.points[2], [0.0, 1.0]);
+        // A corner the .node file does not have is refused, with its line.
+        let error = read_triangulation("3 2 0 0\n1 0 0\n2 1 0\n3 0 1\n", "1 3 0\n1 1 2 4\n").unwrap_err();
+        assert!(error.to_string().starts_with("line 2:"), "{error}");
     }
 }

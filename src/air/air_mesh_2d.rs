@@ -20,50 +20,25 @@
 
 use crate::mesher::cdt_2d::{self, CdtError};
 use crate::formats::{CellType, Mesh, Region};
+use crate::error::StageError;
 use crate::layered::mesh_cells::{self, CellTags};
 use std::collections::HashMap;
-use std::fmt;
 
-/// Why the air mesh could not be built.
-#[derive(Clone, Debug, PartialEq)]
-pub enum AirMeshError {
-    /// The input is not a 2D mesh.
-    NotTwoDimensional(usize),
-    /// No region array or no retention-layer cells: not a layered mesh.
-    NotLayered(String),
-    /// No far-field lines: nothing to close the air region.
-    NoFrame,
-    /// A retention cell or boundary line with an unexpected shape.
-    BadCell(String),
-    /// Two boundary points closer than the tolerance.
-    NearCoincident { a: usize, b: usize, distance: f64 },
-    /// The fronts and the frame cannot be triangulated (crossing, open loops...).
-    Triangulation(CdtError),
-    /// A triangle with non-positive area (exact orientation) was produced.
-    Inverted { triangle: [usize; 3] },
+/// The input is not a layered mesh: `why` says what is missing.
+fn not_layered(why: impl std::fmt::Display) -> StageError {
+    StageError::bad_input(format!("not a layered mesh ({why}): run bl-initial first"))
 }
 
-impl fmt::Display for AirMeshError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            AirMeshError::NotTwoDimensional(d) => write!(f, "the air mesh needs a 2D mesh, got dimension {d}"),
-            AirMeshError::NotLayered(why) => write!(f, "not a layered mesh ({why}): run bl-initial first"),
-            AirMeshError::NoFrame => {
-                write!(f, "the mesh carries no far-field lines (region 7): run bl-normals with --farfield")
-            }
-            AirMeshError::BadCell(why) => write!(f, "{why}"),
-            AirMeshError::NearCoincident { a, b, distance } => {
-                write!(f, "front/frame points {a} and {b} are {distance:.3e} apart (near-coincident)")
-            }
-            AirMeshError::Triangulation(e) => write!(f, "air mesh: {e}"),
-            AirMeshError::Inverted { triangle } => {
-                write!(f, "air triangle {triangle:?} has non-positive area")
-            }
-        }
-    }
+/// The fronts and the frame cannot be triangulated (crossing, open loops...).
+fn untriangulable(error: CdtError) -> StageError {
+    StageError::bad_input(format!("air mesh: {error}"))
 }
 
-impl std::error::Error for AirMeshError {}
+/// An air triangle with non-positive area (exact orientation): the triangulation or the solver
+/// broke its guarantee.
+pub fn inverted_air_triangle(triangle: [usize; 3]) -> StageError {
+    StageError::failed(format!("air triangle {triangle:?} has non-positive area"))
+}
 
 /// Points closer than this fraction of the boundary's extent are refused as near-coincident.
 pub const NEAR_COINCIDENT: f64 = 1e-12;
@@ -82,31 +57,33 @@ pub struct AirTopology {
 impl AirTopology {
     /// Reads the front from the retention cells (region 2) and the frame from the far-field (7)
     /// and other-boundary (8) lines.
-    pub fn from_mesh(mesh: &Mesh) -> Result<AirTopology, AirMeshError> {
+    pub fn from_mesh(mesh: &Mesh) -> Result<AirTopology, StageError> {
         if mesh.dimension != 2 {
-            return Err(AirMeshError::NotTwoDimensional(mesh.dimension));
+            return Err(StageError::bad_input(format!("the air mesh needs a 2D mesh, got dimension {}", mesh.dimension)));
         }
-        let regions = mesh_cells::cell_regions(mesh).map_err(AirMeshError::NotLayered)?;
+        let regions = mesh_cells::cell_regions(mesh).map_err(not_layered)?;
         let mut front_edges = Vec::new();
         let mut frame_edges = Vec::new();
         for (i, region) in regions.iter().enumerate() {
             let cell = mesh.cell(i);
             match (region, mesh.cell_types[i]) {
                 (Some(Region::Retention), kind) => front_edges.push(top_edge(kind, cell).ok_or_else(|| {
-                    AirMeshError::BadCell(format!("retention cell {i} is a {}, not a quad or triangle", kind.name()))
+                    StageError::bad_input(format!("retention cell {i} is a {}, not a quad or triangle", kind.name()))
                 })?),
                 (Some(Region::FarField | Region::Boundary), CellType::Line) => frame_edges.push([cell[0], cell[1]]),
                 (Some(Region::FarField | Region::Boundary), kind) => {
-                    return Err(AirMeshError::BadCell(format!("boundary cell {i} is a {}, not a line", kind.name())))
+                    return Err(StageError::bad_input(format!("boundary cell {i} is a {}, not a line", kind.name())))
                 }
                 _ => {}
             }
         }
         if front_edges.is_empty() {
-            return Err(AirMeshError::NotLayered("no retention-layer cells".into()));
+            return Err(not_layered("no retention-layer cells"));
         }
         if frame_edges.is_empty() {
-            return Err(AirMeshError::NoFrame);
+            return Err(StageError::bad_input(
+                "the mesh carries no far-field lines (region 7): run bl-normals with --farfield",
+            ));
         }
         let mut vertices = Vec::new();
         let mut seen = HashMap::new();
@@ -149,26 +126,29 @@ impl PlanarPoint for [f64; 3] {
 
 /// The air triangles (mesh point indices, counter-clockwise, strictly positive by `orient2d`) for
 /// the current point positions. This is what the solver calls when it rebuilds the air mesh.
-pub fn air_triangles<P: PlanarPoint>(points: &[P], topology: &AirTopology) -> Result<Vec<[usize; 3]>, AirMeshError> {
+pub fn air_triangles<P: PlanarPoint>(points: &[P], topology: &AirTopology) -> Result<Vec<[usize; 3]>, StageError> {
     let local: HashMap<usize, usize> = topology.vertices.iter().enumerate().map(|(l, &g)| (g, l)).collect();
     let positions: Vec<[f64; 2]> = topology
         .vertices
         .iter()
         .map(|&g| points.get(g).map(PlanarPoint::xy))
         .collect::<Option<_>>()
-        .ok_or_else(|| AirMeshError::BadCell("a front or frame vertex is out of range".into()))?;
+        .ok_or_else(|| StageError::bad_input("a front or frame vertex is out of range"))?;
     let tolerance = NEAR_COINCIDENT * cdt_2d::extent(&positions);
     if let Some((a, b, distance)) = cdt_2d::close_pair(&positions, tolerance) {
-        return Err(AirMeshError::NearCoincident { a: topology.vertices[a], b: topology.vertices[b], distance });
+        let (a, b) = (topology.vertices[a], topology.vertices[b]);
+        return Err(StageError::bad_input(format!(
+            "front/frame points {a} and {b} are {distance:.3e} apart (near-coincident)"
+        )));
     }
     let edges: Vec<[usize; 2]> =
         topology.front_edges.iter().chain(&topology.frame_edges).map(|e| [local[&e[0]], local[&e[1]]]).collect();
-    let cdt = cdt_2d::triangulate(&positions, &edges).map_err(|e| AirMeshError::Triangulation(globalise(e, topology)))?;
-    let faces = cdt_2d::odd_faces(&cdt).map_err(AirMeshError::Triangulation)?;
+    let cdt = cdt_2d::triangulate(&positions, &edges).map_err(|e| untriangulable(globalise(e, topology)))?;
+    let faces = cdt_2d::odd_faces(&cdt).map_err(untriangulable)?;
     let mut triangles = Vec::with_capacity(faces.len());
     for f in faces {
         if cdt_2d::orient(positions[f[0]], positions[f[1]], positions[f[2]]) <= 0.0 {
-            return Err(AirMeshError::Inverted { triangle: f.map(|l| topology.vertices[l]) });
+            return Err(inverted_air_triangle(f.map(|l| topology.vertices[l])));
         }
         triangles.push(f.map(|l| topology.vertices[l]));
     }
@@ -188,11 +168,11 @@ fn globalise(e: CdtError, topology: &AirTopology) -> CdtError {
 
 /// The layer mesh with its air triangles: any air cells already present are replaced by a fresh
 /// air mesh (region 3, layer and source -1, marker 0), appended after the other cells.
-pub fn build_air_mesh(layers: &Mesh) -> Result<Mesh, AirMeshError> {
+pub fn build_air_mesh(layers: &Mesh) -> Result<Mesh, StageError> {
     let topology = AirTopology::from_mesh(layers)?;
     let triangles = air_triangles(&layers.points, &topology)?;
     let mut mesh = layers.clone();
-    let regions = mesh_cells::cell_regions(&mesh).map_err(AirMeshError::NotLayered)?;
+    let regions = mesh_cells::cell_regions(&mesh).map_err(not_layered)?;
     mesh_cells::retain_cells(&mut mesh, |i| regions[i] != Some(Region::Air));
     for t in &triangles {
         mesh_cells::push_tagged_cell(&mut mesh, CellType::Triangle, t, CellTags::volume(Region::Air));

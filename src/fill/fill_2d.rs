@@ -13,7 +13,8 @@
 //! source -1, marker 0). The front lines are dropped: they are internal interfaces, not boundaries
 //! a solver should see.
 
-use crate::mesher::cdt_2d::{self, CdtError};
+use crate::mesher::cdt_2d;
+use crate::error::StageError;
 use crate::formats::{names, CellType, Mesh, Region};
 use crate::layered::mesh_cells::{self, CellTags};
 use crate::mesher::refine_2d::{self, RefineInput};
@@ -23,22 +24,48 @@ use std::fmt;
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct FillOptions {
-    /// Size growth per element away from the boundary (> 1).
+    /// Size growth per element away from the boundary (≥ 1).
     pub gradation: f64,
-    /// Smallest angle required of the fill triangles, degrees (20 by default).
+    /// Smallest angle required of the fill triangles, degrees.
     pub min_angle_deg: f64,
     /// Front (and outer-boundary) corners whose domain-side angle is below this are exempt.
     pub exempt_below_deg: f64,
     /// Angle the refinement aims at (above `min_angle_deg` for a margin).
     pub target_angle_deg: f64,
-    /// Vertex budget for the refinement; None = 50 per boundary vertex + 10 000.
+    /// Vertex budget for the refinement; None = [`vertex_budget`] of the boundary.
     pub max_steiner: Option<usize>,
+}
+
+impl FillOptions {
+    /// The options for a smallest angle of `min_angle_deg`, the others at their defaults: front
+    /// corners sharper than twice it are exempt (no triangle in them can have it), and the
+    /// refinement aims 5° higher for a margin, at most at 33° (Delaunay refinement aiming much
+    /// higher may not terminate).
+    pub fn for_min_angle(min_angle_deg: f64) -> FillOptions {
+        FillOptions {
+            gradation: 1.2,
+            min_angle_deg,
+            exempt_below_deg: 2.0 * min_angle_deg,
+            target_angle_deg: (min_angle_deg + 5.0).min(33.0),
+            max_steiner: None,
+        }
+    }
 }
 
 impl Default for FillOptions {
     fn default() -> Self {
-        FillOptions { gradation: 1.2, min_angle_deg: 20.0, exempt_below_deg: 40.0, target_angle_deg: 25.0, max_steiner: None }
+        FillOptions::for_min_angle(20.0)
     }
+}
+
+/// Vertices the refinement may add unless told otherwise: this many per boundary vertex ...
+pub const VERTICES_PER_BOUNDARY_VERTEX: usize = 50;
+/// ... plus this many.
+pub const BASE_VERTEX_BUDGET: usize = 10_000;
+
+/// The default vertex budget of a cavity with `boundary_vertices` vertices on its boundary.
+pub fn vertex_budget(boundary_vertices: usize) -> usize {
+    VERTICES_PER_BOUNDARY_VERTEX * boundary_vertices + BASE_VERTEX_BUDGET
 }
 
 /// What the fill did, measured on its output.
@@ -67,35 +94,15 @@ pub struct FillReport {
     pub refinement_rounds: usize,
 }
 
-#[derive(Clone, Debug, PartialEq)]
-pub enum FillError {
-    NotTwoDimensional(usize),
-    /// Missing front or far field: which stage should have produced it.
-    MissingInput(String),
-    BadOption(String),
-    Triangulation(CdtError),
-    /// The budget ran out before refinement finished.
-    VertexBudget { budget: usize },
-    /// Internal check failed (non-positive triangle, front edge not matched).
-    Check(String),
+/// What the input lacks: `why` names the stage that should have produced it.
+fn missing_input(why: impl Into<String>) -> StageError {
+    StageError::bad_input(why)
 }
 
-impl fmt::Display for FillError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            FillError::NotTwoDimensional(d) => write!(f, "the 2D fill needs a 2D mesh, got dimension {d}"),
-            FillError::MissingInput(why) => write!(f, "{why}"),
-            FillError::BadOption(why) => write!(f, "{why}"),
-            FillError::Triangulation(e) => write!(f, "fill: {e}"),
-            FillError::VertexBudget { budget } => {
-                write!(f, "fill refinement did not finish within its budget of {budget} vertices")
-            }
-            FillError::Check(why) => write!(f, "fill check failed: {why}"),
-        }
-    }
+/// One of the fill's own checks of its result failed.
+fn check_failed(why: impl fmt::Display) -> StageError {
+    StageError::failed(format!("fill check failed: {why}"))
 }
-
-impl std::error::Error for FillError {}
 
 /// The cavity of a retained mesh: front edges, outer boundary lines, all as mesh point indices.
 #[derive(Clone, Debug)]
@@ -107,11 +114,11 @@ pub struct Cavity {
 }
 
 impl Cavity {
-    pub fn from_mesh(mesh: &Mesh) -> Result<Cavity, FillError> {
+    pub fn from_mesh(mesh: &Mesh) -> Result<Cavity, StageError> {
         if mesh.dimension != 2 {
-            return Err(FillError::NotTwoDimensional(mesh.dimension));
+            return Err(StageError::bad_input(format!("the 2D fill needs a 2D mesh, got dimension {}", mesh.dimension)));
         }
-        let regions = mesh_cells::cell_regions(mesh).map_err(FillError::MissingInput)?;
+        let regions = mesh_cells::cell_regions(mesh).map_err(missing_input)?;
         let marker = mesh.cell_int(names::MARKER);
         let source = mesh.cell_int(names::SOURCE);
         let mut front = Vec::new();
@@ -131,12 +138,10 @@ impl Cavity {
             }
         }
         if front.is_empty() {
-            return Err(FillError::MissingInput("the mesh has no front lines (region 6): run bl-retain first".into()));
+            return Err(missing_input("the mesh has no front lines (region 6): run bl-retain first"));
         }
         if outer.is_empty() {
-            return Err(FillError::MissingInput(
-                "the mesh carries no far-field lines (region 7): run bl-normals with --farfield".into(),
-            ));
+            return Err(missing_input("the mesh carries no far-field lines (region 7): run bl-normals with --farfield"));
         }
         Ok(Cavity { front, outer })
     }
@@ -160,9 +165,9 @@ pub struct PreparedBoundary {
 
 /// Reads the cavity, computes the size field and divides the outer edges to follow it (or keeps
 /// them whole when `split_outer` is false).
-pub fn prepare_boundary(mesh: &Mesh, gradation: f64, split_outer: bool) -> Result<PreparedBoundary, FillError> {
+pub fn prepare_boundary(mesh: &Mesh, gradation: f64, split_outer: bool) -> Result<PreparedBoundary, StageError> {
     if !(gradation.is_finite() && gradation >= 1.0) {
-        return Err(FillError::BadOption(format!("gradation {gradation} must be a number ≥ 1")));
+        return Err(StageError::bad_input(format!("gradation {gradation} must be a number ≥ 1")));
     }
     let cavity = Cavity::from_mesh(mesh)?;
     let pos = |i: usize| mesh_cells::xy(mesh, i);
@@ -188,7 +193,8 @@ pub fn prepare_boundary(mesh: &Mesh, gradation: f64, split_outer: bool) -> Resul
     let sources: Vec<([f64; 2], f64)> =
         global.iter().zip(&longest_edge).map(|(&g, &longest)| (pos(g), longest)).collect();
     if let Some((_, h)) = sources.iter().find(|s| !(s.1 > 0.0)) {
-        return Err(FillError::Check(format!("a boundary edge has length {h}")));
+        // A property of the retained mesh, not of the fill.
+        return Err(StageError::bad_input(format!("fill check failed: a boundary edge has length {h}")));
     }
     let sizes = SizeField::new(sources, gradation);
 
@@ -216,11 +222,11 @@ pub fn prepare_boundary(mesh: &Mesh, gradation: f64, split_outer: bool) -> Resul
 
 /// Fills the cavity of a retained mesh (bl-retain's output). Errors when refinement runs out of
 /// its vertex budget; the angle bound is reported, not enforced (see `FillReport`).
-pub fn fill(mesh: &Mesh, gradation: f64, options: &FillOptions) -> Result<(Mesh, FillReport), FillError> {
-    let prep = prepare_boundary(mesh, gradation, true)?;
+pub fn fill(mesh: &Mesh, options: &FillOptions) -> Result<(Mesh, FillReport), StageError> {
+    let prep = prepare_boundary(mesh, options.gradation, true)?;
     let corners = corner_angles(&prep.points, &prep.edges);
     let exempt: Vec<bool> = corners.iter().map(|&a| a < options.exempt_below_deg).collect();
-    let budget = options.max_steiner.unwrap_or(50 * prep.points.len() + 10_000);
+    let budget = options.max_steiner.unwrap_or(vertex_budget(prep.points.len()));
     let refined = refine_2d::refine(&RefineInput {
         points: &prep.points,
         edges: &prep.edges,
@@ -230,9 +236,9 @@ pub fn fill(mesh: &Mesh, gradation: f64, options: &FillOptions) -> Result<(Mesh,
         accept_angle_deg: options.min_angle_deg,
         max_steiner: budget,
     })
-    .map_err(FillError::Triangulation)?;
+    .map_err(|e| StageError::bad_input(format!("fill: {e}")))?;
     if !refined.complete {
-        return Err(FillError::VertexBudget { budget });
+        return Err(StageError::failed(format!("fill refinement did not finish within its budget of {budget} vertices")));
     }
     let outer: Vec<([usize; 2], usize)> = prep.outer_pieces.iter().map(|&(e, k)| (prep.edges[e], k)).collect();
     let (out, mut report) =
@@ -255,11 +261,11 @@ pub fn assemble(
     outer: &[([usize; 2], usize)],
     min_angle_deg: f64,
     exempt_below_deg: f64,
-) -> Result<(Mesh, FillReport), FillError> {
+) -> Result<(Mesh, FillReport), StageError> {
     let corners = corner_angles(&prep.points, &prep.edges);
     let exempt: Vec<bool> = corners.iter().map(|&a| a < exempt_below_deg).collect();
     let mut out = mesh.clone();
-    let regions = mesh_cells::cell_regions(&out).map_err(FillError::MissingInput)?;
+    let regions = mesh_cells::cell_regions(&out).map_err(missing_input)?;
     mesh_cells::retain_cells(&mut out, |i| {
         !(out_line(&regions, mesh, i) || matches!(regions[i], Some(Region::Fill | Region::Air)))
     });
@@ -290,7 +296,7 @@ pub fn assemble(
     for t in triangles {
         let p = t.map(|l| all_points[l]);
         if cdt_2d::orient(p[0], p[1], p[2]) <= 0.0 {
-            return Err(FillError::Check(format!("fill triangle {:?} is not counter-clockwise", t.map(|l| to_mesh[l]))));
+            return Err(check_failed(format_args!("fill triangle {:?} is not counter-clockwise", t.map(|l| to_mesh[l]))));
         }
         let angles = cdt_2d::angles_deg(p[0], p[1], p[2]);
         let mut bad = false;
@@ -309,7 +315,7 @@ pub fn assemble(
         }
         mesh_cells::push_tagged_cell(&mut out, CellType::Triangle, &t.map(|l| to_mesh[l]), CellTags::volume(Region::Fill));
     }
-    check_front_used(triangles, &prep.edges[..prep.front_count])?;
+    check_front_used(triangles, &prep.edges[..prep.front_count]).map_err(check_failed)?;
     Ok((out, report))
 }
 
@@ -318,8 +324,9 @@ fn out_line(regions: &[Option<Region>], mesh: &Mesh, i: usize) -> bool {
         && matches!(regions[i], Some(Region::Front | Region::FarField | Region::Boundary))
 }
 
-/// Every front edge is an edge of exactly one fill triangle, in the same direction.
-pub fn check_front_used(triangles: &[[usize; 3]], front: &[[usize; 2]]) -> Result<(), FillError> {
+/// Every front edge is an edge of exactly one fill triangle, in the same direction; the error
+/// names one that is not.
+pub fn check_front_used(triangles: &[[usize; 3]], front: &[[usize; 2]]) -> Result<(), String> {
     let mut count: HashMap<[usize; 2], usize> = HashMap::new();
     for t in triangles {
         for k in 0..3 {
@@ -327,7 +334,7 @@ pub fn check_front_used(triangles: &[[usize; 3]], front: &[[usize; 2]]) -> Resul
         }
     }
     match front.iter().find(|e| count.get(*e).copied().unwrap_or(0) != 1) {
-        Some(e) => Err(FillError::Check(format!("front edge {e:?} is not the side of exactly one fill triangle"))),
+        Some(e) => Err(format!("front edge {e:?} is not the side of exactly one fill triangle")),
         None => Ok(()),
     }
 }

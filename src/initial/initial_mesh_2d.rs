@@ -15,7 +15,7 @@ use crate::initial::front_intersection_2d::{check_thick_layer, check_walls, Laye
 use crate::layered::front_2d::Front;
 use crate::layered::layer_heights::{layers_from_spacing, LayerHeights};
 use crate::geometry::vec2::{self, orient, P2};
-use crate::error::FrontError;
+use crate::error::StageError;
 use crate::formats::{names, parameter, Array, CellType, Mesh, Region};
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -35,8 +35,21 @@ pub struct InitialOptions {
 }
 
 impl InitialOptions {
+    /// γ when neither the command line nor the input file gives one.
+    pub const DEFAULT_GROWTH: f64 = 1.2;
+    /// β when neither the command line nor the input file gives one: the retention layer as high
+    /// as the layer below it.
+    pub const DEFAULT_RETENTION: f64 = 1.0;
+
     pub fn new(first_height: f64, growth: f64) -> InitialOptions {
-        InitialOptions { first_height, growth, layers: None, retention: 1.0, initial_height: None, max_halvings: 60 }
+        InitialOptions {
+            first_height,
+            growth,
+            layers: None,
+            retention: InitialOptions::DEFAULT_RETENTION,
+            initial_height: None,
+            max_halvings: 60,
+        }
     }
 }
 
@@ -59,12 +72,12 @@ pub struct InitialReport {
 }
 
 /// The initial stage on a normals-stage mesh.
-pub fn build_initial_mesh(front_mesh: &Mesh, options: &InitialOptions) -> Result<(Mesh, InitialReport), FrontError> {
+pub fn build_initial_mesh(front_mesh: &Mesh, options: &InitialOptions) -> Result<(Mesh, InitialReport), StageError> {
     let front = Front::from_mesh(front_mesh)?;
     build_initial_from_front(&front, options)
 }
 
-pub fn build_initial_from_front(front: &Front, options: &InitialOptions) -> Result<(Mesh, InitialReport), FrontError> {
+pub fn build_initial_from_front(front: &Front, options: &InitialOptions) -> Result<(Mesh, InitialReport), StageError> {
     let (layers, from_spacing) = match options.layers {
         Some(n) => (n, false),
         None => {
@@ -76,11 +89,11 @@ pub fn build_initial_from_front(front: &Front, options: &InitialOptions) -> Resu
     let heights = LayerHeights::new(options.first_height, options.growth, layers, options.retention)?;
     let start_height = options.initial_height.unwrap_or_else(|| heights.total_height());
     if !(start_height > 0.0 && start_height.is_finite()) {
-        return Err(FrontError::new(format!("initial height must be positive, got {start_height}")));
+        return Err(StageError::bad_input(format!("initial height must be positive, got {start_height}")));
     }
     // The walls alone must already be valid: no halving can fix crossing walls.
     if let Err(defect) = check_walls(front) {
-        return Err(FrontError::new(format!("the boundaries themselves are invalid: {defect}")));
+        return Err(StageError::bad_input(format!("the boundaries themselves are invalid: {defect}")));
     }
     let fractions = heights.level_fractions();
     let mut halvings = Vec::new();
@@ -101,7 +114,7 @@ pub fn build_initial_from_front(front: &Front, options: &InitialOptions) -> Resu
             Err(defect) => {
                 halvings.push(Halving { rejected_height: height, defect });
                 if halvings.len() >= options.max_halvings {
-                    return Err(FrontError::failed(format!(
+                    return Err(StageError::failed(format!(
                         "no valid initial layer after {} halvings (down to {height:.3e}): {defect}",
                         halvings.len()
                     )));

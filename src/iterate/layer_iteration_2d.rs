@@ -14,7 +14,8 @@
 //! Fixed: the wall vertices (level 0) and the frame; every other layer point moves.
 
 use crate::iterate::adaptive_height::{adapted_total_height, LayerSpec};
-use crate::air::air_mesh_2d::{air_quality, air_triangles, AirMeshError, AirTopology};
+use crate::air::air_mesh_2d::{air_quality, air_triangles, inverted_air_triangle, AirTopology};
+use crate::error::StageError;
 use crate::room::available_height::column_rooms;
 use crate::formats::{names, parameter, Array, CellType, Mesh, Region};
 use crate::layered::layer_stack::{layer_stacks, LayerStacks};
@@ -25,7 +26,6 @@ use crate::solver::rigid_mapping::rest_inverse_from_points;
 use crate::solver::simplex::edge_matrix_of_points;
 use crate::solver::{ConvergenceMonitor, IterationReport, Mat, RigidMappingProblem, SolverError, SolverOptions};
 use rayon::prelude::*;
-use std::fmt;
 use std::time::Instant;
 
 /// How the layer simplices are weighted in the energy.
@@ -118,36 +118,6 @@ pub struct IterationRecord {
     pub seconds_total: f64,
 }
 
-impl IterationRecord {
-    pub const CSV_HEADER: &'static str = "iteration,energy,layer_energy,relative_decrease,step,max_step,step_limited_by,worst_layer_ratio,min_height_ratio,median_height_ratio,non_positive,air_triangles,air_rebuilt,seconds_local,seconds_assembly,seconds_factorization,seconds_solve,seconds_line_search,seconds_driver,seconds_total";
-
-    pub fn csv_row(&self) -> String {
-        format!(
-            "{},{:e},{:e},{:e},{:e},{:e},{},{:e},{:.6},{:.6},{},{},{},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6}",
-            self.iteration,
-            self.energy,
-            self.layer_energy,
-            self.relative_decrease,
-            self.step,
-            self.max_step,
-            self.step_limited_by,
-            self.worst_layer_ratio,
-            self.min_height_ratio,
-            self.median_height_ratio,
-            self.non_positive,
-            self.air_triangles,
-            self.air_rebuilt as u8,
-            self.seconds_local,
-            self.seconds_assembly,
-            self.seconds_factorization,
-            self.seconds_solve,
-            self.seconds_line_search,
-            self.seconds_driver,
-            self.seconds_total
-        )
-    }
-}
-
 /// The iterated mesh and how it got there.
 #[derive(Clone, Debug)]
 pub struct IterateOutcome {
@@ -157,33 +127,6 @@ pub struct IterateOutcome {
     /// Segments whose final target column was lower than N·α, so the first height was scaled.
     pub segments_with_scaled_first_height: usize,
     pub air_rebuilds: usize,
-}
-
-#[derive(Debug, Clone, PartialEq)]
-pub enum IterateError {
-    /// The input lacks what this stage needs (exit 2).
-    BadInput(String),
-    /// The solver failed (exit 1); the positivity guarantee is among these.
-    Solver(SolverError),
-    Air(AirMeshError),
-}
-
-impl fmt::Display for IterateError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            IterateError::BadInput(m) => f.write_str(m),
-            IterateError::Solver(e) => write!(f, "{e}"),
-            IterateError::Air(e) => write!(f, "{e}"),
-        }
-    }
-}
-
-impl std::error::Error for IterateError {}
-
-impl From<SolverError> for IterateError {
-    fn from(e: SolverError) -> Self {
-        IterateError::Solver(e)
-    }
 }
 
 /// The target of one layer simplex: which column cell it belongs to and which corner triangle.
@@ -230,8 +173,8 @@ pub fn iterate_layers(
     input: &Mesh,
     options: &IterateOptions,
     on_iteration: &mut dyn FnMut(&IterationRecord),
-) -> Result<IterateOutcome, IterateError> {
-    let bad = |m: String| IterateError::BadInput(m);
+) -> Result<IterateOutcome, StageError> {
+    let bad = |m: String| StageError::bad_input(m);
     if input.dimension != 2 {
         return Err(bad(format!("bl-iterate handles 2D meshes, this one has dimension {}", input.dimension)));
     }
@@ -245,7 +188,7 @@ pub fn iterate_layers(
     }
     let profiles = width_profiles(input, &stacks)?;
     let regions = mesh_cells::cell_regions(input).map_err(bad)?;
-    let topology = AirTopology::from_mesh(input).map_err(IterateError::Air)?;
+    let topology = AirTopology::from_mesh(input)?;
 
     let mut x: Vec<[f64; 2]> = input.points.iter().map(|p| [p[0], p[1]]).collect();
     let layer_simplices = layer_simplices(input, &stacks);
@@ -395,20 +338,20 @@ pub fn iterate_layers(
 }
 
 /// The target heights bl-target stored, per stack and layer (N + 1 values).
-fn initial_heights(mesh: &Mesh, stacks: &LayerStacks) -> Result<Vec<Vec<f64>>, IterateError> {
+fn initial_heights(mesh: &Mesh, stacks: &LayerStacks) -> Result<Vec<Vec<f64>>, StageError> {
     let h = mesh.cell_float(names::TARGET_HEIGHT).ok_or_else(|| {
-        IterateError::BadInput("no 'target_height' cell array (run bl-target first)".into())
+        StageError::bad_input("no 'target_height' cell array (run bl-target first)")
     })?;
     Ok(stacks.stacks.iter().map(|s| s.cells.iter().map(|&c| h[c]).collect()).collect())
 }
 
 /// Each column's width profile w(z) from bl-target's widths and heights.
-fn width_profiles(mesh: &Mesh, stacks: &LayerStacks) -> Result<Vec<WidthProfile>, IterateError> {
+fn width_profiles(mesh: &Mesh, stacks: &LayerStacks) -> Result<Vec<WidthProfile>, StageError> {
     let w = mesh.cell_float(names::TARGET_WIDTH).ok_or_else(|| {
-        IterateError::BadInput("no 'target_width' cell array (run bl-target first)".into())
+        StageError::bad_input("no 'target_width' cell array (run bl-target first)")
     })?;
     let h = mesh.cell_float(names::TARGET_HEIGHT).ok_or_else(|| {
-        IterateError::BadInput("no 'target_height' cell array (run bl-target first)".into())
+        StageError::bad_input("no 'target_height' cell array (run bl-target first)")
     })?;
     let mut profiles = Vec::with_capacity(stacks.stacks.len());
     for stack in &stacks.stacks {
@@ -417,7 +360,7 @@ fn width_profiles(mesh: &Mesh, stacks: &LayerStacks) -> Result<Vec<WidthProfile>
         for &c in &stack.cells {
             let (bottom, top, height) = (w[2 * c], w[2 * c + 1], h[c]);
             if !(height > 0.0) || !(bottom >= 0.0) || !(top > 0.0) || !height.is_finite() || !top.is_finite() {
-                return Err(IterateError::BadInput(format!(
+                return Err(StageError::bad_input(format!(
                     "cell {c} has target width ({bottom}, {top}) and height {height}"
                 )));
             }
@@ -556,10 +499,10 @@ fn fixed_vertices(
     regions: &[Option<Region>],
     layer: &[[usize; 3]],
     air: &[[usize; 3]],
-) -> Result<Vec<bool>, IterateError> {
+) -> Result<Vec<bool>, StageError> {
     let level = mesh
         .point_int(names::LEVEL)
-        .ok_or_else(|| IterateError::BadInput("no 'level' point array (run bl-initial first)".into()))?;
+        .ok_or_else(|| StageError::bad_input("no 'level' point array (run bl-initial first)"))?;
     let mut used = vec![false; mesh.point_count()];
     for t in layer.iter().chain(air) {
         for &v in t {
@@ -587,20 +530,20 @@ fn build_problem(
     x: &[[f64; 2]],
     fixed: &[bool],
     options: &IterateOptions,
-) -> Result<RigidMappingProblem<2>, IterateError> {
+) -> Result<RigidMappingProblem<2>, StageError> {
     let mut simplices: Vec<[usize; 3]> = layer_ids.to_vec();
     simplices.extend_from_slice(air);
     let mut rest: Vec<Mat<2>> = Vec::with_capacity(simplices.len());
     for (f, s) in layer_simplices.iter().enumerate() {
         let r = rest_triangle(s, targets);
         rest.push(rest_inverse_from_points(&r).ok_or_else(|| {
-            IterateError::BadInput(format!("layer simplex {f} has a degenerate target"))
+            StageError::bad_input(format!("layer simplex {f} has a degenerate target"))
         })?);
     }
     for (a, t) in air.iter().enumerate() {
         let r = t.map(|v| x[v]);
         rest.push(rest_inverse_from_points(&r).ok_or_else(|| {
-            IterateError::Air(AirMeshError::Inverted { triangle: air[a] })
+            inverted_air_triangle(air[a])
         })?);
     }
     let mut weights = base_weights.to_vec();
@@ -644,7 +587,7 @@ fn output_mesh(
     stacks: &LayerStacks,
     targets: &[Vec<Trapezoid>],
     history: &[IterationRecord],
-) -> Result<Mesh, IterateError> {
+) -> Result<Mesh, StageError> {
     let mut mesh = input.clone();
     for (p, q) in mesh.points.iter_mut().zip(x) {
         *p = [q[0], q[1], 0.0];
@@ -661,7 +604,7 @@ fn output_mesh(
         mesh.cell_data.insert(names::TARGET_WIDTH.into(), Array::Float { components: 2, values: w });
         mesh.cell_data.insert(names::TARGET_HEIGHT.into(), Array::Float { components: 1, values: h });
     }
-    let regions = mesh_cells::cell_regions(&mesh).map_err(IterateError::BadInput)?;
+    let regions = mesh_cells::cell_regions(&mesh).map_err(StageError::bad_input)?;
     mesh_cells::retain_cells(&mut mesh, |c| regions[c] != Some(Region::Air));
     for t in air {
         mesh_cells::push_tagged_cell(&mut mesh, CellType::Triangle, t, CellTags::volume(Region::Air));

@@ -6,7 +6,7 @@
 //! (SPEC.md §2).
 
 use crate::geometry::vec2::{self, P2};
-use crate::error::FrontError;
+use crate::error::StageError;
 use crate::formats::{names, CellType, Mesh, Region};
 
 /// One closed wall loop: `points[i] → points[i+1]` (cyclically) is segment i with `markers[i]`.
@@ -88,12 +88,12 @@ pub fn chain(lines: &[(usize, usize)], point_count: usize) -> Result<Vec<Vec<usi
 
 /// Sorts the line cells of a 2D mesh into wall loops and carried lines. Exact consecutive
 /// duplicate points in a wall loop are merged (DESIGN.md, "Duplicate points").
-pub fn split_boundaries(mesh: &Mesh) -> Result<(Vec<WallLoop>, Carried), FrontError> {
+pub fn split_boundaries(mesh: &Mesh) -> Result<(Vec<WallLoop>, Carried), StageError> {
     if mesh.dimension != 2 {
-        return Err(FrontError::new(format!("expects a 2D mesh, got dimension {}", mesh.dimension)));
+        return Err(StageError::bad_input(format!("expects a 2D mesh, got dimension {}", mesh.dimension)));
     }
     if let Some((kind, _)) = mesh.cells().find(|(k, _)| *k != CellType::Line) {
-        return Err(FrontError::new(format!(
+        return Err(StageError::bad_input(format!(
             "expects wall lines only, got {} cells (is this a later stage's file?)",
             kind.name()
         )));
@@ -131,9 +131,9 @@ pub fn split_boundaries(mesh: &Mesh) -> Result<(Vec<WallLoop>, Carried), FrontEr
         }
     }
     if wall_lines.is_empty() {
-        return Err(FrontError::new("no wall lines (region 5 / marker 1) in the input"));
+        return Err(StageError::bad_input("no wall lines (region 5 / marker 1) in the input"));
     }
-    let loops = chain(&wall_lines, points.len()).map_err(|e| FrontError::new(format!("walls: {e}")))?;
+    let loops = chain(&wall_lines, points.len()).map_err(|e| StageError::bad_input(format!("walls: {e}")))?;
     let mut walls = Vec::with_capacity(loops.len());
     for lines in loops {
         let mut loop_points: Vec<P2> = Vec::with_capacity(lines.len());
@@ -151,7 +151,7 @@ pub fn split_boundaries(mesh: &Mesh) -> Result<(Vec<WallLoop>, Carried), FrontEr
             markers.pop();
         }
         if loop_points.len() < 3 {
-            return Err(FrontError::new(format!(
+            return Err(StageError::bad_input(format!(
                 "a wall loop near ({}, {}) has fewer than 3 distinct points",
                 loop_points[0][0], loop_points[0][1]
             )));
@@ -165,7 +165,7 @@ pub fn split_boundaries(mesh: &Mesh) -> Result<(Vec<WallLoop>, Carried), FrontEr
 /// (walls and closed carried loops) must run counter-clockwise iff `d` (plus one when there is no
 /// far field around everything) is even. The input is expected already oriented (the readers do
 /// it); this guards against a mis-oriented file reaching the stages.
-pub fn check_fluid_side(walls: &[WallLoop], carried: &Carried) -> Result<(), FrontError> {
+pub fn check_fluid_side(walls: &[WallLoop], carried: &Carried) -> Result<(), StageError> {
     let carried_loops: Vec<Vec<P2>> =
         carried.closed_loops().into_iter().map(|l| l.into_iter().map(|i| carried.points[i]).collect()).collect();
     let enclosed = carried.is_empty();
@@ -183,7 +183,7 @@ pub fn check_fluid_side(walls: &[WallLoop], carried: &Carried) -> Result<(), Fro
         }
         let ccw = vec2::signed_area2(&wall.points) > 0.0;
         if ccw != (depth % 2 == 0) {
-            return Err(FrontError::new(format!(
+            return Err(StageError::bad_input(format!(
                 "wall loop {i} (starting at ({}, {})) runs {} but has the fluid on its right; \
                  walls must have the fluid on their left (SPEC.md §2)",
                 probe[0],

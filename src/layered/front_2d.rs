@@ -9,7 +9,7 @@
 
 use crate::layered::boundary_loops::{chain, Carried, CarriedLine};
 use crate::geometry::vec2::{self, P2};
-use crate::error::FrontError;
+use crate::error::StageError;
 use crate::formats::{names, parameter, Array, CellType, Mesh, Region};
 use std::collections::BTreeMap;
 use std::ops::Range;
@@ -133,25 +133,25 @@ impl Front {
 
     /// Reads a normals-stage mesh back. Fails, saying which stage is missing, when the mesh has no
     /// normals or already carries layer cells.
-    pub fn from_mesh(mesh: &Mesh) -> Result<Front, FrontError> {
+    pub fn from_mesh(mesh: &Mesh) -> Result<Front, StageError> {
         if mesh.dimension != 2 {
-            return Err(FrontError::new(format!("expects a 2D mesh, got dimension {}", mesh.dimension)));
+            return Err(StageError::bad_input(format!("expects a 2D mesh, got dimension {}", mesh.dimension)));
         }
         if mesh.cell_types.iter().any(|&k| k != CellType::Line) {
-            return Err(FrontError::new(
+            return Err(StageError::bad_input(
                 "expects the front of bl-normals (lines only); this mesh already has 2D cells",
             ));
         }
         let (Some(normal), Some(wall_vertex)) =
             (mesh.point_data.get(names::NORMAL), mesh.point_int(names::WALL_VERTEX))
         else {
-            return Err(FrontError::new("no marching normals (point arrays normal, wall_vertex): run bl-normals first"));
+            return Err(StageError::bad_input("no marching normals (point arrays normal, wall_vertex): run bl-normals first"));
         };
         let (Some(normal), 3) = (normal.as_float(), normal.components()) else {
-            return Err(FrontError::new("point array 'normal' must be Float with 3 components"));
+            return Err(StageError::bad_input("point array 'normal' must be Float with 3 components"));
         };
         let Some(region) = mesh.cell_int(names::REGION) else {
-            return Err(FrontError::new("no cell array 'region': run bl-normals first"));
+            return Err(StageError::bad_input("no cell array 'region': run bl-normals first"));
         };
         let marker = mesh.cell_int(names::MARKER);
         let mut wall_lines = Vec::new();
@@ -177,16 +177,16 @@ impl Front {
             }
         }
         if wall_lines.is_empty() {
-            return Err(FrontError::new("no wall lines (region 5) in the front"));
+            return Err(StageError::bad_input("no wall lines (region 5) in the front"));
         }
-        let loops = chain(&wall_lines, mesh.point_count()).map_err(|e| FrontError::new(format!("walls: {e}")))?;
+        let loops = chain(&wall_lines, mesh.point_count()).map_err(|e| StageError::bad_input(format!("walls: {e}")))?;
         let mut columns = Vec::with_capacity(loops.len());
         for lines in loops {
             let mut loop_columns = Vec::with_capacity(lines.len());
             for l in lines {
                 let p = wall_lines[l].0;
                 let n = vec2::unit([normal[3 * p], normal[3 * p + 1]]).ok_or_else(|| {
-                    FrontError::new(format!("wall point {p} has a zero or invalid normal"))
+                    StageError::bad_input(format!("wall point {p} has a zero or invalid normal"))
                 })?;
                 let position = [mesh.points[p][0], mesh.points[p][1]];
                 loop_columns.push((position, n, wall_vertex[p] == 2, wall_markers[l]));
@@ -203,7 +203,7 @@ impl Front {
         for s in 0..front.column_count() {
             let zero = front.positions[s] == front.positions[front.next(s)];
             if zero != front.is_virtual(s) {
-                return Err(FrontError::new(format!(
+                return Err(StageError::bad_input(format!(
                     "wall segment at ({}, {}) is {} but {} marked as a fan copy",
                     front.positions[s][0],
                     front.positions[s][1],

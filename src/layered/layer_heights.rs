@@ -11,7 +11,7 @@
 //! Re_x = Re (x = C), the usual convention of y+ estimators. Then
 //! u_τ = U·√(c_f/2), ν = U·C/Re and α = Y·ν/u_τ = Y·C / (Re·√(c_f/2)).
 
-use crate::error::FrontError;
+use crate::error::StageError;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LayerHeights {
@@ -29,19 +29,19 @@ pub struct LayerHeights {
 pub const MAX_LAYERS: usize = 10_000;
 
 impl LayerHeights {
-    pub fn new(first_height: f64, growth: f64, layers: usize, retention: f64) -> Result<LayerHeights, FrontError> {
+    pub fn new(first_height: f64, growth: f64, layers: usize, retention: f64) -> Result<LayerHeights, StageError> {
         if !(first_height > 0.0 && first_height.is_finite()) {
-            return Err(FrontError::new(format!("first height must be positive, got {first_height}")));
+            return Err(StageError::bad_input(format!("first height must be positive, got {first_height}")));
         }
         // γ < 1 would shrink the layers away from the wall: refused as bad input (issue 7).
         if !(growth >= 1.0 && growth.is_finite()) {
-            return Err(FrontError::new(format!("growth must be at least 1, got {growth}")));
+            return Err(StageError::bad_input(format!("growth must be at least 1, got {growth}")));
         }
         if layers == 0 || layers > MAX_LAYERS {
-            return Err(FrontError::new(format!("layers must be 1..={MAX_LAYERS}, got {layers}")));
+            return Err(StageError::bad_input(format!("layers must be 1..={MAX_LAYERS}, got {layers}")));
         }
         if !(retention > 0.0 && retention.is_finite()) {
-            return Err(FrontError::new(format!("retention must be positive, got {retention}")));
+            return Err(StageError::bad_input(format!("retention must be positive, got {retention}")));
         }
         Ok(LayerHeights { first_height, growth, layers, retention })
     }
@@ -88,18 +88,18 @@ impl LayerHeights {
 }
 
 /// N from the wall spacing: ⌊ln(mean segment / α) / ln γ⌋ + 1, at least 1.
-pub fn layers_from_spacing(mean_segment: f64, first_height: f64, growth: f64) -> Result<usize, FrontError> {
+pub fn layers_from_spacing(mean_segment: f64, first_height: f64, growth: f64) -> Result<usize, StageError> {
     if !(growth > 1.0) {
-        return Err(FrontError::new(format!(
+        return Err(StageError::bad_input(format!(
             "with growth {growth} the layer count cannot come from the wall spacing: give the layer count"
         )));
     }
     if !(mean_segment > 0.0 && first_height > 0.0) {
-        return Err(FrontError::new("the layer count needs a positive wall spacing and first height"));
+        return Err(StageError::bad_input("the layer count needs a positive wall spacing and first height"));
     }
     let n = ((mean_segment / first_height).ln() / growth.ln()).floor() + 1.0;
     if n > MAX_LAYERS as f64 {
-        return Err(FrontError::new(format!(
+        return Err(StageError::bad_input(format!(
             "the wall spacing asks for {n} layers (more than {MAX_LAYERS}): give the layer count"
         )));
     }
@@ -107,27 +107,27 @@ pub fn layers_from_spacing(mean_segment: f64, first_height: f64, growth: f64) ->
 }
 
 /// Local skin-friction coefficient of a turbulent flat plate, Schlichting's formula.
-pub fn skin_friction_schlichting(reynolds: f64) -> Result<f64, FrontError> {
+pub fn skin_friction_schlichting(reynolds: f64) -> Result<f64, StageError> {
     let base = 2.0 * reynolds.log10() - 0.65;
     if !(reynolds.is_finite() && base > 0.0) {
-        return Err(FrontError::new(format!("Reynolds number {reynolds} is out of the correlation's range")));
+        return Err(StageError::bad_input(format!("Reynolds number {reynolds} is out of the correlation's range")));
     }
     Ok(base.powf(-2.3))
 }
 
 /// First-layer height for a target y+ (see the module documentation).
-pub fn first_height_from_yplus(yplus: f64, reynolds: f64, chord: f64) -> Result<f64, FrontError> {
+pub fn first_height_from_yplus(yplus: f64, reynolds: f64, chord: f64) -> Result<f64, StageError> {
     if !(yplus > 0.0 && yplus.is_finite()) {
-        return Err(FrontError::new(format!("y+ must be positive, got {yplus}")));
+        return Err(StageError::bad_input(format!("y+ must be positive, got {yplus}")));
     }
     if !(chord > 0.0 && chord.is_finite()) {
-        return Err(FrontError::new(format!("chord must be positive, got {chord}")));
+        return Err(StageError::bad_input(format!("chord must be positive, got {chord}")));
     }
     if !(reynolds >= 1e3) {
-        return Err(FrontError::new(format!("Reynolds number {reynolds} is too low for a turbulent flat-plate correlation")));
+        return Err(StageError::bad_input(format!("Reynolds number {reynolds} is too low for a turbulent flat-plate correlation")));
     }
     if reynolds > 1e9 {
-        return Err(FrontError::new(format!("Reynolds number {reynolds} exceeds the correlation's range (10^9)")));
+        return Err(StageError::bad_input(format!("Reynolds number {reynolds} exceeds the correlation's range (10^9)")));
     }
     let cf = skin_friction_schlichting(reynolds)?;
     Ok(yplus * chord / (reynolds * (0.5 * cf).sqrt()))

@@ -11,12 +11,12 @@ use crate::initial::front_intersection_2d::{find_wall_crossing, Edge};
 use crate::layered::front_2d::Front;
 use crate::normals::multiple_normals_2d::{fan_normals, virtual_segment_count, FanOptions};
 use crate::geometry::vec2::{self, P2};
-use crate::error::FrontError;
+use crate::error::StageError;
 use crate::formats::{Mesh, Region};
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct NormalsOptions {
-    /// Frame size when the input has no far field: K × the walls' largest extent (default 20).
+    /// Frame size when the input has no far field: K × the walls' largest extent.
     pub farfield: f64,
     /// Split wall segments longer than this (None: keep the input's spacing).
     pub max_segment: Option<f64>,
@@ -55,16 +55,16 @@ pub fn turning_angle(before: P2, at: P2, after: P2) -> f64 {
 }
 
 /// The normals stage. See the module documentation.
-pub fn compute_front(walls: &Mesh, options: &NormalsOptions) -> Result<(Mesh, NormalsReport), FrontError> {
+pub fn compute_front(walls: &Mesh, options: &NormalsOptions) -> Result<(Mesh, NormalsReport), StageError> {
     let (mut loops, mut carried) = split_boundaries(walls)?;
     if let Some(l) = options.max_segment {
         if !(l > 0.0) || !l.is_finite() {
-            return Err(FrontError::new(format!("max_segment must be positive, got {l}")));
+            return Err(StageError::bad_input(format!("max_segment must be positive, got {l}")));
         }
         loops = loops.iter().map(|w| super::wall_resampling_2d::resample_loop(w, l)).collect();
     }
     if !(options.fan.fan_step > 0.0) {
-        return Err(FrontError::new("fan_step must be positive"));
+        return Err(StageError::bad_input("fan_step must be positive"));
     }
     check_walls_disjoint(&loops, &carried)?;
     check_fluid_side(&loops, &carried)?;
@@ -89,18 +89,18 @@ fn loop_columns(
     wall: &WallLoop,
     fan: &FanOptions,
     report: &mut NormalsReport,
-) -> Result<Vec<(P2, P2, bool, i32)>, FrontError> {
+) -> Result<Vec<(P2, P2, bool, i32)>, StageError> {
     let n = wall.points.len();
     let mut columns = Vec::with_capacity(n);
     for i in 0..n {
         let (before, at, after) = (wall.points[(i + n - 1) % n], wall.points[i], wall.points[(i + 1) % n]);
         let (Some(t_in), Some(t_out)) = (vec2::unit(vec2::sub(at, before)), vec2::unit(vec2::sub(after, at))) else {
-            return Err(FrontError::new(format!("zero-length wall segment at ({}, {})", at[0], at[1])));
+            return Err(StageError::bad_input(format!("zero-length wall segment at ({}, {})", at[0], at[1])));
         };
         let rotation = vec2::signed_angle(t_in, t_out);
         let turn = -rotation;
         if turn.abs() >= std::f64::consts::PI * (1.0 - 1e-12) {
-            return Err(FrontError::new(format!("the wall folds back on itself (a 180° spike) at ({}, {})", at[0], at[1])));
+            return Err(StageError::bad_input(format!("the wall folds back on itself (a 180° spike) at ({}, {})", at[0], at[1])));
         }
         let k = virtual_segment_count(turn, fan);
         if k > 0 {
@@ -116,7 +116,7 @@ fn loop_columns(
 }
 
 /// Walls must not cross each other or the carried boundaries (after resampling too).
-fn check_walls_disjoint(loops: &[WallLoop], carried: &Carried) -> Result<(), FrontError> {
+fn check_walls_disjoint(loops: &[WallLoop], carried: &Carried) -> Result<(), StageError> {
     let mut points: Vec<P2> = Vec::new();
     let mut edges = Vec::new();
     for wall in loops {
@@ -129,7 +129,7 @@ fn check_walls_disjoint(loops: &[WallLoop], carried: &Carried) -> Result<(), Fro
     points.extend_from_slice(&carried.points);
     edges.extend(carried.lines.iter().map(|l| Edge { a: start + l.a, b: start + l.b }));
     match find_wall_crossing(&points, &edges) {
-        Some((p, q)) => Err(FrontError::new(format!(
+        Some((p, q)) => Err(StageError::bad_input(format!(
             "boundary lines cross or touch near ({}, {}) and ({}, {})",
             points[edges[p].a][0], points[edges[p].a][1], points[edges[q].a][0], points[edges[q].a][1]
         ))),
@@ -137,7 +137,7 @@ fn check_walls_disjoint(loops: &[WallLoop], carried: &Carried) -> Result<(), Fro
     }
 }
 
-fn add_frame(loops: &[WallLoop], k: f64, carried: &mut Carried) -> Result<(), FrontError> {
+fn add_frame(loops: &[WallLoop], k: f64, carried: &mut Carried) -> Result<(), StageError> {
     let mut min = [f64::INFINITY; 2];
     let mut max = [f64::NEG_INFINITY; 2];
     for p in loops.iter().flat_map(|w| &w.points) {
@@ -147,7 +147,7 @@ fn add_frame(loops: &[WallLoop], k: f64, carried: &mut Carried) -> Result<(), Fr
         }
     }
     let frame = frame_around(min, max, k)
-        .ok_or_else(|| FrontError::new(format!("cannot make a far-field frame (farfield {k} must exceed 1)")))?;
+        .ok_or_else(|| StageError::bad_input(format!("cannot make a far-field frame (farfield {k} must exceed 1)")))?;
     let n = frame.len();
     carried.points = frame;
     carried.lines = (0..n)

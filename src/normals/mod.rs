@@ -9,4 +9,4 @@ pub mod multiple_normals_2d;
 pub mod wall_resampling_2d;
 
 pub use marching_normals_2d::{compute_front, FanCorner, NormalsOptions, NormalsReport};
-pub use multiple_normals_2d::FanOptions;
+pub use multiple_normals_2d::{FanOptions, DEFAULT_FAN_ANGLE_DEG, DEFAULT_FAN_STEP_DEG};

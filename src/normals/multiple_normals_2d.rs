@@ -11,15 +11,20 @@
 /// Fan options. Angles in radians.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FanOptions {
-    /// Smallest convex turning angle that gets a fan (default 60°).
+    /// Smallest convex turning angle that gets a fan (default [`DEFAULT_FAN_ANGLE_DEG`]).
     pub fan_angle: f64,
-    /// Largest angle between neighbouring normals of a fan (default 45°).
+    /// Largest angle between neighbouring normals of a fan (default [`DEFAULT_FAN_STEP_DEG`]).
     pub fan_step: f64,
 }
 
+/// The default smallest turn that gets a fan, in degrees (the unit people give it in).
+pub const DEFAULT_FAN_ANGLE_DEG: f64 = 60.0;
+/// The default largest angle between neighbouring normals of a fan, in degrees.
+pub const DEFAULT_FAN_STEP_DEG: f64 = 45.0;
+
 impl Default for FanOptions {
     fn default() -> FanOptions {
-        FanOptions { fan_angle: 60f64.to_radians(), fan_step: 45f64.to_radians() }
+        FanOptions { fan_angle: DEFAULT_FAN_ANGLE_DEG.to_radians(), fan_step: DEFAULT_FAN_STEP_DEG.to_radians() }
     }
 }
 

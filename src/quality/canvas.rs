@@ -5,6 +5,7 @@
 //! text, which needs a TrueType font's bytes: the first of a few usual system paths that exists
 //! (DejaVu or Liberation Sans). Without one, pictures are drawn without text, never refused.
 
+use crate::error::StageError;
 use std::sync::OnceLock;
 
 const FONT_PATHS: &[&str] = &[
@@ -35,13 +36,14 @@ pub fn blank(width: u32, height: u32) -> Vec<u8> {
 }
 
 /// PNG bytes of an RGB buffer.
-pub fn encode_png(rgb: &[u8], width: u32, height: u32) -> Result<Vec<u8>, String> {
+pub fn encode_png(rgb: &[u8], width: u32, height: u32) -> Result<Vec<u8>, StageError> {
+    let failed = |e: png::EncodingError| StageError::failed(format!("PNG encoding: {e}"));
     let mut out = Vec::new();
     let mut encoder = png::Encoder::new(&mut out, width, height);
     encoder.set_color(png::ColorType::Rgb);
     encoder.set_depth(png::BitDepth::Eight);
-    let mut writer = encoder.write_header().map_err(|e| format!("PNG encoding: {e}"))?;
-    writer.write_image_data(rgb).map_err(|e| format!("PNG encoding: {e}"))?;
-    writer.finish().map_err(|e| format!("PNG encoding: {e}"))?;
+    let mut writer = encoder.write_header().map_err(failed)?;
+    writer.write_image_data(rgb).map_err(failed)?;
+    writer.finish().map_err(failed)?;
     Ok(out)
 }

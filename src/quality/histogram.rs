@@ -3,6 +3,7 @@
 //! compare), one colour per type.
 
 use super::canvas::{blank, encode_png, text_available};
+use crate::error::StageError;
 use super::report::QualityReport;
 use super::stats::{UnitDistribution, HISTOGRAM_BINS};
 use plotters::prelude::*;
@@ -11,12 +12,12 @@ const TYPE_COLORS: [RGBColor; 4] =
     [RGBColor(49, 130, 189), RGBColor(230, 85, 13), RGBColor(49, 163, 84), RGBColor(117, 107, 177)];
 
 /// PNG bytes of the skewness histogram.
-pub fn skewness_histogram_png(report: &QualityReport, width: u32, height: u32) -> Result<Vec<u8>, String> {
+pub fn skewness_histogram_png(report: &QualityReport, width: u32, height: u32) -> Result<Vec<u8>, StageError> {
     let (width, height) = (width.clamp(200, 4096), height.clamp(150, 4096));
     let types: Vec<(&String, &UnitDistribution)> =
         report.skewness.iter().filter(|(_, d)| d.count > 0).collect();
     if types.is_empty() {
-        return Err("no measured cells: nothing to draw a skewness histogram of".into());
+        return Err(StageError::bad_input("no measured cells: nothing to draw a skewness histogram of"));
     }
     let shares: Vec<Vec<f64>> = types
         .iter()
@@ -28,7 +29,7 @@ pub fn skewness_histogram_png(report: &QualityReport, width: u32, height: u32) -
     let mut buffer = blank(width, height);
     {
         let root = BitMapBackend::with_buffer(&mut buffer, (width, height)).into_drawing_area();
-        let err = |e: DrawingAreaErrorKind<_>| format!("drawing: {e}");
+        let err = |e: DrawingAreaErrorKind<_>| StageError::failed(format!("drawing: {e}"));
         let mut builder = ChartBuilder::on(&root);
         builder.margin(12);
         if text {

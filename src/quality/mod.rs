@@ -5,15 +5,19 @@
 //! Figures whose inputs a stage has not produced yet (the `region`, `layer`, `source` arrays, the
 //! run's parameters) are absent, never an error; only a structurally broken mesh is refused.
 
+// Pictures need plotters and png: the `pictures` feature (on by default; bl-quality needs it).
+#[cfg(feature = "pictures")]
 pub mod canvas;
+#[cfg(feature = "pictures")]
+pub mod histogram;
+#[cfg(feature = "pictures")]
+pub mod picture;
 
 pub mod fill;
 pub mod geometry;
-pub mod histogram;
 pub mod inverted;
 pub mod layers;
 pub mod passage;
-pub mod picture;
 pub mod report;
 pub mod skewness;
 pub mod stats;
@@ -22,6 +26,7 @@ pub mod targets;
 
 pub use report::QualityReport;
 
+use crate::error::StageError;
 use crate::formats::{CellType, Mesh, Region};
 use report::{AngleRange, Inverted, REPORT_VERSION};
 use stats::UnitDistribution;
@@ -31,8 +36,8 @@ use std::collections::BTreeMap;
 const LISTED_INVERTED: usize = 20;
 
 /// Measures a mesh. Errors only when the mesh is inconsistent (`Mesh::validate`).
-pub fn measure(mesh: &Mesh) -> Result<QualityReport, String> {
-    mesh.validate()?;
+pub fn measure(mesh: &Mesh) -> Result<QualityReport, StageError> {
+    mesh.validate().map_err(StageError::bad_input)?;
     let regions = mesh.regions();
 
     let mut cells_by_type = BTreeMap::new();

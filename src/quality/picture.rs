@@ -9,6 +9,7 @@
 use super::canvas::{blank, encode_png, text_available};
 use super::inverted::cell_is_inverted;
 use super::skewness::cell_shape;
+use crate::error::StageError;
 use crate::formats::{CellType, Mesh, Region};
 use plotters::prelude::*;
 
@@ -104,7 +105,7 @@ fn clip_polygon(poly: &[[f64; 2]], rect: [f64; 4]) -> Vec<[f64; 2]> {
 }
 
 /// The window to draw and the picture size, the window widened to the picture's aspect ratio.
-fn frame(mesh: &Mesh, options: &PictureOptions) -> Result<([f64; 4], u32, u32), String> {
+fn frame(mesh: &Mesh, options: &PictureOptions) -> Result<([f64; 4], u32, u32), StageError> {
     let window = match options.window {
         Some(w) => w,
         None => {
@@ -118,7 +119,7 @@ fn frame(mesh: &Mesh, options: &PictureOptions) -> Result<([f64; 4], u32, u32), 
     };
     let (dx, dy) = (window[2] - window[0], window[3] - window[1]);
     if !(dx > 0.0 && dy > 0.0 && dx.is_finite() && dy.is_finite()) {
-        return Err(format!("empty picture window {window:?} (x0 < x1 and y0 < y1 needed)"));
+        return Err(StageError::bad_input(format!("empty picture window {window:?} (x0 < x1 and y0 < y1 needed)")));
     }
     let width = options.width.clamp(16, MAX_SIDE);
     let height = ((width as f64 * dy / dx).round() as u32).clamp(16, MAX_SIDE);
@@ -130,10 +131,10 @@ fn frame(mesh: &Mesh, options: &PictureOptions) -> Result<([f64; 4], u32, u32), 
 }
 
 /// PNG bytes of a picture of a 2D mesh.
-pub fn mesh_png(mesh: &Mesh, options: &PictureOptions) -> Result<Vec<u8>, String> {
-    mesh.validate()?;
+pub fn mesh_png(mesh: &Mesh, options: &PictureOptions) -> Result<Vec<u8>, StageError> {
+    mesh.validate().map_err(StageError::bad_input)?;
     if mesh.dimension != 2 {
-        return Err("pictures are of 2D meshes only".into());
+        return Err(StageError::bad_input("pictures are of 2D meshes only"));
     }
     let (window, width, height) = frame(mesh, options)?;
     let to_pixel = |p: [f64; 2]| -> (i32, i32) {
@@ -152,7 +153,7 @@ pub fn mesh_png(mesh: &Mesh, options: &PictureOptions) -> Result<Vec<u8>, String
     {
         let whole = BitMapBackend::with_buffer(&mut buffer, (width, height + strip)).into_drawing_area();
         let (legend, root) = whole.split_vertically(strip);
-        let draw_err = |e: DrawingAreaErrorKind<_>| format!("drawing: {e}");
+        let draw_err = |e: DrawingAreaErrorKind<_>| StageError::failed(format!("drawing: {e}"));
         // Cells first, then boundary lines over them.
         for pass in [2usize, 1] {
             for i in 0..mesh.cell_count() {

@@ -12,12 +12,16 @@
 //! its midpoint (the wall's polyline is unchanged). The right half gets a new `source` (wall
 //! segment) and `column`. Repeated for a few rounds, since halving once may not be enough.
 
+use crate::error::StageError;
 use crate::formats::{names, Array, CellType, Mesh, Region};
 use crate::quality::skewness::{equiangle_skewness, planar_corner_angles};
 use crate::geometry::vec2::distance;
 use crate::retain::retain_2d::{along_loops, point_segment, segment_distance};
 use std::collections::{BTreeSet, HashMap};
 
+/// The split ratio bl-retain uses unless told otherwise: a fill triangle on an edge 2.5 × its gap
+/// has angles of about atan(1 / 2.5) ≈ 22°, above the fill's 20°.
+pub const DEFAULT_SPLIT_RATIO: f64 = 2.5;
 /// Rounds of measuring and splitting.
 const ROUNDS: usize = 3;
 /// A column with a quad more skewed than this is not split: the skewed quads of a sharp notch's
@@ -37,19 +41,19 @@ pub struct ColumnSplits {
 /// or folded back towards it across a funnel — or from its midpoint to the far field), in rounds
 /// (see the module comment), except columns with a quad skewed past [`MAX_SPLIT_SKEWNESS`].
 /// `ratio` ≤ 0 does nothing.
-pub fn split_long_front_columns(mesh: &mut Mesh, ratio: f64) -> Result<ColumnSplits, String> {
+pub fn split_long_front_columns(mesh: &mut Mesh, ratio: f64) -> Result<ColumnSplits, StageError> {
     let mut outcome = ColumnSplits::default();
     if !(ratio > 0.0) {
         return Ok(outcome);
     }
     for _ in 0..ROUNDS {
-        let sources = columns_to_split(mesh, ratio)?;
+        let sources = columns_to_split(mesh, ratio).map_err(StageError::bad_input)?;
         if sources.is_empty() {
             break;
         }
         outcome.rounds += 1;
         outcome.columns_split += sources.len();
-        split_columns(mesh, &sources)?;
+        split_columns(mesh, &sources).map_err(StageError::bad_input)?;
     }
     Ok(outcome)
 }

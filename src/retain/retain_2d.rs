@@ -4,42 +4,27 @@
 //! remaining layers — as front lines. Also the narrowest passage between fronts, the width the
 //! fill has to mesh.
 
+use crate::error::StageError;
 use crate::formats::{names, CellType, Mesh, Region};
 use crate::layered::mesh_cells::{self, CellTags};
 use std::collections::{BTreeMap, HashMap};
 use std::fmt;
 
-#[derive(Clone, Debug, PartialEq)]
-pub enum RetainError {
-    NotTwoDimensional(usize),
-    /// A required array is missing or no layer cell is present.
-    NotLayered(String),
-    /// The top of the layers does not form closed loops.
-    OpenFront(String),
+/// The input is not a layered mesh: `why` says what is missing.
+fn not_layered(why: impl fmt::Display) -> StageError {
+    StageError::bad_input(format!("not a layered mesh ({why}): run bl-initial/bl-iterate first"))
 }
-
-impl fmt::Display for RetainError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            RetainError::NotTwoDimensional(d) => write!(f, "bl-retain needs a 2D mesh, got dimension {d}"),
-            RetainError::NotLayered(why) => write!(f, "not a layered mesh ({why}): run bl-initial/bl-iterate first"),
-            RetainError::OpenFront(why) => write!(f, "the top of the layers is not a set of closed loops: {why}"),
-        }
-    }
-}
-
-impl std::error::Error for RetainError {}
 
 /// The layers without the air and the retention layer, coincident wall copies merged, with front
 /// lines (region 6, fluid on the left, `source` = the wall segment, marker 0) along the top of the
 /// remaining layers. Points only the dropped cells used are removed (indices renumbered).
-pub fn retain(mesh: &Mesh) -> Result<Mesh, RetainError> {
+pub fn retain(mesh: &Mesh) -> Result<Mesh, StageError> {
     if mesh.dimension != 2 {
-        return Err(RetainError::NotTwoDimensional(mesh.dimension));
+        return Err(StageError::bad_input(format!("bl-retain needs a 2D mesh, got dimension {}", mesh.dimension)));
     }
-    let regions = mesh_cells::cell_regions(mesh).map_err(RetainError::NotLayered)?;
-    let layer = mesh.cell_int(names::LAYER).ok_or_else(|| RetainError::NotLayered("no 'layer' cell array".into()))?;
-    let source = mesh.cell_int(names::SOURCE).ok_or_else(|| RetainError::NotLayered("no 'source' cell array".into()))?;
+    let regions = mesh_cells::cell_regions(mesh).map_err(not_layered)?;
+    let layer = mesh.cell_int(names::LAYER).ok_or_else(|| not_layered("no 'layer' cell array"))?;
+    let source = mesh.cell_int(names::SOURCE).ok_or_else(|| not_layered("no 'source' cell array"))?;
 
     let mut out = mesh.clone();
     mesh_cells::retain_cells(&mut out, |i| {
@@ -48,7 +33,7 @@ pub fn retain(mesh: &Mesh) -> Result<Mesh, RetainError> {
     merge_wall_copies(&mut out);
 
     // The top cell of every column of cells (one per wall segment) gives a front edge.
-    let regions = mesh_cells::cell_regions(&out).map_err(RetainError::NotLayered)?;
+    let regions = mesh_cells::cell_regions(&out).map_err(not_layered)?;
     let layer_out = out.cell_int(names::LAYER).unwrap_or(layer).to_vec();
     let source_out = out.cell_int(names::SOURCE).unwrap_or(source).to_vec();
     let mut top_of_segment: BTreeMap<i32, usize> = BTreeMap::new();
@@ -62,7 +47,7 @@ pub fn retain(mesh: &Mesh) -> Result<Mesh, RetainError> {
         }
     }
     if top_of_segment.is_empty() {
-        return Err(RetainError::NotLayered("no wall-layer cells below the retention layer".into()));
+        return Err(not_layered("no wall-layer cells below the retention layer"));
     }
     let mut front = Vec::with_capacity(top_of_segment.len());
     for (&segment, &cell) in &top_of_segment {
@@ -70,7 +55,7 @@ pub fn retain(mesh: &Mesh) -> Result<Mesh, RetainError> {
         let edge = match out.cell_types[cell] {
             CellType::Quad => [c[3], c[2]],
             CellType::Triangle => [c[2], c[1]],
-            kind => return Err(RetainError::NotLayered(format!("layer cell {cell} is a {}", kind.name()))),
+            kind => return Err(not_layered(format!("layer cell {cell} is a {}", kind.name()))),
         };
         front.push((segment, edge));
     }
@@ -157,7 +142,7 @@ fn merge_wall_copies(mesh: &mut Mesh) {
 }
 
 /// Every vertex of the directed edges starts exactly one edge and ends exactly one.
-fn check_closed(edges: &[[usize; 2]]) -> Result<(), RetainError> {
+fn check_closed(edges: &[[usize; 2]]) -> Result<(), StageError> {
     let mut out_degree: HashMap<usize, i32> = HashMap::new();
     let mut in_degree: HashMap<usize, i32> = HashMap::new();
     for e in edges {
@@ -167,7 +152,9 @@ fn check_closed(edges: &[[usize; 2]]) -> Result<(), RetainError> {
     for (&v, &d) in out_degree.iter().chain(in_degree.iter()) {
         let (o, i) = (out_degree.get(&v).copied().unwrap_or(0), in_degree.get(&v).copied().unwrap_or(0));
         if o != 1 || i != 1 {
-            return Err(RetainError::OpenFront(format!("point {v} starts {o} and ends {i} front edges ({d})")));
+            return Err(StageError::bad_input(format!(
+                "the top of the layers is not a set of closed loops: point {v} starts {o} and ends {i} front edges ({d})"
+            )));
         }
     }
     Ok(())

@@ -74,12 +74,8 @@ fn ray_segment(origin: P2, direction: P2, a: P2, b: P2) -> Option<f64> {
 
 /// For each segment in `walls` (point index pairs with the fluid on the left), the clearance along
 /// its left normal to the nearest segment of `boundary` other than itself (`walls[i]` is matched
-/// by equal endpoints). `f64::INFINITY` where the ray leaves the domain unobstructed.
-pub fn wall_clearance(points: &[P2], walls: &[[usize; 2]], boundary: &[[usize; 2]]) -> Vec<f64> {
-    wall_clearance_hits(points, walls, boundary).into_iter().map(|(t, _)| t).collect()
-}
-
-/// [`wall_clearance`] with the boundary segment each ray meets first (its index in `boundary`).
+/// by equal endpoints), with that boundary segment (its index in `boundary`). `f64::INFINITY` and
+/// no segment where the ray leaves the domain unobstructed.
 pub fn wall_clearance_hits(points: &[P2], walls: &[[usize; 2]], boundary: &[[usize; 2]]) -> Vec<(f64, Option<usize>)> {
     if boundary.is_empty() {
         return vec![(f64::INFINITY, None); walls.len()];
@@ -184,7 +180,7 @@ mod tests {
         let walls = vec![[0, 1], [1, 2], [2, 3], [3, 0], [4, 5], [5, 6], [6, 7], [7, 4]];
         let mut boundary = walls.clone();
         boundary.extend([[8, 9], [9, 10], [10, 11], [11, 8]]);
-        let c = wall_clearance(&points, &walls, &boundary);
+        let c: Vec<f64> = wall_clearance_hits(&points, &walls, &boundary).iter().map(|h| h.0).collect();
         assert!((c[2] - 0.25).abs() < 1e-12, "right side of A faces B across 0.25: {}", c[2]);
         assert!((c[4] - 0.25).abs() < 1e-12, "left side of B faces A: {}", c[4]);
         assert!((c[1] - 4.0).abs() < 1e-12, "top of A faces the frame 4 away: {}", c[1]);
@@ -207,7 +203,7 @@ mod tests {
         let walls: Vec<[usize; 2]> = (0..n).map(|k| [k, (k + 1) % n]).collect();
         let mut boundary = walls.clone();
         boundary.extend((0..64).map(|k| [n + k, n + (k + 1) % 64]));
-        let fast = wall_clearance(&points, &walls, &boundary);
+        let fast: Vec<f64> = wall_clearance_hits(&points, &walls, &boundary).iter().map(|h| h.0).collect();
         let slow = brute(&points, &walls, &boundary);
         for (f, s) in fast.iter().zip(&slow) {
             assert!((f - s).abs() <= 1e-12 * s.max(1.0), "{f} vs {s}");

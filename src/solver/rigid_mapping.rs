@@ -232,18 +232,6 @@ where
         Ok(())
     }
 
-    /// Replaces all weights at once.
-    pub fn set_weights(&mut self, weights: &[f64]) -> Result<(), SolverError> {
-        if weights.len() != self.weights.len() {
-            return Err(SolverError::InvalidInput("weight count differs from simplex count".into()));
-        }
-        for (f, &a) in weights.iter().enumerate() {
-            check_weight(f, a)?;
-        }
-        self.weights.copy_from_slice(weights);
-        Ok(())
-    }
-
     pub fn set_rest_inverse(&mut self, f: usize, rest_inverse: Mat<D>) -> Result<(), SolverError> {
         self.check_index(f)?;
         check_rest_inverse::<D>(f, &rest_inverse)?;

@@ -24,7 +24,7 @@
 
 use crate::layered::layer_heights::LayerHeights;
 use crate::geometry::vec2::{self, P2};
-use crate::error::FrontError;
+use crate::error::StageError;
 use crate::formats::{names, parameter, Array, CellType, Mesh, Region};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -173,30 +173,30 @@ pub fn target_widths_for_columns(
 }
 
 /// The layer heights recorded in a mesh's parameters (bl-initial writes them).
-pub fn heights_from_parameters(mesh: &Mesh) -> Result<LayerHeights, FrontError> {
+pub fn heights_from_parameters(mesh: &Mesh) -> Result<LayerHeights, StageError> {
     let get = |key: &str| {
         mesh.parameters
             .get(key)
             .copied()
-            .ok_or_else(|| FrontError::new(format!("parameter '{key}' missing: run bl-initial first")))
+            .ok_or_else(|| StageError::bad_input(format!("parameter '{key}' missing: run bl-initial first")))
     };
     let layers = get(parameter::LAYERS)?;
     if layers.fract() != 0.0 || layers < 1.0 {
-        return Err(FrontError::new(format!("parameter 'layers' must be a positive integer, got {layers}")));
+        return Err(StageError::bad_input(format!("parameter 'layers' must be a positive integer, got {layers}")));
     }
     LayerHeights::new(get(parameter::FIRST_HEIGHT)?, get(parameter::GROWTH)?, layers as usize, get(parameter::RETENTION)?)
 }
 
 /// The wall geometry of every segment of a layered mesh (SPEC.md §3), indexed by `source`.
-pub fn segment_geometry(mesh: &Mesh) -> Result<Vec<SegmentGeometry>, FrontError> {
-    let missing = |what: &str| FrontError::new(format!("{what} missing: run bl-initial first"));
+pub fn segment_geometry(mesh: &Mesh) -> Result<Vec<SegmentGeometry>, StageError> {
+    let missing = |what: &str| StageError::bad_input(format!("{what} missing: run bl-initial first"));
     let column = mesh.point_int(names::COLUMN).ok_or_else(|| missing("point array 'column'"))?;
     let level = mesh.point_int(names::LEVEL).ok_or_else(|| missing("point array 'level'"))?;
     let normal = mesh.point_float(names::NORMAL).ok_or_else(|| missing("point array 'normal'"))?;
     let layer = mesh.cell_int(names::LAYER).ok_or_else(|| missing("cell array 'layer'"))?;
     let source = mesh.cell_int(names::SOURCE).ok_or_else(|| missing("cell array 'source'"))?;
     if mesh.point_data.get(names::NORMAL).map(Array::components) != Some(3) {
-        return Err(FrontError::new("point array 'normal' must have 3 components"));
+        return Err(StageError::bad_input("point array 'normal' must have 3 components"));
     }
     let columns = column.iter().copied().max().unwrap_or(-1) + 1;
     let mut base = vec![usize::MAX; columns.max(0) as usize];
@@ -210,21 +210,21 @@ pub fn segment_geometry(mesh: &Mesh) -> Result<Vec<SegmentGeometry>, FrontError>
     let mut ends = vec![None; segment_count];
     for i in (0..mesh.cell_count()).filter(|&i| layer[i] == 0) {
         let s = usize::try_from(source[i]).ok().filter(|&s| s < segment_count).ok_or_else(|| {
-            FrontError::new(format!("layer cell {i} has source {} (segments are numbered 0..{segment_count})", source[i]))
+            StageError::bad_input(format!("layer cell {i} has source {} (segments are numbered 0..{segment_count})", source[i]))
         })?;
         let cell = mesh.cell(i);
         let col = |v: usize| usize::try_from(column[cell[v]]).ok();
         let (Some(a), Some(b)) = (col(0), col(1)) else {
-            return Err(FrontError::new(format!("layer cell {i} has a vertex outside every column")));
+            return Err(StageError::bad_input(format!("layer cell {i} has a vertex outside every column")));
         };
         ends[s] = Some((a, b, mesh.cell_types[i] == CellType::Triangle));
     }
     let mut starting_at = vec![usize::MAX; base.len()];
     let mut ends_checked = Vec::with_capacity(segment_count);
     for (s, e) in ends.iter().enumerate() {
-        let (a, b, tri) = e.ok_or_else(|| FrontError::new(format!("segment {s} has no first-layer cell")))?;
+        let (a, b, tri) = e.ok_or_else(|| StageError::bad_input(format!("segment {s} has no first-layer cell")))?;
         if a >= base.len() || b >= base.len() || base[a] == usize::MAX || base[b] == usize::MAX {
-            return Err(FrontError::new(format!("segment {s} refers to a column without a wall point")));
+            return Err(StageError::bad_input(format!("segment {s} refers to a column without a wall point")));
         }
         starting_at[a] = s;
         ends_checked.push((a, b, tri));
@@ -238,7 +238,7 @@ pub fn segment_geometry(mesh: &Mesh) -> Result<Vec<SegmentGeometry>, FrontError>
     for (s, &(a, b, tri)) in ends_checked.iter().enumerate() {
         let next = starting_at[b];
         if next == usize::MAX {
-            return Err(FrontError::new(format!("the front is open after segment {s}")));
+            return Err(StageError::bad_input(format!("the front is open after segment {s}")));
         }
         let (length, spread) = if tri {
             (0.0, vec2::signed_angle(nrm(a), nrm(b)))
@@ -252,22 +252,22 @@ pub fn segment_geometry(mesh: &Mesh) -> Result<Vec<SegmentGeometry>, FrontError>
         segments[n].prev = s;
     }
     if segments.iter().any(|g| g.prev == usize::MAX) {
-        return Err(FrontError::new("the front's segments do not form closed loops"));
+        return Err(StageError::bad_input("the front's segments do not form closed loops"));
     }
     Ok(segments)
 }
 
 /// The target stage: adds cell arrays `target_width` (bottom, top) and `target_height` to a layered
 /// mesh; cells outside the layers get zeros. Heights come from the mesh's parameters.
-pub fn compute_targets(mesh: &Mesh, options: &TargetOptions) -> Result<Mesh, FrontError> {
+pub fn compute_targets(mesh: &Mesh, options: &TargetOptions) -> Result<Mesh, StageError> {
     if !(options.min_width >= 0.0) {
-        return Err(FrontError::new("min_width must be non-negative"));
+        return Err(StageError::bad_input("min_width must be non-negative"));
     }
     let heights = heights_from_parameters(mesh)?;
     let segments = segment_geometry(mesh)?;
-    let region = mesh.cell_int(names::REGION).ok_or_else(|| FrontError::new("cell array 'region' missing"))?;
-    let layer = mesh.cell_int(names::LAYER).ok_or_else(|| FrontError::new("cell array 'layer' missing"))?;
-    let source = mesh.cell_int(names::SOURCE).ok_or_else(|| FrontError::new("cell array 'source' missing"))?;
+    let region = mesh.cell_int(names::REGION).ok_or_else(|| StageError::bad_input("cell array 'region' missing"))?;
+    let layer = mesh.cell_int(names::LAYER).ok_or_else(|| StageError::bad_input("cell array 'layer' missing"))?;
+    let source = mesh.cell_int(names::SOURCE).ok_or_else(|| StageError::bad_input("cell array 'source' missing"))?;
     let widths = target_widths(&segments, &heights.level_heights(), options);
     let mut width = vec![0.0; 2 * mesh.cell_count()];
     let mut height = vec![0.0; mesh.cell_count()];
@@ -277,10 +277,10 @@ pub fn compute_targets(mesh: &Mesh, options: &TargetOptions) -> Result<Mesh, Fro
             continue;
         }
         let k = usize::try_from(layer[i]).ok().filter(|&k| k <= heights.layers).ok_or_else(|| {
-            FrontError::new(format!("layer cell {i} has layer {} but the mesh has {} + 1 layers", layer[i], heights.layers))
+            StageError::bad_input(format!("layer cell {i} has layer {} but the mesh has {} + 1 layers", layer[i], heights.layers))
         })?;
         let s = usize::try_from(source[i]).ok().filter(|&s| s < segments.len()).ok_or_else(|| {
-            FrontError::new(format!("layer cell {i} has source {} outside the segments", source[i]))
+            StageError::bad_input(format!("layer cell {i} has source {} outside the segments", source[i]))
         })?;
         width[2 * i] = widths[s][k];
         width[2 * i + 1] = widths[s][k + 1];
