@@ -399,6 +399,7 @@ fn straight_wall() -> Mesh {
     m.parameters.insert(parameter::FIRST_HEIGHT.into(), ALPHA);
     m.parameters.insert(parameter::GROWTH.into(), GROWTH);
     m.parameters.insert(parameter::LAYERS.into(), 3.0);
+    m.parameters.insert(parameter::RETENTION.into(), 1.0);
     m
 }
 
@@ -702,6 +703,7 @@ fn annuli(centres: &[f64], n: usize, layers: usize) -> Mesh {
     m.parameters.insert(parameter::FIRST_HEIGHT.into(), ALPHA);
     m.parameters.insert(parameter::GROWTH.into(), GROWTH);
     m.parameters.insert(parameter::LAYERS.into(), layers as f64);
+    m.parameters.insert(parameter::RETENTION.into(), 1.0);
     m
 }
 
@@ -995,6 +997,7 @@ fn prism_layers_on_a_flat_wall() {
     m.parameters.insert(parameter::FIRST_HEIGHT.into(), ALPHA);
     m.parameters.insert(parameter::GROWTH.into(), GROWTH);
     m.parameters.insert(parameter::LAYERS.into(), 2.0);
+    m.parameters.insert(parameter::RETENTION.into(), 1.0);
     let r = report(&m);
     assert_eq!(r.inverted.by_type["wedge"], 0);
     assert!(r.narrowest_passage.is_none(), "2D only");
@@ -1087,6 +1090,7 @@ fn measuring_a_quarter_million_layer_quads_is_fast() {
     m.parameters.insert(parameter::FIRST_HEIGHT.into(), 0.01);
     m.parameters.insert(parameter::GROWTH.into(), 1.0);
     m.parameters.insert(parameter::LAYERS.into(), layers as f64);
+    m.parameters.insert(parameter::RETENTION.into(), 1.0);
     let start = std::time::Instant::now();
     let r = report(&m);
     let seconds = start.elapsed().as_secs_f64();

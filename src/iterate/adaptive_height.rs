@@ -6,83 +6,26 @@
 //! what y+ needs) and the column's growth ratio γ_e ≥ 1 is solved for; only when V_e < N·α is α
 //! scaled down. The retention layer's target is β × the height of the layer below it.
 
-use crate::formats::{parameter, Mesh};
+use crate::layered::layer_heights::{geometric_sum, LayerHeights};
 
-/// The requested layer distribution.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct LayerSpec {
-    /// First-layer height α.
-    pub first_height: f64,
-    /// Growth ratio γ between neighbouring layers.
-    pub growth: f64,
-    /// Regular layers N (the retention layer is one more).
-    pub layers: usize,
-    /// Retention factor β.
-    pub retention: f64,
-}
-
-impl LayerSpec {
-    /// The layer distribution recorded in a mesh's parameters (bl-initial writes them), checked:
-    /// α > 0, γ ≥ 1, N a whole number ≥ 1, β > 0.
-    pub fn from_parameters(mesh: &Mesh) -> Result<LayerSpec, String> {
-        let get = |key: &str| {
-            mesh.parameters
-                .get(key)
-                .copied()
-                .ok_or_else(|| format!("parameter '{key}' missing (run bl-initial first)"))
-        };
-        let layers = get(parameter::LAYERS)?;
-        let spec = LayerSpec {
-            first_height: get(parameter::FIRST_HEIGHT)?,
-            growth: get(parameter::GROWTH)?,
-            layers: layers as usize,
-            retention: get(parameter::RETENTION)?,
-        };
-        if !(spec.first_height > 0.0) || !(spec.growth >= 1.0) || !(layers >= 1.0) || layers.fract() != 0.0 || !(spec.retention > 0.0) {
-            return Err(format!(
-                "bad layer parameters: first height {}, growth {}, layers {}, retention {}",
-                spec.first_height, spec.growth, layers, spec.retention
-            ));
-        }
-        Ok(spec)
-    }
-
-    /// V_ideal = Σ_{k<N} α γ^k.
-    pub fn ideal_total_height(&self) -> f64 {
-        geometric_sum(self.first_height, self.growth, self.layers)
-    }
-
-    /// Heights of the N regular layers and the retention layer for a column of total regular
-    /// height `total`, and whether α had to be scaled down to fit.
-    pub fn heights_for_total(&self, total: f64) -> (Vec<f64>, bool) {
-        let n = self.layers;
-        let alpha = self.first_height;
-        let (alpha_e, gamma_e, scaled) = if total <= n as f64 * alpha {
-            (total / n as f64, 1.0, true)
-        } else {
-            (alpha, growth_for_total(alpha, n, total), false)
-        };
-        let mut heights: Vec<f64> = (0..n).map(|k| alpha_e * gamma_e.powi(k as i32)).collect();
-        heights.push(self.retention * heights[n - 1]);
-        (heights, scaled)
-    }
+/// Heights of the N regular layers and the retention layer for a column of total regular height
+/// `total`, and whether α had to be scaled down to fit.
+pub fn heights_for_total(model: &LayerHeights, total: f64) -> (Vec<f64>, bool) {
+    let n = model.layers;
+    let alpha = model.first_height;
+    let (alpha_e, gamma_e, scaled) = if total <= n as f64 * alpha {
+        (total / n as f64, 1.0, true)
+    } else {
+        (alpha, growth_for_total(alpha, n, total), false)
+    };
+    let mut heights: Vec<f64> = (0..n).map(|k| alpha_e * gamma_e.powi(k as i32)).collect();
+    heights.push(model.retention * heights[n - 1]);
+    (heights, scaled)
 }
 
 /// Eq. 2: the next target total height of a column.
 pub fn adapted_total_height(current: f64, ideal: f64) -> f64 {
     (current.max(0.0) * ideal).sqrt()
-}
-
-/// Σ_{k<n} α γ^k, by repeated multiplication (it is evaluated in every bisection step of every
-/// column every iteration: no `powi`).
-fn geometric_sum(alpha: f64, gamma: f64, n: usize) -> f64 {
-    let mut term = alpha;
-    let mut sum = 0.0;
-    for _ in 0..n {
-        sum += term;
-        term *= gamma;
-    }
-    sum
 }
 
 /// Solves Σ_{k<n} α γ^k = total for γ ≥ 1 (requires total ≥ n α), by bisection on the monotone sum
@@ -114,11 +57,11 @@ fn growth_for_total(alpha: f64, n: usize, total: f64) -> f64 {
 mod tests {
     use super::*;
 
-    const SPEC: LayerSpec = LayerSpec { first_height: 0.01, growth: 1.15, layers: 29, retention: 1.0 };
+    const MODEL: LayerHeights = LayerHeights { first_height: 0.01, growth: 1.15, layers: 29, retention: 1.0 };
 
     #[test]
     fn ideal_total_reproduces_the_requested_heights() {
-        let (h, scaled) = SPEC.heights_for_total(SPEC.ideal_total_height());
+        let (h, scaled) = heights_for_total(&MODEL, MODEL.ideal_total_height());
         assert!(!scaled);
         for (k, hk) in h[..29].iter().enumerate() {
             assert!((hk - 0.01 * 1.15f64.powi(k as i32)).abs() < 1e-9 * hk);
@@ -129,8 +72,8 @@ mod tests {
 
     #[test]
     fn a_lower_total_keeps_the_first_height_and_sums_up() {
-        let total = 0.5 * SPEC.ideal_total_height();
-        let (h, scaled) = SPEC.heights_for_total(total);
+        let total = 0.5 * MODEL.ideal_total_height();
+        let (h, scaled) = heights_for_total(&MODEL, total);
         assert!(!scaled);
         assert!((h[0] - 0.01).abs() < 1e-15);
         let sum: f64 = h[..29].iter().sum();
@@ -140,7 +83,7 @@ mod tests {
 
     #[test]
     fn a_total_below_n_alpha_scales_the_first_height() {
-        let (h, scaled) = SPEC.heights_for_total(0.1);
+        let (h, scaled) = heights_for_total(&MODEL, 0.1);
         assert!(scaled);
         assert!(h[..29].iter().all(|&x| (x - 0.1 / 29.0).abs() < 1e-15));
     }

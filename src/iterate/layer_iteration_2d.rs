@@ -13,7 +13,8 @@
 //!
 //! Fixed: the wall vertices (level 0) and the frame; every other layer point moves.
 
-use crate::iterate::adaptive_height::{adapted_total_height, LayerSpec};
+use crate::iterate::adaptive_height::{adapted_total_height, heights_for_total};
+use crate::layered::layer_heights::LayerHeights;
 use crate::air::air_mesh_2d::{air_quality, air_triangles, AirMeshError, AirTopology};
 use crate::room::available_height::column_rooms;
 use crate::formats::{names, parameter, Array, CellType, Mesh, Region};
@@ -235,7 +236,7 @@ pub fn iterate_layers(
     if input.dimension != 2 {
         return Err(bad(format!("bl-iterate handles 2D meshes, this one has dimension {}", input.dimension)));
     }
-    let spec = LayerSpec::from_parameters(input).map_err(bad)?;
+    let spec = LayerHeights::from_parameters(input).map_err(|e| bad(e.message))?;
     let stacks = layer_stacks(input).map_err(bad)?;
     if stacks.regular_layers != spec.layers {
         return Err(bad(format!(
@@ -308,7 +309,7 @@ pub fn iterate_layers(
                     // at the room instead, √(V·A), pushed the columns that lag below their room
                     // less (IMR: 5th percentile of height / A 0.68 instead of 0.73)
                     let current = column_height(input, &x, stack, spec.layers);
-                    spec.heights_for_total(adapted_total_height(current, ideal_total).min(cap))
+                    heights_for_total(&spec, adapted_total_height(current, ideal_total).min(cap))
                 })
                 .collect();
             scaled = updated.iter().filter(|(_, was_scaled)| *was_scaled).count();

@@ -19,9 +19,9 @@
 //! thick: quads with 30° corners, p99 0.61. Rising at most 4 per unit length the jump takes one
 //! more column: p99 0.50, with the 5th percentile of height / A still 0.85.
 
-use crate::iterate::adaptive_height::LayerSpec;
 use crate::room::available_height::ColumnRoom;
 use crate::formats::Mesh;
+use crate::layered::layer_heights::LayerHeights;
 use crate::layered::layer_stack::LayerStacks;
 
 /// Where a column has no room (A ≤ 0: another wall within two retention heights, at the tip of a
@@ -38,7 +38,7 @@ pub const RAMP_SLOPE: f64 = 4.0;
 /// Which room the cap follows.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum RoomMeasure {
-    /// A = min(V_ideal, ½·clearance along the normal − retention height): the room issue 4
+    /// A = min(V_ideal, ½·clearance along the normal − retention height): the room bl-quality
     /// judges the heights against.
     Ray,
     /// The same with the distance to the medial axis for ½·clearance ([`crate::room::medial_room`]):
@@ -53,12 +53,12 @@ pub fn column_caps(
     mesh: &Mesh,
     points: &[[f64; 2]],
     stacks: &LayerStacks,
-    spec: &LayerSpec,
+    model: &LayerHeights,
     rooms: &[ColumnRoom],
     measure: RoomMeasure,
 ) -> Vec<f64> {
-    let ideal = spec.ideal_total_height();
-    let floor = NO_ROOM_FRACTION * spec.layers as f64 * spec.first_height;
+    let ideal = model.ideal_total_height();
+    let floor = NO_ROOM_FRACTION * model.layers as f64 * model.first_height;
     let raw: Vec<f64> = rooms
         .iter()
         .map(|r| match measure {

@@ -1,5 +1,9 @@
-//! Layer heights: the k-th regular layer is α·γ^k (k < N), the retention layer β × the layer below
-//! it (the paper, §3.2 "Vertical" and §5.1; DESIGN.md, "Layer heights and eq. 2").
+//! The layer model every stage reads: α (first height), γ (growth), N (regular layers), β
+//! (retention); the k-th regular layer is α·γ^k (k < N), the retention layer β × the layer below
+//! it (the paper, §3.2 "Vertical" and §5.1; DESIGN.md, "Layer heights and eq. 2"). bl-initial
+//! records the four numbers in the mesh's parameters; the later stages read them back with
+//! [`LayerHeights::from_parameters`]. Eq. 2's redistribution of a column's height over its layers
+//! is `crate::iterate::adaptive_height`, written on this model.
 //!
 //! Without `--layers`, N = ⌊ln(mean wall segment / α) / ln γ⌋ + 1, so the top regular layer is
 //! about as tall as the wall spacing (DESIGN.md).
@@ -12,6 +16,7 @@
 //! u_τ = U·√(c_f/2), ν = U·C/Re and α = Y·ν/u_τ = Y·C / (Re·√(c_f/2)).
 
 use crate::error::FrontError;
+use crate::formats::{parameter, Mesh};
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LayerHeights {
@@ -33,7 +38,7 @@ impl LayerHeights {
         if !(first_height > 0.0 && first_height.is_finite()) {
             return Err(FrontError::new(format!("first height must be positive, got {first_height}")));
         }
-        // γ < 1 would shrink the layers away from the wall: refused as bad input (issue 7).
+        // γ < 1 would shrink the layers away from the wall: refused as bad input.
         if !(growth >= 1.0 && growth.is_finite()) {
             return Err(FrontError::new(format!("growth must be at least 1, got {growth}")));
         }
@@ -46,6 +51,22 @@ impl LayerHeights {
         Ok(LayerHeights { first_height, growth, layers, retention })
     }
 
+    /// The layer model a mesh's parameters record (bl-initial writes them), checked as [`Self::new`]
+    /// checks it.
+    pub fn from_parameters(mesh: &Mesh) -> Result<LayerHeights, FrontError> {
+        let get = |key: &str| {
+            mesh.parameters
+                .get(key)
+                .copied()
+                .ok_or_else(|| FrontError::new(format!("parameter '{key}' missing: run bl-initial first")))
+        };
+        let layers = get(parameter::LAYERS)?;
+        if !(layers >= 1.0 && layers <= MAX_LAYERS as f64) || layers.fract() != 0.0 {
+            return Err(FrontError::new(format!("parameter 'layers' must be an integer in 1..={MAX_LAYERS}, got {layers}")));
+        }
+        LayerHeights::new(get(parameter::FIRST_HEIGHT)?, get(parameter::GROWTH)?, layers as usize, get(parameter::RETENTION)?)
+    }
+
     /// Height of layer k in 0..=N (N = the retention layer).
     pub fn layer_height(&self, k: usize) -> f64 {
         let regular = |k: usize| self.first_height * self.growth.powi(k as i32);
@@ -56,14 +77,21 @@ impl LayerHeights {
         }
     }
 
-    /// V_ideal = Σ_{k<N} α·γ^k: the regular layers' total height.
-    pub fn ideal_height(&self) -> f64 {
-        (0..self.layers).map(|k| self.layer_height(k)).sum()
+    /// The retention layer's height β·α·γ^(N−1) (before eq. 2 changes it).
+    pub fn retention_height(&self) -> f64 {
+        self.layer_height(self.layers)
     }
 
-    /// The regular layers plus the retention layer.
+    /// V_ideal = Σ_{k<N} α·γ^k: the regular layers' total height, eq. 2's ideal. Summed by the
+    /// recurrence eq. 2 solves for the growth with ([`geometric_sum`]), so that the ideal column
+    /// gives back γ; [`Self::level_heights`] accumulates the layers instead and agrees to rounding.
+    pub fn ideal_total_height(&self) -> f64 {
+        geometric_sum(self.first_height, self.growth, self.layers)
+    }
+
+    /// The regular layers plus the retention layer: the height of the top level.
     pub fn total_height(&self) -> f64 {
-        self.ideal_height() + self.layer_height(self.layers)
+        self.level_heights()[self.layers + 1]
     }
 
     /// Height of each level 0..=N+1 above the wall (0 at the wall, `total_height` at the top).
@@ -85,6 +113,18 @@ impl LayerHeights {
         f[last] = 1.0;
         f
     }
+}
+
+/// Σ_{k<n} α γ^k by repeated multiplication (eq. 2 evaluates it in every bisection step of every
+/// column every iteration: no `powi`).
+pub fn geometric_sum(alpha: f64, gamma: f64, n: usize) -> f64 {
+    let mut term = alpha;
+    let mut sum = 0.0;
+    for _ in 0..n {
+        sum += term;
+        term *= gamma;
+    }
+    sum
 }
 
 /// N from the wall spacing: ⌊ln(mean segment / α) / ln γ⌋ + 1, at least 1.

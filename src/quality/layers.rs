@@ -1,5 +1,6 @@
 //! Layer completeness per wall segment (2D) / facet (3D): layers reached, total height against the
-//! ideal V = Σ_{k<N} α γ^k (the paper's eq. 2 ideal; DESIGN.md "Layer heights and eq. 2"),
+//! ideal V = Σ_{k<N} α γ^k (the paper's eq. 2 ideal; DESIGN.md "Layer heights and eq. 2") of the
+//! layer model the mesh's parameters record ([`LayerHeights::from_parameters`]),
 //! first-layer height against α, and orthogonality of the first layer at the wall.
 //!
 //! Cells are grouped by their `source`; the layout is SPEC.md §3: a layer cell of segment i → j is
@@ -22,7 +23,8 @@
 use super::geometry::{add, angle_between_deg, centroid, cross, distance, norm, normalized, sub, P3};
 use super::report::{FirstHeightRatio, LayerReport, LayersReached, Orthogonality, RatioSummary};
 use super::stats::{mean, median_sorted, sorted};
-use crate::formats::{names, parameter, CellType, Mesh, Region};
+use crate::formats::{names, CellType, Mesh, Region};
+use crate::layered::layer_heights::LayerHeights;
 use std::collections::{BTreeMap, HashMap};
 
 /// One wall segment/facet and the layer cells growing from it.
@@ -97,16 +99,6 @@ fn virtual_tolerance(mesh: &Mesh) -> f64 {
     }
 }
 
-/// The requested number of regular layers N, from the `layers` parameter.
-fn requested_layers(mesh: &Mesh) -> Option<usize> {
-    let n = *mesh.parameters.get(parameter::LAYERS)?;
-    (n.is_finite() && n >= 0.0).then(|| n.round() as usize)
-}
-
-fn positive_parameter(mesh: &Mesh, key: &str) -> Option<f64> {
-    mesh.parameters.get(key).copied().filter(|v| v.is_finite() && *v > 0.0)
-}
-
 fn summary(values: &[f64]) -> Option<RatioSummary> {
     let s = sorted(values);
     Some(RatioSummary { min: *s.first()?, median: median_sorted(&s)?, max: *s.last()? })
@@ -159,13 +151,11 @@ pub fn layer_report(mesh: &Mesh) -> Option<LayerReport> {
         Some(if wall_measure(mesh, &wall) > tolerance { Wall::Real(wall) } else { Wall::Virtual(wall) })
     };
 
-    let n = requested_layers(mesh);
-    let alpha = positive_parameter(mesh, parameter::FIRST_HEIGHT);
-    let gamma = positive_parameter(mesh, parameter::GROWTH);
-    let ideal_total = match (n, alpha, gamma) {
-        (Some(n), Some(a), Some(g)) if n > 0 => Some((0..n).map(|k| a * g.powi(k as i32)).sum::<f64>()),
-        _ => None,
-    };
+    // the run's layer model, when the mesh records one (bl-initial onwards)
+    let model = LayerHeights::from_parameters(mesh).ok();
+    let n = model.map(|m| m.layers);
+    let alpha = model.map(|m| m.first_height);
+    let ideal_total = model.map(|m| m.ideal_total_height());
 
     let mut real_counts = Vec::new();
     let mut virtual_counts = Vec::new();

@@ -1,4 +1,4 @@
-//! The height each wall segment has room for, and the height its layers reached (issue 4):
+//! The height each wall segment has room for, and the height its layers reached:
 //! A = min(V_ideal, ½·clearance − retention height), clearance = distance from the segment's
 //! midpoint along its normal to the nearest other wall or the far field ([`crate::room::wall_clearance`]).
 //! Reached = distance from the segment's midpoint to the midpoint of the top edge of its last
@@ -9,8 +9,8 @@
 
 use std::collections::HashMap;
 
-use crate::iterate::adaptive_height::LayerSpec;
 use crate::formats::{names, CellType, Mesh, Region};
+use crate::layered::layer_heights::LayerHeights;
 use crate::layered::layer_stack::{layer_stacks, LayerStacks};
 use crate::room::medial_room::medial_room;
 use crate::room::wall_clearance::wall_clearance_hits;
@@ -42,11 +42,6 @@ pub struct ColumnRoom {
     pub faces_other_loop: bool,
 }
 
-/// The nominal retention height: β × the ideal height of the last regular layer.
-pub fn nominal_retention_height(spec: &LayerSpec) -> f64 {
-    spec.retention * spec.first_height * spec.growth.powi(spec.layers as i32 - 1)
-}
-
 /// Room of every stack, measured from the wall points of `points` (the current positions of the
 /// mesh's points; only the wall and boundary lines are used), the medial room only `with_medial`.
 /// A virtual (fan) stack has no normal of its own: it takes the smaller rooms of the real stacks
@@ -55,11 +50,11 @@ pub fn column_rooms(
     mesh: &Mesh,
     points: &[[f64; 2]],
     stacks: &LayerStacks,
-    spec: &LayerSpec,
+    model: &LayerHeights,
     with_medial: bool,
 ) -> Result<Vec<ColumnRoom>, String> {
-    let ideal = spec.ideal_total_height();
-    let retention_height = nominal_retention_height(spec);
+    let ideal = model.ideal_total_height();
+    let retention_height = model.retention_height();
     let region = mesh.cell_int(names::REGION).ok_or("no 'region' cell array")?;
     let boundary: Vec<[usize; 2]> = (0..mesh.cell_count())
         .filter(|&c| mesh.cell_types[c] == CellType::Line)
@@ -151,11 +146,11 @@ fn boundary_loops(points: &[[f64; 2]], boundary: &[[usize; 2]]) -> Vec<usize> {
 
 /// Room and reached height of every real wall segment of a layered 2D mesh.
 pub fn segment_rooms(mesh: &Mesh) -> Result<Vec<SegmentRoom>, String> {
-    let spec = LayerSpec::from_parameters(mesh)?;
+    let model = LayerHeights::from_parameters(mesh).map_err(|e| e.to_string())?;
     let stacks = layer_stacks(mesh)?;
-    let layers = spec.layers;
+    let layers = model.layers;
     let points: Vec<[f64; 2]> = mesh.points.iter().map(|p| [p[0], p[1]]).collect();
-    let rooms = column_rooms(mesh, &points, &stacks, &spec, false)?;
+    let rooms = column_rooms(mesh, &points, &stacks, &model, false)?;
     let mid = |a: usize, b: usize| [0.5 * (points[a][0] + points[b][0]), 0.5 * (points[a][1] + points[b][1])];
     Ok(stacks
         .stacks

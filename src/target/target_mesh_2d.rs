@@ -25,7 +25,7 @@
 use crate::layered::layer_heights::LayerHeights;
 use crate::geometry::vec2::{self, P2};
 use crate::error::FrontError;
-use crate::formats::{names, parameter, Array, CellType, Mesh, Region};
+use crate::formats::{names, Array, CellType, Mesh, Region};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum WidthRule {
@@ -172,21 +172,6 @@ pub fn target_widths_for_columns(
     widths
 }
 
-/// The layer heights recorded in a mesh's parameters (bl-initial writes them).
-pub fn heights_from_parameters(mesh: &Mesh) -> Result<LayerHeights, FrontError> {
-    let get = |key: &str| {
-        mesh.parameters
-            .get(key)
-            .copied()
-            .ok_or_else(|| FrontError::new(format!("parameter '{key}' missing: run bl-initial first")))
-    };
-    let layers = get(parameter::LAYERS)?;
-    if layers.fract() != 0.0 || layers < 1.0 {
-        return Err(FrontError::new(format!("parameter 'layers' must be a positive integer, got {layers}")));
-    }
-    LayerHeights::new(get(parameter::FIRST_HEIGHT)?, get(parameter::GROWTH)?, layers as usize, get(parameter::RETENTION)?)
-}
-
 /// The wall geometry of every segment of a layered mesh (SPEC.md §3), indexed by `source`.
 pub fn segment_geometry(mesh: &Mesh) -> Result<Vec<SegmentGeometry>, FrontError> {
     let missing = |what: &str| FrontError::new(format!("{what} missing: run bl-initial first"));
@@ -263,7 +248,7 @@ pub fn compute_targets(mesh: &Mesh, options: &TargetOptions) -> Result<Mesh, Fro
     if !(options.min_width >= 0.0) {
         return Err(FrontError::new("min_width must be non-negative"));
     }
-    let heights = heights_from_parameters(mesh)?;
+    let heights = LayerHeights::from_parameters(mesh)?;
     let segments = segment_geometry(mesh)?;
     let region = mesh.cell_int(names::REGION).ok_or_else(|| FrontError::new("cell array 'region' missing"))?;
     let layer = mesh.cell_int(names::LAYER).ok_or_else(|| FrontError::new("cell array 'layer' missing"))?;
