@@ -20,6 +20,7 @@
 
 use crate::mesher::cdt_2d::{self, CdtError};
 use crate::formats::{CellType, Mesh, Region};
+use crate::layered::cell_topology::top_edge;
 use crate::layered::mesh_cells::{self, CellTags};
 use std::collections::HashMap;
 use std::fmt;
@@ -119,16 +120,6 @@ impl AirTopology {
             }
         }
         Ok(AirTopology { vertices, front_edges, frame_edges })
-    }
-}
-
-/// The top edge of a retention cell, oriented with the fluid on its left: quad (i_N, j_N,
-/// j_{N+1}, i_{N+1}) → (i_{N+1}, j_{N+1}); virtual-segment triangle (i_0, j_1, i_1) → (i_1, j_1).
-fn top_edge(kind: CellType, cell: &[usize]) -> Option<[usize; 2]> {
-    match kind {
-        CellType::Quad => Some([cell[3], cell[2]]),
-        CellType::Triangle => Some([cell[2], cell[1]]),
-        _ => None,
     }
 }
 

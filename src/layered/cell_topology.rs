@@ -1,23 +1,53 @@
-//! Topology of the cells as const tables: the sub-simplices whose signs decide inversion and the
-//! faces whose corner angles decide skewness.
+//! Topology of the cells as const tables, for every stage: the sub-simplices whose signs decide
+//! inversion (and that the rigid-mapping energy measures), the faces whose corner angles decide
+//! skewness, and the bottom, top and side edges of a layer cell.
 //!
-//! Vertex order is VTK's. A quad (a, b, c, d) is counter-clockwise in 2D. A wedge has its bottom
-//! triangle (0, 1, 2) and its top (3, 4, 5), vertex 3 above 0, 4 above 1, 5 above 2; blmesh's
-//! convention (SPEC.md §2: a wall triangle's right-hand normal points into the fluid, and the
-//! wall triangle is a prism's bottom) makes a valid wedge one whose bottom triangle's right-hand
-//! normal points towards its top. That is also the orientation of VTK's own reference wedge
-//! (`vtkWedge` parametric coordinates (0,0,0) (1,0,0) (0,1,0) / z = 1, so a positive Jacobian) and
-//! of Gmsh's prism, although vtkWedge's header comment words it the other way round.
+//! Vertex order is VTK's (and Gmsh's), as formats/SPEC.md §6 states it; handedness follows SPEC.md
+//! §2–3: a 2D wall segment i → j has the fluid on its left, a 3D wall triangle's right-hand normal
+//! points into the fluid, and a layer cell's bottom lies on the wall side in that same orientation.
 //!
-//! The 4 corner triangles of a quad are both diagonal splits; all 4 positive ⇔ strictly convex
-//! (DESIGN.md, "Cells"). The 18 tets of a prism are the 3 tets of each of its 6 valid diagonal
-//! splits (Dompierre et al., "How to subdivide pyramids, prisms and hexahedra into tetrahedra",
-//! 1999): a split is a total order of the three vertical edges; on each side face the diagonal
-//! runs from the earlier edge's bottom to the later edge's top. The cap tets repeat (12 distinct).
+//! - **Quad** (a, b, c, d), counter-clockwise; as a layer cell (i_k, j_k, j_{k+1}, i_{k+1}): bottom
+//!   (0, 1), top (3, 2).
+//! - **Triangle** in 2D: the first-layer cell (i_0, j_1, i_1) of a virtual (fan) segment, whose two
+//!   wall ends coincide in i_0: bottom (0, 0), top (2, 1).
+//! - **Wedge**: bottom triangle (0, 1, 2), top (3, 4, 5), vertex 3 above 0, 4 above 1, 5 above 2. A
+//!   valid wedge's bottom has its right-hand normal towards its top (the layer grown from a wall
+//!   triangle); so has VTK's reference wedge (`vtkWedge` parametric coordinates (0,0,0) (1,0,0)
+//!   (0,1,0) / z = 1, a positive Jacobian) and Gmsh's prism, although vtkWedge's header comment
+//!   words it the other way round.
+//! - **Tetra** (0, 1, 2, 3): positive when det(p1 − p0, p2 − p0, p3 − p0) > 0.
+//! - **Pyramid** (VTK 14): base quad (0, 1, 2, 3) counter-clockwise seen from the apex 4.
+//! - **Hexahedron** (VTK 12): bottom quad (0, 1, 2, 3), top (4, 5, 6, 7), vertex 4 above 0 and so
+//!   on; the bottom counter-clockwise seen from the top.
+//!
+//! Faces of the 3D cells: the sides point out of the cell; a layer cell's bottom and top keep the
+//! wall's orientation (right-hand normal upwards), so the top of the last layer is a front
+//! triangle facing the air. Face angles do not depend on the orientation.
+//!
+//! Sub-simplex splits (a cell is valid when every sub-simplex is strictly positive): the 4 corner
+//! triangles of a quad are both diagonal splits; all 4 positive ⇔ strictly convex (DESIGN.md,
+//! "Cells"). The 18 tets of a wedge are the 3 tets of each of its 6 valid diagonal splits
+//! (Dompierre et al., "How to subdivide pyramids, prisms and hexahedra into tetrahedra", 1999):
+//! a split is a total order of the three vertical edges; on each side face the diagonal runs from
+//! the earlier edge's bottom to the later edge's top. The cap tets repeat (12 distinct). A pyramid
+//! is split along both base diagonals (4 tets). A hexahedron has no finite tet criterion that
+//! decides the sign of its trilinear Jacobian, so it has no split here.
+
+use crate::formats::CellType;
 
 /// Corner triangles of a quad (a, b, c, d): (a,b,c), (a,c,d), (a,b,d), (b,c,d). Each is positive
 /// (counter-clockwise) in a strictly convex counter-clockwise quad.
 pub const QUAD_CORNER_TRIANGLES: [[usize; 3]; 4] = [[0, 1, 2], [0, 2, 3], [0, 1, 3], [1, 2, 3]];
+
+/// Bottom (towards the wall) of a layer quad (i_k, j_k, j_{k+1}, i_{k+1}): i_k → j_k.
+pub const QUAD_BOTTOM: [usize; 2] = [0, 1];
+/// Top of a layer quad: i_{k+1} → j_{k+1}, the fluid on its left like the wall's.
+pub const QUAD_TOP: [usize; 2] = [3, 2];
+
+/// Bottom of a fan segment's first-layer triangle (i_0, j_1, i_1): both wall ends are i_0.
+pub const FAN_TRIANGLE_BOTTOM: [usize; 2] = [0, 0];
+/// Top of a fan segment's first-layer triangle: i_1 → j_1.
+pub const FAN_TRIANGLE_TOP: [usize; 2] = [2, 1];
 
 /// The 18 tets of a wedge: 3 per diagonal split, for the 6 orders of the vertical edges.
 /// Each is positively oriented (`inverted::tet_is_inverted` false) in a valid wedge.
@@ -48,11 +78,229 @@ pub const WEDGE_SPLIT_TETS: [[usize; 4]; 18] = [
     [2, 5, 3, 4],
 ];
 
-/// Triangular faces of a tet (orientation irrelevant: used for angles only).
-pub const TET_FACES: [[usize; 3]; 4] = [[0, 1, 2], [0, 1, 3], [1, 2, 3], [0, 2, 3]];
+/// Bottom triangle of a wedge: the wall facet of a first-layer prism.
+pub const WEDGE_BOTTOM: [usize; 3] = [0, 1, 2];
+/// Top triangle of a wedge, in the bottom's orientation.
+pub const WEDGE_TOP: [usize; 3] = [3, 4, 5];
 
 /// Triangular faces of a wedge: bottom and top.
-pub const WEDGE_TRIANGLE_FACES: [[usize; 3]; 2] = [[0, 1, 2], [3, 4, 5]];
+pub const WEDGE_TRIANGLE_FACES: [[usize; 3]; 2] = [WEDGE_BOTTOM, WEDGE_TOP];
 
-/// Quadrilateral side faces of a wedge, each a cycle of its 4 corners.
+/// Quadrilateral side faces of a wedge, each a cycle of its 4 corners, pointing outwards.
 pub const WEDGE_QUAD_FACES: [[usize; 4]; 3] = [[0, 1, 4, 3], [1, 2, 5, 4], [2, 0, 3, 5]];
+
+/// Triangular faces of a tet, pointing outwards.
+pub const TET_FACES: [[usize; 3]; 4] = [[0, 2, 1], [0, 1, 3], [1, 2, 3], [0, 3, 2]];
+
+/// The 4 tets of a pyramid: the split along the base diagonal 0–2, then along 1–3.
+pub const PYRAMID_SPLIT_TETS: [[usize; 4]; 4] = [[0, 1, 2, 4], [0, 2, 3, 4], [0, 1, 3, 4], [1, 2, 3, 4]];
+
+/// Base of a pyramid (right-hand normal towards the apex).
+pub const PYRAMID_BASE: [usize; 4] = [0, 1, 2, 3];
+
+/// Triangular side faces of a pyramid, pointing outwards.
+pub const PYRAMID_TRIANGLE_FACES: [[usize; 3]; 4] = [[0, 1, 4], [1, 2, 4], [2, 3, 4], [3, 0, 4]];
+
+/// Bottom quad of a hexahedron (a layer cell's wall side).
+pub const HEXAHEDRON_BOTTOM: [usize; 4] = [0, 1, 2, 3];
+/// Top quad of a hexahedron, in the bottom's orientation.
+pub const HEXAHEDRON_TOP: [usize; 4] = [4, 5, 6, 7];
+
+/// The 6 faces of a hexahedron: bottom and top as a layer cell has them, then the 4 sides,
+/// pointing outwards.
+pub const HEXAHEDRON_FACES: [[usize; 4]; 6] =
+    [HEXAHEDRON_BOTTOM, HEXAHEDRON_TOP, [0, 1, 5, 4], [1, 2, 6, 5], [2, 3, 7, 6], [3, 0, 4, 7]];
+
+/// The corners of a layer cell's bottom (towards the wall), `None` for a type that is no layer
+/// cell. Bottom corner k lies below top corner k ([`layer_cell_top`]): the pairs are the cell's
+/// side edges, and the columns of points its layers stack along.
+pub fn layer_cell_bottom(kind: CellType) -> Option<&'static [usize]> {
+    match kind {
+        CellType::Quad => Some(&QUAD_BOTTOM),
+        CellType::Triangle => Some(&FAN_TRIANGLE_BOTTOM),
+        CellType::Wedge => Some(&WEDGE_BOTTOM),
+        CellType::Line | CellType::Tetra => None,
+    }
+}
+
+/// The corners of a layer cell's top (towards the air), in the wall's orientation: in 2D the
+/// fluid on the left of its first → second corner, in 3D its right-hand normal away from the wall.
+pub fn layer_cell_top(kind: CellType) -> Option<&'static [usize]> {
+    match kind {
+        CellType::Quad => Some(&QUAD_TOP),
+        CellType::Triangle => Some(&FAN_TRIANGLE_TOP),
+        CellType::Wedge => Some(&WEDGE_TOP),
+        CellType::Line | CellType::Tetra => None,
+    }
+}
+
+/// The top edge of a 2D layer cell as point indices of `cell` (its vertices), in the wall's
+/// direction: quad (i_k, j_k, j_{k+1}, i_{k+1}) → (i_{k+1}, j_{k+1}), fan triangle (i_0, j_1, i_1)
+/// → (i_1, j_1). `None` for any other cell type.
+pub fn top_edge(kind: CellType, cell: &[usize]) -> Option<[usize; 2]> {
+    match layer_cell_top(kind)? {
+        &[a, b] => Some([cell[a], cell[b]]),
+        _ => None,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    type P = [f64; 3];
+
+    fn sub(a: P, b: P) -> P {
+        [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+    }
+    fn cross(a: P, b: P) -> P {
+        [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+    }
+    fn dot(a: P, b: P) -> f64 {
+        a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+    }
+    /// Six times the signed volume of the tet `t` of `p`.
+    fn volume6(p: &[P], t: &[usize; 4]) -> f64 {
+        dot(sub(p[t[1]], p[t[0]]), cross(sub(p[t[2]], p[t[0]]), sub(p[t[3]], p[t[0]])))
+    }
+    fn centroid(p: &[P], idx: &[usize]) -> P {
+        let mut c = [0.0; 3];
+        for &i in idx {
+            for r in 0..3 {
+                c[r] += p[i][r] / idx.len() as f64;
+            }
+        }
+        c
+    }
+    /// Area vector of a planar polygon (the sum of its fan triangles' cross products, halved).
+    fn area_vector(p: &[P], face: &[usize]) -> P {
+        let mut a = [0.0; 3];
+        for k in 1..face.len() - 1 {
+            let c = cross(sub(p[face[k]], p[face[0]]), sub(p[face[k + 1]], p[face[0]]));
+            for r in 0..3 {
+                a[r] += 0.5 * c[r];
+            }
+        }
+        a
+    }
+    /// Every face points away from the cell's centroid and the faces close (Σ area vectors = 0).
+    fn faces_point_outwards(p: &[P], faces: &[&[usize]]) {
+        let all: Vec<usize> = (0..p.len()).collect();
+        let inside = centroid(p, &all);
+        let mut sum = [0.0; 3];
+        for face in faces {
+            let a = area_vector(p, face);
+            assert!(dot(a, sub(centroid(p, face), inside)) > 0.0, "face {face:?} points inwards");
+            for r in 0..3 {
+                sum[r] += a[r];
+            }
+        }
+        assert!(dot(sum, sum) < 1e-24, "the faces do not close: {sum:?}");
+    }
+
+    const WEDGE: [P; 6] = [[0., 0., 0.], [1., 0., 0.], [0., 1., 0.], [0., 0., 1.], [1., 0., 1.], [0., 1., 1.]];
+    const TET: [P; 4] = [[0., 0., 0.], [1., 0., 0.], [0., 1., 0.], [0., 0., 1.]];
+    const PYRAMID: [P; 5] = [[0., 0., 0.], [1., 0., 0.], [1., 1., 0.], [0., 1., 0.], [0.5, 0.5, 1.]];
+    const HEXAHEDRON: [P; 8] = [
+        [0., 0., 0.],
+        [1., 0., 0.],
+        [1., 1., 0.],
+        [0., 1., 0.],
+        [0., 0., 1.],
+        [1., 0., 1.],
+        [1., 1., 1.],
+        [0., 1., 1.],
+    ];
+
+    #[test]
+    fn quad_corner_triangles_are_positive_exactly_on_a_convex_quad() {
+        let positive = |q: [[f64; 2]; 4]| {
+            QUAD_CORNER_TRIANGLES.iter().all(|t| {
+                let [a, b, c] = t.map(|k| q[k]);
+                (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]) > 0.0
+            })
+        };
+        assert!(positive([[0., 0.], [1., 0.], [1., 1.], [0., 1.]]));
+        // a dart (vertex 3 pushed inside): positive area, not convex
+        assert!(!positive([[0., 0.], [1., 0.], [1., 1.], [0.7, 0.3]]));
+    }
+
+    #[test]
+    fn the_wedge_splits_are_six_orders_of_three_positive_tets_filling_the_prism() {
+        let prism = 3.0; // six times the volume ½ of the reference wedge
+        for split in WEDGE_SPLIT_TETS.chunks(3) {
+            let volumes: Vec<f64> = split.iter().map(|t| volume6(&WEDGE, t)).collect();
+            assert!(volumes.iter().all(|&v| v > 0.0), "{split:?}: {volumes:?}");
+            assert!((volumes.iter().sum::<f64>() - prism).abs() < 1e-12, "{split:?} does not fill the wedge");
+        }
+        // the six splits differ and each starts at the first vertical edge of its order
+        let firsts: Vec<usize> = WEDGE_SPLIT_TETS.chunks(3).map(|s| s[0][0]).collect();
+        assert_eq!(firsts, [0, 0, 1, 1, 2, 2]);
+        let distinct: std::collections::BTreeSet<[usize; 4]> = WEDGE_SPLIT_TETS
+            .iter()
+            .map(|t| {
+                let mut s = *t;
+                s.sort();
+                s
+            })
+            .collect();
+        assert_eq!(distinct.len(), 12);
+    }
+
+    #[test]
+    fn the_pyramid_split_covers_it_twice_with_positive_tets() {
+        let volumes: Vec<f64> = PYRAMID_SPLIT_TETS.iter().map(|t| volume6(&PYRAMID, t)).collect();
+        assert!(volumes.iter().all(|&v| v > 0.0), "{volumes:?}");
+        // each diagonal's pair fills the pyramid (volume 1/3, six times: 2)
+        assert!((volumes[0] + volumes[1] - 2.0).abs() < 1e-12);
+        assert!((volumes[2] + volumes[3] - 2.0).abs() < 1e-12);
+        // the base turns counter-clockwise seen from the apex
+        let n = area_vector(&PYRAMID, &PYRAMID_BASE);
+        assert!(dot(n, sub(PYRAMID[4], centroid(&PYRAMID, &PYRAMID_BASE))) > 0.0);
+    }
+
+    #[test]
+    fn the_faces_of_the_3d_cells_close_and_point_outwards() {
+        let tet: Vec<&[usize]> = TET_FACES.iter().map(|f| &f[..]).collect();
+        faces_point_outwards(&TET, &tet);
+        // the wedge's and the hexahedron's bottom keep the wall's orientation: reversed, it points out
+        let reversed_bottom: Vec<usize> = WEDGE_BOTTOM.iter().rev().copied().collect();
+        let mut wedge: Vec<&[usize]> = vec![&reversed_bottom, &WEDGE_TOP];
+        wedge.extend(WEDGE_QUAD_FACES.iter().map(|f| &f[..]));
+        faces_point_outwards(&WEDGE, &wedge);
+        let mut pyramid: Vec<usize> = PYRAMID_BASE.to_vec();
+        pyramid.reverse();
+        let mut pyramid_faces: Vec<&[usize]> = vec![&pyramid];
+        pyramid_faces.extend(PYRAMID_TRIANGLE_FACES.iter().map(|f| &f[..]));
+        faces_point_outwards(&PYRAMID, &pyramid_faces);
+        let reversed_hex_bottom: Vec<usize> = HEXAHEDRON_BOTTOM.iter().rev().copied().collect();
+        let mut hexahedron: Vec<&[usize]> = vec![&reversed_hex_bottom];
+        hexahedron.extend(HEXAHEDRON_FACES[1..].iter().map(|f| &f[..]));
+        faces_point_outwards(&HEXAHEDRON, &hexahedron);
+        assert_eq!(HEXAHEDRON_FACES[0], HEXAHEDRON_BOTTOM);
+        assert!(volume6(&TET, &[0, 1, 2, 3]) > 0.0);
+    }
+
+    #[test]
+    fn a_layer_cells_bottom_corners_lie_below_its_top_corners() {
+        // reference layer cells one unit tall: each side edge is vertical
+        let quad: [P; 4] = [[0., 0., 0.], [1., 0., 0.], [1., 1., 0.], [0., 1., 0.]];
+        let fan: [P; 3] = [[0., 0., 0.], [0.5, 1., 0.], [-0.5, 1., 0.]];
+        for (kind, p) in [(CellType::Quad, &quad[..]), (CellType::Triangle, &fan[..]), (CellType::Wedge, &WEDGE[..])] {
+            let (bottom, top) = (layer_cell_bottom(kind).unwrap(), layer_cell_top(kind).unwrap());
+            assert_eq!(bottom.len(), top.len());
+            let up = if kind == CellType::Wedge { 2 } else { 1 };
+            for (&b, &t) in bottom.iter().zip(top) {
+                assert!(p[t][up] - p[b][up] == 1.0, "{kind:?}: corner {t} is not above corner {b}");
+            }
+            if kind != CellType::Wedge {
+                // the top runs like the wall: from left (x smaller) to right
+                assert!(p[top[1]][0] > p[top[0]][0]);
+            }
+        }
+        assert_eq!(top_edge(CellType::Quad, &[10, 11, 12, 13]), Some([13, 12]));
+        assert_eq!(top_edge(CellType::Triangle, &[10, 11, 12]), Some([12, 11]));
+        assert_eq!(top_edge(CellType::Wedge, &[0, 1, 2, 3, 4, 5]), None);
+        assert_eq!(layer_cell_top(CellType::Tetra), None);
+    }
+}

@@ -2,6 +2,7 @@
 //! one segment, indexed by layer (formats/SPEC.md §3).
 
 use crate::formats::{names, CellType, Mesh, Region};
+use crate::layered::cell_topology::{layer_cell_bottom, layer_cell_top};
 use std::collections::HashMap;
 
 /// The cells of one wall segment, from the wall (layer 0) up to the retention layer (layer N).
@@ -19,22 +20,26 @@ impl Stack {
         mesh.cell_types[self.cells[0]] == CellType::Triangle
     }
 
-    /// The two wall vertices of the segment (equal for a virtual segment) and the two column
-    /// points at the top of layer `k` (k = 0..=N).
+    /// The side edges of the column up to the top of layer `k` (k = 0..=N): for each corner of
+    /// the wall segment (facet), its wall vertex and the vertex above it at the top of layer k.
+    /// A fan stack's wall corners are both its one wall vertex.
+    pub fn side_edges<'m>(&self, mesh: &'m Mesh, k: usize) -> impl Iterator<Item = (usize, usize)> + 'm {
+        let corners = |c: usize, table: fn(CellType) -> Option<&'static [usize]>| {
+            let cell = mesh.cell(c);
+            table(mesh.cell_types[c]).expect("layer_stacks admits layer cells only").iter().map(move |&v| cell[v])
+        };
+        corners(self.cells[0], layer_cell_bottom).zip(corners(self.cells[k], layer_cell_top))
+    }
+
+    /// The two wall vertices of a 2D segment (equal for a virtual segment) and the two column
+    /// points at the top of layer `k` (k = 0..=N), the top edge in the wall's direction.
     pub fn wall_and_top(&self, mesh: &Mesh, k: usize) -> ([usize; 2], [usize; 2]) {
-        let bottom = mesh.cell(self.cells[0]);
-        let wall = if mesh.cell_types[self.cells[0]] == CellType::Triangle {
-            [bottom[0], bottom[0]]
-        } else {
-            [bottom[0], bottom[1]]
-        };
-        let cell = mesh.cell(self.cells[k]);
-        let top = if mesh.cell_types[self.cells[k]] == CellType::Triangle {
-            // (i_0, j_1, i_1): the top edge runs i_1 -> j_1
-            [cell[2], cell[1]]
-        } else {
-            [cell[3], cell[2]]
-        };
+        let mut wall = [0; 2];
+        let mut top = [0; 2];
+        for (i, (w, t)) in self.side_edges(mesh, k).take(2).enumerate() {
+            wall[i] = w;
+            top[i] = t;
+        }
         (wall, top)
     }
 }
@@ -87,6 +92,10 @@ pub fn layer_stacks(mesh: &Mesh) -> Result<LayerStacks, String> {
     for c in (0..mesh.cell_count()).filter(|&c| is_layer_cell(c)) {
         if layer[c] < 0 || source[c] < 0 {
             return Err(format!("layer cell {c} has layer {} and source {}", layer[c], source[c]));
+        }
+        let kind = mesh.cell_types[c];
+        if layer_cell_bottom(kind).is_none() || kind.dimension() != mesh.dimension {
+            return Err(format!("layer cell {c} is a {} in a {}D mesh", kind.name(), mesh.dimension));
         }
         top_layer = top_layer.max(Some(layer[c] as usize));
         max_source = max_source.max(Some(source[c] as usize));

@@ -1,6 +1,6 @@
 //! Inversion test of a cell with exact predicates (Shewchuk's `orient2d`/`orient3d`, the `robust`
-//! crate): a cell is inverted when any of its sub-simplices (`cell_split`) has signed area or
-//! volume ≤ 0. A quad counts as inverted when any of its 4 corner triangles (both diagonal
+//! crate): a cell is inverted when any of its sub-simplices (`layered::cell_topology`) has signed
+//! area or volume ≤ 0. A quad counts as inverted when any of its 4 corner triangles (both diagonal
 //! splits) is, so a non-convex quad of positive total area is inverted; a wedge when any of its 18
 //! split tets is (DESIGN.md, "Quality measures").
 

@@ -24,6 +24,7 @@ use super::geometry::{add, angle_between_deg, centroid, cross, distance, norm, n
 use super::report::{FirstHeightRatio, LayerReport, LayersReached, Orthogonality, RatioSummary};
 use super::stats::{mean, median_sorted, sorted};
 use crate::formats::{names, CellType, Mesh, Region};
+use crate::layered::cell_topology::{layer_cell_bottom, layer_cell_top};
 use crate::layered::layer_heights::LayerHeights;
 use std::collections::{BTreeMap, HashMap};
 
@@ -42,20 +43,21 @@ enum Wall {
     Virtual(Vec<usize>),
 }
 
+/// The vertices of a cell's top (a layer cell's, [`layer_cell_top`]; any other cell: all of them).
 fn top_vertices(kind: CellType, cell: &[usize]) -> Vec<usize> {
-    match kind {
-        CellType::Quad => vec![cell[2], cell[3]],
-        CellType::Triangle => vec![cell[1], cell[2]],
-        CellType::Wedge => cell[3..6].to_vec(),
-        _ => cell.to_vec(),
+    match layer_cell_top(kind) {
+        Some(top) => top.iter().map(|&k| cell[k]).collect(),
+        None => cell.to_vec(),
     }
 }
 
-/// Vertical (side) edges of a first-layer cell, from its wall vertex upwards.
+/// Vertical (side) edges of a first-layer cell, from its wall vertex upwards; none for a fan
+/// segment's triangle, whose wall is one vertex.
 fn side_edges(kind: CellType, cell: &[usize]) -> Vec<(usize, usize)> {
-    match kind {
-        CellType::Quad => vec![(cell[0], cell[3]), (cell[1], cell[2])],
-        CellType::Wedge => vec![(cell[0], cell[3]), (cell[1], cell[4]), (cell[2], cell[5])],
+    match (layer_cell_bottom(kind), layer_cell_top(kind)) {
+        (Some(bottom), Some(top)) if kind != CellType::Triangle => {
+            bottom.iter().zip(top).map(|(&b, &t)| (cell[b], cell[t])).collect()
+        }
         _ => Vec::new(),
     }
 }
@@ -140,11 +142,10 @@ pub fn layer_report(mesh: &Mesh) -> Option<LayerReport> {
     let wall_of = |seg: &Segment| -> Option<Wall> {
         let first = seg.cells.iter().find(|&&(k, _, _)| k == 0).map(|&(_, c, _)| c);
         let wall = match first {
-            Some(c) => match mesh.cell_types[c] {
-                CellType::Quad => mesh.cell(c)[0..2].to_vec(),
-                CellType::Wedge => mesh.cell(c)[0..3].to_vec(),
+            Some(c) => match (mesh.cell_types[c], layer_cell_bottom(mesh.cell_types[c])) {
                 // The virtual segment's triangle (i_0, j_1, i_1): its wall is the single vertex i_0.
-                _ => return Some(Wall::Virtual(vec![mesh.cell(c)[0]])),
+                (CellType::Triangle, _) | (_, None) => return Some(Wall::Virtual(vec![mesh.cell(c)[0]])),
+                (_, Some(bottom)) => bottom.iter().map(|&k| mesh.cell(c)[k]).collect(),
             },
             None => mesh.cell(seg.wall_cell?).to_vec(),
         };

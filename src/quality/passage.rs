@@ -22,6 +22,7 @@ use super::geometry::{distance, sub, P3};
 use super::report::{FrontSource, NarrowestPassage};
 use super::stats::{median_sorted, sorted};
 use crate::formats::{names, CellType, Mesh, Region};
+use crate::layered::cell_topology::top_edge;
 use std::collections::{BTreeMap, HashMap};
 
 /// Arc length along the front / straight distance above which two closest points form a passage.
@@ -66,12 +67,9 @@ fn front_edges(mesh: &Mesh) -> Option<(Vec<FrontEdge>, FrontSource)> {
     let edges: Vec<FrontEdge> = top
         .values()
         .filter_map(|&(_, c)| {
-            let v = mesh.cell(c);
-            match mesh.cell_types[c] {
-                CellType::Quad => Some(FrontEdge { a: v[2], b: v[3], cell: c }),
-                CellType::Triangle => Some(FrontEdge { a: v[1], b: v[2], cell: c }),
-                _ => None,
-            }
+            // a → b against the wall's direction (the measure does not depend on it)
+            let [b, a] = top_edge(mesh.cell_types[c], mesh.cell(c))?;
+            Some(FrontEdge { a, b, cell: c })
         })
         .collect();
     (!edges.is_empty()).then_some((edges, FrontSource::TopLayer))

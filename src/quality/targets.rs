@@ -3,14 +3,16 @@
 //! top edge lengths over its `target_width` pair — the shape the rigid-mapping energy pulls the
 //! cells towards (DESIGN.md, "Target width" and "Layer heights and eq. 2").
 //!
-//! A cell's height is the distance between the centroids of its bottom and top (quad: edges
-//! (0, 1) and (2, 3); wedge: faces (0, 1, 2) and (3, 4, 5)). Virtual segments' first-layer
-//! triangles and targets that are not positive are left out.
+//! A cell's height is the distance between the centroids of its bottom and top
+//! ([`layer_cell_bottom`], [`layer_cell_top`]: quad edges (0, 1) and (3, 2); wedge faces (0, 1, 2)
+//! and (3, 4, 5)). Virtual segments' first-layer triangles and targets that are not positive are
+//! left out.
 
 use super::geometry::{centroid, distance, P3};
 use super::report::RatioSummary;
 use super::stats::{median_sorted, sorted};
 use crate::formats::{names, CellType, Mesh, Region};
+use crate::layered::cell_topology::{layer_cell_bottom, layer_cell_top};
 
 fn summary(values: &[f64]) -> Option<RatioSummary> {
     let s = sorted(values);
@@ -33,13 +35,13 @@ pub fn target_ratios(mesh: &Mesh) -> (Option<RatioSummary>, Option<RatioSummary>
             continue;
         }
         let v = mesh.cell(c);
-        let (bottom, top): (Vec<P3>, Vec<P3>) = match mesh.cell_types[c] {
-            CellType::Quad => (vec![point(v[0]), point(v[1])], vec![point(v[2]), point(v[3])]),
-            CellType::Wedge => {
-                (v[0..3].iter().map(|&i| point(i)).collect(), v[3..6].iter().map(|&i| point(i)).collect())
-            }
-            _ => continue,
-        };
+        let kind = mesh.cell_types[c];
+        if kind == CellType::Triangle {
+            continue; // a fan segment's first-layer triangle
+        }
+        let (Some(bottom), Some(top)) = (layer_cell_bottom(kind), layer_cell_top(kind)) else { continue };
+        let corners = |side: &[usize]| -> Vec<P3> { side.iter().map(|&k| point(v[k])).collect() };
+        let (bottom, top) = (corners(bottom), corners(top));
         if let Some(h) = height_target.map(|t| t[c]).filter(|&t| t > 0.0 && t.is_finite()) {
             heights.push(distance(centroid(&bottom), centroid(&top)) / h);
         }

@@ -5,6 +5,7 @@
 //! fill has to mesh.
 
 use crate::formats::{names, CellType, Mesh, Region};
+use crate::layered::cell_topology::top_edge;
 use crate::layered::mesh_cells::{self, CellTags};
 use std::collections::{BTreeMap, HashMap};
 use std::fmt;
@@ -67,11 +68,9 @@ pub fn retain(mesh: &Mesh) -> Result<Mesh, RetainError> {
     let mut front = Vec::with_capacity(top_of_segment.len());
     for (&segment, &cell) in &top_of_segment {
         let c = out.cell(cell);
-        let edge = match out.cell_types[cell] {
-            CellType::Quad => [c[3], c[2]],
-            CellType::Triangle => [c[2], c[1]],
-            kind => return Err(RetainError::NotLayered(format!("layer cell {cell} is a {}", kind.name()))),
-        };
+        let kind = out.cell_types[cell];
+        let edge = top_edge(kind, c)
+            .ok_or_else(|| RetainError::NotLayered(format!("layer cell {cell} is a {}", kind.name())))?;
         front.push((segment, edge));
     }
     check_closed(&front.iter().map(|f| f.1).collect::<Vec<_>>())?;
