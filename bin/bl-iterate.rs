@@ -4,7 +4,7 @@
 
 mod common;
 
-use blmesh::iterate::layer_iteration_2d::{iterate_layers, IterateError, IterateOptions, IterationRecord, LayerWeighting};
+use blmesh::iterate::{iterate_layers, IterateError, IterateOptions, IterationRecord, LayerWeighting};
 use blmesh::iterate::room_cap::RoomMeasure;
 use clap::{Parser, ValueEnum};
 use common::{IoArgs, Log, StageError};

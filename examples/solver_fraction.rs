@@ -9,7 +9,7 @@ use blmesh::formats::{self, Format};
 use blmesh::initial::{build_initial_mesh, InitialOptions};
 use blmesh::normals::{compute_front, NormalsOptions};
 use blmesh::target::{compute_targets, TargetOptions};
-use blmesh::iterate::layer_iteration_2d::{iterate_layers, IterateOptions};
+use blmesh::iterate::{iterate_layers, IterateOptions};
 use blmesh::solver::SolverOptions;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {

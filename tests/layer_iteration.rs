@@ -10,7 +10,7 @@ mod layered;
 use blmesh::air::air_mesh_2d::build_air_mesh;
 use blmesh::formats::{names, parameter, CellType, Mesh, Region};
 use blmesh::target::{compute_targets, TargetOptions};
-use blmesh::iterate::layer_iteration_2d::{iterate_layers, IterateOptions, IterateOutcome};
+use blmesh::iterate::{iterate_layers, IterateOptions, IterateOutcome};
 use blmesh::iterate::room_cap::RoomMeasure;
 use blmesh::solver::{Dim, SimplexDim};
 use layered::{Layering, Shape};

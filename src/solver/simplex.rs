@@ -20,7 +20,7 @@ pub struct Dim<const D: usize>;
 /// The operations of the solver that depend on the dimension.
 pub trait SimplexDim<const D: usize> {
     /// Vertex indices of one simplex (`[usize; D + 1]`).
-    type Indices: Copy + Send + Sync + AsRef<[usize]> + std::fmt::Debug;
+    type Indices: Copy + Send + Sync + AsRef<[usize]> + for<'a> TryFrom<&'a [usize]> + std::fmt::Debug;
 
     fn determinant(m: &Mat<D>) -> f64;
     /// Cofactor matrix C with C_ij = (−1)^{i+j} minor_ij, so that m⁻ᵀ = C / det m.

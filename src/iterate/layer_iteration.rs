@@ -1,0 +1,625 @@
+//! The rigid-mapping iteration of a layered mesh (paper §4, DESIGN.md "Math" and "Decisions"),
+//! written once over the dimension: the layers and the air mesh form one [`RigidMappingProblem`]
+//! of triangles (2D) or tetrahedra (3D); each iteration
+//!
+//! 1. adapts every column's target height by eq. 2 (first height kept, the growth ratio solved
+//!    for — [`crate::iterate::adaptive_height`]), no higher than the room the column has
+//!    ([`crate::iterate::room_cap`]), and gives the layer cells their rest shapes at the new
+//!    heights ([`IterationGeometry::set_target_heights`]),
+//! 2. resets the air simplices' rest shapes to their current shapes and weighs each air simplex
+//!    η·E_layers/|F_A| (scaffold-mapping style, so the air matters whatever the mesh size),
+//! 3. runs one local/global step with the flip-free line search,
+//! 4. rebuilds the air mesh when its worst simplex has degraded, which redoes the symbolic
+//!    factorisation.
+//!
+//! Fixed: the wall vertices (level 0) and the far field; every other layer point moves.
+//!
+//! What depends on the dimension — the layer cells' sub-simplices and rest shapes, the room cap,
+//! the air mesher — is an [`IterationGeometry`]: [`crate::iterate::layer_iteration_2d`] (quads
+//! and fan triangles, trapezoid targets, the CDT air mesh) and
+//! [`crate::iterate::layer_iteration_3d`] (prisms). [`iterate_layers`] is the one place that
+//! picks it, by the mesh's dimension.
+
+use crate::formats::{names, parameter, CellType, Mesh, Region};
+use crate::air::air_mesh_2d::AirMeshError;
+use crate::iterate::adaptive_height::{adapted_total_height, heights_for_total};
+use crate::iterate::layer_iteration_2d::LayerIteration2d;
+use crate::iterate::layer_iteration_3d::LayerIteration3d;
+use crate::iterate::room_cap::RoomMeasure;
+use crate::layered::layer_heights::LayerHeights;
+use crate::layered::layer_stack::{layer_stacks, LayerStacks, Stack};
+use crate::layered::mesh_cells::{self, CellTags};
+use crate::solver::rigid_mapping::rest_inverse_from_edges;
+use crate::solver::simplex::edge_matrix;
+use crate::solver::{ConvergenceMonitor, Dim, IterationReport, Mat, RigidMappingProblem, SimplexDim, SolverError, SolverOptions};
+use rayon::prelude::*;
+use std::fmt;
+use std::time::Instant;
+
+/// Vertex indices of one simplex in D dimensions (D + 1 of them).
+pub type SimplexVertices<const D: usize> = <Dim<D> as SimplexDim<D>>::Indices;
+
+/// Most corners a layer cell has (a hexahedron's 8).
+pub const MAX_CELL_CORNERS: usize = 8;
+
+/// How the layer simplices are weighted in the energy.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LayerWeighting {
+    /// Every simplex counts equally (the paper, §4.2.1).
+    Unweighted,
+    /// The authors' code: (Â^0.3 + Â^−0.3)/2 of the target area normalised by its mean.
+    AreaPower,
+}
+
+/// Tunables of the iteration (bl-iterate's flags).
+#[derive(Clone, Debug, PartialEq)]
+pub struct IterateOptions {
+    pub max_iterations: usize,
+    /// Stop when the relative energy decrease averaged over the last 10 iterations is below this.
+    pub tolerance: f64,
+    /// η: the air mesh weighs η × the layer energy in total.
+    pub air_weight: f64,
+    /// Eq. 2 on (the target height follows the current height) or off (static ideal target).
+    pub adapt_heights: bool,
+    /// Rebuild the air mesh when its worst shape quality falls below this fraction of its value
+    /// right after the last rebuild.
+    pub air_rebuild_ratio: f64,
+    pub layer_weighting: LayerWeighting,
+    /// Extra weight of the first layer's simplices (1 = the paper), to hold the first height
+    /// that y+ depends on. Default 10, measured on IMR (29 layers, converged): first heights
+    /// within ±10% on 95.7% of the segments instead of 89.0%, max quad skewness 0.8871 instead of
+    /// 0.8869, 54 iterations instead of 75; 100 gives 100% but lowers the median height.
+    pub first_layer_weight: f64,
+    /// Pull the target widths towards the current ones each iteration (with `adapt_heights`,
+    /// which recomputes the targets; see [`IterationGeometry::set_target_heights`]).
+    pub adapt_widths: bool,
+    /// Cap eq. 2's target height per column at the room it has ([`crate::iterate::room_cap`]); None: the
+    /// paper (every column aims at V_ideal).
+    pub room_cap: Option<RoomMeasure>,
+    pub solver: SolverOptions,
+}
+
+impl Default for IterateOptions {
+    fn default() -> Self {
+        IterateOptions {
+            max_iterations: 1000,
+            tolerance: 1e-4,
+            air_weight: 1e-3,
+            adapt_heights: true,
+            air_rebuild_ratio: 0.5,
+            layer_weighting: LayerWeighting::Unweighted,
+            first_layer_weight: 10.0,
+            room_cap: Some(RoomMeasure::Ray),
+            adapt_widths: true,
+            solver: SolverOptions::default(),
+        }
+    }
+}
+
+/// Window of the convergence test (iterations).
+pub const CONVERGENCE_WINDOW: usize = 10;
+
+/// One iteration, as printed on stderr and written to the `--log` CSV.
+#[derive(Clone, Debug, PartialEq)]
+pub struct IterationRecord {
+    pub iteration: usize,
+    /// Total energy (layers + weighted air) after the step, with this iteration's targets.
+    pub energy: f64,
+    /// Layer energy after the step, estimated as E / (1 + 2·D·η): each air simplex weighs
+    /// η·E_layers/|F_A| and starts the iteration at its minimum energy 2·D (D the dimension).
+    pub layer_energy: f64,
+    pub relative_decrease: f64,
+    pub step: f64,
+    pub max_step: f64,
+    /// What set the largest flip-free step: "layer", "air" or "" (nothing would invert).
+    pub step_limited_by: &'static str,
+    /// Smallest det J (current area / target area) over the layer simplices.
+    pub worst_layer_ratio: f64,
+    /// Column heights (top of the regular layers) / ideal: min and median over the segments.
+    pub min_height_ratio: f64,
+    pub median_height_ratio: f64,
+    /// Non-positive simplices after the step (the guarantee: always 0).
+    pub non_positive: usize,
+    /// Air simplices (triangles in 2D, tetrahedra in 3D).
+    pub air_triangles: usize,
+    pub air_rebuilt: bool,
+    pub seconds_local: f64,
+    pub seconds_assembly: f64,
+    pub seconds_factorization: f64,
+    pub seconds_solve: f64,
+    pub seconds_line_search: f64,
+    /// Target update, air weights and rebuild decisions: the driver's own share.
+    pub seconds_driver: f64,
+    pub seconds_total: f64,
+}
+
+impl IterationRecord {
+    pub const CSV_HEADER: &'static str = "iteration,energy,layer_energy,relative_decrease,step,max_step,step_limited_by,worst_layer_ratio,min_height_ratio,median_height_ratio,non_positive,air_triangles,air_rebuilt,seconds_local,seconds_assembly,seconds_factorization,seconds_solve,seconds_line_search,seconds_driver,seconds_total";
+
+    pub fn csv_row(&self) -> String {
+        format!(
+            "{},{:e},{:e},{:e},{:e},{:e},{},{:e},{:.6},{:.6},{},{},{},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6}",
+            self.iteration,
+            self.energy,
+            self.layer_energy,
+            self.relative_decrease,
+            self.step,
+            self.max_step,
+            self.step_limited_by,
+            self.worst_layer_ratio,
+            self.min_height_ratio,
+            self.median_height_ratio,
+            self.non_positive,
+            self.air_triangles,
+            self.air_rebuilt as u8,
+            self.seconds_local,
+            self.seconds_assembly,
+            self.seconds_factorization,
+            self.seconds_solve,
+            self.seconds_line_search,
+            self.seconds_driver,
+            self.seconds_total
+        )
+    }
+}
+
+/// The iterated mesh and how it got there.
+#[derive(Clone, Debug)]
+pub struct IterateOutcome {
+    pub mesh: Mesh,
+    pub history: Vec<IterationRecord>,
+    pub converged: bool,
+    /// Segments whose final target column was lower than N·α, so the first height was scaled.
+    pub segments_with_scaled_first_height: usize,
+    pub air_rebuilds: usize,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub enum IterateError {
+    /// The input lacks what this stage needs (exit 2).
+    BadInput(String),
+    /// The solver failed (exit 1); the positivity guarantee is among these.
+    Solver(SolverError),
+    Air(AirMeshError),
+}
+
+impl fmt::Display for IterateError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            IterateError::BadInput(m) => f.write_str(m),
+            IterateError::Solver(e) => write!(f, "{e}"),
+            IterateError::Air(e) => write!(f, "{e}"),
+        }
+    }
+}
+
+impl std::error::Error for IterateError {}
+
+impl From<SolverError> for IterateError {
+    fn from(e: SolverError) -> Self {
+        IterateError::Solver(e)
+    }
+}
+
+/// What the iteration needs to know that depends on the dimension D: the layer cells (which
+/// sub-simplices measure them, the rest shapes they aim at), the room each column has, and how
+/// the air between the fronts and the far field is meshed.
+pub trait IterationGeometry<const D: usize>: Sync
+where
+    Dim<D>: SimplexDim<D>,
+{
+    /// The cell type of the air simplices (triangle, tetra).
+    const AIR_CELL: CellType;
+
+    /// The sub-simplices of a layer cell of this kind whose shapes the energy measures (corners
+    /// of the cell, [`crate::layered::cell_topology`]), `None` when the kind is no layer cell here.
+    fn cell_simplices(kind: CellType) -> Option<&'static [SimplexVertices<D>]>;
+
+    /// The rest shape of the layer cell of stack `stack`, layer `layer`: the positions of its
+    /// corners, in the cell's vertex order, written to the front of `corners`.
+    fn rest_corners(&self, stack: usize, layer: usize, corners: &mut [[f64; D]; MAX_CELL_CORNERS]);
+
+    /// Gives every stack's cells their targets for the layer heights `heights[stack]` (N regular
+    /// layers and the retention layer); with `adapt_widths`, the targets' lateral size is pulled
+    /// towards the one the levels have at the positions `x`.
+    fn set_target_heights(&mut self, heights: &[Vec<f64>], x: &[[f64; D]], adapt_widths: bool);
+
+    /// The highest total regular height each stack may aim at (the room it has, by `measure`),
+    /// measured at the positions `x`.
+    fn column_caps(&self, x: &[[f64; D]], measure: RoomMeasure) -> Result<Vec<f64>, IterateError>;
+
+    /// A new air mesh for the positions `x`, `None` when none can be made (the current one is
+    /// kept: every air simplex stayed positive, so it is still valid).
+    fn rebuild_air(&self, x: &[[f64; D]]) -> Option<Vec<SimplexVertices<D>>>;
+
+    /// The worst shape quality of the air simplices (1 regular, 0 degenerate).
+    fn air_quality(&self, x: &[[f64; D]], air: &[SimplexVertices<D>]) -> f64;
+
+    /// The error for an air simplex of the input that is not positive.
+    fn non_positive_air(&self, simplex: SimplexVertices<D>) -> IterateError;
+
+    /// Writes the current targets into the cell arrays of the output mesh.
+    fn write_targets(&self, mesh: &mut Mesh);
+}
+
+/// Runs the iteration to convergence (or `max_iterations`), calling `on_iteration` after each.
+/// The mesh's dimension picks the layer cells and the air mesher.
+pub fn iterate_layers(
+    input: &Mesh,
+    options: &IterateOptions,
+    on_iteration: &mut dyn FnMut(&IterationRecord),
+) -> Result<IterateOutcome, IterateError> {
+    let bad = |m: String| IterateError::BadInput(m);
+    if input.dimension != 2 && input.dimension != 3 {
+        return Err(bad(format!("bl-iterate handles 2D and 3D meshes, this one has dimension {}", input.dimension)));
+    }
+    let model = LayerHeights::from_parameters(input).map_err(|e| bad(e.message))?;
+    let stacks = layer_stacks(input).map_err(bad)?;
+    if stacks.regular_layers != model.layers {
+        return Err(bad(format!(
+            "the mesh has {} regular layers but its parameters say {}",
+            stacks.regular_layers, model.layers
+        )));
+    }
+    if input.dimension == 2 {
+        let mut geometry = LayerIteration2d::new(input, &stacks, model)?;
+        iterate_with(&mut geometry, input, &stacks, &model, options, on_iteration)
+    } else {
+        let mut geometry = LayerIteration3d::new(input, &stacks)?;
+        iterate_with(&mut geometry, input, &stacks, &model, options, on_iteration)
+    }
+}
+
+/// One layer simplex: the stack and layer of its cell, and which corners of the cell it joins.
+#[derive(Clone, Copy, Debug)]
+struct LayerSimplex<const D: usize>
+where
+    Dim<D>: SimplexDim<D>,
+{
+    stack: usize,
+    layer: usize,
+    corners: SimplexVertices<D>,
+}
+
+/// The iteration on a layered mesh in D dimensions whose stacks and layer model are read
+/// ([`iterate_layers`]), with the dimension's `geometry`.
+pub fn iterate_with<const D: usize, G: IterationGeometry<D>>(
+    geometry: &mut G,
+    input: &Mesh,
+    stacks: &LayerStacks,
+    model: &LayerHeights,
+    options: &IterateOptions,
+    on_iteration: &mut dyn FnMut(&IterationRecord),
+) -> Result<IterateOutcome, IterateError>
+where
+    Dim<D>: SimplexDim<D>,
+{
+    let bad = |m: String| IterateError::BadInput(m);
+    let regions = mesh_cells::cell_regions(input).map_err(bad)?;
+    let mut x: Vec<[f64; D]> = input.points.iter().map(|p| std::array::from_fn(|r| p[r])).collect();
+    let layer_simplices = layer_simplices::<D, G>(input, stacks)?;
+    let layer_vertex_ids: Vec<SimplexVertices<D>> = layer_simplices
+        .iter()
+        .map(|s| {
+            let cell = input.cell(stacks.stacks[s.stack].cells[s.layer]);
+            simplex_of(s.corners.as_ref().iter().map(|&c| cell[c]))
+        })
+        .collect();
+    let mut air: Vec<SimplexVertices<D>> = (0..input.cell_count())
+        .filter(|&c| regions[c] == Some(Region::Air) && input.cell_types[c] == G::AIR_CELL)
+        .map(|c| simplex_of(input.cell(c).iter().copied()))
+        .collect();
+    if air.is_empty() {
+        return Err(bad(format!("the mesh has no air {}s (run bl-airmesh first)", G::AIR_CELL.name())));
+    }
+    let fixed = fixed_vertices(input, &regions, &layer_vertex_ids, &air)?;
+
+    let ideal_total = model.ideal_total_height();
+    let column_caps: Vec<f64> = match options.room_cap {
+        Some(measure) => geometry.column_caps(&x, measure)?,
+        None => vec![ideal_total; stacks.stacks.len()],
+    };
+    geometry.set_target_heights(&initial_heights(input, stacks)?, &x, false);
+    let rest_edges = |geometry: &G| -> Vec<Mat<D>> {
+        layer_simplices
+            .par_iter()
+            .map(|s| {
+                let mut corners = [[0.0; D]; MAX_CELL_CORNERS];
+                geometry.rest_corners(s.stack, s.layer, &mut corners);
+                edge_matrix(&corners, s.corners.as_ref())
+            })
+            .collect()
+    };
+    let mut layer_rests = rest_edges(geometry);
+    let mut base_weights = layer_weights::<D>(&layer_rests, options.layer_weighting);
+    for (w, s) in base_weights.iter_mut().zip(&layer_simplices) {
+        if s.layer == 0 {
+            *w *= options.first_layer_weight;
+        }
+    }
+    let build = |geometry: &G, air: &[SimplexVertices<D>], layer_rests: &[Mat<D>], x: &[[f64; D]]| {
+        build_problem(geometry, &layer_vertex_ids, air, layer_rests, &base_weights, x, &fixed, options)
+    };
+    let mut problem = build(geometry, &air, &layer_rests, &x)?;
+    let mut quality_after_rebuild = geometry.air_quality(&x, &air);
+    let mut history: Vec<IterationRecord> = Vec::new();
+    let mut convergence = ConvergenceMonitor::new(CONVERGENCE_WINDOW, options.tolerance);
+    let mut converged = false;
+    let mut air_rebuilds = 0;
+    let mut scaled = 0;
+    let n_layer = layer_simplices.len();
+    let mut air_simplices: Vec<usize> = (n_layer..n_layer + air.len()).collect();
+    let mut layer_energy = problem.energy_of(&x, 0..n_layer);
+
+    for iteration in 1..=options.max_iterations {
+        let started = Instant::now();
+        // 1. targets: eq. 2 per column, then the cells' rest shapes at the new heights
+        if options.adapt_heights {
+            let updated: Vec<(Vec<f64>, bool)> = stacks
+                .stacks
+                .par_iter()
+                .zip(&column_caps)
+                .map(|(stack, &cap)| {
+                    // eq. 2 as in the paper, then no higher than the column's room: aiming eq. 2
+                    // at the room instead, √(V·A), pushed the columns that lag below their room
+                    // less (IMR: 5th percentile of height / A 0.68 instead of 0.73)
+                    let current = column_height(input, &x, stack, model.layers);
+                    heights_for_total(model, adapted_total_height(current, ideal_total).min(cap))
+                })
+                .collect();
+            scaled = updated.iter().filter(|(_, was_scaled)| *was_scaled).count();
+            let heights: Vec<Vec<f64>> = updated.into_iter().map(|(h, _)| h).collect();
+            geometry.set_target_heights(&heights, &x, options.adapt_widths);
+            layer_rests = rest_edges(geometry);
+            problem.set_rest_edges(0, &layer_rests)?;
+        }
+        // 2. air: rest shape = current shape, weight relative to the layer energy, estimated
+        //    from the previous step's total (see `IterationRecord::layer_energy`; the targets
+        //    moved a little since): a scale factor needs no extra energy evaluation.
+        problem.reset_rest_shapes_to_current(&air_simplices, &x)?;
+        let air_each = options.air_weight * layer_energy / air.len() as f64;
+        for &f in &air_simplices {
+            problem.set_weight(f, air_each)?;
+        }
+        let driver_seconds = started.elapsed().as_secs_f64();
+        // 3. one local/global step with the flip-free line search
+        let report: IterationReport = problem.iterate(&mut x)?;
+        if report.non_positive != 0 {
+            return Err(SolverError::PositivityViolated { count: report.non_positive }.into());
+        }
+        // 4. rebuild the air mesh when it has degraded
+        let rebuild_start = Instant::now();
+        let quality = geometry.air_quality(&x, &air);
+        let mut air_rebuilt = false;
+        if quality < options.air_rebuild_ratio * quality_after_rebuild {
+            // A rebuild that fails (near-coincident front points, say) keeps the current air
+            // mesh: it is still valid, since every air simplex stayed positive.
+            if let Some(rebuilt) = geometry.rebuild_air(&x) {
+                air = rebuilt;
+                problem = build(geometry, &air, &layer_rests, &x)?;
+                air_simplices = (n_layer..n_layer + air.len()).collect();
+                air_rebuilt = true;
+                air_rebuilds += 1;
+            }
+            quality_after_rebuild = geometry.air_quality(&x, &air);
+        }
+        layer_energy = report.energy_after / (1.0 + 2.0 * D as f64 * options.air_weight);
+        let (min_ratio, median_ratio) = height_ratios(input, &x, stacks, model.layers, ideal_total);
+        let t = &report.timings;
+        let record = IterationRecord {
+            iteration,
+            energy: report.energy_after,
+            layer_energy,
+            relative_decrease: report.relative_decrease(),
+            step: report.step,
+            max_step: report.max_step,
+            step_limited_by: match report.max_step_simplex {
+                Some(f) if f < n_layer => "layer",
+                Some(_) => "air",
+                None => "",
+            },
+            worst_layer_ratio: worst_layer_ratio(&layer_vertex_ids, &layer_rests, &x),
+            min_height_ratio: min_ratio,
+            median_height_ratio: median_ratio,
+            non_positive: report.non_positive,
+            air_triangles: air.len(),
+            air_rebuilt,
+            seconds_local: t.local_step,
+            seconds_assembly: t.assembly,
+            seconds_factorization: t.factorization,
+            seconds_solve: t.solve,
+            seconds_line_search: t.line_search,
+            seconds_driver: driver_seconds + rebuild_start.elapsed().as_secs_f64(),
+            seconds_total: started.elapsed().as_secs_f64(),
+        };
+        on_iteration(&record);
+        let decrease = record.relative_decrease;
+        history.push(record);
+        if convergence.record_decrease(decrease) {
+            converged = true;
+            break;
+        }
+    }
+
+    let mesh = output_mesh(geometry, input, &x, &air, &history)?;
+    Ok(IterateOutcome { mesh, history, converged, segments_with_scaled_first_height: scaled, air_rebuilds })
+}
+
+/// The D + 1 vertices of a simplex from an iterator that yields them.
+fn simplex_of<const D: usize>(vertices: impl Iterator<Item = usize>) -> SimplexVertices<D>
+where
+    Dim<D>: SimplexDim<D>,
+{
+    let v: Vec<usize> = vertices.collect();
+    SimplexVertices::<D>::try_from(&v[..]).unwrap_or_else(|_| unreachable!("a simplex has D + 1 vertices"))
+}
+
+/// The target heights bl-target stored, per stack and layer (N + 1 values).
+fn initial_heights(mesh: &Mesh, stacks: &LayerStacks) -> Result<Vec<Vec<f64>>, IterateError> {
+    let h = mesh.cell_float(names::TARGET_HEIGHT).ok_or_else(|| {
+        IterateError::BadInput("no 'target_height' cell array (run bl-target first)".into())
+    })?;
+    Ok(stacks.stacks.iter().map(|s| s.cells.iter().map(|&c| h[c]).collect()).collect())
+}
+
+/// The sub-simplices of every layer cell, stack by stack from the wall up.
+fn layer_simplices<const D: usize, G: IterationGeometry<D>>(
+    mesh: &Mesh,
+    stacks: &LayerStacks,
+) -> Result<Vec<LayerSimplex<D>>, IterateError>
+where
+    Dim<D>: SimplexDim<D>,
+{
+    let mut out = Vec::new();
+    for (s, stack) in stacks.stacks.iter().enumerate() {
+        for (k, &c) in stack.cells.iter().enumerate() {
+            let kind = mesh.cell_types[c];
+            let split = G::cell_simplices(kind).ok_or_else(|| {
+                IterateError::BadInput(format!("layer cell {c} is a {}, not a layer cell of a {D}D mesh", kind.name()))
+            })?;
+            out.extend(split.iter().map(|&corners| LayerSimplex { stack: s, layer: k, corners }));
+        }
+    }
+    Ok(out)
+}
+
+fn layer_weights<const D: usize>(rests: &[Mat<D>], weighting: LayerWeighting) -> Vec<f64>
+where
+    Dim<D>: SimplexDim<D>,
+{
+    match weighting {
+        LayerWeighting::Unweighted => vec![1.0; rests.len()],
+        LayerWeighting::AreaPower => {
+            // D!·volume: the factor cancels against the mean
+            let sizes: Vec<f64> = rests.iter().map(<Dim<D>>::determinant).collect();
+            let mean = sizes.iter().sum::<f64>() / sizes.len() as f64;
+            sizes.iter().map(|a| ((a / mean).powf(0.3) + (a / mean).powf(-0.3)) / 2.0).collect()
+        }
+    }
+}
+
+/// Wall vertices (level 0), boundary vertices (wall, far field, other boundaries) and points no
+/// simplex uses are fixed.
+fn fixed_vertices<const D: usize>(
+    mesh: &Mesh,
+    regions: &[Option<Region>],
+    layer: &[SimplexVertices<D>],
+    air: &[SimplexVertices<D>],
+) -> Result<Vec<bool>, IterateError>
+where
+    Dim<D>: SimplexDim<D>,
+{
+    let level = mesh
+        .point_int(names::LEVEL)
+        .ok_or_else(|| IterateError::BadInput("no 'level' point array (run bl-initial first)".into()))?;
+    let mut used = vec![false; mesh.point_count()];
+    for t in layer.iter().chain(air) {
+        for &v in t.as_ref() {
+            used[v] = true;
+        }
+    }
+    let mut fixed: Vec<bool> = (0..mesh.point_count()).map(|p| level[p] == 0 || !used[p]).collect();
+    for c in 0..mesh.cell_count() {
+        if matches!(regions[c], Some(Region::FarField | Region::Boundary | Region::Wall)) {
+            for &v in mesh.cell(c) {
+                fixed[v] = true;
+            }
+        }
+    }
+    Ok(fixed)
+}
+
+#[allow(clippy::too_many_arguments)]
+fn build_problem<const D: usize, G: IterationGeometry<D>>(
+    geometry: &G,
+    layer_ids: &[SimplexVertices<D>],
+    air: &[SimplexVertices<D>],
+    layer_rests: &[Mat<D>],
+    base_weights: &[f64],
+    x: &[[f64; D]],
+    fixed: &[bool],
+    options: &IterateOptions,
+) -> Result<RigidMappingProblem<D>, IterateError>
+where
+    Dim<D>: SimplexDim<D>,
+{
+    let mut simplices: Vec<SimplexVertices<D>> = layer_ids.to_vec();
+    simplices.extend_from_slice(air);
+    let mut rest: Vec<Mat<D>> = Vec::with_capacity(simplices.len());
+    for (f, edges) in layer_rests.iter().enumerate() {
+        rest.push(rest_inverse_from_edges(edges).ok_or_else(|| {
+            IterateError::BadInput(format!("layer simplex {f} has a degenerate target"))
+        })?);
+    }
+    for t in air {
+        rest.push(rest_inverse_from_edges(&edge_matrix(x, t.as_ref())).ok_or_else(|| geometry.non_positive_air(*t))?);
+    }
+    let mut weights = base_weights.to_vec();
+    weights.extend(std::iter::repeat_n(0.0, air.len()));
+    Ok(RigidMappingProblem::new(&simplices, rest, weights, fixed.to_vec(), options.solver)?)
+}
+
+fn distance<const D: usize>(a: [f64; D], b: [f64; D]) -> f64 {
+    let mut squares = 0.0;
+    for r in 0..D {
+        squares += (a[r] - b[r]).powi(2);
+    }
+    squares.sqrt()
+}
+
+/// V_current of eq. 2: the mean length of the column's side edges from the wall to the top of its
+/// regular layers (level N).
+fn column_height<const D: usize>(mesh: &Mesh, x: &[[f64; D]], stack: &Stack, layers: usize) -> f64 {
+    let (mut sum, mut count) = (0.0, 0);
+    for (wall, top) in stack.side_edges(mesh, layers - 1) {
+        sum += distance(x[wall], x[top]);
+        count += 1;
+    }
+    sum / count as f64
+}
+
+fn height_ratios<const D: usize>(mesh: &Mesh, x: &[[f64; D]], stacks: &LayerStacks, layers: usize, ideal: f64) -> (f64, f64) {
+    let mut r: Vec<f64> = stacks.stacks.par_iter().map(|s| column_height(mesh, x, s, layers) / ideal).collect();
+    r.sort_by(f64::total_cmp);
+    (r[0], r[r.len() / 2])
+}
+
+/// Smallest det J = current area (volume) / target area (volume) over the layer simplices.
+fn worst_layer_ratio<const D: usize>(ids: &[SimplexVertices<D>], rests: &[Mat<D>], x: &[[f64; D]]) -> f64
+where
+    Dim<D>: SimplexDim<D>,
+{
+    ids.par_iter()
+        .zip(rests)
+        .map(|(t, rest)| <Dim<D>>::determinant(&edge_matrix(x, t.as_ref())) / <Dim<D>>::determinant(rest))
+        .reduce(|| f64::INFINITY, f64::min)
+}
+
+/// The input with the iterated positions, the final air mesh and the final targets.
+fn output_mesh<const D: usize, G: IterationGeometry<D>>(
+    geometry: &G,
+    input: &Mesh,
+    x: &[[f64; D]],
+    air: &[SimplexVertices<D>],
+    history: &[IterationRecord],
+) -> Result<Mesh, IterateError>
+where
+    Dim<D>: SimplexDim<D>,
+{
+    let mut mesh = input.clone();
+    for (p, q) in mesh.points.iter_mut().zip(x) {
+        *p = std::array::from_fn(|r| if r < D { q[r] } else { 0.0 });
+    }
+    geometry.write_targets(&mut mesh);
+    let regions = mesh_cells::cell_regions(&mesh).map_err(IterateError::BadInput)?;
+    mesh_cells::retain_cells(&mut mesh, |c| regions[c] != Some(Region::Air));
+    for t in air {
+        mesh_cells::push_tagged_cell(&mut mesh, G::AIR_CELL, t.as_ref(), CellTags::volume(Region::Air));
+    }
+    let done = mesh.parameters.get(parameter::ITERATION).copied().unwrap_or(0.0);
+    mesh.parameters.insert(parameter::ITERATION.into(), done + history.len() as f64);
+    if let Some(last) = history.last() {
+        mesh.parameters.insert(parameter::ENERGY.into(), last.energy);
+    }
+    Ok(mesh)
+}
