@@ -1,4 +1,4 @@
-//! The 2D layer iteration (src/layer_iteration.rs, bl-iterate's engine) on thin layered meshes from the shared
+//! The 2D layer iteration (src/iterate/, bl-iterate's engine) on thin layered meshes from the shared
 //! fixture: bodies in a far-field box, targets from bl-target's rule, a CDT air mesh. Asserted:
 //! the positivity guarantee every iteration (corner triangles and air, exact predicates), monotone
 //! energy within each iteration, convergence by the default criterion, and the layers reaching
