@@ -123,3 +123,153 @@ pub fn layer_stacks(mesh: &Mesh) -> Result<LayerStacks, String> {
     }
     Ok(LayerStacks { regular_layers: top_layer, stacks })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::formats::Array;
+
+    const COLUMNS: usize = 4;
+    const LAYERS: usize = 2;
+
+    /// A 2D layered mesh laid out as SPEC.md §3 says: a triangular wall loop through columns 0, 1,
+    /// 2, with column 3 a virtual copy of column 2 (segment 2, 2 → 3, is a fan's zero-length
+    /// segment), N = 2 regular layers and the retention layer; the cells pushed in reverse order
+    /// so that the grouping cannot rely on it. Point = level · COLUMNS + column.
+    fn layered_triangle() -> Mesh {
+        let wall = [[0.0, 0.0], [4.0, 0.0], [0.0, 3.0], [0.0, 3.0]];
+        let normals = [[-0.7, -0.7], [0.8, -0.6], [-0.6, 0.8], [-1.0, 0.0]];
+        let mut mesh = Mesh::new(2);
+        let (mut level, mut column) = (vec![], vec![]);
+        for l in 0..LAYERS + 2 {
+            for c in 0..COLUMNS {
+                let h = 0.1 * l as f64;
+                mesh.points.push([wall[c][0] + h * normals[c][0], wall[c][1] + h * normals[c][1], 0.0]);
+                level.push(l as i32);
+                column.push(c as i32);
+            }
+        }
+        let at = |c: usize, l: usize| l * COLUMNS + c;
+        let mut cells = Vec::new();
+        for s in 0..COLUMNS {
+            let (i, j) = (s, (s + 1) % COLUMNS);
+            for k in 0..=LAYERS {
+                let region = if k < LAYERS { Region::WallLayer } else { Region::Retention };
+                let cell = if s == 2 && k == 0 {
+                    (CellType::Triangle, vec![at(i, 0), at(j, 1), at(i, 1)])
+                } else {
+                    (CellType::Quad, vec![at(i, k), at(j, k), at(j, k + 1), at(i, k + 1)])
+                };
+                cells.push((cell, region.code(), k as i32, s as i32));
+            }
+            cells.push(((CellType::Line, vec![at(i, 0), at(j, 0)]), Region::Wall.code(), -1, s as i32));
+        }
+        let (mut region, mut layer, mut source) = (vec![], vec![], vec![]);
+        for ((kind, v), r, k, s) in cells.into_iter().rev() {
+            mesh.push_cell(kind, &v);
+            region.push(r);
+            layer.push(k);
+            source.push(s);
+        }
+        let int = |values: Vec<i32>| Array::Int { components: 1, values };
+        mesh.cell_data.insert(names::REGION.into(), int(region));
+        mesh.cell_data.insert(names::LAYER.into(), int(layer));
+        mesh.cell_data.insert(names::SOURCE.into(), int(source));
+        mesh.point_data.insert(names::LEVEL.into(), int(level));
+        mesh.point_data.insert(names::COLUMN.into(), int(column));
+        mesh.validate().unwrap();
+        mesh
+    }
+
+    fn set_cell_int(mesh: &mut Mesh, name: &str, cell: usize, value: i32) {
+        if let Some(Array::Int { values, .. }) = mesh.cell_data.get_mut(name) {
+            values[cell] = value;
+        }
+    }
+
+    #[test]
+    fn every_segment_gets_its_cells_from_the_wall_up() {
+        let mesh = layered_triangle();
+        let stacks = layer_stacks(&mesh).unwrap();
+        assert_eq!(stacks.regular_layers, LAYERS);
+        assert_eq!(stacks.stacks.iter().map(|s| s.source).collect::<Vec<_>>(), [0, 1, 2, 3]);
+        let (layer, source) = (mesh.cell_int(names::LAYER).unwrap(), mesh.cell_int(names::SOURCE).unwrap());
+        for stack in &stacks.stacks {
+            assert_eq!(stack.cells.len(), LAYERS + 1);
+            for (k, &c) in stack.cells.iter().enumerate() {
+                assert_eq!((layer[c], source[c]), (k as i32, stack.source as i32));
+            }
+        }
+        let virtual_stacks: Vec<bool> = stacks.stacks.iter().map(|s| s.is_virtual(&mesh)).collect();
+        assert_eq!(virtual_stacks, [false, false, true, false]);
+    }
+
+    #[test]
+    fn side_edges_climb_one_column_from_the_wall_to_the_top_of_a_layer() {
+        let mesh = layered_triangle();
+        let (level, column) = (mesh.point_int(names::LEVEL).unwrap(), mesh.point_int(names::COLUMN).unwrap());
+        let stacks = layer_stacks(&mesh).unwrap();
+        for stack in &stacks.stacks {
+            let s = stack.source;
+            for k in 0..=LAYERS {
+                let edges: Vec<(usize, usize)> = stack.side_edges(&mesh, k).collect();
+                assert_eq!(edges.len(), 2);
+                for (wall, top) in edges.iter().copied() {
+                    assert_eq!(level[wall], 0);
+                    assert_eq!(level[top], k as i32 + 1);
+                    if !stack.is_virtual(&mesh) {
+                        assert_eq!(column[wall], column[top], "segment {s} layer {k}");
+                    }
+                }
+                // the top runs in the wall's direction: from the segment's start column to its end
+                let (wall, top) = stack.wall_and_top(&mesh, k);
+                assert_eq!([column[top[0]], column[top[1]]], [s as i32, ((s + 1) % COLUMNS) as i32]);
+                let expected_wall = if stack.is_virtual(&mesh) { [s, s] } else { [s, (s + 1) % COLUMNS] };
+                assert_eq!(wall.map(|v| column[v] as usize), expected_wall);
+            }
+        }
+    }
+
+    #[test]
+    fn wall_neighbours_share_a_wall_point_and_a_fan_joins_all_its_copies() {
+        let mesh = layered_triangle();
+        let points: Vec<[f64; 2]> = mesh.points.iter().map(|p| [p[0], p[1]]).collect();
+        let neighbours = layer_stacks(&mesh).unwrap().wall_neighbours(&mesh, &points);
+        // columns 2 and 3 coincide: segments 1, 2 (the fan) and 3 all touch that point
+        assert_eq!(neighbours, [vec![1, 3], vec![0, 2, 3], vec![1, 3], vec![0, 1, 2]]);
+        for (s, n) in neighbours.iter().enumerate() {
+            for &t in n {
+                assert!(neighbours[t].contains(&s), "{s} and {t} are not mutual neighbours");
+            }
+        }
+    }
+
+    #[test]
+    fn incomplete_or_inconsistent_layers_are_refused() {
+        let mesh = layered_triangle();
+        let cell_of = |s: usize, k: usize| layer_stacks(&mesh).unwrap().stacks[s].cells[k];
+
+        let mut truncated = mesh.clone();
+        set_cell_int(&mut truncated, names::REGION, cell_of(1, 1), Region::Fill.code());
+        let error = layer_stacks(&truncated).unwrap_err();
+        assert!(error.contains("segment 1 has no cell in layer 1"), "{error}");
+
+        let mut twice = mesh.clone();
+        set_cell_int(&mut twice, names::LAYER, cell_of(0, 1), 0);
+        assert!(layer_stacks(&twice).unwrap_err().contains("two cells for segment 0 layer 0"));
+
+        let mut line = mesh.clone();
+        let wall_line = (0..mesh.cell_count()).find(|&c| mesh.cell_types[c] == CellType::Line).unwrap();
+        set_cell_int(&mut line, names::REGION, wall_line, Region::WallLayer.code());
+        set_cell_int(&mut line, names::LAYER, wall_line, 0);
+        assert!(layer_stacks(&line).unwrap_err().contains("is a line"));
+
+        let mut negative = mesh.clone();
+        set_cell_int(&mut negative, names::SOURCE, cell_of(2, 0), -1);
+        assert!(layer_stacks(&negative).unwrap_err().contains("source -1"));
+
+        let mut bare = mesh.clone();
+        bare.cell_data.remove(names::LAYER);
+        assert!(layer_stacks(&bare).unwrap_err().contains("'layer'"));
+    }
+}

@@ -116,3 +116,104 @@ pub fn cell_regions(mesh: &Mesh) -> Result<Vec<Option<Region>>, String> {
 pub fn xy(mesh: &Mesh, i: usize) -> [f64; 2] {
     [mesh.points[i][0], mesh.points[i][1]]
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Five points (the last unused), two triangles and a line, with an int and a 2-component float
+    /// cell array and the point arrays `level` and `weight` (2 components).
+    fn small_mesh() -> Mesh {
+        let mut mesh = Mesh::new(2);
+        mesh.points = vec![[0., 0., 0.], [1., 0., 0.], [1., 1., 0.], [0., 1., 0.], [5., 5., 0.]];
+        mesh.push_cell(CellType::Triangle, &[0, 1, 2]);
+        mesh.push_cell(CellType::Triangle, &[0, 2, 3]);
+        mesh.push_cell(CellType::Line, &[3, 0]);
+        mesh.cell_data.insert(names::REGION.into(), Array::Int { components: 1, values: vec![3, 4, 5] });
+        mesh.cell_data.insert("pair".into(), Array::Float { components: 2, values: vec![0.0, 0.5, 1.0, 1.5, 2.0, 2.5] });
+        mesh.point_data.insert(names::LEVEL.into(), Array::Int { components: 1, values: vec![0, 1, 2, 3, 4] });
+        mesh.point_data
+            .insert("weight".into(), Array::Float { components: 2, values: (0..10).map(f64::from).collect() });
+        mesh.validate().unwrap();
+        mesh
+    }
+
+    #[test]
+    fn a_tagged_cell_extends_every_array_and_creates_the_missing_ones() {
+        let mut mesh = small_mesh();
+        let tags = CellTags { region: Region::WallLayer, layer: 2, source: 7, marker: 1 };
+        push_tagged_cell(&mut mesh, CellType::Triangle, &[1, 2, 3], tags);
+        mesh.validate().unwrap();
+        assert_eq!(mesh.cell(3), [1, 2, 3]);
+        assert_eq!(mesh.cell_int(names::REGION).unwrap(), [3, 4, 5, Region::WallLayer.code()]);
+        // created for the cells before: layer and source -1, marker 0
+        assert_eq!(mesh.cell_int(names::LAYER).unwrap(), [-1, -1, -1, 2]);
+        assert_eq!(mesh.cell_int(names::SOURCE).unwrap(), [-1, -1, -1, 7]);
+        assert_eq!(mesh.cell_int(names::MARKER).unwrap(), [0, 0, 0, 1]);
+        // any other array gets zeros, one per component
+        assert_eq!(mesh.cell_float("pair").unwrap(), [0.0, 0.5, 1.0, 1.5, 2.0, 2.5, 0.0, 0.0]);
+
+        let air = CellTags::volume(Region::Air);
+        assert_eq!((air.layer, air.source, air.marker), (-1, -1, 0));
+    }
+
+    #[test]
+    fn retained_cells_keep_their_order_and_their_tuples() {
+        let mut mesh = small_mesh();
+        retain_cells(&mut mesh, |c| c != 1);
+        mesh.validate().unwrap();
+        assert_eq!(mesh.cell_types, [CellType::Triangle, CellType::Line]);
+        assert_eq!((mesh.cell(0), mesh.cell(1)), (&[0, 1, 2][..], &[3, 0][..]));
+        assert_eq!(mesh.cell_int(names::REGION).unwrap(), [3, 5]);
+        assert_eq!(mesh.cell_float("pair").unwrap(), [0.0, 0.5, 2.0, 2.5]);
+        assert_eq!(mesh.point_count(), 5, "points stay");
+    }
+
+    #[test]
+    fn dropping_unused_points_renumbers_the_cells_onto_the_same_positions() {
+        let mut mesh = small_mesh();
+        retain_cells(&mut mesh, |c| c == 0); // points 3 and 4 are now unused
+        let before: Vec<[f64; 3]> = mesh.cell(0).iter().map(|&v| mesh.points[v]).collect();
+        let map = drop_unused_points(&mut mesh);
+        mesh.validate().unwrap();
+        assert_eq!(map, [Some(0), Some(1), Some(2), None, None]);
+        assert_eq!(mesh.point_count(), 3);
+        let after: Vec<[f64; 3]> = mesh.cell(0).iter().map(|&v| mesh.points[v]).collect();
+        assert_eq!(before, after);
+        assert_eq!(mesh.point_int(names::LEVEL).unwrap(), [0, 1, 2]);
+        assert_eq!(mesh.point_float("weight").unwrap(), [0.0, 1.0, 2.0, 3.0, 4.0, 5.0]);
+
+        // a second pass changes nothing
+        let again = drop_unused_points(&mut mesh);
+        assert_eq!(again, [Some(0), Some(1), Some(2)]);
+    }
+
+    #[test]
+    fn selected_tuples_come_in_the_order_asked() {
+        let array = Array::Float { components: 2, values: vec![0.0, 0.5, 1.0, 1.5, 2.0, 2.5] };
+        assert_eq!(select_tuples(&array, &[2, 0, 2]).as_float().unwrap(), [2.0, 2.5, 0.0, 0.5, 2.0, 2.5]);
+        let ints = Array::Int { components: 1, values: vec![7, 8, 9] };
+        assert_eq!(select_tuples(&ints, &[]).as_int().unwrap(), [] as [i32; 0]);
+    }
+
+    #[test]
+    fn a_plain_point_is_outside_every_column() {
+        let mut mesh = small_mesh();
+        mesh.point_data.insert(names::COLUMN.into(), Array::Int { components: 1, values: vec![0, 1, 2, 3, 4] });
+        let p = push_plain_point(&mut mesh, [2.0, 3.0, 0.0]);
+        mesh.validate().unwrap();
+        assert_eq!((p, mesh.points[p]), (5, [2.0, 3.0, 0.0]));
+        assert_eq!(mesh.point_int(names::LEVEL).unwrap()[p], -1);
+        assert_eq!(mesh.point_int(names::COLUMN).unwrap()[p], -1);
+        assert_eq!(&mesh.point_float("weight").unwrap()[2 * p..], [0.0, 0.0]);
+        assert_eq!(xy(&mesh, p), [2.0, 3.0]);
+    }
+
+    #[test]
+    fn regions_need_the_region_array() {
+        let mut mesh = small_mesh();
+        assert_eq!(cell_regions(&mesh).unwrap(), [Some(Region::Air), Some(Region::Fill), Some(Region::Wall)]);
+        mesh.cell_data.remove(names::REGION);
+        assert!(cell_regions(&mesh).unwrap_err().contains("region"));
+    }
+}
