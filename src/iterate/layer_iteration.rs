@@ -519,8 +519,8 @@ where
         }
     }
     let mut fixed: Vec<bool> = (0..mesh.point_count()).map(|p| level[p] == 0 || !used[p]).collect();
-    for c in 0..mesh.cell_count() {
-        if matches!(regions[c], Some(Region::FarField | Region::Boundary | Region::Wall)) {
+    for (c, region) in regions.iter().enumerate() {
+        if matches!(region, Some(Region::FarField | Region::Boundary | Region::Wall)) {
             for &v in mesh.cell(c) {
                 fixed[v] = true;
             }
