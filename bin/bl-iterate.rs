@@ -6,9 +6,8 @@ mod common;
 #[path = "common/stage_io.rs"]
 mod stage_io;
 
-use blmesh::iterate::layer_iteration_2d::{
-    iterate_layers, IterateOptions, IterationRecord, LayerWeighting, CONVERGENCE_WINDOW,
-};
+use blmesh::iterate::layer_iteration::CONVERGENCE_WINDOW;
+use blmesh::iterate::{iterate_layers, IterateOptions, IterationRecord, LayerWeighting};
 use blmesh::iterate::room_cap::RoomMeasure;
 use clap::{Parser, ValueEnum};
 use common::{CommandError, InFile, Log};

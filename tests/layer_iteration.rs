@@ -1,4 +1,4 @@
-//! The 2D layer iteration (src/layer_iteration.rs, bl-iterate's engine) on thin layered meshes from the shared
+//! The 2D layer iteration (src/iterate/, bl-iterate's engine) on thin layered meshes from the shared
 //! fixture: bodies in a far-field box, targets from bl-target's rule, a CDT air mesh. Asserted:
 //! the positivity guarantee every iteration (corner triangles and air, exact predicates), monotone
 //! energy within each iteration, convergence by the default criterion, and the layers reaching
@@ -10,7 +10,7 @@ mod layered;
 use blmesh::air::air_mesh_2d::build_air_mesh;
 use blmesh::formats::{names, parameter, CellType, Mesh, Region};
 use blmesh::target::{compute_targets, TargetOptions};
-use blmesh::iterate::layer_iteration_2d::{iterate_layers, IterateOptions, IterateOutcome};
+use blmesh::iterate::{iterate_layers, IterateOptions, IterateOutcome};
 use blmesh::iterate::room_cap::RoomMeasure;
 use blmesh::solver::{Dim, SimplexDim};
 use layered::{Layering, Shape};
