@@ -6,14 +6,18 @@
 
 use std::collections::BTreeMap;
 
-/// Cell types, numbered as VTK numbers them.
+/// Cell types, numbered as VTK numbers them, with VTK's vertex orders (SPEC.md §3a).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum CellType {
     Line = 3,
     Triangle = 5,
     Quad = 9,
     Tetra = 10,
+    /// Bottom 0 1 2 3, top 4 5 6 7 (4 above 0 …), the bottom counter-clockwise seen from the top.
+    Hexahedron = 12,
     Wedge = 13,
+    /// Base 0 1 2 3 counter-clockwise seen from the apex 4.
+    Pyramid = 14,
 }
 
 impl CellType {
@@ -26,7 +30,9 @@ impl CellType {
             5 => CellType::Triangle,
             9 => CellType::Quad,
             10 => CellType::Tetra,
+            12 => CellType::Hexahedron,
             13 => CellType::Wedge,
+            14 => CellType::Pyramid,
             _ => return None,
         })
     }
@@ -37,15 +43,18 @@ impl CellType {
             CellType::Triangle => 3,
             CellType::Quad => 4,
             CellType::Tetra => 4,
+            CellType::Hexahedron => 8,
             CellType::Wedge => 6,
+            CellType::Pyramid => 5,
         }
     }
-    /// Topological dimension: 1 for lines, 2 for triangles and quads, 3 for tets and wedges.
+    /// Topological dimension: 1 for lines, 2 for triangles and quads, 3 for tets, hexahedra,
+    /// wedges and pyramids.
     pub fn dimension(self) -> usize {
         match self {
             CellType::Line => 1,
             CellType::Triangle | CellType::Quad => 2,
-            CellType::Tetra | CellType::Wedge => 3,
+            CellType::Tetra | CellType::Hexahedron | CellType::Wedge | CellType::Pyramid => 3,
         }
     }
     pub fn name(self) -> &'static str {
@@ -54,7 +63,9 @@ impl CellType {
             CellType::Triangle => "triangle",
             CellType::Quad => "quad",
             CellType::Tetra => "tetra",
+            CellType::Hexahedron => "hexahedron",
             CellType::Wedge => "wedge",
+            CellType::Pyramid => "pyramid",
         }
     }
 }

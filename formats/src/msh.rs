@@ -1,11 +1,16 @@
 //! Gmsh MSH 4.1 ASCII writer ("Gmsh reference manual", section "MSH file format") with physical
 //! groups: one per boundary marker (lines in 2D, triangles/quads in 3D, named from
-//! `boundary_names`) and "fluid" for the volume cells (every triangle/quad in 2D, tetra/wedge in 3D,
-//! except air). Each group is one elementary entity of the same tag order; all nodes sit in the
-//! fluid entity. Node orderings: blmesh's (VTK's) line, triangle, quad and tetra orderings are
-//! Gmsh's; our wedge (bottom 0 1 2 whose right-hand normal points to the top 3 4 5) is Gmsh's
-//! prism, so 2D cells counter-clockwise in xy and positive 3D cells have positive Gmsh Jacobians.
-//! Physical tags are the markers (which must be positive); the fluid is tag 1 of the top dimension.
+//! `boundary_names`) and "fluid" for the volume cells (every triangle/quad in 2D, every tetra,
+//! hexahedron, wedge and pyramid in 3D, except air). Each group is one elementary entity of the same
+//! tag order; all nodes sit in the fluid entity. Physical tags are the markers (which must be
+//! positive); the fluid is tag 1 of the top dimension.
+//!
+//! Node orderings (the manual's section "Node ordering" against VTK's reference cells,
+//! `vtkHexahedron`, `vtkWedge`, `vtkPyramid`): Gmsh's line, triangle, quad, tetrahedron, hexahedron
+//! (bottom 0 1 2 3, top 4 5 6 7 above them) and pyramid (base 0 1 2 3, apex 4) are VTK's, and our
+//! wedge (bottom 0 1 2 whose right-hand normal points to the top 3 4 5) is Gmsh's prism, so cells
+//! are written in blmesh's order unchanged: 2D cells counter-clockwise in xy and positive 3D cells
+//! have positive Gmsh Jacobians (formats/tests/msh.rs checks this with gmsh itself).
 
 use crate::solver_mesh::SolverMesh;
 use crate::{CellType, FormatError, Mesh};
@@ -18,7 +23,9 @@ fn gmsh_type(kind: CellType) -> u32 {
         CellType::Triangle => 2,
         CellType::Quad => 3,
         CellType::Tetra => 4,
+        CellType::Hexahedron => 5,
         CellType::Wedge => 6,
+        CellType::Pyramid => 7,
     }
 }
 
@@ -104,7 +111,9 @@ pub fn write(mesh: &Mesh) -> Result<Vec<u8>, FormatError> {
             CellType::Triangle,
             CellType::Quad,
             CellType::Tetra,
+            CellType::Hexahedron,
             CellType::Wedge,
+            CellType::Pyramid,
         ] {
             let of_kind: Vec<usize> = cells
                 .iter()

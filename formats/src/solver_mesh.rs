@@ -75,7 +75,7 @@ impl SolverMesh {
                 if dim == 2 {
                     "triangles or quads outside the air mesh"
                 } else {
-                    "tetras or wedges outside the air mesh"
+                    "tetras, hexahedra, wedges or pyramids outside the air mesh"
                 }
             );
         }

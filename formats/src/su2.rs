@@ -1,7 +1,8 @@
 //! SU2 native mesh writer ("SU2 mesh file format", su2code.github.io): NDIME, NELEM with VTK type
 //! ids, NPOIN, and NMARK with one MARKER_TAG / MARKER_ELEMS per boundary group; 0-based indices.
 //! Volume cells are every cell of the mesh's dimension except air; boundary groups are named from
-//! `boundary_names` (see `solver_mesh`). SU2 uses VTK's node orderings, which are ours.
+//! `boundary_names` (see `solver_mesh`). SU2 uses VTK's type ids (tetra 10, hexahedron 12, wedge
+//! 13, pyramid 14) and node orderings, which are ours.
 
 use crate::solver_mesh::SolverMesh;
 use crate::{FormatError, Mesh};

@@ -176,7 +176,7 @@ fn grid_to_mesh(grid: Grid) -> Result<Mesh, FormatError> {
             .and_then(CellType::from_vtk_id)
             .ok_or_else(|| {
                 FormatError::new(format!(
-                "cell {i} is a {}; blmesh reads only line, triangle, quad, tetra and wedge cells",
+                "cell {i} is a {}; blmesh reads only line, triangle, quad, tetra, hexahedron, wedge and pyramid cells",
                 vtk_cell_name(id)
             ))
             })?;

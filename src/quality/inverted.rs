@@ -2,10 +2,12 @@
 //! crate): a cell is inverted when any of its sub-simplices (`cell_split`) has signed area or
 //! volume ≤ 0. A quad counts as inverted when any of its 4 corner triangles (both diagonal
 //! splits) is, so a non-convex quad of positive total area is inverted; a wedge when any of its 18
-//! split tets is (DESIGN.md, "Quality measures").
+//! split tets is (DESIGN.md, "Quality measures"); a pyramid when any of its 4 split tets is; a
+//! hexahedron unless its Jacobian is provably positive (`hexahedron_jacobian`).
 
-use crate::layered::cell_topology::{QUAD_CORNER_TRIANGLES, WEDGE_SPLIT_TETS};
+use crate::layered::cell_topology::{PYRAMID_SPLIT_TETS, QUAD_CORNER_TRIANGLES, WEDGE_SPLIT_TETS};
 use super::geometry::P3;
+use super::hexahedron_jacobian::hexahedron_is_inverted;
 use crate::formats::{CellType, Mesh};
 use robust::{orient2d, orient3d, Coord, Coord3D};
 
@@ -53,6 +55,8 @@ pub fn cell_is_inverted(mesh: &Mesh, i: usize) -> Option<bool> {
         CellType::Quad => quad_is_inverted([p(0), p(1), p(2), p(3)]),
         CellType::Tetra => tet_is_inverted(p(0), p(1), p(2), p(3)),
         CellType::Wedge => wedge_is_inverted([p(0), p(1), p(2), p(3), p(4), p(5)]),
+        CellType::Pyramid => PYRAMID_SPLIT_TETS.iter().any(|t| tet_is_inverted(p(t[0]), p(t[1]), p(t[2]), p(t[3]))),
+        CellType::Hexahedron => hexahedron_is_inverted(&std::array::from_fn(p)),
         CellType::Line => return None,
     })
 }

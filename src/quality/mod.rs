@@ -7,8 +7,11 @@
 
 pub mod canvas;
 
+pub mod cut_plane_picture;
+pub mod dihedral_angle;
 pub mod fill;
 pub mod geometry;
+pub mod hexahedron_jacobian;
 pub mod histogram;
 pub mod inverted;
 pub mod layers;

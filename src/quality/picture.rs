@@ -39,6 +39,9 @@ const MAX_SIDE: u32 = 8192;
 const LEGEND_HEIGHT: u32 = 24;
 const INVERTED: RGBColor = RGBColor(255, 0, 255);
 
+/// The drawing area of a picture (the part below the legend strip).
+pub(super) type Area<'a> = DrawingArea<BitMapBackend<'a>, plotters::coord::Shift>;
+
 fn region_color(region: Option<Region>) -> RGBColor {
     match region {
         Some(Region::WallLayer) => RGBColor(107, 174, 214),
@@ -65,6 +68,27 @@ pub fn skewness_color(skew: f64) -> RGBColor {
     let t = if v1 > v0 { (s - v0) / (v1 - v0) } else { 0.0 };
     let mix = |i: usize| (c0[i] + t * (c1[i] - c0[i])).round() as u8;
     RGBColor(mix(0), mix(1), mix(2))
+}
+
+/// The fill of cell `i` (a cell of the mesh's dimension): magenta when inverted, else by `coloring`.
+pub(super) fn cell_color(mesh: &Mesh, i: usize, region: Option<Region>, coloring: Coloring) -> RGBColor {
+    if cell_is_inverted(mesh, i) == Some(true) {
+        return INVERTED;
+    }
+    match coloring {
+        Coloring::Region => region_color(region),
+        Coloring::Skewness => skewness_color(cell_shape(mesh, i).map_or(1.0, |s| s.skewness)),
+    }
+}
+
+/// Colour and stroke width of a boundary cell's line: wall black, front blue, far field grey.
+pub(super) fn boundary_style(region: Option<Region>) -> (RGBColor, u32) {
+    match region {
+        Some(Region::Wall) => (BLACK, 2),
+        Some(Region::Front) => (RGBColor(8, 48, 107), 2),
+        Some(Region::FarField) => (RGBColor(90, 90, 90), 2),
+        _ => (RGBColor(106, 61, 154), 1),
+    }
 }
 
 fn darker(c: RGBColor) -> RGBColor {
@@ -103,13 +127,17 @@ fn clip_polygon(poly: &[[f64; 2]], rect: [f64; 4]) -> Vec<[f64; 2]> {
     out
 }
 
-/// The window to draw and the picture size, the window widened to the picture's aspect ratio.
-fn frame(mesh: &Mesh, options: &PictureOptions) -> Result<([f64; 4], u32, u32), String> {
+/// The window to draw (`options.window`, else the points' bounding box with a small margin) and
+/// the picture size, the window widened to the picture's aspect ratio.
+pub(super) fn frame(
+    points: impl Iterator<Item = [f64; 2]>,
+    options: &PictureOptions,
+) -> Result<([f64; 4], u32, u32), String> {
     let window = match options.window {
         Some(w) => w,
         None => {
             let mut w = [f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY];
-            for p in &mesh.points {
+            for p in points {
                 w = [w[0].min(p[0]), w[1].min(p[1]), w[2].max(p[0]), w[3].max(p[1])];
             }
             let margin = 0.02 * (w[2] - w[0]).max(w[3] - w[1]);
@@ -129,30 +157,108 @@ fn frame(mesh: &Mesh, options: &PictureOptions) -> Result<([f64; 4], u32, u32), 
     Ok(([cx - hx, cy - hy, cx + hx, cy + hy], width, height))
 }
 
+/// Where the window's points land in the picture, and the rectangle cells are clipped to.
+pub(super) struct PixelMap {
+    window: [f64; 4],
+    width: u32,
+    height: u32,
+}
+
+impl PixelMap {
+    pub(super) fn new(window: [f64; 4], width: u32, height: u32) -> PixelMap {
+        PixelMap { window, width, height }
+    }
+    pub(super) fn pixel(&self, p: [f64; 2]) -> (i32, i32) {
+        let w = self.window;
+        let x = (p[0] - w[0]) / (w[2] - w[0]) * self.width as f64;
+        let y = (w[3] - p[1]) / (w[3] - w[1]) * self.height as f64;
+        (x.round() as i32, y.round() as i32)
+    }
+    /// The window and a little more, so that edges on the picture's border are drawn whole.
+    pub(super) fn clip_rect(&self) -> [f64; 4] {
+        let w = self.window;
+        let pad = 2.0 * (w[2] - w[0]) / self.width as f64;
+        [w[0] - pad, w[1] - pad, w[2] + pad, w[3] + pad]
+    }
+    fn overlaps(&self, poly: &[[f64; 2]]) -> bool {
+        let r = self.clip_rect();
+        let (lo_x, hi_x) = poly.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p[0]), b.max(p[0])));
+        let (lo_y, hi_y) = poly.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p[1]), b.max(p[1])));
+        !(hi_x < r[0] || lo_x > r[2] || hi_y < r[1] || lo_y > r[3])
+    }
+}
+
+fn draw_error<E: std::error::Error + Send + Sync>(e: DrawingAreaErrorKind<E>) -> String {
+    format!("drawing: {e}")
+}
+
+/// Fills a polygon (clipped to the picture) and outlines it a shade darker.
+pub(super) fn draw_polygon(root: &Area, map: &PixelMap, poly: &[[f64; 2]], fill: RGBColor) -> Result<(), String> {
+    if !map.overlaps(poly) {
+        return Ok(());
+    }
+    let clipped = clip_polygon(poly, map.clip_rect());
+    if clipped.len() < 3 {
+        return Ok(());
+    }
+    let mut pixels: Vec<(i32, i32)> = clipped.iter().map(|&p| map.pixel(p)).collect();
+    root.draw(&Polygon::new(pixels.clone(), fill.filled())).map_err(draw_error)?;
+    pixels.push(pixels[0]);
+    root.draw(&PathElement::new(pixels, darker(fill).stroke_width(1))).map_err(draw_error)
+}
+
+/// Draws a segment (clipped to the picture).
+pub(super) fn draw_segment(
+    root: &Area,
+    map: &PixelMap,
+    a: [f64; 2],
+    b: [f64; 2],
+    style: (RGBColor, u32),
+) -> Result<(), String> {
+    if !map.overlaps(&[a, b]) {
+        return Ok(());
+    }
+    if let Some((a, b)) = clip_segment(a, b, map.clip_rect()) {
+        root.draw(&PathElement::new(vec![map.pixel(a), map.pixel(b)], style.0.stroke_width(style.1)))
+            .map_err(draw_error)?;
+    }
+    Ok(())
+}
+
+/// PNG bytes of a `width` × `height` picture that `draw` paints, under the legend strip of the
+/// mesh's regions or of the skewness scale.
+pub(super) fn render_png(
+    width: u32,
+    height: u32,
+    mesh: &Mesh,
+    coloring: Coloring,
+    draw: impl FnOnce(&Area) -> Result<(), String>,
+) -> Result<Vec<u8>, String> {
+    let strip = legend_height();
+    let mut buffer = blank(width, height + strip);
+    {
+        let whole = BitMapBackend::with_buffer(&mut buffer, (width, height + strip)).into_drawing_area();
+        let (legend, root) = whole.split_vertically(strip);
+        draw(&root)?;
+        if strip > 0 {
+            draw_legend(&legend, mesh, coloring).map_err(draw_error)?;
+        }
+        whole.present().map_err(draw_error)?;
+    }
+    encode_png(&buffer, width, height + strip)
+}
+
 /// PNG bytes of a picture of a 2D mesh.
 pub fn mesh_png(mesh: &Mesh, options: &PictureOptions) -> Result<Vec<u8>, String> {
     mesh.validate()?;
     if mesh.dimension != 2 {
         return Err("pictures are of 2D meshes only".into());
     }
-    let (window, width, height) = frame(mesh, options)?;
-    let to_pixel = |p: [f64; 2]| -> (i32, i32) {
-        let x = (p[0] - window[0]) / (window[2] - window[0]) * width as f64;
-        let y = (window[3] - p[1]) / (window[3] - window[1]) * height as f64;
-        (x.round() as i32, y.round() as i32)
-    };
-    // Clip a little outside the picture so that edges on its border are drawn whole.
-    let pad = 2.0 * (window[2] - window[0]) / width as f64;
-    let clip_rect = [window[0] - pad, window[1] - pad, window[2] + pad, window[3] + pad];
+    let (window, width, height) = frame(mesh.points.iter().map(|p| [p[0], p[1]]), options)?;
+    let map = PixelMap::new(window, width, height);
     let regions = mesh.regions();
     let region_of = |i: usize| regions.as_ref().and_then(|r| r[i]);
-
-    let strip = legend_height();
-    let mut buffer = blank(width, height + strip);
-    {
-        let whole = BitMapBackend::with_buffer(&mut buffer, (width, height + strip)).into_drawing_area();
-        let (legend, root) = whole.split_vertically(strip);
-        let draw_err = |e: DrawingAreaErrorKind<_>| format!("drawing: {e}");
+    render_png(width, height, mesh, options.coloring, |root| {
         // Cells first, then boundary lines over them.
         for pass in [2usize, 1] {
             for i in 0..mesh.cell_count() {
@@ -162,66 +268,15 @@ pub fn mesh_png(mesh: &Mesh, options: &PictureOptions) -> Result<Vec<u8>, String
                 }
                 let poly: Vec<[f64; 2]> =
                     mesh.cell(i).iter().map(|&v| [mesh.points[v][0], mesh.points[v][1]]).collect();
-                let (lo_x, hi_x) = poly
-                    .iter()
-                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p[0]), b.max(p[0])));
-                let (lo_y, hi_y) = poly
-                    .iter()
-                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p[1]), b.max(p[1])));
-                if hi_x < clip_rect[0] || lo_x > clip_rect[2] || hi_y < clip_rect[1] || lo_y > clip_rect[3] {
-                    continue;
-                }
                 if kind == CellType::Line {
-                    let (color, stroke) = match region_of(i) {
-                        Some(Region::Wall) => (BLACK, 2),
-                        Some(Region::Front) => (RGBColor(8, 48, 107), 2),
-                        Some(Region::FarField) => (RGBColor(90, 90, 90), 2),
-                        _ => (RGBColor(106, 61, 154), 1),
-                    };
-                    let clipped = clip_segment(poly[0], poly[1], clip_rect);
-                    if let Some((a, b)) = clipped {
-                        root.draw(&PathElement::new(
-                            vec![to_pixel(a), to_pixel(b)],
-                            color.stroke_width(stroke),
-                        ))
-                        .map_err(draw_err)?;
-                    }
-                    continue;
-                }
-                let fill = if cell_is_inverted(mesh, i) == Some(true) {
-                    INVERTED
+                    draw_segment(root, &map, poly[0], poly[1], boundary_style(region_of(i)))?;
                 } else {
-                    match options.coloring {
-                        Coloring::Region => region_color(region_of(i)),
-                        Coloring::Skewness => skewness_color(cell_shape(mesh, i).map_or(1.0, |s| s.skewness)),
-                    }
-                };
-                let clipped = clip_polygon(&poly, clip_rect);
-                if clipped.len() < 3 {
-                    continue;
+                    draw_polygon(root, &map, &poly, cell_color(mesh, i, region_of(i), options.coloring))?;
                 }
-                let pixels: Vec<(i32, i32)> = clipped.iter().map(|&p| to_pixel(p)).collect();
-                root.draw(&Polygon::new(pixels.clone(), fill.filled())).map_err(draw_err)?;
-                let mut outline: Vec<(i32, i32)> = mesh
-                    .cell(i)
-                    .iter()
-                    .map(|&v| [mesh.points[v][0], mesh.points[v][1]])
-                    .map(to_pixel)
-                    .collect();
-                // The outline of a cell inside the picture; a clipped one shows its clipped edges.
-                if clipped.len() != poly.len() || clipped.iter().zip(&poly).any(|(a, b)| a != b) {
-                    outline = pixels;
-                }
-                outline.push(outline[0]);
-                root.draw(&PathElement::new(outline, darker(fill).stroke_width(1))).map_err(draw_err)?;
             }
         }
-        if strip > 0 {
-            draw_legend(&legend, mesh, options.coloring).map_err(draw_err)?;
-        }
-        whole.present().map_err(draw_err)?;
-    }
-    encode_png(&buffer, width, height + strip)
+        Ok(())
+    })
 }
 
 /// Clips a segment to a rectangle (Liang–Barsky).

@@ -1,15 +1,19 @@
 //! Corner angles and equiangle skewness of a cell.
 //!
 //! skew = max((θmax − θe)/(180 − θe), (θe − θmin)/θe), θe = 60° for a triangle, 90° for a quad
-//! (DESIGN.md, "Quality measures"; the equiangle skewness of Fluent/Gambit). Tets and wedges take
-//! the worst over their faces (triangle faces θe = 60°, quad faces θe = 90°).
+//! (DESIGN.md, "Quality measures"; the equiangle skewness of Fluent/Gambit). Tets, wedges,
+//! pyramids and hexahedra take the worst over their faces (triangle faces θe = 60°, quad faces
+//! θe = 90°).
 //!
 //! In 2D the corner angles are the polygon's interior angles measured counter-clockwise in the
 //! xy-plane, in [0°, 360°): a reflex corner of a dart-shaped quad or any corner of a clockwise
 //! cell exceeds 180°, and its skewness is clamped to 1. In 3D the face angles are unsigned, in
 //! [0°, 180°] (a face of a solid has no preferred side).
 
-use crate::layered::cell_topology::{TET_FACES, WEDGE_QUAD_FACES, WEDGE_TRIANGLE_FACES};
+use crate::layered::cell_topology::{
+    HEXAHEDRON_QUAD_FACES, PYRAMID_QUAD_FACES, PYRAMID_TRIANGLE_FACES, TET_FACES, WEDGE_QUAD_FACES,
+    WEDGE_TRIANGLE_FACES,
+};
 use super::geometry::{angle_between_deg, sub, P3};
 use crate::formats::{CellType, Mesh};
 
@@ -107,6 +111,10 @@ pub fn cell_shape(mesh: &Mesh, i: usize) -> Option<CellShape> {
         CellType::Wedge => over_faces(
             WEDGE_TRIANGLE_FACES.iter().map(|f| face(f)).chain(WEDGE_QUAD_FACES.iter().map(|f| face(f))),
         ),
+        CellType::Pyramid => over_faces(
+            PYRAMID_TRIANGLE_FACES.iter().map(|f| face(f)).chain(PYRAMID_QUAD_FACES.iter().map(|f| face(f))),
+        ),
+        CellType::Hexahedron => over_faces(HEXAHEDRON_QUAD_FACES.iter().map(|f| face(f))),
         CellType::Line => return None,
     })
 }

@@ -158,6 +158,8 @@ fn vtk_cell_type(c: crate::CellType) -> VtkCellType {
         CellType::Triangle => VtkCellType::Triangle,
         CellType::Quad => VtkCellType::Quad,
         CellType::Tetra => VtkCellType::Tetra,
+        CellType::Hexahedron => VtkCellType::Hexahedron,
         CellType::Wedge => VtkCellType::Wedge,
+        CellType::Pyramid => VtkCellType::Pyramid,
     }
 }
