@@ -12,7 +12,9 @@ fn gmsh_type(kind: CellType) -> u32 {
         CellType::Triangle => 2,
         CellType::Quad => 3,
         CellType::Tetra => 4,
+        CellType::Hexahedron => 5,
         CellType::Wedge => 6,
+        CellType::Pyramid => 7,
     }
 }
 
@@ -195,6 +197,7 @@ fn gmsh_reads_counts_groups_and_positive_jacobians() {
     for (tag, mesh) in [
         ("mesh2d", mesh_2d_with_air()),
         ("mesh3d", common::mesh_3d()),
+        ("cells3d", common::mesh_3d_all_cells()),
         ("prisms", prism_block()),
     ] {
         std::fs::write(
@@ -251,16 +254,50 @@ fn gmsh_check_catches_an_inverted_cell() {
     w.cell_data = m.cell_data.clone();
     std::fs::write(dir.join("wedge.msh"), write(&w, Format::Msh).unwrap()).unwrap();
     std::fs::write(dir.join("wedge.msh.json"), expectation(&w)).unwrap();
+    // A hexahedron whose bottom turns clockwise seen from its top, a pyramid with its apex below
+    // its base.
+    let mut h = Mesh::new(3);
+    h.points = vec![
+        [0.0, 0.0, 0.0],
+        [0.0, 1.0, 0.0],
+        [1.0, 1.0, 0.0],
+        [1.0, 0.0, 0.0],
+        [0.0, 0.0, 1.0],
+        [0.0, 1.0, 1.0],
+        [1.0, 1.0, 1.0],
+        [1.0, 0.0, 1.0],
+    ];
+    h.push_cell(CellType::Hexahedron, &[0, 1, 2, 3, 4, 5, 6, 7]);
+    h.cell_data = m.cell_data.clone();
+    std::fs::write(dir.join("hexahedron.msh"), write(&h, Format::Msh).unwrap()).unwrap();
+    std::fs::write(dir.join("hexahedron.msh.json"), expectation(&h)).unwrap();
+    let mut p = Mesh::new(3);
+    p.points = vec![
+        [0.0, 0.0, 0.0],
+        [1.0, 0.0, 0.0],
+        [1.0, 1.0, 0.0],
+        [0.0, 1.0, 0.0],
+        [0.5, 0.5, -1.0],
+    ];
+    p.push_cell(CellType::Pyramid, &[0, 1, 2, 3, 4]);
+    p.cell_data = m.cell_data.clone();
+    std::fs::write(dir.join("pyramid.msh"), write(&p, Format::Msh).unwrap()).unwrap();
+    std::fs::write(dir.join("pyramid.msh.json"), expectation(&p)).unwrap();
     let out = run_gmsh_check(&dir);
     let report = String::from_utf8_lossy(&out.stdout);
     assert!(
         report.contains("cw.msh: element type 2: Jacobian"),
         "{report}"
     );
-    assert!(
-        report.contains("wedge.msh: element type 6: Jacobian"),
-        "{report}"
-    );
+    for expected in [
+        "wedge.msh: element type 6: Jacobian",
+        "hexahedron.msh: element type 5: Jacobian",
+        "hexahedron.msh: element type 5: minSJ",
+        "pyramid.msh: element type 7: Jacobian",
+        "pyramid.msh: element type 7: minSJ",
+    ] {
+        assert!(report.contains(expected), "{expected}: {report}");
+    }
     assert!(
         !out.status.success(),
         "an inverted triangle passed the Gmsh check: {}{}",

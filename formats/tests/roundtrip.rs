@@ -16,7 +16,11 @@ fn roundtrip(mesh: &Mesh, format: Format) -> Mesh {
 
 #[test]
 fn every_cell_type_and_array_survives_exactly() {
-    for mesh in [common::mesh_2d(), common::mesh_3d()] {
+    for mesh in [
+        common::mesh_2d(),
+        common::mesh_3d(),
+        common::mesh_3d_all_cells(),
+    ] {
         for format in FORMATS {
             let back = roundtrip(&mesh, format);
             assert_eq!(
@@ -34,9 +38,14 @@ fn every_cell_type_and_array_survives_exactly() {
         .cell_types
         .iter()
         .chain(&m3.cell_types)
+        .chain(&common::mesh_3d_all_cells().cell_types)
         .copied()
         .collect();
-    assert_eq!(types.len(), 5, "line, triangle, quad, tetra, wedge");
+    assert_eq!(
+        types.len(),
+        7,
+        "line, triangle, quad, tetra, hexahedron, wedge, pyramid"
+    );
     let kinds: std::collections::BTreeSet<_> = m2
         .cell_data
         .values()
@@ -75,7 +84,11 @@ fn dimension_parameters_and_names_survive_alone() {
 
 #[test]
 fn writing_is_deterministic() {
-    for mesh in [common::mesh_2d(), common::mesh_3d()] {
+    for mesh in [
+        common::mesh_2d(),
+        common::mesh_3d(),
+        common::mesh_3d_all_cells(),
+    ] {
         for format in FORMATS {
             let a = write(&mesh, format).unwrap();
             let b = write(&mesh.clone(), format).unwrap();
@@ -193,7 +206,11 @@ fn bad_input_is_an_error_not_a_panic() {
             .collect();
         assert_one_line_error(&garbage, format, "");
         // Truncated anywhere: every cut of a real file fails cleanly or (at the very end) reads.
-        for mesh in [common::mesh_2d(), common::mesh_3d()] {
+        for mesh in [
+            common::mesh_2d(),
+            common::mesh_3d(),
+            common::mesh_3d_all_cells(),
+        ] {
             let bytes = write(&mesh, format).unwrap();
             let step = (bytes.len() / 97).max(1);
             for cut in (0..bytes.len() - 1).step_by(step) {
@@ -236,10 +253,30 @@ fn bad_input_is_an_error_not_a_panic() {
     let hex_points: Vec<f64> = (0..8)
         .flat_map(|i| [(i & 1) as f64, (i >> 1 & 1) as f64, (i >> 2) as f64])
         .collect();
+    // A voxel (VTK type 11) is a hexahedron in another vertex order: refused, not reordered.
     assert_one_line_error(
+        &ascii_vtu(&hex_points, &[(11, &[0, 1, 2, 3, 4, 5, 6, 7])], ""),
+        Format::Vtu,
+        "VTK type 11 (voxel)",
+    );
+    let hexahedron = read(
         &ascii_vtu(&hex_points, &[(12, &[0, 1, 3, 2, 4, 5, 7, 6])], ""),
         Format::Vtu,
-        "VTK type 12 (hexahedron)",
+    )
+    .unwrap();
+    assert_eq!(
+        (hexahedron.dimension, hexahedron.cell_types.as_slice()),
+        (3, [CellType::Hexahedron].as_slice())
+    );
+    assert_one_line_error(
+        &ascii_vtu(&hex_points, &[(12, &[0, 1, 3, 2, 4, 5, 7])], ""),
+        Format::Vtu,
+        "(hexahedron) has 7 vertices",
+    );
+    assert_one_line_error(
+        &ascii_vtu(&hex_points, &[(14, &[0, 1, 3, 2])], ""),
+        Format::Vtu,
+        "(pyramid) has 4 vertices",
     );
     assert_one_line_error(
         &ascii_vtu(&TRIANGLE, &[(5, &[0, 1])], ""),
@@ -413,6 +450,7 @@ fn pyvista_reads_ours_and_we_read_pyvistas() {
     let samples = [
         ("mesh2d", common::mesh_2d()),
         ("mesh3d", common::mesh_3d()),
+        ("cells3d", common::mesh_3d_all_cells()),
         ("blocks", block_multiple_mesh()),
     ];
     for (tag, mesh) in &samples {
@@ -501,6 +539,37 @@ fn pyvista_reads_ours_and_we_read_pyvistas() {
             }
         }
     }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn pyvista_reports_inverted_hexahedra_and_pyramids() {
+    // Negative control of the scaled-Jacobian check: cells 0 and 3 are positive, cell 1 is a
+    // hexahedron whose bottom turns clockwise seen from its top, cell 2 a pyramid whose apex lies
+    // below its base.
+    let mut m = Mesh::new(3);
+    m.points = (0..8)
+        .map(|k| [(k % 4 == 1 || k % 4 == 2) as i32 as f64, (k % 4 >= 2) as i32 as f64, (k / 4) as f64])
+        .collect();
+    m.points.push([0.5, 0.5, 2.0]);
+    m.points.push([0.5, 0.5, -1.0]);
+    m.push_cell(CellType::Hexahedron, &[0, 1, 2, 3, 4, 5, 6, 7]);
+    m.push_cell(CellType::Hexahedron, &[0, 3, 2, 1, 4, 7, 6, 5]);
+    m.push_cell(CellType::Pyramid, &[0, 1, 2, 3, 9]);
+    m.push_cell(CellType::Pyramid, &[4, 5, 6, 7, 8]);
+    let dir = common::temp_dir("pyvista-inverted");
+    for format in FORMATS {
+        std::fs::write(dir.join(format!("inverted.{}", format.name())), write(&m, format).unwrap()).unwrap();
+    }
+    std::fs::write(dir.join("inverted.json"), expectation(&m)).unwrap();
+    let out = std::process::Command::new(common::venv_python())
+        .arg(common::repo_root().join("tests/python/test_formats.py"))
+        .arg(&dir)
+        .output()
+        .expect("run python");
+    let report = String::from_utf8_lossy(&out.stdout);
+    assert!(!out.status.success(), "inverted cells passed: {report}");
+    assert!(report.contains("inverted.vtu: VTK's scaled Jacobian") && report.contains("on cells [1, 2]"), "{report}");
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -705,7 +774,11 @@ fn corrupted_bytes_never_panic() {
     let mut state = 0x9E3779B97F4A7C15u64;
     let mut accepted = 0;
     let mut refused = 0;
-    for mesh in [common::mesh_2d(), common::mesh_3d()] {
+    for mesh in [
+        common::mesh_2d(),
+        common::mesh_3d(),
+        common::mesh_3d_all_cells(),
+    ] {
         for format in FORMATS {
             let original = write(&mesh, format).unwrap();
             for round in 0..400 {

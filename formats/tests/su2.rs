@@ -160,7 +160,11 @@ fn check_against(mesh: &Mesh, su2: &Su2) {
 
 #[test]
 fn su2_holds_the_volume_cells_and_one_marker_per_boundary_name() {
-    for mesh in [common::mesh_2d(), common::mesh_3d()] {
+    for mesh in [
+        common::mesh_2d(),
+        common::mesh_3d(),
+        common::mesh_3d_all_cells(),
+    ] {
         let bytes = write(&mesh, Format::Su2).unwrap();
         assert_eq!(bytes, write(&mesh, Format::Su2).unwrap(), "deterministic");
         let su2 = parse(std::str::from_utf8(&bytes).unwrap());

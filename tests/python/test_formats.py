@@ -5,11 +5,13 @@ Usage: python tests/python/test_formats.py DIR
 DIR holds samples written by blmesh (`<tag>.vtu`, `<tag>.vtk`) and `<tag>.json` describing what
 they contain (written by formats/tests/roundtrip.rs, which runs this script). The script checks
 that pyvista sees the same counts, cell types, arrays (with components and integer/float kind) and
-FieldData, then writes DIR/pv/<tag>_<variant>.<ext> with pyvista/VTK in every encoding VTK offers
-for blmesh to read back: XML inline binary (zlib), XML ascii, XML appended raw (ParaView's
-default), XML appended base64, XML appended raw uncompressed with UInt64 headers, XML big-endian,
-legacy binary, legacy ascii, and a variant with extra Int64 / UInt8 /
-Float32 arrays and string arrays (which blmesh skips). Prints one line per problem; exits 1 on any.
+FieldData, and that VTK's own cell quality (scaled Jacobian) is positive on every volume cell
+(tetra, hexahedron, wedge, pyramid: blmesh's vertex orders are VTK's). Then it writes
+DIR/pv/<tag>_<variant>.<ext> with pyvista/VTK in every encoding VTK offers for blmesh to read
+back: XML inline binary (zlib), XML ascii, XML appended raw (ParaView's default), XML appended
+base64, XML appended raw uncompressed with UInt64 headers, XML big-endian, legacy binary, legacy
+ascii, and a variant with extra Int64 / UInt8 / Float32 arrays and string arrays (which blmesh
+skips). Prints one line per problem; exits 1 on any.
 """
 
 import json
@@ -21,6 +23,9 @@ import pyvista as pv
 import vtk
 
 problems = []
+
+# VTK's tetra, hexahedron, wedge and pyramid.
+VOLUME_TYPES = [10, 12, 13, 14]
 
 
 def check(condition, message):
@@ -54,6 +59,10 @@ def check_sample(path, expect):
         check(got.size == 1 and got[0] == value, f"{name}: field data '{key}' = {got.tolist()}, expected {value}")
     points = np.asarray(mesh.points)
     check(points.dtype == np.float64, f"{name}: points are {points.dtype}, expected float64")
+    volume = np.isin(np.asarray(mesh.celltypes), VOLUME_TYPES)
+    if volume.any():
+        jacobian = np.asarray(mesh.cell_quality("scaled_jacobian").cell_data["scaled_jacobian"])[volume]
+        check(jacobian.min() > 0, f"{name}: VTK's scaled Jacobian {jacobian.min()} <= 0 on cells {np.flatnonzero(volume)[jacobian <= 0].tolist()}")
     return mesh
 
 

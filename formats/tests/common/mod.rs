@@ -282,3 +282,69 @@ pub fn venv_python() -> std::path::PathBuf {
     }
     python
 }
+
+/// A 3D mesh of every volume cell type, all positive: two hexahedra with warped tops side by side,
+/// a pyramid on each top, a tet on one of a pyramid's faces, a wedge beside the hexahedra; wall
+/// quads and a triangle below, far-field triangles, a named boundary quad.
+pub fn mesh_3d_all_cells() -> Mesh {
+    let mut m = Mesh::new(3);
+    // Hexahedron corners p(i, j, k), i in 0..3, j and k in 0..2, the top (k = 1) warped.
+    for k in 0..2 {
+        for j in 0..2 {
+            for i in 0..3 {
+                let (i, j, k) = (i as f64, j as f64, k as f64);
+                m.points.push([i + 0.1 * j * k, j * (1.0 + 0.1 * i), 0.5 * k + 0.05 * i * j]);
+            }
+        }
+    }
+    let p = |i: usize, j: usize, k: usize| 6 * k + 3 * j + i;
+    let extra = |m: &mut Mesh, x: [f64; 3]| {
+        m.points.push(x);
+        m.points.len() - 1
+    };
+    let apex0 = extra(&mut m, [0.5, 0.55, 1.2]);
+    let apex1 = extra(&mut m, [1.6, 0.5, 1.1]);
+    let outside = extra(&mut m, [0.5, -0.4, 0.8]);
+    let wedge_bottom = extra(&mut m, [-1.0, 0.5, 0.0]);
+    let wedge_top = extra(&mut m, [-1.0, 0.5, 0.5]);
+    let hex = |i: usize| {
+        [p(i, 0, 0), p(i + 1, 0, 0), p(i + 1, 1, 0), p(i, 1, 0), p(i, 0, 1), p(i + 1, 0, 1), p(i + 1, 1, 1), p(i, 1, 1)]
+    };
+    let mut region = Vec::new();
+    let mut marker = Vec::new();
+    let mut push = |m: &mut Mesh, kind: CellType, cell: &[usize], r: Region, k: i32| {
+        m.push_cell(kind, cell);
+        region.push(r.code());
+        marker.push(k);
+    };
+    push(&mut m, CellType::Hexahedron, &hex(0), Region::WallLayer, 0);
+    push(&mut m, CellType::Hexahedron, &hex(1), Region::WallLayer, 0);
+    for (i, apex) in [(0, apex0), (1, apex1)] {
+        let top = hex(i);
+        push(&mut m, CellType::Pyramid, &[top[4], top[5], top[6], top[7], apex], Region::Fill, 0);
+    }
+    // Beyond the first pyramid's face (p001, p101, apex0), whose right-hand normal points out.
+    push(&mut m, CellType::Tetra, &[p(0, 0, 1), p(1, 0, 1), apex0, outside], Region::Fill, 0);
+    let wedge = [p(0, 0, 0), p(0, 1, 0), wedge_bottom, p(0, 0, 1), p(0, 1, 1), wedge_top];
+    push(&mut m, CellType::Wedge, &wedge, Region::WallLayer, 0);
+    for i in 0..2 {
+        push(&mut m, CellType::Quad, &[p(i, 0, 0), p(i + 1, 0, 0), p(i + 1, 1, 0), p(i, 1, 0)], Region::Wall, 1);
+    }
+    push(&mut m, CellType::Triangle, &[p(0, 0, 0), p(0, 1, 0), wedge_bottom], Region::Wall, 1);
+    push(&mut m, CellType::Triangle, &[p(0, 0, 1), outside, p(1, 0, 1)], Region::FarField, 2);
+    push(&mut m, CellType::Triangle, &[p(1, 0, 1), outside, apex0], Region::FarField, 2);
+    push(&mut m, CellType::Quad, &[p(2, 0, 0), p(2, 1, 0), p(2, 1, 1), p(2, 0, 1)], Region::Boundary, 5);
+    let n = m.cell_count();
+    m.cell_data.insert(names::REGION.into(), Array::Int { components: 1, values: region });
+    m.cell_data.insert(names::MARKER.into(), Array::Int { components: 1, values: marker });
+    m.cell_data.insert(
+        "target_scale".into(),
+        Array::Float { components: 2, values: (0..2 * n).map(|k| 1.0 + k as f64 / 7.0).collect() },
+    );
+    m.parameters.insert(parameter::DIMENSION.into(), 3.0);
+    m.boundary_names.insert(1, "wall".into());
+    m.boundary_names.insert(2, "farfield".into());
+    m.boundary_names.insert(5, "side".into());
+    m.validate().expect("sample mesh of every 3D cell type is valid");
+    m
+}
