@@ -238,51 +238,26 @@ fn gmsh_check_catches_an_inverted_cell() {
         },
     );
     let dir = common::temp_dir("msh-inverted");
-    std::fs::write(dir.join("cw.msh"), write(&m, Format::Msh).unwrap()).unwrap();
-    std::fs::write(dir.join("cw.msh.json"), expectation(&m)).unwrap();
-    // And a wedge whose bottom (0 1 2) turns clockwise seen from its top.
-    let mut w = Mesh::new(3);
-    w.points = vec![
-        [0.0, 0.0, 0.0],
-        [0.0, 1.0, 0.0],
-        [1.0, 0.0, 0.0],
-        [0.0, 0.0, 1.0],
-        [0.0, 1.0, 1.0],
-        [1.0, 0.0, 1.0],
-    ];
-    w.push_cell(CellType::Wedge, &[0, 1, 2, 3, 4, 5]);
-    w.cell_data = m.cell_data.clone();
-    std::fs::write(dir.join("wedge.msh"), write(&w, Format::Msh).unwrap()).unwrap();
-    std::fs::write(dir.join("wedge.msh.json"), expectation(&w)).unwrap();
-    // A hexahedron whose bottom turns clockwise seen from its top, a pyramid with its apex below
-    // its base.
-    let mut h = Mesh::new(3);
-    h.points = vec![
-        [0.0, 0.0, 0.0],
-        [0.0, 1.0, 0.0],
-        [1.0, 1.0, 0.0],
-        [1.0, 0.0, 0.0],
-        [0.0, 0.0, 1.0],
-        [0.0, 1.0, 1.0],
-        [1.0, 1.0, 1.0],
-        [1.0, 0.0, 1.0],
-    ];
-    h.push_cell(CellType::Hexahedron, &[0, 1, 2, 3, 4, 5, 6, 7]);
-    h.cell_data = m.cell_data.clone();
-    std::fs::write(dir.join("hexahedron.msh"), write(&h, Format::Msh).unwrap()).unwrap();
-    std::fs::write(dir.join("hexahedron.msh.json"), expectation(&h)).unwrap();
-    let mut p = Mesh::new(3);
-    p.points = vec![
-        [0.0, 0.0, 0.0],
-        [1.0, 0.0, 0.0],
-        [1.0, 1.0, 0.0],
-        [0.0, 1.0, 0.0],
-        [0.5, 0.5, -1.0],
-    ];
-    p.push_cell(CellType::Pyramid, &[0, 1, 2, 3, 4]);
-    p.cell_data = m.cell_data.clone();
-    std::fs::write(dir.join("pyramid.msh"), write(&p, Format::Msh).unwrap()).unwrap();
-    std::fs::write(dir.join("pyramid.msh.json"), expectation(&p)).unwrap();
+    // One cell over `points`, with the triangle's arrays, as DIR/<tag>.msh and its expectation.
+    let save = |tag: &str, kind: CellType, points: &[[f64; 3]]| {
+        let mut one = Mesh::new(if kind == CellType::Triangle { 2 } else { 3 });
+        one.points = points.to_vec();
+        one.push_cell(kind, &(0..points.len()).collect::<Vec<_>>());
+        one.cell_data = m.cell_data.clone();
+        std::fs::write(dir.join(format!("{tag}.msh")), write(&one, Format::Msh).unwrap()).unwrap();
+        std::fs::write(dir.join(format!("{tag}.msh.json")), expectation(&one)).unwrap();
+    };
+    save("cw", CellType::Triangle, &m.points);
+    // And a wedge and a hexahedron whose bottoms turn clockwise seen from their tops, a pyramid
+    // with its apex below its base.
+    let (o, l) = (0.0, 1.0);
+    save("wedge", CellType::Wedge, &[[o, o, o], [o, l, o], [l, o, o], [o, o, l], [o, l, l], [l, o, l]]);
+    save(
+        "hexahedron",
+        CellType::Hexahedron,
+        &[[o, o, o], [o, l, o], [l, l, o], [l, o, o], [o, o, l], [o, l, l], [l, l, l], [l, o, l]],
+    );
+    save("pyramid", CellType::Pyramid, &[[o, o, o], [l, o, o], [l, l, o], [o, l, o], [0.5, 0.5, -l]]);
     let out = run_gmsh_check(&dir);
     let report = String::from_utf8_lossy(&out.stdout);
     assert!(

@@ -84,6 +84,10 @@ fn crossings(mesh: &Mesh, i: usize, frame: &PlaneFrame) -> Vec<[f64; 2]> {
     let cell = mesh.cell(i);
     let heights: Vec<f64> = cell.iter().map(|&v| frame.height(mesh.points[v])).collect();
     let below = |k: usize| heights[k] < 0.0;
+    let count_below = (0..cell.len()).filter(|&k| below(k)).count();
+    if count_below == 0 || count_below == cell.len() {
+        return Vec::new();
+    }
     let mut edges: Vec<[usize; 2]> = faces(mesh.cell_types[i])
         .into_iter()
         .flat_map(|f| (0..f.len()).map(move |k| [f[k], f[(k + 1) % f.len()]]))
