@@ -22,7 +22,8 @@
 //!
 //! Signs are certified: the differences are scaled by a power of two (exact, so the test is
 //! scale-free) and a coefficient counts as positive only above a forward bound of its rounding
-//! error (Higham, "Accuracy and Stability of Numerical Algorithms", §3.1: γ_n = nu/(1 − nu)).
+//! error (Higham, "Accuracy and Stability of Numerical Algorithms", 2nd ed., Lemma 3.1:
+//! γ_n = nu/(1 − nu)).
 
 use super::geometry::{sub, P3};
 
@@ -102,7 +103,7 @@ pub fn hexahedron_is_inverted(corners: &[P3; 8]) -> bool {
     if !(largest > 0.0 && largest.is_finite()) {
         return true;
     }
-    // A power of two brings the largest component into [1/2, 1): exact, and no overflow below.
+    // A power of two brings the largest component to about [1/2, 1]: exact, and no overflow below.
     let scale = 2f64.powi(-(largest.log2().floor() as i32) - 1);
     if !(scale.is_finite() && scale > 0.0) {
         return true;
