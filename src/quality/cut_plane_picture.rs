@@ -366,8 +366,11 @@ mod tests {
         }
         let window = PictureOptions { width: 200, window: Some([-0.5, 0.0, 0.0, 0.5]), coloring: Coloring::Region };
         let bytes = cut_plane_png(&m, &plane, &window).unwrap();
-        std::fs::write(std::env::temp_dir().join("blmesh-cut-plane-test.png"), &bytes).unwrap();
-        assert!(!bytes.is_empty());
+        let path = std::env::temp_dir().join(format!("blmesh-cut-plane-{}.png", std::process::id()));
+        std::fs::write(&path, &bytes).unwrap();
+        let written = std::fs::read(&path).unwrap();
+        let _ = std::fs::remove_file(&path);
+        assert!(written.len() > 8 && written.starts_with(b"\x89PNG"), "{} bytes", written.len());
     }
 
     #[test]
