@@ -12,7 +12,9 @@ fn gmsh_type(kind: CellType) -> u32 {
         CellType::Triangle => 2,
         CellType::Quad => 3,
         CellType::Tetra => 4,
+        CellType::Hexahedron => 5,
         CellType::Wedge => 6,
+        CellType::Pyramid => 7,
     }
 }
 
@@ -195,6 +197,7 @@ fn gmsh_reads_counts_groups_and_positive_jacobians() {
     for (tag, mesh) in [
         ("mesh2d", mesh_2d_with_air()),
         ("mesh3d", common::mesh_3d()),
+        ("cells3d", common::mesh_3d_all_cells()),
         ("prisms", prism_block()),
     ] {
         std::fs::write(
@@ -235,32 +238,41 @@ fn gmsh_check_catches_an_inverted_cell() {
         },
     );
     let dir = common::temp_dir("msh-inverted");
-    std::fs::write(dir.join("cw.msh"), write(&m, Format::Msh).unwrap()).unwrap();
-    std::fs::write(dir.join("cw.msh.json"), expectation(&m)).unwrap();
-    // And a wedge whose bottom (0 1 2) turns clockwise seen from its top.
-    let mut w = Mesh::new(3);
-    w.points = vec![
-        [0.0, 0.0, 0.0],
-        [0.0, 1.0, 0.0],
-        [1.0, 0.0, 0.0],
-        [0.0, 0.0, 1.0],
-        [0.0, 1.0, 1.0],
-        [1.0, 0.0, 1.0],
-    ];
-    w.push_cell(CellType::Wedge, &[0, 1, 2, 3, 4, 5]);
-    w.cell_data = m.cell_data.clone();
-    std::fs::write(dir.join("wedge.msh"), write(&w, Format::Msh).unwrap()).unwrap();
-    std::fs::write(dir.join("wedge.msh.json"), expectation(&w)).unwrap();
+    // One cell over `points`, with the triangle's arrays, as DIR/<tag>.msh and its expectation.
+    let save = |tag: &str, kind: CellType, points: &[[f64; 3]]| {
+        let mut one = Mesh::new(if kind == CellType::Triangle { 2 } else { 3 });
+        one.points = points.to_vec();
+        one.push_cell(kind, &(0..points.len()).collect::<Vec<_>>());
+        one.cell_data = m.cell_data.clone();
+        std::fs::write(dir.join(format!("{tag}.msh")), write(&one, Format::Msh).unwrap()).unwrap();
+        std::fs::write(dir.join(format!("{tag}.msh.json")), expectation(&one)).unwrap();
+    };
+    save("cw", CellType::Triangle, &m.points);
+    // And a wedge and a hexahedron whose bottoms turn clockwise seen from their tops, a pyramid
+    // with its apex below its base.
+    let (o, l) = (0.0, 1.0);
+    save("wedge", CellType::Wedge, &[[o, o, o], [o, l, o], [l, o, o], [o, o, l], [o, l, l], [l, o, l]]);
+    save(
+        "hexahedron",
+        CellType::Hexahedron,
+        &[[o, o, o], [o, l, o], [l, l, o], [l, o, o], [o, o, l], [o, l, l], [l, l, l], [l, o, l]],
+    );
+    save("pyramid", CellType::Pyramid, &[[o, o, o], [l, o, o], [l, l, o], [o, l, o], [0.5, 0.5, -l]]);
     let out = run_gmsh_check(&dir);
     let report = String::from_utf8_lossy(&out.stdout);
     assert!(
         report.contains("cw.msh: element type 2: Jacobian"),
         "{report}"
     );
-    assert!(
-        report.contains("wedge.msh: element type 6: Jacobian"),
-        "{report}"
-    );
+    for expected in [
+        "wedge.msh: element type 6: Jacobian",
+        "hexahedron.msh: element type 5: Jacobian",
+        "hexahedron.msh: element type 5: minSJ",
+        "pyramid.msh: element type 7: Jacobian",
+        "pyramid.msh: element type 7: minSJ",
+    ] {
+        assert!(report.contains(expected), "{expected}: {report}");
+    }
     assert!(
         !out.status.success(),
         "an inverted triangle passed the Gmsh check: {}{}",

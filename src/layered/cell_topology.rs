@@ -31,7 +31,8 @@
 //! a split is a total order of the three vertical edges; on each side face the diagonal runs from
 //! the earlier edge's bottom to the later edge's top. The cap tets repeat (12 distinct). A pyramid
 //! is split along both base diagonals (4 tets). A hexahedron has no finite tet criterion that
-//! decides the sign of its trilinear Jacobian, so it has no split here.
+//! decides the sign of its trilinear Jacobian, so it has no split here: its positivity is the
+//! Bézier coefficients of `quality::hexahedron_jacobian`.
 
 use crate::formats::CellType;
 
@@ -101,15 +102,38 @@ pub const PYRAMID_BASE: [usize; 4] = [0, 1, 2, 3];
 /// Triangular side faces of a pyramid, pointing outwards.
 pub const PYRAMID_TRIANGLE_FACES: [[usize; 3]; 4] = [[0, 1, 4], [1, 2, 4], [2, 3, 4], [3, 0, 4]];
 
+/// The base of a pyramid as a face, pointing outwards (away from the apex).
+pub const PYRAMID_QUAD_FACES: [[usize; 4]; 1] = [[0, 3, 2, 1]];
+
 /// Bottom quad of a hexahedron (a layer cell's wall side).
 pub const HEXAHEDRON_BOTTOM: [usize; 4] = [0, 1, 2, 3];
 /// Top quad of a hexahedron, in the bottom's orientation.
 pub const HEXAHEDRON_TOP: [usize; 4] = [4, 5, 6, 7];
 
-/// The 6 faces of a hexahedron: bottom and top as a layer cell has them, then the 4 sides,
-/// pointing outwards.
-pub const HEXAHEDRON_FACES: [[usize; 4]; 6] =
-    [HEXAHEDRON_BOTTOM, HEXAHEDRON_TOP, [0, 1, 5, 4], [1, 2, 6, 5], [2, 3, 7, 6], [3, 0, 4, 7]];
+/// The 6 faces of a hexahedron, outward by the right-hand rule (the bottom reversed).
+pub const HEXAHEDRON_QUAD_FACES: [[usize; 4]; 6] =
+    [[0, 3, 2, 1], [4, 5, 6, 7], [0, 1, 5, 4], [1, 2, 6, 5], [2, 3, 7, 6], [3, 0, 4, 7]];
+
+/// Every face of a cell of this type as a cycle of local vertex indices; a 2D cell is its own
+/// only face and a line its own only edge.
+pub fn faces(kind: CellType) -> Vec<&'static [usize]> {
+    const LINE: [usize; 2] = [0, 1];
+    const TRIANGLE: [usize; 3] = [0, 1, 2];
+    const QUAD: [usize; 4] = [0, 1, 2, 3];
+    match kind {
+        CellType::Line => vec![&LINE],
+        CellType::Triangle => vec![&TRIANGLE],
+        CellType::Quad => vec![&QUAD],
+        CellType::Tetra => TET_FACES.iter().map(|f| &f[..]).collect(),
+        CellType::Wedge => {
+            WEDGE_TRIANGLE_FACES.iter().map(|f| &f[..]).chain(WEDGE_QUAD_FACES.iter().map(|f| &f[..])).collect()
+        }
+        CellType::Pyramid => {
+            PYRAMID_TRIANGLE_FACES.iter().map(|f| &f[..]).chain(PYRAMID_QUAD_FACES.iter().map(|f| &f[..])).collect()
+        }
+        CellType::Hexahedron => HEXAHEDRON_QUAD_FACES.iter().map(|f| &f[..]).collect(),
+    }
+}
 
 /// The corners of a layer cell's bottom (towards the wall), `None` for a type that is no layer
 /// cell. Bottom corner k lies below top corner k ([`layer_cell_top`]): the pairs are the cell's
@@ -119,7 +143,8 @@ pub fn layer_cell_bottom(kind: CellType) -> Option<&'static [usize]> {
         CellType::Quad => Some(&QUAD_BOTTOM),
         CellType::Triangle => Some(&FAN_TRIANGLE_BOTTOM),
         CellType::Wedge => Some(&WEDGE_BOTTOM),
-        CellType::Line | CellType::Tetra => None,
+        CellType::Hexahedron => Some(&HEXAHEDRON_BOTTOM),
+        CellType::Line | CellType::Tetra | CellType::Pyramid => None,
     }
 }
 
@@ -130,7 +155,8 @@ pub fn layer_cell_top(kind: CellType) -> Option<&'static [usize]> {
         CellType::Quad => Some(&QUAD_TOP),
         CellType::Triangle => Some(&FAN_TRIANGLE_TOP),
         CellType::Wedge => Some(&WEDGE_TOP),
-        CellType::Line | CellType::Tetra => None,
+        CellType::Hexahedron => Some(&HEXAHEDRON_TOP),
+        CellType::Line | CellType::Tetra | CellType::Pyramid => None,
     }
 }
 
@@ -196,6 +222,11 @@ mod tests {
             }
         }
         assert!(dot(sum, sum) < 1e-24, "the faces do not close: {sum:?}");
+    }
+
+    /// Whether two faces are the same cycle of vertices (any starting vertex, same direction).
+    fn same_cycle(a: &[usize], b: &[usize]) -> bool {
+        a.len() == b.len() && (0..a.len()).any(|k| (0..a.len()).all(|i| a[(i + k) % a.len()] == b[i]))
     }
 
     const WEDGE: [P; 6] = [[0., 0., 0.], [1., 0., 0.], [0., 1., 0.], [0., 0., 1.], [1., 0., 1.], [0., 1., 1.]];
@@ -273,11 +304,13 @@ mod tests {
         let mut pyramid_faces: Vec<&[usize]> = vec![&pyramid];
         pyramid_faces.extend(PYRAMID_TRIANGLE_FACES.iter().map(|f| &f[..]));
         faces_point_outwards(&PYRAMID, &pyramid_faces);
-        let reversed_hex_bottom: Vec<usize> = HEXAHEDRON_BOTTOM.iter().rev().copied().collect();
-        let mut hexahedron: Vec<&[usize]> = vec![&reversed_hex_bottom];
-        hexahedron.extend(HEXAHEDRON_FACES[1..].iter().map(|f| &f[..]));
+        let hexahedron: Vec<&[usize]> = HEXAHEDRON_QUAD_FACES.iter().map(|f| &f[..]).collect();
         faces_point_outwards(&HEXAHEDRON, &hexahedron);
-        assert_eq!(HEXAHEDRON_FACES[0], HEXAHEDRON_BOTTOM);
+        let reversed_hex_bottom: Vec<usize> = HEXAHEDRON_BOTTOM.iter().rev().copied().collect();
+        assert!(same_cycle(&HEXAHEDRON_QUAD_FACES[0], &reversed_hex_bottom));
+        assert_eq!(HEXAHEDRON_QUAD_FACES[1], HEXAHEDRON_TOP);
+        let pyramid_all: Vec<&[usize]> = faces(CellType::Pyramid);
+        faces_point_outwards(&PYRAMID, &pyramid_all);
         assert!(volume6(&TET, &[0, 1, 2, 3]) > 0.0);
     }
 

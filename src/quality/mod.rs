@@ -9,12 +9,16 @@
 #[cfg(feature = "pictures")]
 pub mod canvas;
 #[cfg(feature = "pictures")]
+pub mod cut_plane_picture;
+#[cfg(feature = "pictures")]
 pub mod histogram;
 #[cfg(feature = "pictures")]
 pub mod picture;
 
+pub mod dihedral_angle;
 pub mod fill;
 pub mod geometry;
+pub mod hexahedron_jacobian;
 pub mod inverted;
 pub mod layers;
 pub mod passage;
