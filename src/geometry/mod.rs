@@ -2,3 +2,4 @@
 //! spatial index for proximity queries. Nothing here knows about layers or files.
 
 pub mod vec2;
+pub mod vec3;

@@ -5,6 +5,7 @@
 
 pub mod farfield_frame_2d;
 pub mod marching_normals_2d;
+pub mod most_normal_3d;
 pub mod multiple_normals_2d;
 pub mod wall_resampling_2d;
 

@@ -1,0 +1,56 @@
+//! The bundled 3D cases as plain arrays, read and oriented by the shared readers (normals into
+//! the fluid, SPEC.md §2), for the tests of the 3D front algorithms.
+#![allow(dead_code)]
+
+use blmesh::formats::{self, orient, CellType, Format};
+use std::path::Path;
+
+pub type P3 = [f64; 3];
+
+pub struct Surface {
+    pub points: Vec<P3>,
+    pub triangles: Vec<[usize; 3]>,
+}
+
+/// A file under tests/data/3d, e.g. "spot.obj".
+pub fn surface(name: &str) -> Surface {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/3d").join(name);
+    let bytes = std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let extension = path.extension().and_then(|e| e.to_str()).unwrap();
+    let format = Format::from_name(extension).expect("a 3D surface format");
+    let mut mesh = formats::read(&bytes[..], format).unwrap_or_else(|e| panic!("{name}: {e}"));
+    orient::orient_walls(&mut mesh).unwrap_or_else(|e| panic!("{name}: {e}"));
+    let triangles = mesh
+        .cells()
+        .map(|(kind, c)| {
+            assert_eq!(kind, CellType::Triangle, "{name}: only triangles expected");
+            [c[0], c[1], c[2]]
+        })
+        .collect();
+    Surface { points: mesh.points.clone(), triangles }
+}
+
+pub const CASES: [&str; 3] = ["box.gltf", "ushape.stl", "spot.obj"];
+
+pub fn sub(a: P3, b: P3) -> P3 {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+pub fn dot(a: P3, b: P3) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+pub fn cross(a: P3, b: P3) -> P3 {
+    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+}
+pub fn unit(a: P3) -> P3 {
+    let n = dot(a, a).sqrt();
+    [a[0] / n, a[1] / n, a[2] / n]
+}
+/// The unit right-hand normal of a triangle.
+pub fn face_normal(points: &[P3], t: [usize; 3]) -> P3 {
+    let [a, b, c] = t.map(|v| points[v]);
+    unit(cross(sub(b, a), sub(c, a)))
+}
+/// Angle between two unit vectors in degrees.
+pub fn degrees_between(a: P3, b: P3) -> f64 {
+    dot(cross(a, b), cross(a, b)).sqrt().atan2(dot(a, b)).to_degrees()
+}
