@@ -7,6 +7,7 @@ pub mod farfield_frame_2d;
 pub mod marching_normals_2d;
 pub mod most_normal_3d;
 pub mod multiple_normals_2d;
+pub mod surface_sides_3d;
 pub mod wall_resampling_2d;
 
 pub use marching_normals_2d::{compute_front, FanCorner, NormalsOptions, NormalsReport};
