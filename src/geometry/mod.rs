@@ -2,4 +2,5 @@
 //! spatial index for proximity queries. Nothing here knows about layers or files.
 
 pub mod vec2;
+pub mod triangle_intersection_3d;
 pub mod vec3;

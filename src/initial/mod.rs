@@ -4,6 +4,7 @@
 //! Algorithm 1).
 
 pub mod front_intersection_2d;
+pub mod front_intersection_3d;
 pub mod initial_mesh_2d;
 
 pub use front_intersection_2d::LayerDefect;
