@@ -6,6 +6,7 @@
 pub mod front_intersection_2d;
 pub mod front_intersection_3d;
 pub mod initial_mesh_2d;
+pub mod initial_mesh_3d;
 
 pub use front_intersection_2d::LayerDefect;
 pub use initial_mesh_2d::{build_initial_mesh, Halving, InitialOptions, InitialReport};
