@@ -171,8 +171,8 @@ fn perturbed_surfaces_agree_with_the_readers_check() {
             for _ in 0..rng.int(1, 3) {
                 let v = rng.int(0, points.len() - 1);
                 let size = if name == "box.gltf" { 1.0 } else { 4.0 };
-                for d in 0..3 {
-                    points[v][d] += rng.range(-0.6, 0.6) * size;
+                for coordinate in points[v].iter_mut() {
+                    *coordinate += rng.range(-0.6, 0.6) * size;
                 }
             }
             let mine = match first_defect(&points, &s.triangles) {

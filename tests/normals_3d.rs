@@ -156,8 +156,8 @@ fn assert_structure(name: &str, s: &surfaces_3d::Surface, normals: &SurfaceNorma
     assert_front_closed(name, normals);
     for (t, copies) in normals.triangle_copies.iter().enumerate() {
         let n = face_normal(&s.points, s.triangles[t]);
-        for k in 0..3 {
-            let copy = normals.copies[copies[k]];
+        for (k, &c) in copies.iter().enumerate() {
+            let copy = normals.copies[c];
             assert_eq!(copy.vertex, s.triangles[t][k]);
             assert!(dot(copy.normal, n) > 0.0, "{name}: triangle {t} is not seen by its copy");
         }

@@ -21,6 +21,7 @@
 use crate::error::FrontError;
 use crate::geometry::vec3::{self, P3};
 use crate::initial::front_intersection_3d::{first_defect, first_defect_between, SurfaceDefect};
+use crate::initial::halving::{halve_until_valid, RejectedHeight};
 use crate::layered::cell_topology::WEDGE_SPLIT_TETS;
 use crate::layered::layer_heights::LayerHeights;
 use crate::normals::surface_sides_3d::SurfaceNormals;
@@ -72,11 +73,7 @@ impl std::fmt::Display for InitialDefect3d {
 }
 
 /// One rejected height and why.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Halving3d {
-    pub rejected_height: f64,
-    pub defect: InitialDefect3d,
-}
+pub type Halving3d = RejectedHeight<InitialDefect3d>;
 
 /// The initial layered mesh as plain arrays.
 #[derive(Clone, Debug, PartialEq)]
@@ -145,49 +142,27 @@ pub fn build_initial_mesh_3d(
     let copies = normals.copies.len();
     let levels = fractions.len();
     let top_triangles = normals.front_triangles();
-    let mut halvings = Vec::new();
-    let mut height = start_height;
-    loop {
+    let attempt = |height: f64| {
         let mesh_points = level_points(points, normals, &fractions, height);
-        let defect = first_fold(&mesh_points, normals, copies, levels, points)
-            .or_else(|| front_defect(&mesh_points, copies, levels, normals, &top_triangles, obstacle_points, obstacles));
-        match defect {
-            None => {
-                let top = (levels - 1) * copies;
-                let front = top_triangles.iter().map(|t| t.map(|c| top + c)).collect();
-                let (mut wedges, mut wedge_facet, mut wedge_layer) = (Vec::new(), Vec::new(), Vec::new());
-                for (facet, corner) in normals.triangle_copies.iter().enumerate() {
-                    for layer in 0..levels - 1 {
-                        wedges.push(wedge(corner, layer, copies));
-                        wedge_facet.push(facet);
-                        wedge_layer.push(layer);
-                    }
-                }
-                return Ok(InitialMesh3d {
-                    points: mesh_points,
-                    copies,
-                    levels,
-                    wedges,
-                    wedge_facet,
-                    wedge_layer,
-                    front,
-                    height,
-                    start_height,
-                    halvings,
-                });
-            }
-            Some(defect) => {
-                halvings.push(Halving3d { rejected_height: height, defect });
-                if halvings.len() >= options.max_halvings {
-                    return Err(FrontError::failed(format!(
-                        "no valid initial layer after {} halvings (down to {height:.3e}): {defect}",
-                        halvings.len()
-                    )));
-                }
-                height *= 0.5;
-            }
+        match first_fold(&mesh_points, normals, copies, levels, points)
+            .or_else(|| front_defect(&mesh_points, copies, levels, normals, &top_triangles, obstacle_points, obstacles))
+        {
+            Some(defect) => Err(defect),
+            None => Ok(mesh_points),
+        }
+    };
+    let (mesh_points, height, halvings) = halve_until_valid(start_height, options.max_halvings, attempt)?;
+    let top = (levels - 1) * copies;
+    let front = top_triangles.iter().map(|t| t.map(|c| top + c)).collect();
+    let (mut wedges, mut wedge_facet, mut wedge_layer) = (Vec::new(), Vec::new(), Vec::new());
+    for (facet, corner) in normals.triangle_copies.iter().enumerate() {
+        for layer in 0..levels - 1 {
+            wedges.push(wedge(corner, layer, copies));
+            wedge_facet.push(facet);
+            wedge_layer.push(layer);
         }
     }
+    Ok(InitialMesh3d { points: mesh_points, copies, levels, wedges, wedge_facet, wedge_layer, front, height, start_height, halvings })
 }
 
 /// Every copy at every level for total height `height`.

@@ -5,6 +5,7 @@
 
 pub mod front_intersection_2d;
 pub mod front_intersection_3d;
+pub mod halving;
 pub mod initial_mesh_2d;
 pub mod initial_mesh_3d;
 

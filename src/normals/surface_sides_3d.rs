@@ -409,8 +409,8 @@ pub fn surface_normals(points: &[P3], triangles: &[[usize; 3]], options: &FanOpt
     for v in 0..points.len() {
         copy_offsets[v] = copies.len();
         let first_side = side_offsets[v];
-        for s in first_side..side_offsets[v + 1] {
-            copies.push(NormalCopy { vertex: v, normal: sides[s].most_normal.normal, role: CopyRole::Side(s) });
+        for (s, side) in sides.iter().enumerate().take(side_offsets[v + 1]).skip(first_side) {
+            copies.push(NormalCopy { vertex: v, normal: side.most_normal.normal, role: CopyRole::Side(s) });
         }
         if !split(v) {
             chains[v] = vec![vec![copy_offsets[v]]; degree(v)];
