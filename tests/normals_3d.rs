@@ -325,3 +325,26 @@ fn a_ridge_that_fades_out_and_changes_angle_keeps_one_count() {
     assert!(normals.vertex_kinds.iter().all(|&k| k == VertexKind::Corner));
     assert_eq!(normals.fans.len(), 4);
 }
+
+#[test]
+fn bad_surfaces_are_refused_with_a_reason() {
+    let points = vec![[1.0, 1.0, 1.0], [1.0, -1.0, -1.0], [-1.0, 1.0, -1.0], [-1.0, -1.0, 1.0]];
+    let tetrahedron = vec![[0, 1, 2], [0, 3, 1], [0, 2, 3], [1, 3, 2]];
+    let refuse = |points: &[P3], triangles: &[[usize; 3]], reason: &str| {
+        let error = surface_normals(points, triangles, &FanOptions::default()).unwrap_err();
+        assert!(!error.failed && error.message.contains(reason), "{}", error.message);
+    };
+    refuse(&points, &tetrahedron[..3], "open");
+    refuse(&points, &[[0, 1, 2], [0, 3, 1], [0, 2, 3], [1, 2, 3]], "consistently oriented");
+    refuse(&points, &[[0, 1, 2], [0, 3, 1], [0, 2, 3], [1, 3, 7]], "does not exist");
+    let flat = vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [2.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
+    refuse(&flat, &tetrahedron, "zero area");
+    // Two tetrahedra touching at one vertex.
+    let mut touching = points.clone();
+    touching.extend(points[1..].iter().map(|p| [2.0 - p[0], 2.0 - p[1], 2.0 - p[2]]));
+    let mut two = tetrahedron.clone();
+    two.extend(tetrahedron.iter().map(|t| t.map(|v| if v == 0 { 0 } else { v + 3 })));
+    refuse(&touching, &two, "non-manifold vertex");
+    let error = surface_normals(&points, &tetrahedron, &FanOptions { fan_angle: 1.0, fan_step: 0.0 }).unwrap_err();
+    assert!(error.message.contains("fan_step"));
+}

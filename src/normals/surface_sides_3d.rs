@@ -226,8 +226,57 @@ pub fn surface_normals(points: &[P3], triangles: &[[usize; 3]], options: &FanOpt
         return Err(FrontError::new(format!("a triangle {t:?} refers to a point that does not exist")));
     }
     let face_normals = face_unit_normals(points, triangles)?;
+    let runs = directed_edges(points, triangles)?;
+    let turns = edge_turns(points, triangles, &runs, &face_normals);
+    let mut ridge_edges: Vec<RidgeEdge> = turns
+        .iter()
+        .filter(|(_, &(turn, _))| turn >= options.fan_angle)
+        .map(|(&(u, w), &(turn, convex))| RidgeEdge { edge: [u, w], turn, convex })
+        .collect();
+    ridge_edges.sort_by_key(|r| r.edge);
+    let around = faces_around(points, triangles, &runs)?;
+    let is_convex_ridge = |a: usize, b: usize| {
+        let (turn, convex) = turns[&undirected(a, b)];
+        convex && turn >= options.fan_angle
+    };
+    let sides = VertexSides::new(points, triangles, &around, &face_normals, is_convex_ridge)?;
+    let (mut ridges, ridge_of_edge) = trace_ridges(&sides.ridge_ends);
+    count_intermediates(points, &sides, &mut ridges, &ridge_of_edge, options)?;
+    let (copies, copy_offsets, chains, fans) = vertex_copies(points, &sides, &ridges, &ridge_of_edge, options)?;
+    let triangle_copies: Vec<[usize; 3]> = (0..triangles.len())
+        .map(|t| {
+            std::array::from_fn(|k| {
+                let v = triangles[t][k];
+                copy_offsets[v] + sides.corner_side[t][k] - sides.offsets[v]
+            })
+        })
+        .collect();
+    let strips = ridge_strips(&ridge_edges, &sides.ridge_ends, &chains, &ridge_of_edge);
+    let vertex_kinds = (0..points.len())
+        .map(|v| match (sides.count(v), sides.ridge_ends[v].len()) {
+            (0 | 1, 0) => VertexKind::Smooth,
+            (0 | 1, _) => VertexKind::RidgeEnd,
+            (2, _) => VertexKind::Ridge,
+            _ => VertexKind::Corner,
+        })
+        .collect();
+    Ok(SurfaceNormals {
+        face_normals,
+        vertex_kinds,
+        sides: sides.sides,
+        copy_offsets,
+        copies,
+        triangle_copies,
+        ridge_edges,
+        ridges,
+        strips,
+        fans,
+    })
+}
 
-    // Directed edge → the triangle that runs it.
+/// Directed edge → the triangle that runs it, refusing a surface that is open or inconsistently
+/// oriented (in triangle order, so the message does not depend on hashing).
+fn directed_edges(points: &[P3], triangles: &[[usize; 3]]) -> Result<HashMap<(usize, usize), usize>, FrontError> {
     let mut runs: HashMap<(usize, usize), usize> = HashMap::with_capacity(3 * triangles.len());
     for (t, tri) in triangles.iter().enumerate() {
         for k in 0..3 {
@@ -239,153 +288,190 @@ pub fn surface_normals(points: &[P3], triangles: &[[usize; 3]], options: &FanOpt
             }
         }
     }
-
-    // Turning angle and convexity of every edge.
-    let mut edge_turn: HashMap<(usize, usize), (f64, bool)> = HashMap::with_capacity(runs.len() / 2);
-    for (&(u, w), &t) in &runs {
-        if u > w {
-            continue;
+    for tri in triangles {
+        for k in 0..3 {
+            if !runs.contains_key(&(tri[(k + 1) % 3], tri[k])) {
+                return Err(FrontError::new(format!("the surface is open at the edge at {}", position(points, tri[k]))));
+            }
         }
-        let Some(&t_back) = runs.get(&(w, u)) else {
-            return Err(FrontError::new(format!("the surface is open at the edge at {}", position(points, u))));
-        };
-        let far = rotated_to(triangles[t_back], w)[2];
-        let convex = vec3::orient(points[u], points[w], points[rotated_to(triangles[t], u)[2]], points[far]) < 0.0;
-        edge_turn.insert((u, w), (vec3::angle(face_normals[t], face_normals[t_back]), convex));
     }
-    let is_convex_ridge = |a: usize, b: usize| {
-        let (turn, convex) = edge_turn[&undirected(a, b)];
-        convex && turn >= options.fan_angle
-    };
-    let mut ridge_edges: Vec<RidgeEdge> = edge_turn
-        .iter()
-        .filter(|(_, &(turn, _))| turn >= options.fan_angle)
-        .map(|(&(u, w), &(turn, convex))| RidgeEdge { edge: [u, w], turn, convex })
-        .collect();
-    ridge_edges.sort_by_key(|r| r.edge);
+    Ok(runs)
+}
 
-    // Faces around every vertex, counter-clockwise from the fluid, from its lowest triangle.
+/// Per undirected edge (u < w): the angle between its faces' normals and whether it is convex
+/// (the far vertex of the face running w → u lies behind the plane of the face running u → w).
+fn edge_turns(
+    points: &[P3],
+    triangles: &[[usize; 3]],
+    runs: &HashMap<(usize, usize), usize>,
+    face_normals: &[P3],
+) -> HashMap<(usize, usize), (f64, bool)> {
+    let mut turns = HashMap::with_capacity(runs.len() / 2);
+    for (&(u, w), &t) in runs {
+        if u < w {
+            let t_back = runs[&(w, u)];
+            let (near, far) = (rotated_to(triangles[t], u)[2], rotated_to(triangles[t_back], w)[2]);
+            let convex = vec3::orient(points[u], points[w], points[near], points[far]) < 0.0;
+            turns.insert((u, w), (vec3::angle(face_normals[t], face_normals[t_back]), convex));
+        }
+    }
+    turns
+}
+
+/// The faces around every vertex, counter-clockwise seen from the fluid, from its lowest
+/// triangle: after face (v, x, y) comes the face running v → y.
+fn faces_around(points: &[P3], triangles: &[[usize; 3]], runs: &HashMap<(usize, usize), usize>) -> Result<Vec<Vec<usize>>, FrontError> {
+    let mut incident = vec![0usize; points.len()];
     let mut first_triangle = vec![usize::MAX; points.len()];
     for (t, tri) in triangles.iter().enumerate() {
         for &v in tri {
+            incident[v] += 1;
             first_triangle[v] = first_triangle[v].min(t);
         }
     }
-    let mut fans_of_faces: Vec<Vec<usize>> = vec![Vec::new(); points.len()];
-    for v in 0..points.len() {
-        if first_triangle[v] == usize::MAX {
-            continue;
-        }
+    let mut around = vec![Vec::new(); points.len()];
+    for v in (0..points.len()).filter(|&v| incident[v] > 0) {
         let start = first_triangle[v];
         let mut t = start;
         loop {
-            fans_of_faces[v].push(t);
-            let [_, _, y] = rotated_to(triangles[t], v);
-            t = runs[&(v, y)];
-            if t == start {
+            around[v].push(t);
+            t = runs[&(v, rotated_to(triangles[t], v)[2])];
+            if t == start || around[v].len() > incident[v] {
                 break;
             }
-            if fans_of_faces[v].len() > triangles.len() {
-                return Err(FrontError::new(format!("the faces around {} do not close", position(points, v))));
-            }
+        }
+        if around[v].len() != incident[v] {
+            return Err(FrontError::new(format!(
+                "non-manifold vertex at {}: its faces form more than one fan",
+                position(points, v)
+            )));
         }
     }
+    Ok(around)
+}
 
-    // Sides. Edge i of vertex v's fan is (v, y_i) between faces i and i + 1.
-    let mut sides: Vec<Side> = Vec::new();
-    let mut side_offsets = vec![0usize; points.len() + 1];
-    // For each vertex, its convex ridge edges' other ends in counter-clockwise order, with the
-    // side after each.
-    let mut vertex_ridge_edges: Vec<Vec<usize>> = vec![Vec::new(); points.len()];
-    let mut corner_side = vec![[usize::MAX; 3]; triangles.len()];
-    for v in 0..points.len() {
-        side_offsets[v] = sides.len();
-        let faces = &fans_of_faces[v];
-        if faces.is_empty() {
-            continue;
-        }
-        let ends: Vec<usize> = faces.iter().map(|&t| rotated_to(triangles[t], v)[2]).collect();
-        let cuts: Vec<usize> = (0..faces.len()).filter(|&i| is_convex_ridge(v, ends[i])).collect();
-        vertex_ridge_edges[v] = cuts.iter().map(|&i| ends[i]).collect();
-        let groups: Vec<Vec<usize>> = if cuts.len() < 2 {
-            vec![faces.clone()]
-        } else {
-            (0..cuts.len())
-                .map(|j| {
-                    let (from, to) = (cuts[j] + 1, cuts[(j + 1) % cuts.len()]);
-                    let count = (to + faces.len() - from) % faces.len() + 1;
-                    (0..count).map(|i| faces[(from + i) % faces.len()]).collect()
-                })
-                .collect()
-        };
-        for group in groups {
-            let normals: Vec<P3> = group.iter().map(|&t| face_normals[t]).collect();
-            let most_normal = most_normal(&normals).map_err(|e| {
-                FrontError::new(format!("wall vertex at {}: {e}", position(points, v)))
-            })?;
-            for &t in &group {
-                let k = triangles[t].iter().position(|&x| x == v).unwrap_or(0);
-                corner_side[t][k] = sides.len();
+/// The sides of every vertex (module documentation, "Sides").
+struct VertexSides {
+    sides: Vec<Side>,
+    /// Sides of vertex v: `sides[offsets[v]..offsets[v + 1]]`, counter-clockwise.
+    offsets: Vec<usize>,
+    /// Per vertex, the other ends of its convex ridge edges, counter-clockwise; side j of a split
+    /// vertex follows its convex ridge edge j.
+    ridge_ends: Vec<Vec<usize>>,
+    /// The side of each corner of each triangle.
+    corner_side: Vec<[usize; 3]>,
+}
+
+impl VertexSides {
+    fn new(
+        points: &[P3],
+        triangles: &[[usize; 3]],
+        around: &[Vec<usize>],
+        face_normals: &[P3],
+        is_convex_ridge: impl Fn(usize, usize) -> bool,
+    ) -> Result<VertexSides, FrontError> {
+        let mut sides: Vec<Side> = Vec::new();
+        let mut offsets = vec![0usize; points.len() + 1];
+        let mut ridge_ends: Vec<Vec<usize>> = vec![Vec::new(); points.len()];
+        let mut corner_side = vec![[usize::MAX; 3]; triangles.len()];
+        for v in 0..points.len() {
+            offsets[v] = sides.len();
+            let faces = &around[v];
+            // Edge i of the fan, (v, ends[i]), lies between faces i and i + 1.
+            let ends: Vec<usize> = faces.iter().map(|&t| rotated_to(triangles[t], v)[2]).collect();
+            let cuts: Vec<usize> = (0..faces.len()).filter(|&i| is_convex_ridge(v, ends[i])).collect();
+            ridge_ends[v] = cuts.iter().map(|&i| ends[i]).collect();
+            let groups: Vec<Vec<usize>> = if faces.is_empty() {
+                Vec::new()
+            } else if cuts.len() < 2 {
+                vec![faces.clone()]
+            } else {
+                (0..cuts.len())
+                    .map(|j| {
+                        let (from, to) = (cuts[j] + 1, cuts[(j + 1) % cuts.len()]);
+                        let count = (to + faces.len() - from) % faces.len() + 1;
+                        (0..count).map(|i| faces[(from + i) % faces.len()]).collect()
+                    })
+                    .collect()
+            };
+            for group in groups {
+                let normals: Vec<P3> = group.iter().map(|&t| face_normals[t]).collect();
+                let most_normal = most_normal(&normals)
+                    .map_err(|e| FrontError::new(format!("wall vertex at {}: {e}", position(points, v))))?;
+                for &t in &group {
+                    let k = triangles[t].iter().position(|&x| x == v).unwrap_or(0);
+                    corner_side[t][k] = sides.len();
+                }
+                sides.push(Side { vertex: v, faces: group, most_normal });
             }
-            sides.push(Side { vertex: v, faces: group, most_normal });
         }
+        offsets[points.len()] = sides.len();
+        Ok(VertexSides { sides, offsets, ridge_ends, corner_side })
     }
-    side_offsets[points.len()] = sides.len();
-    let side_count = |v: usize| side_offsets[v + 1] - side_offsets[v];
-    let vertex_kinds: Vec<VertexKind> = (0..points.len())
-        .map(|v| match (side_count(v), vertex_ridge_edges[v].len()) {
-            (0 | 1, 0) => VertexKind::Smooth,
-            (0 | 1, _) => VertexKind::RidgeEnd,
-            (2, _) => VertexKind::Ridge,
-            _ => VertexKind::Corner,
-        })
-        .collect();
-    // The sides after and before convex ridge edge j of vertex v: sides j and j − 1.
-    let sides_at = |v: usize, j: usize| {
-        let m = side_count(v);
-        (side_offsets[v] + j, side_offsets[v] + (j + m - 1) % m)
-    };
-    let split = |v: usize| side_count(v) >= 2;
 
-    // Ridges: chains through vertices with exactly two convex ridge edges.
+    fn count(&self, v: usize) -> usize {
+        self.offsets[v + 1] - self.offsets[v]
+    }
+
+    fn is_split(&self, v: usize) -> bool {
+        self.count(v) >= 2
+    }
+
+    /// The sides after and before convex ridge edge j of a split vertex: its sides j and j − 1.
+    fn around_edge(&self, v: usize, j: usize) -> (usize, usize) {
+        let m = self.count(v);
+        (self.offsets[v] + j, self.offsets[v] + (j + m - 1) % m)
+    }
+}
+
+/// The ridges: chains of convex ridge edges through vertices with exactly two of them, from the
+/// other vertices first, then the closed ones. Also the ridge of every convex ridge edge.
+fn trace_ridges(ridge_ends: &[Vec<usize>]) -> (Vec<Ridge>, HashMap<(usize, usize), usize>) {
     let mut ridges: Vec<Ridge> = Vec::new();
     let mut ridge_of_edge: HashMap<(usize, usize), usize> = HashMap::new();
-    let degree = |v: usize| vertex_ridge_edges[v].len();
-    let mut starts: Vec<usize> = (0..points.len()).filter(|&v| degree(v) > 0 && degree(v) != 2).collect();
-    starts.extend((0..points.len()).filter(|&v| degree(v) == 2));
+    let degree = |v: usize| ridge_ends[v].len();
+    let vertices = 0..ridge_ends.len();
+    let mut starts: Vec<usize> = vertices.clone().filter(|&v| degree(v) > 0 && degree(v) != 2).collect();
+    starts.extend(vertices.filter(|&v| degree(v) == 2));
     for &start in &starts {
-        for &first in &vertex_ridge_edges[start] {
+        for &first in &ridge_ends[start] {
             if ridge_of_edge.contains_key(&undirected(start, first)) {
                 continue;
             }
             let id = ridges.len();
-            let mut vertices = vec![start];
+            let mut chain = vec![start];
             let (mut previous, mut at) = (start, first);
             loop {
                 ridge_of_edge.insert(undirected(previous, at), id);
-                vertices.push(at);
+                chain.push(at);
                 if at == start || degree(at) != 2 {
                     break;
                 }
-                let next = vertex_ridge_edges[at].iter().copied().find(|&x| x != previous).unwrap_or(previous);
+                let next = ridge_ends[at].iter().copied().find(|&x| x != previous).unwrap_or(previous);
                 if ridge_of_edge.contains_key(&undirected(at, next)) {
                     break;
                 }
                 (previous, at) = (at, next);
             }
-            let closed = vertices.len() > 2 && vertices.first() == vertices.last();
-            ridges.push(Ridge { vertices, closed, largest_angle: 0.0, intermediate: 0 });
+            let closed = chain.len() > 2 && chain.first() == chain.last();
+            ridges.push(Ridge { vertices: chain, closed, largest_angle: 0.0, intermediate: 0 });
         }
     }
-    // One count per ridge, from its largest side-to-side angle.
-    let count_options = FanOptions { fan_angle: 0.0, ..*options };
-    for v in 0..points.len() {
-        if !split(v) {
-            continue;
-        }
-        for (j, &w) in vertex_ridge_edges[v].iter().enumerate() {
-            let (after, before) = sides_at(v, j);
-            let theta = vec3::angle(sides[after].most_normal.normal, sides[before].most_normal.normal);
+    (ridges, ridge_of_edge)
+}
+
+/// One intermediate count per ridge, from its largest side-to-side angle (the 2D count).
+fn count_intermediates(
+    points: &[P3],
+    sides: &VertexSides,
+    ridges: &mut [Ridge],
+    ridge_of_edge: &HashMap<(usize, usize), usize>,
+    options: &FanOptions,
+) -> Result<(), FrontError> {
+    for v in (0..points.len()).filter(|&v| sides.is_split(v)) {
+        for (j, &w) in sides.ridge_ends[v].iter().enumerate() {
+            let (after, before) = sides.around_edge(v, j);
+            let theta = vec3::angle(sides.sides[after].most_normal.normal, sides.sides[before].most_normal.normal);
             if theta > std::f64::consts::PI * (1.0 - 1e-9) {
                 return Err(FrontError::new(format!(
                     "the surface folds back onto itself at the ridge through {}",
@@ -396,73 +482,91 @@ pub fn surface_normals(points: &[P3], triangles: &[[usize; 3]], options: &FanOpt
             ridge.largest_angle = ridge.largest_angle.max(theta);
         }
     }
-    for ridge in &mut ridges {
+    let count_options = FanOptions { fan_angle: 0.0, ..*options };
+    for ridge in ridges {
         ridge.intermediate = if ridge.largest_angle > 0.0 { virtual_segment_count(ridge.largest_angle, &count_options) } else { 0 };
     }
+    Ok(())
+}
 
-    // Copies: sides first, then the ridges' intermediates, then the fan's. Chain j of a vertex
-    // runs along its convex ridge edge j from the side after that edge to the side before it.
+/// Copies per vertex and chains per (vertex, convex ridge edge).
+type Copies = (Vec<NormalCopy>, Vec<usize>, Vec<Vec<Vec<usize>>>, Vec<Fan>);
+
+/// Every vertex's copies: its sides' first, then the ridges' intermediates, then its fan's. Chain
+/// j of a vertex runs along its convex ridge edge j from the side after that edge to the side
+/// before it (one copy for a vertex that is not split).
+fn vertex_copies(
+    points: &[P3],
+    sides: &VertexSides,
+    ridges: &[Ridge],
+    ridge_of_edge: &HashMap<(usize, usize), usize>,
+    options: &FanOptions,
+) -> Result<Copies, FrontError> {
     let mut copies: Vec<NormalCopy> = Vec::new();
-    let mut copy_offsets = vec![0usize; points.len() + 1];
+    let mut offsets = vec![0usize; points.len() + 1];
     let mut chains: Vec<Vec<Vec<usize>>> = vec![Vec::new(); points.len()];
     let mut fans: Vec<Fan> = Vec::new();
     for v in 0..points.len() {
-        copy_offsets[v] = copies.len();
-        let first_side = side_offsets[v];
-        for (s, side) in sides.iter().enumerate().take(side_offsets[v + 1]).skip(first_side) {
+        offsets[v] = copies.len();
+        let first_side = sides.offsets[v];
+        for (s, side) in sides.sides.iter().enumerate().take(sides.offsets[v + 1]).skip(first_side) {
             copies.push(NormalCopy { vertex: v, normal: side.most_normal.normal, role: CopyRole::Side(s) });
         }
-        if !split(v) {
-            chains[v] = vec![vec![copy_offsets[v]]; degree(v)];
+        let ends = &sides.ridge_ends[v];
+        if !sides.is_split(v) {
+            chains[v] = vec![vec![offsets[v]]; ends.len()];
             continue;
         }
-        let copy_of_side = |s: usize| copy_offsets[v] + s - first_side;
-        let mut vertex_chains: Vec<Vec<usize>> = Vec::with_capacity(degree(v));
-        for (j, &w) in vertex_ridge_edges[v].iter().enumerate() {
-            if side_count(v) == 2 && j == 1 {
+        let copy_of_side = |s: usize| offsets[v] + s - first_side;
+        let mut vertex_chains: Vec<Vec<usize>> = Vec::with_capacity(ends.len());
+        for (j, &w) in ends.iter().enumerate() {
+            if sides.count(v) == 2 && j == 1 {
                 // Both ridge edges of a ridge vertex share one chain, walked the other way.
                 let reversed = vertex_chains[0].iter().rev().copied().collect();
                 vertex_chains.push(reversed);
                 continue;
             }
-            let ridge_id = ridge_of_edge[&undirected(v, w)];
-            let (after, before) = sides_at(v, j);
-            let k = ridges[ridge_id].intermediate;
-            let (a, b) = (sides[after].most_normal.normal, sides[before].most_normal.normal);
+            let ridge = ridge_of_edge[&undirected(v, w)];
+            let (after, before) = sides.around_edge(v, j);
+            let k = ridges[ridge].intermediate;
+            let (a, b) = (sides.sides[after].most_normal.normal, sides.sides[before].most_normal.normal);
             let mut chain = vec![copy_of_side(after)];
             for m in 1..=k {
                 chain.push(copies.len());
                 let normal = vec3::slerp(a, b, m as f64 / (k + 1) as f64);
-                copies.push(NormalCopy { vertex: v, normal, role: CopyRole::Ridge(ridge_id) });
+                copies.push(NormalCopy { vertex: v, normal, role: CopyRole::Ridge(ridge) });
             }
             chain.push(copy_of_side(before));
             vertex_chains.push(chain);
         }
-        if side_count(v) >= 3 {
-            fans.push(corner_fan(v, &vertex_chains, &mut copies, options).map_err(|e| {
-                FrontError::failed(format!("corner at {}: {e}", position(points, v)))
-            })?);
+        if sides.count(v) >= 3 {
+            let fan = corner_fan(v, &vertex_chains, &mut copies, options)
+                .map_err(|e| FrontError::failed(format!("corner at {}: {e}", position(points, v))))?;
+            fans.push(fan);
         }
         chains[v] = vertex_chains;
     }
-    copy_offsets[points.len()] = copies.len();
+    offsets[points.len()] = copies.len();
+    Ok((copies, offsets, chains, fans))
+}
 
-    let triangle_copies: Vec<[usize; 3]> = (0..triangles.len())
-        .map(|t| std::array::from_fn(|k| {
-            let v = triangles[t][k];
-            copy_offsets[v] + corner_side[t][k] - side_offsets[v]
-        }))
-        .collect();
-
-    // Strips over the convex ridge edges, each (u, w) with u < w as runs[(u, w)] runs it.
+/// The strips of the convex ridge edges, each (u, w) with u < w as the face on its chains' first
+/// side runs it (module documentation, "Strips").
+fn ridge_strips(
+    ridge_edges: &[RidgeEdge],
+    ridge_ends: &[Vec<usize>],
+    chains: &[Vec<Vec<usize>>],
+    ridge_of_edge: &HashMap<(usize, usize), usize>,
+) -> Vec<Strip> {
     let chain_along = |v: usize, other: usize| {
-        let j = vertex_ridge_edges[v].iter().position(|&x| x == other).unwrap_or(0);
+        let j = ridge_ends[v].iter().position(|&x| x == other).unwrap_or(0);
         &chains[v][j]
     };
     let mut strips = Vec::new();
     for r in ridge_edges.iter().filter(|r| r.convex) {
         let [u, w] = r.edge;
         let chain_start = chain_along(u, w).clone();
+        // w's chain runs from the side of the face holding w → u: reversed, it matches u's.
         let chain_end: Vec<usize> = chain_along(w, u).iter().rev().copied().collect();
         let (c, d) = (&chain_start, &chain_end);
         let cells: Vec<VirtualCell> = match (c.len() - 1, d.len() - 1) {
@@ -474,19 +578,7 @@ pub fn surface_normals(points: &[P3], triangles: &[[usize; 3]], options: &FanOpt
         };
         strips.push(Strip { ridge: ridge_of_edge[&(u, w)], edge: [u, w], chain_start, chain_end, cells });
     }
-
-    Ok(SurfaceNormals {
-        face_normals,
-        vertex_kinds,
-        sides,
-        copy_offsets,
-        copies,
-        triangle_copies,
-        ridge_edges,
-        ridges,
-        strips,
-        fans,
-    })
+    strips
 }
 
 /// The fan of a corner whose chains (one per convex ridge edge, counter-clockwise) are given:
