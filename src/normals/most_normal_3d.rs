@@ -18,8 +18,9 @@
 //!
 //! A feasible candidate of one or two faces is optimal at once (it solves a relaxation of the
 //! whole problem), so the search only enumerates triples when no pair works: O(m⁴) for m distinct
-//! face normals, a few hundred operations at a vertex of valence 6. The result is deterministic
-//! (fixed enumeration order, ties to the first).
+//! face normals, a few hundred operations at a vertex of valence 6. Beyond 8 normals an
+//! active-set loop over at most 4 of them at a time keeps it near O(m) (see
+//! `least_norm_feasible_point`). The result is deterministic (fixed order, ties to the first).
 //!
 //! The programme is feasible exactly when the face normals lie in an open hemisphere (Gordan's
 //! alternative: otherwise 0 is in their convex hull, as at a saddle or a needle tip folded onto
@@ -99,47 +100,80 @@ pub fn most_normal(face_normals: &[P3]) -> Result<MostNormal, MostNormalError> {
     Ok(MostNormal { normal, margin })
 }
 
-/// The solution of min |x|² s.t. n·x ≥ 1 for every unit n (pairwise distinct), by enumerating
-/// the active sets of size 1, 2 and 3; `None` when no candidate is feasible.
+/// Up to this many distinct normals the candidates are enumerated at once.
+const ENUMERATE_UP_TO: usize = 8;
+
+/// The solution of min |x|² s.t. n·x ≥ 1 for every unit n (pairwise distinct); `None` when it
+/// is infeasible. Few normals: [`optimum_over`] all of them. More (a cone's tip, the pole of a
+/// latitude–longitude sphere): an active-set loop — solve over the working set (at most 3) plus
+/// the most violated constraint, keep the constraints that made that optimum, repeat until none
+/// is violated. Each round's optimum is strictly longer (it satisfies one constraint more than
+/// the last one did), so no working set comes back and the loop ends, in a few rounds in
+/// practice; if rounding keeps it going, everything is enumerated.
 fn least_norm_feasible_point(normals: &[P3]) -> Option<P3> {
-    let feasible = |x: P3| normals.iter().all(|&n| vec3::dot(n, x) >= 1.0 - FEASIBILITY_TOLERANCE);
-    let m = normals.len();
-    if m == 1 {
-        return Some(normals[0]);
+    let all: Vec<usize> = (0..normals.len()).collect();
+    if normals.len() <= ENUMERATE_UP_TO {
+        return optimum_over(normals, &all).map(|(x, _)| x);
     }
-    let mut best: Option<(f64, P3)> = None;
-    let consider = |x: P3, best: &mut Option<(f64, P3)>| {
+    let mut working = vec![0];
+    let mut x = normals[0];
+    for _ in 0..4 * normals.len() {
+        let (worst, value) = normals
+            .iter()
+            .enumerate()
+            .map(|(i, &n)| (i, vec3::dot(n, x)))
+            .fold((0, f64::INFINITY), |best, c| if c.1 < best.1 { c } else { best });
+        if value >= 1.0 - FEASIBILITY_TOLERANCE {
+            return Some(x);
+        }
+        working.push(worst);
+        // Infeasible over these few means infeasible over all.
+        (x, working) = optimum_over(normals, &working)?;
+    }
+    optimum_over(normals, &all).map(|(x, _)| x)
+}
+
+/// min |x|² s.t. n_i·x ≥ 1 for i in `subset`: the feasible candidate of least norm over the active
+/// sets of size 1, 2 and 3 (module documentation), with the constraints that made it.
+fn optimum_over(normals: &[P3], subset: &[usize]) -> Option<(P3, Vec<usize>)> {
+    let feasible = |x: P3| subset.iter().all(|&i| vec3::dot(normals[i], x) >= 1.0 - FEASIBILITY_TOLERANCE);
+    type Best = Option<(f64, P3, Vec<usize>)>;
+    let mut best: Best = None;
+    let consider = |x: P3, active: &[usize], best: &mut Best| {
         let size = vec3::dot(x, x);
-        if size.is_finite() && best.is_none_or(|(b, _)| size < b) && feasible(x) {
-            *best = Some((size, x));
+        if size.is_finite() && best.as_ref().is_none_or(|b| size < b.0) && feasible(x) {
+            *best = Some((size, x, active.to_vec()));
         }
     };
-    for i in 0..m {
-        for j in i + 1..m {
+    for &i in subset {
+        consider(normals[i], &[i], &mut best);
+    }
+    for (p, &i) in subset.iter().enumerate() {
+        for &j in &subset[p + 1..] {
             let c = vec3::dot(normals[i], normals[j]);
             if c > -1.0 {
-                consider(vec3::scale(vec3::add(normals[i], normals[j]), 1.0 / (1.0 + c)), &mut best);
+                consider(vec3::scale(vec3::add(normals[i], normals[j]), 1.0 / (1.0 + c)), &[i, j], &mut best);
             }
         }
     }
-    if best.is_some() {
-        return best.map(|(_, x)| x);
-    }
-    for i in 0..m {
-        for j in i + 1..m {
-            let i_cross_j = vec3::cross(normals[i], normals[j]);
-            for k in j + 1..m {
-                let (a, b, c) = (normals[i], normals[j], normals[k]);
-                let det = vec3::dot(c, i_cross_j);
-                if det == 0.0 {
-                    continue; // coplanar normals: a pair of them covers this active set
+    // A feasible single or pair solves a relaxation of the whole problem: it is the optimum.
+    if best.is_none() {
+        for (p, &i) in subset.iter().enumerate() {
+            for (q, &j) in subset.iter().enumerate().skip(p + 1) {
+                let i_cross_j = vec3::cross(normals[i], normals[j]);
+                for &k in &subset[q + 1..] {
+                    let (a, b, c) = (normals[i], normals[j], normals[k]);
+                    let det = vec3::dot(c, i_cross_j);
+                    if det == 0.0 {
+                        continue; // coplanar normals: a pair of them covers this active set
+                    }
+                    let sum = vec3::add(vec3::add(vec3::cross(b, c), vec3::cross(c, a)), i_cross_j);
+                    consider(vec3::scale(sum, 1.0 / det), &[i, j, k], &mut best);
                 }
-                let sum = vec3::add(vec3::add(vec3::cross(b, c), vec3::cross(c, a)), i_cross_j);
-                consider(vec3::scale(sum, 1.0 / det), &mut best);
             }
         }
     }
-    best.map(|(_, x)| x)
+    best.map(|(_, x, active)| (x, active))
 }
 
 /// The unit right-hand normal of every triangle (pointing into the fluid on an oriented wall,
@@ -226,6 +260,48 @@ mod tests {
         let m = most_normal(&[[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [t, t, t]]).unwrap();
         let s = 0.5f64.sqrt();
         assert!(close(m.normal, [s, s, 0.0]));
+    }
+
+    #[test]
+    fn many_faces_take_the_active_set_path_and_agree_with_enumeration() {
+        // A cone's tip with 400 faces tilted 30° off the axis.
+        let tilt = 30f64.to_radians();
+        let cone: Vec<P3> = (0..400)
+            .map(|i| {
+                let a = i as f64 * std::f64::consts::TAU / 400.0;
+                [tilt.sin() * a.cos(), tilt.sin() * a.sin(), tilt.cos()]
+            })
+            .collect();
+        let m = most_normal(&cone).unwrap();
+        assert!(close(m.normal, [0.0, 0.0, 1.0]) && (m.margin - tilt.cos()).abs() < 1e-12, "{m:?}");
+        // Random sets of 9 to 40 directions spread over a cap: the loop's optimum is the
+        // enumeration's, feasible or not.
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut uniform = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for trial in 0..500 {
+            let count = 9 + trial % 32;
+            let spread = 0.3 + 1.5 * uniform();
+            let normals: Vec<P3> = (0..count)
+                .map(|_| {
+                    let (a, z) = (std::f64::consts::TAU * uniform(), 1.0 - spread * uniform());
+                    let r = (1.0 - z * z).max(0.0).sqrt();
+                    [r * a.cos(), r * a.sin(), z]
+                })
+                .collect();
+            let all: Vec<usize> = (0..count).collect();
+            let by_loop = least_norm_feasible_point(&normals);
+            let by_enumeration = optimum_over(&normals, &all).map(|(x, _)| x);
+            match (by_loop, by_enumeration) {
+                (Some(a), Some(b)) => assert!(vec3::norm(vec3::sub(a, b)) < 1e-9 * vec3::norm(b), "trial {trial}: {a:?} {b:?}"),
+                (None, None) => {}
+                other => panic!("trial {trial}: {other:?}"),
+            }
+        }
     }
 
     #[test]
