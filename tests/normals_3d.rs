@@ -332,7 +332,7 @@ fn bad_surfaces_are_refused_with_a_reason() {
     let tetrahedron = vec![[0, 1, 2], [0, 3, 1], [0, 2, 3], [1, 3, 2]];
     let refuse = |points: &[P3], triangles: &[[usize; 3]], reason: &str| {
         let error = surface_normals(points, triangles, &FanOptions::default()).unwrap_err();
-        assert!(!error.failed && error.message.contains(reason), "{}", error.message);
+        assert!(error.is_bad_input() && error.message.contains(reason), "{}", error.message);
     };
     refuse(&points, &tetrahedron[..3], "open");
     refuse(&points, &[[0, 1, 2], [0, 3, 1], [0, 2, 3], [1, 2, 3]], "consistently oriented");

@@ -1,7 +1,7 @@
 //! The paper's Algorithm 1 loop, for any dimension: try the thick layer at a total height, halve
 //! the height while it is rejected, give up after a number of halvings.
 
-use crate::error::FrontError;
+use crate::error::StageError;
 
 /// One rejected height and why.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -17,7 +17,7 @@ pub fn halve_until_valid<T, D: std::fmt::Display>(
     start_height: f64,
     max_halvings: usize,
     mut attempt: impl FnMut(f64) -> Result<T, D>,
-) -> Result<(T, f64, Vec<RejectedHeight<D>>), FrontError> {
+) -> Result<(T, f64, Vec<RejectedHeight<D>>), StageError> {
     let mut halvings = Vec::new();
     let mut height = start_height;
     loop {
@@ -30,7 +30,7 @@ pub fn halve_until_valid<T, D: std::fmt::Display>(
                 );
                 halvings.push(RejectedHeight { rejected_height: height, defect });
                 if halvings.len() >= max_halvings {
-                    return Err(FrontError::failed(message));
+                    return Err(StageError::failed(message));
                 }
                 height *= 0.5;
             }
@@ -48,6 +48,6 @@ mod tests {
         assert_eq!((result, height), (2.0, 1.0));
         assert_eq!(rejected.iter().map(|r| r.rejected_height).collect::<Vec<_>>(), [8.0, 4.0, 2.0]);
         let error = halve_until_valid(8.0, 2, |_| Err::<(), _>("never")).unwrap_err();
-        assert!(error.failed && error.message.contains("after 2 halvings (down to 4.000e0): never"), "{}", error.message);
+        assert!(!error.is_bad_input() && error.message.contains("after 2 halvings (down to 4.000e0): never"), "{}", error.message);
     }
 }

@@ -18,7 +18,7 @@
 //! (zero-area at the wall) are not built here; their tops are part of the checked front, and
 //! their columns are the copies' columns.
 
-use crate::error::FrontError;
+use crate::error::StageError;
 use crate::geometry::vec3::{self, P3};
 use crate::initial::front_intersection_3d::{first_defect, first_defect_between, SurfaceDefect};
 use crate::initial::halving::{halve_until_valid, RejectedHeight};
@@ -107,14 +107,14 @@ pub fn build_initial_mesh_3d(
     obstacle_points: &[P3],
     obstacles: &[[usize; 3]],
     options: &InitialOptions3d,
-) -> Result<InitialMesh3d, FrontError> {
+) -> Result<InitialMesh3d, StageError> {
     if normals.triangle_copies.len() != triangles.len() {
-        return Err(FrontError::new("the marching directions belong to another surface"));
+        return Err(StageError::bad_input("the marching directions belong to another surface"));
     }
     let heights = &options.heights;
     let start_height = options.initial_height.unwrap_or_else(|| heights.total_height());
     if !(start_height > 0.0 && start_height.is_finite()) {
-        return Err(FrontError::new(format!("initial height must be positive, got {start_height}")));
+        return Err(StageError::bad_input(format!("initial height must be positive, got {start_height}")));
     }
     // The walls and obstacles alone must be valid: no halving can fix them.
     let mut boundary_points = points.to_vec();
@@ -126,7 +126,7 @@ pub fn build_initial_mesh_3d(
             SurfaceDefect::Degenerate(t) | SurfaceDefect::Intersecting(t, _) => boundaries[t],
         };
         let p = boundary_points[t[0]];
-        return Err(FrontError::new(format!(
+        return Err(StageError::bad_input(format!(
             "the boundaries themselves are invalid near ({:e}, {:e}, {:e}): {}",
             p[0],
             p[1],

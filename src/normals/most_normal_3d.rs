@@ -29,7 +29,7 @@
 //! the vertex's position. (A vertex whose faces are split by convex ridges gets one most normal
 //! per side instead, see `surface_sides_3d`; only a side that is itself infeasible is refused.)
 
-use crate::error::FrontError;
+use crate::error::StageError;
 use crate::geometry::vec3::{self, P3};
 
 /// Normals closer than this (1 − cos of the angle, about 4.5e-8 rad) are one constraint: the
@@ -178,13 +178,13 @@ fn optimum_over(normals: &[P3], subset: &[usize]) -> Option<(P3, Vec<usize>)> {
 
 /// The unit right-hand normal of every triangle (pointing into the fluid on an oriented wall,
 /// SPEC.md §2). Refuses a triangle of zero area with its position.
-pub fn face_unit_normals(points: &[P3], triangles: &[[usize; 3]]) -> Result<Vec<P3>, FrontError> {
+pub fn face_unit_normals(points: &[P3], triangles: &[[usize; 3]]) -> Result<Vec<P3>, StageError> {
     triangles
         .iter()
         .map(|t| {
             let [a, b, c] = t.map(|v| points[v]);
             vec3::unit(vec3::triangle_normal(a, b, c)).ok_or_else(|| {
-                FrontError::new(format!(
+                StageError::bad_input(format!(
                     "the wall triangle at ({:e}, {:e}, {:e}) has zero area: it has no normal",
                     a[0], a[1], a[2]
                 ))
@@ -206,7 +206,7 @@ pub fn incident_triangles(point_count: usize, triangles: &[[usize; 3]]) -> Vec<V
 
 /// The most normal of every vertex over its incident triangles (`None` for a vertex no triangle
 /// uses). Refuses a vertex whose faces do not lie in an open hemisphere, with its position.
-pub fn vertex_most_normals(points: &[P3], triangles: &[[usize; 3]]) -> Result<Vec<Option<MostNormal>>, FrontError> {
+pub fn vertex_most_normals(points: &[P3], triangles: &[[usize; 3]]) -> Result<Vec<Option<MostNormal>>, StageError> {
     let normals = face_unit_normals(points, triangles)?;
     let around = incident_triangles(points.len(), triangles);
     around
@@ -219,7 +219,7 @@ pub fn vertex_most_normals(points: &[P3], triangles: &[[usize; 3]]) -> Result<Ve
             let face_normals: Vec<P3> = faces.iter().map(|&f| normals[f]).collect();
             most_normal(&face_normals).map(Some).map_err(|e| {
                 let p = points[v];
-                FrontError::new(format!("wall vertex at ({:e}, {:e}, {:e}): {e}", p[0], p[1], p[2]))
+                StageError::bad_input(format!("wall vertex at ({:e}, {:e}, {:e}): {e}", p[0], p[1], p[2]))
             })
         })
         .collect()

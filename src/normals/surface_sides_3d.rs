@@ -45,7 +45,7 @@
 
 use super::most_normal_3d::{face_unit_normals, most_normal, MostNormal};
 use super::multiple_normals_2d::{virtual_segment_count, FanOptions};
-use crate::error::FrontError;
+use crate::error::StageError;
 use crate::geometry::vec3::{self, P3};
 use std::collections::HashMap;
 
@@ -218,12 +218,12 @@ fn undirected(a: usize, b: usize) -> (usize, usize) {
 
 /// The sides, copies and virtual cells of a closed, consistently oriented surface whose normals
 /// point into the fluid. See the module documentation.
-pub fn surface_normals(points: &[P3], triangles: &[[usize; 3]], options: &FanOptions) -> Result<SurfaceNormals, FrontError> {
+pub fn surface_normals(points: &[P3], triangles: &[[usize; 3]], options: &FanOptions) -> Result<SurfaceNormals, StageError> {
     if !(options.fan_step > 0.0) || !(options.fan_angle >= 0.0) {
-        return Err(FrontError::new("fan_step must be positive and fan_angle not negative"));
+        return Err(StageError::bad_input("fan_step must be positive and fan_angle not negative"));
     }
     if let Some(t) = triangles.iter().find(|t| t.iter().any(|&v| v >= points.len())) {
-        return Err(FrontError::new(format!("a triangle {t:?} refers to a point that does not exist")));
+        return Err(StageError::bad_input(format!("a triangle {t:?} refers to a point that does not exist")));
     }
     let face_normals = face_unit_normals(points, triangles)?;
     let runs = directed_edges(points, triangles)?;
@@ -276,12 +276,12 @@ pub fn surface_normals(points: &[P3], triangles: &[[usize; 3]], options: &FanOpt
 
 /// Directed edge → the triangle that runs it, refusing a surface that is open or inconsistently
 /// oriented (in triangle order, so the message does not depend on hashing).
-fn directed_edges(points: &[P3], triangles: &[[usize; 3]]) -> Result<HashMap<(usize, usize), usize>, FrontError> {
+fn directed_edges(points: &[P3], triangles: &[[usize; 3]]) -> Result<HashMap<(usize, usize), usize>, StageError> {
     let mut runs: HashMap<(usize, usize), usize> = HashMap::with_capacity(3 * triangles.len());
     for (t, tri) in triangles.iter().enumerate() {
         for k in 0..3 {
             if runs.insert((tri[k], tri[(k + 1) % 3]), t).is_some() {
-                return Err(FrontError::new(format!(
+                return Err(StageError::bad_input(format!(
                     "two triangles run the edge at {} the same way: the surface is not consistently oriented",
                     position(points, tri[k])
                 )));
@@ -291,7 +291,7 @@ fn directed_edges(points: &[P3], triangles: &[[usize; 3]]) -> Result<HashMap<(us
     for tri in triangles {
         for k in 0..3 {
             if !runs.contains_key(&(tri[(k + 1) % 3], tri[k])) {
-                return Err(FrontError::new(format!("the surface is open at the edge at {}", position(points, tri[k]))));
+                return Err(StageError::bad_input(format!("the surface is open at the edge at {}", position(points, tri[k]))));
             }
         }
     }
@@ -320,7 +320,7 @@ fn edge_turns(
 
 /// The faces around every vertex, counter-clockwise seen from the fluid, from its lowest
 /// triangle: after face (v, x, y) comes the face running v → y.
-fn faces_around(points: &[P3], triangles: &[[usize; 3]], runs: &HashMap<(usize, usize), usize>) -> Result<Vec<Vec<usize>>, FrontError> {
+fn faces_around(points: &[P3], triangles: &[[usize; 3]], runs: &HashMap<(usize, usize), usize>) -> Result<Vec<Vec<usize>>, StageError> {
     let mut incident = vec![0usize; points.len()];
     let mut first_triangle = vec![usize::MAX; points.len()];
     for (t, tri) in triangles.iter().enumerate() {
@@ -341,7 +341,7 @@ fn faces_around(points: &[P3], triangles: &[[usize; 3]], runs: &HashMap<(usize, 
             }
         }
         if around[v].len() != incident[v] {
-            return Err(FrontError::new(format!(
+            return Err(StageError::bad_input(format!(
                 "non-manifold vertex at {}: its faces form more than one fan",
                 position(points, v)
             )));
@@ -369,7 +369,7 @@ impl VertexSides {
         around: &[Vec<usize>],
         face_normals: &[P3],
         is_convex_ridge: impl Fn(usize, usize) -> bool,
-    ) -> Result<VertexSides, FrontError> {
+    ) -> Result<VertexSides, StageError> {
         let mut sides: Vec<Side> = Vec::new();
         let mut offsets = vec![0usize; points.len() + 1];
         let mut ridge_ends: Vec<Vec<usize>> = vec![Vec::new(); points.len()];
@@ -397,7 +397,7 @@ impl VertexSides {
             for group in groups {
                 let normals: Vec<P3> = group.iter().map(|&t| face_normals[t]).collect();
                 let most_normal = most_normal(&normals)
-                    .map_err(|e| FrontError::new(format!("wall vertex at {}: {e}", position(points, v))))?;
+                    .map_err(|e| StageError::bad_input(format!("wall vertex at {}: {e}", position(points, v))))?;
                 for &t in &group {
                     let k = triangles[t].iter().position(|&x| x == v).unwrap_or(0);
                     corner_side[t][k] = sides.len();
@@ -467,13 +467,13 @@ fn count_intermediates(
     ridges: &mut [Ridge],
     ridge_of_edge: &HashMap<(usize, usize), usize>,
     options: &FanOptions,
-) -> Result<(), FrontError> {
+) -> Result<(), StageError> {
     for v in (0..points.len()).filter(|&v| sides.is_split(v)) {
         for (j, &w) in sides.ridge_ends[v].iter().enumerate() {
             let (after, before) = sides.around_edge(v, j);
             let theta = vec3::angle(sides.sides[after].most_normal.normal, sides.sides[before].most_normal.normal);
             if theta > std::f64::consts::PI * (1.0 - 1e-9) {
-                return Err(FrontError::new(format!(
+                return Err(StageError::bad_input(format!(
                     "the surface folds back onto itself at the ridge through {}",
                     position(points, v)
                 )));
@@ -501,7 +501,7 @@ fn vertex_copies(
     ridges: &[Ridge],
     ridge_of_edge: &HashMap<(usize, usize), usize>,
     options: &FanOptions,
-) -> Result<Copies, FrontError> {
+) -> Result<Copies, StageError> {
     let mut copies: Vec<NormalCopy> = Vec::new();
     let mut offsets = vec![0usize; points.len() + 1];
     let mut chains: Vec<Vec<Vec<usize>>> = vec![Vec::new(); points.len()];
@@ -541,7 +541,7 @@ fn vertex_copies(
         }
         if sides.count(v) >= 3 {
             let fan = corner_fan(v, &vertex_chains, &mut copies, options)
-                .map_err(|e| FrontError::failed(format!("corner at {}: {e}", position(points, v))))?;
+                .map_err(|e| StageError::failed(format!("corner at {}: {e}", position(points, v))))?;
             fans.push(fan);
         }
         chains[v] = vertex_chains;
