@@ -50,7 +50,7 @@ fn one_line(s: &str) -> String {
 }
 
 /// gltf-json 1.4's validation indexes a primitive's POSITION accessor before checking that it
-/// exists, so a dangling index panics inside `Gltf::from_slice` (found by fuzzing, issue 7): check
+/// exists, so a dangling index panics inside `Gltf::from_slice` (found by fuzzing, docs/RELIABILITY.md): check
 /// those indices first on the unvalidated document. A document that does not even parse is left
 /// for `from_slice` to report.
 fn check_position_accessors(bytes: &[u8]) -> Result<(), FormatError> {

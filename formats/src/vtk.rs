@@ -68,7 +68,7 @@ fn one_line(e: FormatError) -> FormatError {
 
 /// Refuses on reading what the writers refuse (a key or array name with a space, an empty name, a
 /// boundary name given to two markers, a non-finite parameter), so that a file a stage accepts is
-/// one it can also write (found by fuzzing, issue 7).
+/// one it can also write (docs/RELIABILITY.md, fuzzing).
 fn check_names(mesh: Mesh) -> Result<Mesh, FormatError> {
     for (key, value) in &mesh.parameters {
         check_name("parameter key", key)?;
@@ -230,7 +230,7 @@ fn apply_field_array(
     }
     let value = a.values.into_f64()[0];
     let as_int = || -> Result<i32, FormatError> {
-        // The whole i32 range: a marker i32::MIN is written, so it must read back (issue 7, fuzzing).
+        // The whole i32 range: a marker i32::MIN is written, so it must read back.
         if value.fract() == 0.0 && value >= i32::MIN as f64 && value <= i32::MAX as f64 {
             Ok(value as i32)
         } else {

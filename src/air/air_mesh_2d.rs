@@ -10,10 +10,8 @@
 //! the fronts and the frame (`cdt_2d`), which keeps enclosed pockets (the counter of an R, the slot
 //! between two bodies) and drops bodies and layers.
 //!
-//! Measured (smallest air angle right after bl-initial + bl-target): IMR 0.13° (872 triangles),
-//! crmhl 0.42° (829), bunny 1.2° (306), twocube 1.9° (266), sharp 5.3° (139); a unit circle of 64
-//! segments in a 13 × 10 box 0.9° (88). The slivers are where a long frame edge faces a finely
-//! sampled front. They are kept on purpose: interior Steiner points would become unknowns of the
+//! The air triangles can be slivers (down to a fraction of a degree where a long frame edge faces
+//! a finely sampled front; docs/DECISIONS.md, "Air mesh"). They are kept on purpose: interior Steiner points would become unknowns of the
 //! solver and change its point set at every rebuild, while positivity needs no quality (the
 //! flip-free line search is exact) and the air energy only has to keep fronts apart. A solver
 //! decides on rebuilding with [`air_quality`] (compare with its value right after a rebuild).

@@ -65,9 +65,7 @@ pub struct IterateOptions {
     pub air_rebuild_ratio: f64,
     pub layer_weighting: LayerWeighting,
     /// Extra weight of the first layer's simplices (1 = the paper), to hold the first height
-    /// that y+ depends on. Default 10, measured on IMR (29 layers, converged): first heights
-    /// within ±10% on 95.7% of the segments instead of 89.0%, max quad skewness 0.8871 instead of
-    /// 0.8869, 54 iterations instead of 75; 100 gives 100% but lowers the median height.
+    /// that y+ depends on (docs/DECISIONS.md, "First-layer weight").
     pub first_layer_weight: f64,
     /// Pull the target widths towards the current ones each iteration (with `adapt_heights`,
     /// which recomputes the targets; see [`IterationGeometry::set_target_heights`]).

@@ -174,20 +174,17 @@ struct Trapezoid {
     height: f64,
 }
 
-/// e of the width adaptation ([`adapt_widths`]). Measured on the pipelines' cases, quad skewness
-/// p99 for e = 0 / 0.25 / 0.3 / 0.35 / 0.4 / 0.5: crmhl 0.573 / 0.591 / 0.597 / 0.595 / 0.607 /
-/// 0.612, bunny 0.605 / 0.601 / 0.601 / 0.598 / 0.597 / 0.589, IMR 0.573 / 0.550 / 0.545 / 0.541 /
-/// 0.542 / 0.546, twocube 0.521 / 0.509 / 0.508 / 0.507 / 0.502 / 0.494: 0.35 is where all four
-/// stay at or below 0.6. IMR converges in 34 iterations instead of 47.
+/// e of the width adaptation ([`adapt_widths`]): w_target = w^e · w_profile^(1−e). The value that
+/// keeps the quads' skewness lowest on the 2D cases (docs/DECISIONS.md, "Width targets follow the
+/// reachable widths").
 pub const WIDTH_ADAPTATION_EXPONENT: f64 = 0.35;
 
 /// The retention layer's target height is at least this fraction of its bottom width (the front
 /// edge under it). bl-retain removes the retention layers, and the gap they leave between two
 /// fronts that met is all the room the isotropic fill gets: its triangles reach 20° only where the
-/// gap is ≳ 0.2 × the front edge (base angle atan(2·gap/edge)). Where the layers are compressed, β
-/// × the last layer's height was far less (IMR's notch: gaps of 0.03 under edges of 0.4, fill
-/// angles down to 4.8°). Measured with [`crate::iterate::room_cap::NO_ROOM_FRACTION`]: fill triangles
-/// below 20° on IMR 19 → 3, crmhl 14 → 12, twocube 4 → 0.
+/// gap is ≳ 0.2 × the front edge (base angle atan(2·gap/edge)); where the layers are compressed,
+/// β × the last layer's height is far less than that (docs/DECISIONS.md, "Retention layer at least
+/// half its front edge tall").
 pub const RETENTION_HEIGHT_PER_WIDTH: f64 = 0.5;
 
 /// The target trapezoids of a column with the given layer heights (the last one the retention

@@ -63,7 +63,7 @@ impl Layout {
 
 /// Number of base64 characters that encode `bytes` bytes (with padding). Saturating: a header
 /// announcing an absurd length must fail the length checks that follow, not overflow (found by
-/// fuzzing, issue 7).
+/// fuzzing).
 fn base64_len(bytes: usize) -> usize {
     bytes.div_ceil(3).saturating_mul(4)
 }
