@@ -6,6 +6,7 @@ pub mod error;
 pub mod format;
 pub mod mesh;
 pub mod orient;
+pub mod spatial_index;
 pub mod triangle_io;
 
 mod crossings;

@@ -9,6 +9,7 @@ use crate::mesher::cdt_2d;
 use crate::fill::fill_2d::{assemble, prepare_boundary, FillError, FillReport, PreparedBoundary};
 use crate::formats::triangle_io::{self, Pslg};
 use crate::formats::{CellType, Mesh, Region};
+use crate::geometry::spatial_index::{BoxTree, Bounds};
 use std::collections::HashMap;
 
 /// Marker of front segments in the exported `.poly` (the front's region code).
@@ -177,35 +178,24 @@ fn on_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2], tolerance: f64) -> bool {
     ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt() <= tolerance
 }
 
-/// Finds a known point within a tolerance (grid hashing).
+/// Finds a known point within a tolerance (the nearest, by the spatial index).
 struct PointLookup {
-    grid: HashMap<(i64, i64), Vec<usize>>,
+    index: BoxTree<2>,
     points: Vec<[f64; 2]>,
     tolerance: f64,
 }
 
 impl PointLookup {
     fn new(points: &[[f64; 2]], tolerance: f64) -> PointLookup {
-        let tolerance = tolerance.max(f64::MIN_POSITIVE);
-        let mut grid: HashMap<(i64, i64), Vec<usize>> = HashMap::new();
-        for (i, p) in points.iter().enumerate() {
-            grid.entry(Self::key(*p, tolerance)).or_default().push(i);
-        }
-        PointLookup { grid, points: points.to_vec(), tolerance }
-    }
-    fn key(p: [f64; 2], tolerance: f64) -> (i64, i64) {
-        ((p[0] / tolerance).floor() as i64, (p[1] / tolerance).floor() as i64)
+        let index = BoxTree::new(points.iter().map(|&p| Bounds::point(p)).collect());
+        PointLookup { index, points: points.to_vec(), tolerance: tolerance.max(f64::MIN_POSITIVE) }
     }
     fn find(&self, p: [f64; 2]) -> Option<usize> {
-        let (x, y) = Self::key(p, self.tolerance);
-        (-1..=1)
-            .flat_map(|dx| (-1..=1).map(move |dy| (x + dx, y + dy)))
-            .filter_map(|k| self.grid.get(&k))
-            .flatten()
-            .copied()
-            .find(|&i| {
-                let q = self.points[i];
-                ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt() <= self.tolerance
-            })
+        let distance = |i: usize| {
+            let q = self.points[i];
+            ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt()
+        };
+        let near = self.index.nearest(|b| b.distance_squared(p).sqrt(), distance)?;
+        (near.1 <= self.tolerance).then_some(near.0)
     }
 }

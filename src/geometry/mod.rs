@@ -1,4 +1,9 @@
 //! Plane and space geometry shared by every stage: vector helpers, segments and loops, and the one
 //! spatial index for proximity queries. Nothing here knows about layers or files.
+//!
+//! The spatial index and the chaining of segments into loops live in `blmesh-formats` (its wall
+//! checks need them too) and are re-exported here, so that every stage finds them in one place.
 
 pub mod vec2;
+
+pub use crate::formats::spatial_index;

@@ -7,6 +7,7 @@
 //! the frame and every front loop as constraints, odd faces are exactly the fluid — inside the
 //! frame, outside every body's front, and inside the front of every enclosed pocket.
 
+use crate::geometry::spatial_index::{BoxTree, Bounds};
 use spade::handles::FixedVertexHandle;
 use spade::{ConstrainedDelaunayTriangulation, Point2, Triangulation};
 use std::collections::{HashMap, VecDeque};
@@ -142,29 +143,22 @@ fn assign(parity: &mut [Option<bool>], queue: &mut VecDeque<usize>, face: usize,
     }
 }
 
-/// The closest pair of points nearer than `tolerance` (grid hashing with cells of that size), if
-/// any: (i, j, distance).
+/// The closest pair of points nearer than `tolerance`, if any: (i, j, distance), i < j, the
+/// smallest (i, j) among equally close pairs.
 pub fn close_pair(points: &[[f64; 2]], tolerance: f64) -> Option<(usize, usize, f64)> {
     if !(tolerance > 0.0) {
         return None;
     }
-    let cell = |p: &[f64; 2]| ((p[0] / tolerance).floor() as i64, (p[1] / tolerance).floor() as i64);
-    let mut grid: HashMap<(i64, i64), Vec<usize>> = HashMap::with_capacity(points.len());
-    for (i, p) in points.iter().enumerate() {
-        grid.entry(cell(p)).or_default().push(i);
-    }
+    let index = BoxTree::new(points.iter().map(|&p| Bounds::point(p)).collect());
     let mut best: Option<(usize, usize, f64)> = None;
     for (i, p) in points.iter().enumerate() {
-        let (cx, cy) = cell(p);
-        for dx in -1..=1 {
-            for dy in -1..=1 {
-                let Some(list) = grid.get(&(cx + dx, cy + dy)) else { continue };
-                for &j in list.iter().filter(|&&j| j > i) {
-                    let d = ((points[j][0] - p[0]).powi(2) + (points[j][1] - p[1]).powi(2)).sqrt();
-                    if d < tolerance && best.is_none_or(|b| d < b.2) {
-                        best = Some((i, j, d));
-                    }
-                }
+        for j in index.overlapping(&Bounds::point(*p).expanded(tolerance)) {
+            if j <= i {
+                continue;
+            }
+            let d = ((points[j][0] - p[0]).powi(2) + (points[j][1] - p[1]).powi(2)).sqrt();
+            if d < tolerance && best.is_none_or(|b| d < b.2) {
+                best = Some((i, j, d));
             }
         }
     }

@@ -21,6 +21,7 @@ use crate::mesher::cdt_2d::{self, Cdt, CdtError};
 use crate::mesher::size_field_2d::SizeField;
 use spade::handles::FixedVertexHandle;
 use spade::{Point2, PositionInTriangulation, Triangulation};
+use crate::geometry::spatial_index::{BoxTree, Bounds};
 use std::collections::{HashMap, HashSet};
 
 /// A triangle is too large when its circumradius exceeds this multiple of the local size
@@ -303,47 +304,27 @@ fn circumcenter(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> Option<[f64; 2]> {
     p.iter().all(|v| v.is_finite()).then_some(p)
 }
 
-/// Point-in-domain by the even-odd rule over the boundary edges (horizontal ray, half-open rule),
-/// with the edges bucketed in horizontal bands.
+/// Point-in-domain by the even-odd rule over the boundary edges (horizontal ray, half-open rule);
+/// the spatial index finds the edges whose height range holds the point.
 pub struct EvenOdd {
     segments: Vec<[[f64; 2]; 2]>,
-    bands: Vec<Vec<usize>>,
-    y0: f64,
-    dy: f64,
+    index: BoxTree<2>,
 }
 
 impl EvenOdd {
     pub fn new(points: &[[f64; 2]], edges: &[[usize; 2]]) -> EvenOdd {
         let segments: Vec<[[f64; 2]; 2]> = edges.iter().map(|e| [points[e[0]], points[e[1]]]).collect();
-        let (mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY);
-        for s in &segments {
-            y0 = y0.min(s[0][1]).min(s[1][1]);
-            y1 = y1.max(s[0][1]).max(s[1][1]);
-        }
-        let count = ((segments.len() as f64).sqrt().ceil() as usize).clamp(1, 4096);
-        let dy = ((y1 - y0) / count as f64).max(f64::MIN_POSITIVE);
-        let mut bands = vec![Vec::new(); count];
-        for (i, s) in segments.iter().enumerate() {
-            let lo = (((s[0][1].min(s[1][1]) - y0) / dy).floor() as usize).min(count - 1);
-            let hi = (((s[0][1].max(s[1][1]) - y0) / dy).floor() as usize).min(count - 1);
-            for band in &mut bands[lo..=hi] {
-                band.push(i);
-            }
-        }
-        EvenOdd { segments, bands, y0, dy }
+        let index = BoxTree::of_segments(points, edges);
+        EvenOdd { segments, index }
     }
 
     pub fn contains(&self, p: [f64; 2]) -> bool {
         if self.segments.is_empty() || !p[1].is_finite() || !p[0].is_finite() {
             return false;
         }
-        let band = (p[1] - self.y0) / self.dy;
-        if band < 0.0 || band >= self.bands.len() as f64 + 1.0 {
-            return false;
-        }
-        let band = (band.floor() as usize).min(self.bands.len() - 1);
+        let row = Bounds { lo: [f64::NEG_INFINITY, p[1]], hi: [f64::INFINITY, p[1]] };
         let mut inside = false;
-        for &i in &self.bands[band] {
+        self.index.for_each_overlapping(&row, |i| {
             let [a, b] = self.segments[i];
             if (a[1] > p[1]) != (b[1] > p[1]) {
                 let x = a[0] + (p[1] - a[1]) * (b[0] - a[0]) / (b[1] - a[1]);
@@ -351,20 +332,20 @@ impl EvenOdd {
                     inside = !inside;
                 }
             }
-        }
+        });
         inside
     }
 }
 
-/// The boundary edges' protection disks in a uniform grid: which edge a point encroaches upon.
+/// The boundary edges' protection disks in the spatial index: which edge a point encroaches upon.
 /// An edge's disk is the circumcircle of the equilateral triangle standing on it inside the domain:
 /// a vertex inside it would keep that ideal triangle from forming, and leave the edge with a
 /// skinny partner (Ruppert uses the smaller diametral circle, but he may split the edge).
 struct ProtectionDisks {
     /// Per edge: (protection centre, radius), (diametral centre, radius), the edge, its ends.
     disks: Vec<(([f64; 2], f64), ([f64; 2], f64), [usize; 2], [[f64; 2]; 2])>,
-    grid: HashMap<(i64, i64), Vec<usize>>,
-    cell: f64,
+    /// Over the box of both disks of every edge.
+    index: BoxTree<2>,
 }
 
 impl ProtectionDisks {
@@ -381,43 +362,38 @@ impl ProtectionDisks {
                 ((centre, length / 3f64.sqrt()), (mid, 0.5 * length), *e, [a, b])
             })
             .collect();
-        let mut radii: Vec<f64> = disks.iter().map(|d| d.0 .1).collect();
-        radii.sort_by(f64::total_cmp);
-        let cell = (2.0 * radii.get(radii.len() / 2).copied().unwrap_or(1.0)).max(f64::MIN_POSITIVE);
-        let mut grid: HashMap<(i64, i64), Vec<usize>> = HashMap::new();
-        for (i, (protection, diametral, _, _)) in disks.iter().enumerate() {
-            let lo = [protection, diametral].map(|(c, r)| [c[0] - r, c[1] - r]);
-            let hi = [protection, diametral].map(|(c, r)| [c[0] + r, c[1] + r]);
-            let (x0, y0) = ((lo[0][0].min(lo[1][0]) / cell).floor() as i64, (lo[0][1].min(lo[1][1]) / cell).floor() as i64);
-            let (x1, y1) = ((hi[0][0].max(hi[1][0]) / cell).floor() as i64, (hi[0][1].max(hi[1][1]) / cell).floor() as i64);
-            for x in x0..=x1 {
-                for y in y0..=y1 {
-                    grid.entry((x, y)).or_default().push(i);
-                }
-            }
-        }
-        ProtectionDisks { disks, grid, cell }
+        let boxes = disks
+            .iter()
+            .map(|(protection, diametral, _, _)| {
+                let disk = |&(c, r): &([f64; 2], f64)| Bounds::point(c).expanded(r);
+                disk(protection).union(&disk(diametral))
+            })
+            .collect();
+        ProtectionDisks { disks, index: BoxTree::new(boxes) }
     }
 
     /// Whether p lies in the protection disk of an edge with which it would make a triangle whose
     /// smallest angle is below `accept_angle_deg`.
     fn spoils(&self, p: [f64; 2], accept_angle_deg: f64) -> bool {
-        let key = ((p[0] / self.cell).floor() as i64, (p[1] / self.cell).floor() as i64);
-        let Some(list) = self.grid.get(&key) else { return false };
-        list.iter().any(|&i| {
+        let mut spoiled = false;
+        self.index.for_each_overlapping(&Bounds::point(p), |i| {
             let ((m, r), _, _, [a, b]) = self.disks[i];
             let d2 = (p[0] - m[0]).powi(2) + (p[1] - m[1]).powi(2);
-            d2 < r * r && cdt_2d::angles_deg(a, b, p).into_iter().fold(180.0, f64::min) < accept_angle_deg
-        })
+            spoiled |= d2 < r * r && cdt_2d::angles_deg(a, b, p).into_iter().fold(180.0, f64::min) < accept_angle_deg;
+        });
+        spoiled
     }
 
-    /// A boundary edge whose open protection disk contains p.
+    /// The boundary edge of smallest index whose open protection disk contains p.
     fn encroached(&self, p: [f64; 2]) -> Option<[usize; 2]> {
-        let key = ((p[0] / self.cell).floor() as i64, (p[1] / self.cell).floor() as i64);
-        self.grid.get(&key)?.iter().find_map(|&i| {
-            let ((m, r), _, e, _) = self.disks[i];
+        let mut first: Option<usize> = None;
+        self.index.for_each_overlapping(&Bounds::point(p), |i| {
+            let ((m, r), _, _, _) = self.disks[i];
             let d2 = (p[0] - m[0]).powi(2) + (p[1] - m[1]).powi(2);
-            (d2 < r * r * (1.0 - 1e-9)).then_some(e)
-        })
+            if d2 < r * r * (1.0 - 1e-9) && first.is_none_or(|f| i < f) {
+                first = Some(i);
+            }
+        });
+        first.map(|i| self.disks[i].2)
     }
 }

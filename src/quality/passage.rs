@@ -10,9 +10,8 @@
 //! across a U-turn of the front they differ by at least π/2; across a slot much more. Concave
 //! corners sharper than about 53° (cot(θ/2) > 2) count as passages too — they are narrowings.
 //!
-//! Broad phase: a uniform grid of cell size r holding every edge; all pairs within r are examined
-//! exactly, with r doubled from the mean edge length until a passage is found or r reaches
-//! the cap: `MAX_SEARCH_FRACTION` of the front's extent or `MAX_SEARCH_EDGES` median front edge
+//! Broad phase: the spatial index of the edges' boxes; all pairs within r are examined exactly,
+//! with r doubled from the mean edge length until a passage is found or r reaches the cap: `MAX_SEARCH_FRACTION` of the front's extent or `MAX_SEARCH_EDGES` median front edge
 //! lengths, whichever is smaller. Edge pairs farther than r apart can never beat a pair found
 //! within r. The cap bounds the cost where the front never faces itself (a convex loop, where
 //! every round finds only neighbours along the front): a gap that wide is no narrow passage and is
@@ -22,6 +21,7 @@ use super::geometry::{distance, sub, P3};
 use super::report::{FrontSource, NarrowestPassage};
 use super::stats::{median_sorted, sorted};
 use crate::formats::{names, CellType, Mesh, Region};
+use crate::geometry::spatial_index::{BoxTree, Bounds};
 use std::collections::{BTreeMap, HashMap};
 
 /// Arc length along the front / straight distance above which two closest points form a passage.
@@ -246,18 +246,9 @@ pub fn narrowest_passage(mesh: &Mesh) -> Option<NarrowestPassage> {
     let len: Vec<f64> = edges.iter().map(|e| distance(p(e.a), p(e.b))).collect();
     let chains = Chains::build(&edges, &len);
 
-    let mut lo = [f64::INFINITY; 2];
-    let mut hi = [f64::NEG_INFINITY; 2];
-    let boxes: Vec<[f64; 4]> = edges
-        .iter()
-        .map(|e| {
-            let (a, b) = (p(e.a), p(e.b));
-            let bx = [a[0].min(b[0]), a[1].min(b[1]), a[0].max(b[0]), a[1].max(b[1])];
-            lo = [lo[0].min(bx[0]), lo[1].min(bx[1])];
-            hi = [hi[0].max(bx[2]), hi[1].max(bx[3])];
-            bx
-        })
-        .collect();
+    let index: BoxTree<2> = BoxTree::new(edges.iter().map(|e| Bounds::of_leading([&p(e.a), &p(e.b)])).collect());
+    let all: Bounds<2> = Bounds::of_leading(edges.iter().flat_map(|e| [&mesh.points[e.a], &mesh.points[e.b]]));
+    let (lo, hi) = (all.lo, all.hi);
     let result = |best: Option<(f64, usize, usize, P3, P3)>| NarrowestPassage {
         front,
         front_edges: edges.len(),
@@ -278,7 +269,7 @@ pub fn narrowest_passage(mesh: &Mesh) -> Option<NarrowestPassage> {
         return Some(result(None));
     }
     loop {
-        if let Some(best) = closest_passage_within(mesh, &edges, &len, &boxes, &chains, lo, r) {
+        if let Some(best) = closest_passage_within(mesh, &edges, &len, &index, &chains, r) {
             return Some(result(Some(best)));
         }
         if r >= max_r {
@@ -288,64 +279,49 @@ pub fn narrowest_passage(mesh: &Mesh) -> Option<NarrowestPassage> {
     }
 }
 
-/// The closest qualifying edge pair at distance ≤ r, examining every pair within r via a grid.
+/// The closest qualifying edge pair at distance ≤ r, examining every pair whose boxes come within
+/// r of each other.
 fn closest_passage_within(
     mesh: &Mesh,
     edges: &[FrontEdge],
     len: &[f64],
-    boxes: &[[f64; 4]],
+    index: &BoxTree<2>,
     chains: &Chains,
-    origin: [f64; 2],
     r: f64,
 ) -> Option<(f64, usize, usize, P3, P3)> {
-    let cell_of = |x: f64, axis: usize| ((x - origin[axis]) / r).floor() as i64;
-    let mut grid: HashMap<(i64, i64), Vec<usize>> = HashMap::new();
-    for (e, b) in boxes.iter().enumerate() {
-        for i in cell_of(b[0], 0)..=cell_of(b[2], 0) {
-            for j in cell_of(b[1], 1)..=cell_of(b[3], 1) {
-                grid.entry((i, j)).or_default().push(e);
-            }
-        }
-    }
     let p = |v: usize| mesh.points[v];
-    let mut seen = vec![usize::MAX; edges.len()];
     let mut best: Option<(f64, usize, usize, P3, P3)> = None;
-    for (e1, b) in boxes.iter().enumerate() {
-        for i in cell_of(b[0] - r, 0)..=cell_of(b[2] + r, 0) {
-            for j in cell_of(b[1] - r, 1)..=cell_of(b[3] + r, 1) {
-                let Some(list) = grid.get(&(i, j)) else { continue };
-                for &e2 in list {
-                    if e2 <= e1 || seen[e2] == e1 {
-                        continue;
-                    }
-                    seen[e2] = e1;
-                    let (f1, f2) = (&edges[e1], &edges[e2]);
-                    if f1.a == f2.a || f1.a == f2.b || f1.b == f2.a || f1.b == f2.b {
-                        continue;
-                    }
-                    // Cheap rejections: boxes too far apart, or neighbours along the front too
-                    // close along it for any of their points to qualify.
-                    let b2 = &boxes[e2];
-                    let gap_x = (b2[0] - b[2]).max(b[0] - b2[2]).max(0.0);
-                    let gap_y = (b2[1] - b[3]).max(b[1] - b2[3]).max(0.0);
-                    let gap = gap_x.hypot(gap_y);
-                    if gap > r || chains.max_arc(e1, e2, len) <= ARC_FACTOR * gap {
-                        continue;
-                    }
-                    let (d, t, u) = segment_distance(p(f1.a), p(f1.b), p(f2.a), p(f2.b));
-                    if d > r || best.is_some_and(|b| d >= b.0) {
-                        continue;
-                    }
-                    let arc = chains.arc_between(
-                        (e1, chains.position(e1, t, len[e1])),
-                        (e2, chains.position(e2, u, len[e2])),
-                    );
-                    if arc > ARC_FACTOR * d {
-                        let at =
-                            |a: P3, b: P3, s: f64| [a[0] + s * (b[0] - a[0]), a[1] + s * (b[1] - a[1]), 0.0];
-                        best = Some((d, e1, e2, at(p(f1.a), p(f1.b), t), at(p(f2.a), p(f2.b), u)));
-                    }
-                }
+    for e1 in 0..edges.len() {
+        let b = index.bounds(e1);
+        for e2 in index.overlapping(&b.expanded(r)) {
+            if e2 <= e1 {
+                continue;
+            }
+            let (f1, f2) = (&edges[e1], &edges[e2]);
+            if f1.a == f2.a || f1.a == f2.b || f1.b == f2.a || f1.b == f2.b {
+                continue;
+            }
+            // Cheap rejections: boxes too far apart, or neighbours along the front too
+            // close along it for any of their points to qualify.
+            let b2 = index.bounds(e2);
+            let gap_x = (b2.lo[0] - b.hi[0]).max(b.lo[0] - b2.hi[0]).max(0.0);
+            let gap_y = (b2.lo[1] - b.hi[1]).max(b.lo[1] - b2.hi[1]).max(0.0);
+            let gap = gap_x.hypot(gap_y);
+            if gap > r || chains.max_arc(e1, e2, len) <= ARC_FACTOR * gap {
+                continue;
+            }
+            let (d, t, u) = segment_distance(p(f1.a), p(f1.b), p(f2.a), p(f2.b));
+            if d > r || best.is_some_and(|b| d >= b.0) {
+                continue;
+            }
+            let arc = chains.arc_between(
+                (e1, chains.position(e1, t, len[e1])),
+                (e2, chains.position(e2, u, len[e2])),
+            );
+            if arc > ARC_FACTOR * d {
+                let at =
+                    |a: P3, b: P3, s: f64| [a[0] + s * (b[0] - a[0]), a[1] + s * (b[1] - a[1]), 0.0];
+                best = Some((d, e1, e2, at(p(f1.a), p(f1.b), t), at(p(f2.a), p(f2.b), u)));
             }
         }
     }

@@ -14,6 +14,7 @@
 
 use crate::formats::{names, Array, CellType, Mesh, Region};
 use crate::quality::skewness::{equiangle_skewness, planar_corner_angles};
+use crate::geometry::spatial_index::BoxTree;
 use crate::geometry::vec2::distance;
 use crate::retain::retain_2d::{along_loops, point_segment, segment_distance};
 use std::collections::{BTreeSet, HashMap};
@@ -67,11 +68,11 @@ fn columns_to_split(mesh: &Mesh, ratio: f64) -> Result<BTreeSet<i32>, String> {
     outer.extend(lines(Region::Boundary));
     let edge = |c: usize| [mesh.cell(c)[0], mesh.cell(c)[1]];
     let length = |e: [usize; 2]| distance(points[e[0]], points[e[1]]);
-    // only gaps below l / ratio matter: a uniform grid of every front and outer segment finds the
-    // candidates within that distance of each front edge
+    // only gaps below l / ratio matter: the spatial index of every front and outer segment finds
+    // the candidates within that distance of each front edge
     let segments: Vec<[usize; 2]> = front.iter().chain(&outer).map(|&c| edge(c)).collect();
     let along = along_loops(&points, &segments[..front.len()]);
-    let grid = SegmentGrid::new(&points, &segments);
+    let index: BoxTree<2> = BoxTree::of_segments(&points, &segments);
     let mut out = BTreeSet::new();
     for (k, &f) in front.iter().enumerate() {
         let e = segments[k];
@@ -80,7 +81,8 @@ fn columns_to_split(mesh: &Mesh, ratio: f64) -> Result<BTreeSet<i32>, String> {
         let mid = [0.5 * (points[e[0]][0] + points[e[1]][0]), 0.5 * (points[e[0]][1] + points[e[1]][1])];
         let (loop_e, s_e, perimeter) = along[k];
         let normal_e = left_normal(points[e[0]], points[e[1]]);
-        let too_close = grid.near(&points, e, reach).into_iter().any(|j| {
+        let near = index.overlapping(&index.bounds(k).expanded(reach));
+        let too_close = near.into_iter().any(|j| {
             let g = segments[j];
             if j >= front.len() {
                 // the far field or another outer boundary: no layers on its side
@@ -118,74 +120,6 @@ fn columns_to_split(mesh: &Mesh, ratio: f64) -> Result<BTreeSet<i32>, String> {
     }
     out.retain(|s| worst.get(s).copied().unwrap_or(0.0) <= MAX_SPLIT_SKEWNESS);
     Ok(out)
-}
-
-/// Segments binned in a uniform grid by their bounding boxes (cell ≈ the mean segment length).
-struct SegmentGrid {
-    origin: [f64; 2],
-    cell: f64,
-    bins: HashMap<(i64, i64), Vec<usize>>,
-    count: usize,
-}
-
-impl SegmentGrid {
-    fn new(points: &[[f64; 2]], segments: &[[usize; 2]]) -> SegmentGrid {
-        let mut lo = [f64::INFINITY; 2];
-        let mut hi = [f64::NEG_INFINITY; 2];
-        let mut total = 0.0;
-        for s in segments {
-            for &v in s {
-                for r in 0..2 {
-                    lo[r] = lo[r].min(points[v][r]);
-                    hi[r] = hi[r].max(points[v][r]);
-                }
-            }
-            total += distance(points[s[0]], points[s[1]]);
-        }
-        let extent = (hi[0] - lo[0]).max(hi[1] - lo[1]).max(f64::MIN_POSITIVE);
-        let mean = total / segments.len().max(1) as f64;
-        let cell = mean.max(extent / 1024.0).max(f64::MIN_POSITIVE);
-        let mut grid = SegmentGrid { origin: lo, cell, bins: HashMap::new(), count: segments.len() };
-        for (i, s) in segments.iter().enumerate() {
-            let (a, b) = grid.cells_of(points, *s, 0.0);
-            for x in a.0..=b.0 {
-                for y in a.1..=b.1 {
-                    grid.bins.entry((x, y)).or_default().push(i);
-                }
-            }
-        }
-        grid
-    }
-
-    /// The range of cells covering segment s's bounding box grown by `margin`.
-    fn cells_of(&self, points: &[[f64; 2]], s: [usize; 2], margin: f64) -> ((i64, i64), (i64, i64)) {
-        let (p, q) = (points[s[0]], points[s[1]]);
-        let at = |x: f64, r: usize| ((x - self.origin[r]) / self.cell).floor() as i64;
-        let low = (at(p[0].min(q[0]) - margin, 0), at(p[1].min(q[1]) - margin, 1));
-        let high = (at(p[0].max(q[0]) + margin, 0), at(p[1].max(q[1]) + margin, 1));
-        (low, high)
-    }
-
-    /// Every segment binned within `margin` of segment s's bounding box (each once, sorted); all
-    /// of them when that box covers more cells than there are segments.
-    fn near(&self, points: &[[f64; 2]], s: [usize; 2], margin: f64) -> Vec<usize> {
-        let (a, b) = self.cells_of(points, s, margin);
-        let cells = ((b.0 - a.0 + 1) as f64) * ((b.1 - a.1 + 1) as f64);
-        if cells > self.count as f64 {
-            return (0..self.count).collect();
-        }
-        let mut found: Vec<usize> = Vec::new();
-        for x in a.0..=b.0 {
-            for y in a.1..=b.1 {
-                if let Some(list) = self.bins.get(&(x, y)) {
-                    found.extend_from_slice(list);
-                }
-            }
-        }
-        found.sort_unstable();
-        found.dedup();
-        found
-    }
 }
 
 /// Splits the columns grown from the wall segments `sources` (see the module comment).

@@ -5,6 +5,7 @@
 //! fill has to mesh.
 
 use crate::formats::{names, CellType, Mesh, Region};
+use crate::geometry::spatial_index::{BoxTree, Bounds};
 use crate::layered::mesh_cells::{self, CellTags};
 use std::collections::{BTreeMap, HashMap};
 use std::fmt;
@@ -230,9 +231,9 @@ pub(crate) fn along_loops(points: &[[f64; 2]], edges: &[[usize; 2]]) -> Vec<(usi
     result
 }
 
-/// Closest pair of segments that face each other (see [`narrowest_passage`]): uniform-grid broad
-/// phase with cell size r, doubled until a pair within r is found (any pair closer than r has
-/// overlapping r-expanded boxes). Returns (distance, edge index, edge index).
+/// Closest pair of segments that face each other (see [`narrowest_passage`]): the pairs whose
+/// boxes come within r of each other, r doubled until a pair within r is found (any pair closer
+/// than r has overlapping r-expanded boxes). Returns (distance, edge index, edge index).
 pub fn closest_facing(points: &[[f64; 2]], edges: &[[usize; 2]]) -> Option<(f64, usize, usize)> {
     if edges.len() < 2 {
         return None;
@@ -252,48 +253,19 @@ pub fn closest_facing(points: &[[f64; 2]], edges: &[[usize; 2]]) -> Option<(f64,
         let backward = (si - (sj + length[j])).rem_euclid(perimeter);
         forward.min(backward) > 2.0 * d
     };
-    let boxes: Vec<[f64; 4]> = edges
-        .iter()
-        .map(|e| {
-            let (a, b) = (points[e[0]], points[e[1]]);
-            [a[0].min(b[0]), a[1].min(b[1]), a[0].max(b[0]), a[1].max(b[1])]
-        })
-        .collect();
-    let mut lo = [f64::INFINITY; 2];
-    let mut hi = [f64::NEG_INFINITY; 2];
-    for b in &boxes {
-        lo = [lo[0].min(b[0]), lo[1].min(b[1])];
-        hi = [hi[0].max(b[2]), hi[1].max(b[3])];
-    }
-    let diagonal = ((hi[0] - lo[0]).powi(2) + (hi[1] - lo[1]).powi(2)).sqrt();
+    let index: BoxTree<2> = BoxTree::of_segments(points, edges);
+    let all = Bounds::of_points(edges.iter().flatten().map(|&v| &points[v]));
+    let diagonal = ((all.hi[0] - all.lo[0]).powi(2) + (all.hi[1] - all.lo[1]).powi(2)).sqrt();
     let mean_length = length.iter().sum::<f64>() / edges.len() as f64;
     let mut r = mean_length.max(diagonal * 1e-9).max(f64::MIN_POSITIVE);
     loop {
-        let cell_of = |x: f64, y: f64| (((x - lo[0]) / r).floor() as i64, ((y - lo[1]) / r).floor() as i64);
-        let mut grid: HashMap<(i64, i64), Vec<usize>> = HashMap::new();
-        for (i, b) in boxes.iter().enumerate() {
-            let (x0, y0) = cell_of(b[0], b[1]);
-            let (x1, y1) = cell_of(b[2], b[3]);
-            for x in x0..=x1 {
-                for y in y0..=y1 {
-                    grid.entry((x, y)).or_default().push(i);
-                }
-            }
-        }
         let mut best: Option<(f64, usize, usize)> = None;
-        for (i, b) in boxes.iter().enumerate() {
-            let (x0, y0) = cell_of(b[0] - r, b[1] - r);
-            let (x1, y1) = cell_of(b[2] + r, b[3] + r);
-            for x in x0..=x1 {
-                for y in y0..=y1 {
-                    let Some(list) = grid.get(&(x, y)) else { continue };
-                    for &j in list.iter().filter(|&&j| j > i) {
-                        let (e, f) = (edges[i], edges[j]);
-                        let d = segment_distance(points[e[0]], points[e[1]], points[f[0]], points[f[1]]);
-                        if best.is_none_or(|b| d < b.0) && facing(i, j, d) {
-                            best = Some((d, i, j));
-                        }
-                    }
+        for i in 0..edges.len() {
+            for j in index.overlapping(&index.bounds(i).expanded(r)).into_iter().filter(|&j| j > i) {
+                let (e, f) = (edges[i], edges[j]);
+                let d = segment_distance(points[e[0]], points[e[1]], points[f[0]], points[f[1]]);
+                if best.is_none_or(|b| d < b.0) && facing(i, j, d) {
+                    best = Some((d, i, j));
                 }
             }
         }

@@ -16,6 +16,7 @@
 
 use rayon::prelude::*;
 
+use crate::geometry::spatial_index::{BoxTree, Bounds};
 use crate::retain::retain_2d::point_segment;
 use crate::room::wall_clearance::midpoint_and_normal;
 
@@ -32,6 +33,9 @@ const BISECTIONS: usize = 40;
 /// its left normal to the medial axis of `boundary` (which holds the walls themselves, matched by
 /// the positions of their end points, and the far field), at most `limit`.
 pub fn medial_room(points: &[P2], walls: &[[usize; 2]], boundary: &[[usize; 2]], limit: f64) -> Vec<f64> {
+    // padded: a point's projection onto a segment may round to just outside the segment's box
+    let index: BoxTree<2> =
+        BoxTree::new(boundary.iter().map(|s| Bounds::of_points([&points[s[0]], &points[s[1]]]).padded(1e-9)).collect());
     walls
         .par_iter()
         .map(|w| {
@@ -45,11 +49,15 @@ pub fn medial_room(points: &[P2], walls: &[[usize; 2]], boundary: &[[usize; 2]],
             };
             let nearest = |t: f64| {
                 let p = [m[0] + t * n[0], m[1] + t * n[1]];
-                boundary
-                    .iter()
-                    .filter(|s| !is_own(s))
-                    .map(|s| point_segment(p, points[s[0]], points[s[1]]))
-                    .fold(f64::INFINITY, f64::min)
+                let distance = |i: usize| {
+                    let s = boundary[i];
+                    if is_own(&s) {
+                        f64::INFINITY
+                    } else {
+                        point_segment(p, points[s[0]], points[s[1]])
+                    }
+                };
+                index.nearest(|b| b.distance_squared(p).sqrt(), distance).map_or(f64::INFINITY, |(_, d)| d)
             };
             // trace g_ε(t) = nearest(t) − (1 − ε)·t (slope ≥ −(2 − ε)) to its first root: the
             // ε keeps the points of a straight wall beside this segment, at √(d² + t²) > t,
@@ -85,7 +93,7 @@ pub fn medial_room(points: &[P2], walls: &[[usize; 2]], boundary: &[[usize; 2]],
                     above = mid;
                 }
             }
-                        (0.5 * (below + above)).min(limit)
+            (0.5 * (below + above)).min(limit)
         })
         .collect()
 }

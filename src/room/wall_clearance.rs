@@ -3,61 +3,13 @@
 //! layer heights against the height a segment has room for,
 //! A = min(V_ideal, ½·clearance − retention height).
 //!
-//! Broad phase: the boundary segments are binned in a uniform grid and each ray walks the grid
-//! cells it crosses (Amanatides & Woo, "A fast voxel traversal algorithm", 1987), stopping at the
-//! first cell row beyond the nearest hit found so far.
+//! Broad phase: the spatial index of the boundary segments, searched by branch and bound on the
+//! distance at which the ray enters each box.
 
+use crate::geometry::spatial_index::{BoxTree, Bounds};
 use rayon::prelude::*;
 
 type P2 = [f64; 2];
-
-struct Grid {
-    origin: P2,
-    cell: f64,
-    nx: usize,
-    ny: usize,
-    /// Segment ids per cell, row-major.
-    bins: Vec<Vec<usize>>,
-}
-
-impl Grid {
-    fn new(points: &[P2], segments: &[[usize; 2]]) -> Grid {
-        let mut lo = [f64::INFINITY; 2];
-        let mut hi = [f64::NEG_INFINITY; 2];
-        for s in segments {
-            for &v in s {
-                for d in 0..2 {
-                    lo[d] = lo[d].min(points[v][d]);
-                    hi[d] = hi[d].max(points[v][d]);
-                }
-            }
-        }
-        let extent = (hi[0] - lo[0]).max(hi[1] - lo[1]).max(f64::MIN_POSITIVE);
-        // about 2 segments per cell on average, at most 1024 cells a side
-        let side = ((segments.len() as f64 / 2.0).sqrt().ceil() as usize).clamp(1, 1024);
-        let cell = extent / side as f64 * (1.0 + 1e-9);
-        let nx = (((hi[0] - lo[0]) / cell).floor() as usize + 1).min(side + 1);
-        let ny = (((hi[1] - lo[1]) / cell).floor() as usize + 1).min(side + 1);
-        let mut grid = Grid { origin: lo, cell, nx, ny, bins: vec![Vec::new(); nx * ny] };
-        for (id, s) in segments.iter().enumerate() {
-            let (a, b) = (points[s[0]], points[s[1]]);
-            let (i0, j0) = grid.cell_of([a[0].min(b[0]), a[1].min(b[1])]);
-            let (i1, j1) = grid.cell_of([a[0].max(b[0]), a[1].max(b[1])]);
-            for j in j0..=j1 {
-                for i in i0..=i1 {
-                    grid.bins[j * nx + i].push(id);
-                }
-            }
-        }
-        grid
-    }
-
-    fn cell_of(&self, p: P2) -> (usize, usize) {
-        let i = ((p[0] - self.origin[0]) / self.cell).floor().max(0.0) as usize;
-        let j = ((p[1] - self.origin[1]) / self.cell).floor().max(0.0) as usize;
-        (i.min(self.nx - 1), j.min(self.ny - 1))
-    }
-}
 
 /// Ray parameter t > 0 where origin + t·direction meets segment (a, b), if it does.
 fn ray_segment(origin: P2, direction: P2, a: P2, b: P2) -> Option<f64> {
@@ -84,11 +36,13 @@ pub fn wall_clearance_hits(points: &[P2], walls: &[[usize; 2]], boundary: &[[usi
     if boundary.is_empty() {
         return vec![(f64::INFINITY, None); walls.len()];
     }
-    let grid = Grid::new(points, boundary);
+    // padded: ray_segment accepts hits 1e-12 of a segment's length beyond its ends
+    let index: BoxTree<2> =
+        BoxTree::new(boundary.iter().map(|s| Bounds::of_points([&points[s[0]], &points[s[1]]]).padded(1e-9)).collect());
     walls
         .par_iter()
         .map(|w| match midpoint_and_normal(points[w[0]], points[w[1]]) {
-            Some((origin, direction, _)) => march(&grid, points, boundary, origin, direction, *w),
+            Some((origin, direction, _)) => first_hit(&index, points, boundary, origin, direction, *w),
             None => (f64::INFINITY, None),
         })
         .collect()
@@ -101,54 +55,41 @@ pub(crate) fn midpoint_and_normal(a: P2, b: P2) -> Option<(P2, P2, f64)> {
     (length > 0.0).then(|| ([0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1])], [-t[1] / length, t[0] / length], length))
 }
 
-/// The ray's first hit: (t, index into `boundary`), (+∞, None) when it leaves unobstructed.
-fn march(grid: &Grid, points: &[P2], boundary: &[[usize; 2]], origin: P2, direction: P2, own: [usize; 2]) -> (f64, Option<usize>) {
-    let (mut i, mut j) = grid.cell_of(origin);
-    let step = |d: f64| if d > 0.0 { 1i64 } else { -1i64 };
-    let (si, sj) = (step(direction[0]), step(direction[1]));
-    let boundary_of = |k: usize, s: i64, o: f64, d: f64| -> f64 {
-        if d == 0.0 {
+/// The ray parameter at which origin + t·direction enters the box (0 when it starts inside,
+/// +∞ when it misses it): a lower bound of the parameter of any hit inside the box.
+fn entry(bounds: &Bounds<2>, origin: P2, direction: P2) -> f64 {
+    let (mut enter, mut leave) = (0.0f64, f64::INFINITY);
+    for k in 0..2 {
+        if direction[k] == 0.0 {
+            if origin[k] < bounds.lo[k] || origin[k] > bounds.hi[k] {
+                return f64::INFINITY;
+            }
+            continue;
+        }
+        let (t0, t1) = ((bounds.lo[k] - origin[k]) / direction[k], (bounds.hi[k] - origin[k]) / direction[k]);
+        enter = enter.max(t0.min(t1));
+        leave = leave.min(t0.max(t1));
+    }
+    if enter <= leave {
+        enter
+    } else {
+        f64::INFINITY
+    }
+}
+
+/// The ray's first hit: (t, index into `boundary`), the smallest index among equal t; (+∞, None)
+/// when it leaves unobstructed.
+fn first_hit(index: &BoxTree<2>, points: &[P2], boundary: &[[usize; 2]], origin: P2, direction: P2, own: [usize; 2]) -> (f64, Option<usize>) {
+    let hit = |id: usize| {
+        let s = boundary[id];
+        if s == own {
             return f64::INFINITY;
         }
-        let edge = grid.origin[k] + (if s > 0 { 1.0 } else { 0.0 }) * grid.cell + o;
-        (edge - if k == 0 { origin[0] } else { origin[1] }) / d
+        ray_segment(origin, direction, points[s[0]], points[s[1]]).unwrap_or(f64::INFINITY)
     };
-    let mut t_next_x = boundary_of(0, si, i as f64 * grid.cell, direction[0]);
-    let mut t_next_y = boundary_of(1, sj, j as f64 * grid.cell, direction[1]);
-    let dt_x = if direction[0] != 0.0 { grid.cell / direction[0].abs() } else { f64::INFINITY };
-    let dt_y = if direction[1] != 0.0 { grid.cell / direction[1].abs() } else { f64::INFINITY };
-    let mut best = (f64::INFINITY, None);
-    loop {
-        for &id in &grid.bins[j * grid.nx + i] {
-            let s = boundary[id];
-            if s == own {
-                continue;
-            }
-            if let Some(t) = ray_segment(origin, direction, points[s[0]], points[s[1]]) {
-                if t < best.0 || (t == best.0 && Some(id) < best.1) {
-                    best = (t, Some(id));
-                }
-            }
-        }
-        let t_exit = t_next_x.min(t_next_y);
-        if best.0 <= t_exit {
-            return best;
-        }
-        if t_next_x < t_next_y {
-            let n = i as i64 + si;
-            if n < 0 || n >= grid.nx as i64 {
-                return best;
-            }
-            i = n as usize;
-            t_next_x += dt_x;
-        } else {
-            let n = j as i64 + sj;
-            if n < 0 || n >= grid.ny as i64 {
-                return best;
-            }
-            j = n as usize;
-            t_next_y += dt_y;
-        }
+    match index.nearest(|b| entry(b, origin, direction), hit) {
+        Some((id, t)) => (t, Some(id)),
+        None => (f64::INFINITY, None),
     }
 }
 
@@ -192,7 +133,7 @@ mod tests {
     }
 
     #[test]
-    fn grid_matches_brute_force_on_a_wavy_annulus() {
+    fn index_matches_brute_force_on_a_wavy_annulus() {
         let n = 300;
         let mut points = Vec::new();
         for k in 0..n {

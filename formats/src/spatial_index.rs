@@ -1,0 +1,375 @@
+//! The one spatial index for proximity queries in the plane and in space: a bounding-volume
+//! hierarchy over axis-aligned boxes in f64, built top-down by median splits along the longest
+//! axis of the box centres (a static k-d-tree-like BVH; see Wald, "On fast construction of
+//! SAH-based bounding volume hierarchies", 2007, for the family). The depth is ⌈log₂(n / leaf)⌉
+//! whatever the geometry, so build and query costs do not depend on the ratio of the largest to
+//! the smallest length in the input (a uniform grid's do: a cell sized for a wall edge of 1e-4
+//! makes a far-field edge of 1e3 span 1e14 cells).
+//!
+//! Results are deterministic: the build breaks ties by item index, `overlapping` returns indices
+//! in increasing order, `nearest` the smallest index among equal values.
+
+/// An axis-aligned box: `lo[k] ≤ x[k] ≤ hi[k]` (closed). A box with a NaN bound overlaps nothing.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Bounds<const D: usize> {
+    pub lo: [f64; D],
+    pub hi: [f64; D],
+}
+
+impl<const D: usize> Bounds<D> {
+    /// The box holding no point (the identity of [`Bounds::union`]).
+    pub const EMPTY: Bounds<D> = Bounds { lo: [f64::INFINITY; D], hi: [f64::NEG_INFINITY; D] };
+
+    /// The box of one point.
+    pub fn point(p: [f64; D]) -> Bounds<D> {
+        Bounds { lo: p, hi: p }
+    }
+
+    /// The smallest box holding every point.
+    pub fn of_points<'a>(points: impl IntoIterator<Item = &'a [f64; D]>) -> Bounds<D> {
+        points.into_iter().fold(Bounds::EMPTY, |b, p| b.union(&Bounds::point(*p)))
+    }
+
+    /// The box of the first `D` coordinates of each point (the plane part of `[x, y, z]` points
+    /// when `D` = 2).
+    pub fn of_leading<'a, const E: usize>(points: impl IntoIterator<Item = &'a [f64; E]>) -> Bounds<D> {
+        points.into_iter().fold(Bounds::EMPTY, |b, p| b.union(&Bounds::point(std::array::from_fn(|k| p[k]))))
+    }
+
+    pub fn union(&self, other: &Bounds<D>) -> Bounds<D> {
+        Bounds {
+            lo: std::array::from_fn(|k| self.lo[k].min(other.lo[k])),
+            hi: std::array::from_fn(|k| self.hi[k].max(other.hi[k])),
+        }
+    }
+
+    /// The box grown by `margin` on every side.
+    pub fn expanded(&self, margin: f64) -> Bounds<D> {
+        Bounds { lo: self.lo.map(|x| x - margin), hi: self.hi.map(|x| x + margin) }
+    }
+
+    /// The box grown on every side by `fraction` of its longest side plus its largest coordinate
+    /// magnitude: with a fraction far above the machine epsilon it holds every point computed
+    /// from its corners with a few roundings (a projection onto a segment, a ray's hit).
+    pub fn padded(&self, fraction: f64) -> Bounds<D> {
+        let side = (0..D).fold(0.0f64, |m, k| m.max(self.hi[k] - self.lo[k]));
+        let magnitude = self.lo.iter().chain(&self.hi).fold(0.0f64, |m, x| m.max(x.abs()));
+        self.expanded(fraction * (side + magnitude))
+    }
+
+    /// Whether the closed boxes share a point.
+    pub fn overlaps(&self, other: &Bounds<D>) -> bool {
+        (0..D).all(|k| self.lo[k] <= other.hi[k] && other.lo[k] <= self.hi[k])
+    }
+
+    pub fn contains(&self, p: [f64; D]) -> bool {
+        (0..D).all(|k| self.lo[k] <= p[k] && p[k] <= self.hi[k])
+    }
+
+    pub fn centre(&self) -> [f64; D] {
+        std::array::from_fn(|k| 0.5 * (self.lo[k] + self.hi[k]))
+    }
+
+    /// Squared Euclidean distance from p to the closest point of the box (0 inside). Never more
+    /// than the same formula evaluated at any point of the box (each step rounds monotonically).
+    pub fn distance_squared(&self, p: [f64; D]) -> f64 {
+        (0..D)
+            .map(|k| {
+                let gap = (self.lo[k] - p[k]).max(p[k] - self.hi[k]).max(0.0);
+                gap * gap
+            })
+            .sum()
+    }
+}
+
+/// Items per leaf: measured on the IMR fill's queries (4 and 8 within 5%, 2 and 16 slower).
+const LEAF_SIZE: usize = 4;
+
+#[derive(Clone, Debug)]
+struct Node<const D: usize> {
+    bounds: Bounds<D>,
+    /// Leaf: `order[first..first + count]`; inner node (count 0): children at `self + 1` and
+    /// `second`.
+    first: usize,
+    count: usize,
+    second: usize,
+}
+
+/// A static hierarchy over the boxes of items `0..n` (see the module comment).
+#[derive(Clone, Debug)]
+pub struct BoxTree<const D: usize> {
+    boxes: Vec<Bounds<D>>,
+    nodes: Vec<Node<D>>,
+    order: Vec<usize>,
+}
+
+impl<const D: usize> BoxTree<D> {
+    /// The hierarchy over `boxes` (item i has box `boxes[i]`).
+    pub fn new(boxes: Vec<Bounds<D>>) -> BoxTree<D> {
+        let mut order: Vec<usize> = (0..boxes.len()).collect();
+        let centres: Vec<[f64; D]> = boxes.iter().map(Bounds::centre).collect();
+        let mut nodes = Vec::with_capacity(2 * boxes.len() / LEAF_SIZE + 1);
+        if !boxes.is_empty() {
+            build(&boxes, &centres, &mut order, 0, &mut nodes);
+        }
+        BoxTree { boxes, nodes, order }
+    }
+
+    /// The hierarchy over the segments `[a, b]` of `points` (their first `D` coordinates).
+    pub fn of_segments<const E: usize>(points: &[[f64; E]], segments: &[[usize; 2]]) -> BoxTree<D> {
+        BoxTree::new(segments.iter().map(|s| Bounds::of_leading(s.iter().map(|&v| &points[v]))).collect())
+    }
+
+    pub fn len(&self) -> usize {
+        self.boxes.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.boxes.is_empty()
+    }
+
+    /// Item i's box.
+    pub fn bounds(&self, i: usize) -> &Bounds<D> {
+        &self.boxes[i]
+    }
+
+    /// Calls `visit(i)` for every item whose box overlaps `query`, in the tree's order.
+    pub fn for_each_overlapping(&self, query: &Bounds<D>, mut visit: impl FnMut(usize)) {
+        if self.nodes.is_empty() {
+            return;
+        }
+        let mut stack = vec![0usize];
+        while let Some(n) = stack.pop() {
+            let node = &self.nodes[n];
+            if !node.bounds.overlaps(query) {
+                continue;
+            }
+            if node.count > 0 {
+                for &i in &self.order[node.first..node.first + node.count] {
+                    if self.boxes[i].overlaps(query) {
+                        visit(i);
+                    }
+                }
+            } else {
+                stack.push(node.second);
+                stack.push(n + 1);
+            }
+        }
+    }
+
+    /// Every item whose box overlaps `query`, in increasing order.
+    pub fn overlapping(&self, query: &Bounds<D>) -> Vec<usize> {
+        let mut found = Vec::new();
+        self.for_each_overlapping(query, |i| found.push(i));
+        found.sort_unstable();
+        found
+    }
+
+    /// Every pair (i, j), i < j, of items whose boxes overlap, in increasing order.
+    pub fn overlapping_pairs(&self) -> Vec<(usize, usize)> {
+        let mut pairs = Vec::new();
+        for i in 0..self.len() {
+            let first = pairs.len();
+            self.for_each_overlapping(&self.boxes[i], |j| {
+                if j > i {
+                    pairs.push((i, j));
+                }
+            });
+            pairs[first..].sort_unstable();
+        }
+        pairs
+    }
+
+    /// The item of smallest `value(i)` and that value, by branch and bound: `lower_bound(b)` must
+    /// be at most `value(i)` for every item i whose box lies in b. Items of infinite or NaN value
+    /// are never chosen; among equal values the smallest index wins. Visits the children nearer by
+    /// their bound first.
+    pub fn nearest(
+        &self,
+        lower_bound: impl Fn(&Bounds<D>) -> f64,
+        mut value: impl FnMut(usize) -> f64,
+    ) -> Option<(usize, f64)> {
+        let mut best: Option<(usize, f64)> = None;
+        let beaten = |bound: f64, best: &Option<(usize, f64)>| best.is_some_and(|(_, v)| bound > v) || bound.is_nan();
+        let Some(root) = self.nodes.first() else { return None };
+        let mut stack = vec![(0usize, lower_bound(&root.bounds))];
+        while let Some((n, bound)) = stack.pop() {
+            if beaten(bound, &best) {
+                continue;
+            }
+            let node = &self.nodes[n];
+            if node.count > 0 {
+                for &i in &self.order[node.first..node.first + node.count] {
+                    if beaten(lower_bound(&self.boxes[i]), &best) {
+                        continue;
+                    }
+                    let v = value(i);
+                    if v < f64::INFINITY && best.is_none_or(|(j, w)| v < w || (v == w && i < j)) {
+                        best = Some((i, v));
+                    }
+                }
+            } else {
+                let (a, b) = (n + 1, node.second);
+                let (bound_a, bound_b) = (lower_bound(&self.nodes[a].bounds), lower_bound(&self.nodes[b].bounds));
+                // the nearer child is popped first
+                if bound_a <= bound_b {
+                    stack.push((b, bound_b));
+                    stack.push((a, bound_a));
+                } else {
+                    stack.push((a, bound_a));
+                    stack.push((b, bound_b));
+                }
+            }
+        }
+        best
+    }
+}
+
+/// Builds the subtree over `order[..]` (item ids, whose position in the whole order starts at
+/// `offset`) and returns its node index.
+fn build<const D: usize>(
+    boxes: &[Bounds<D>],
+    centres: &[[f64; D]],
+    order: &mut [usize],
+    offset: usize,
+    nodes: &mut Vec<Node<D>>,
+) -> usize {
+    let bounds = order.iter().fold(Bounds::EMPTY, |b, &i| b.union(&boxes[i]));
+    let here = nodes.len();
+    nodes.push(Node { bounds, first: offset, count: order.len(), second: 0 });
+    if order.len() <= LEAF_SIZE {
+        return here;
+    }
+    let spread = order.iter().fold(Bounds::EMPTY, |b, &i| b.union(&Bounds::point(centres[i])));
+    let axis = (0..D).fold(0, |best, k| if spread.hi[k] - spread.lo[k] > spread.hi[best] - spread.lo[best] { k } else { best });
+    let half = order.len() / 2;
+    order.select_nth_unstable_by(half, |&i, &j| centres[i][axis].total_cmp(&centres[j][axis]).then(i.cmp(&j)));
+    let (left, right) = order.split_at_mut(half);
+    nodes[here].count = 0;
+    build(boxes, centres, left, offset, nodes);
+    let second = build(boxes, centres, right, offset + half, nodes);
+    nodes[here].second = second;
+    here
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// SplitMix64 in [0, 1).
+    fn random(seed: &mut u64) -> f64 {
+        *seed = seed.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = *seed;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// Segments at mixed scales: a wall of 1e-4 edges on a unit circle inside a far field of
+    /// 1e3-long edges, plus random segments of lengths from 1e-6 to 1e2.
+    fn mixed_segments(seed: &mut u64) -> (Vec<[f64; 2]>, Vec<[usize; 2]>) {
+        let mut points = Vec::new();
+        let wall = 2000;
+        for k in 0..wall {
+            let a = 1e-4 * k as f64;
+            points.push([a.cos(), a.sin()]);
+        }
+        let mut segments: Vec<[usize; 2]> = (0..wall - 1).map(|k| [k, k + 1]).collect();
+        let side = 5e3;
+        for k in 0..=10 {
+            let t = -side + 2.0 * side * k as f64 / 10.0;
+            for p in [[t, -side], [t, side], [-side, t], [side, t]] {
+                points.push(p);
+            }
+            if k > 0 {
+                let n = points.len();
+                for c in 0..4 {
+                    segments.push([n - 8 + c, n - 4 + c]);
+                }
+            }
+        }
+        for _ in 0..500 {
+            let length = 10f64.powf(-6.0 + 8.0 * random(seed));
+            let p = [20.0 * random(seed) - 10.0, 20.0 * random(seed) - 10.0];
+            let a = std::f64::consts::TAU * random(seed);
+            points.push(p);
+            points.push([p[0] + length * a.cos(), p[1] + length * a.sin()]);
+            segments.push([points.len() - 2, points.len() - 1]);
+        }
+        (points, segments)
+    }
+
+    #[test]
+    fn overlapping_matches_brute_force_at_mixed_scales() {
+        let mut seed = 7;
+        let (points, segments) = mixed_segments(&mut seed);
+        let tree: BoxTree<2> = BoxTree::of_segments(&points, &segments);
+        for _ in 0..400 {
+            let c = [20.0 * random(&mut seed) - 10.0, 20.0 * random(&mut seed) - 10.0];
+            let r = 10f64.powf(-7.0 + 11.0 * random(&mut seed));
+            let query = Bounds::point(c).expanded(r);
+            let brute: Vec<usize> = (0..segments.len()).filter(|&i| tree.bounds(i).overlaps(&query)).collect();
+            assert_eq!(tree.overlapping(&query), brute);
+        }
+        // a query on the wall itself finds the neighbours of a 1e-4 edge only
+        let near = tree.overlapping(&Bounds::point(points[1000]));
+        assert!(near.contains(&999) && near.contains(&1000), "{near:?}");
+    }
+
+    #[test]
+    fn pairs_match_brute_force() {
+        let mut seed = 11;
+        let (points, segments) = mixed_segments(&mut seed);
+        let tree: BoxTree<2> = BoxTree::of_segments(&points, &segments);
+        let mut brute = Vec::new();
+        for i in 0..segments.len() {
+            for j in i + 1..segments.len() {
+                if tree.bounds(i).overlaps(tree.bounds(j)) {
+                    brute.push((i, j));
+                }
+            }
+        }
+        assert_eq!(tree.overlapping_pairs(), brute);
+    }
+
+    #[test]
+    fn nearest_matches_brute_force_in_3d() {
+        let mut seed = 3;
+        let mut points = Vec::new();
+        for _ in 0..3000 {
+            // clusters at 1e-5 and at 1e4 scales
+            let s = if random(&mut seed) < 0.5 { 1e-5 } else { 1e4 };
+            points.push([s * random(&mut seed), s * random(&mut seed), s * random(&mut seed)]);
+        }
+        let tree = BoxTree::new(points.iter().map(|&p| Bounds::point(p)).collect());
+        let d2 = |p: [f64; 3], q: [f64; 3]| (0..3).map(|k| (p[k] - q[k]).powi(2)).sum::<f64>();
+        for _ in 0..300 {
+            let s = 10f64.powf(-6.0 + 11.0 * random(&mut seed));
+            let x = [s * random(&mut seed), s * random(&mut seed), s * random(&mut seed)];
+            let found = tree.nearest(|b| b.distance_squared(x), |i| d2(points[i], x));
+            let brute = (0..points.len()).map(|i| (i, d2(points[i], x))).fold(None, |best: Option<(usize, f64)>, c| {
+                if best.is_none_or(|b| c.1 < b.1) {
+                    Some(c)
+                } else {
+                    best
+                }
+            });
+            assert_eq!(found, brute);
+        }
+    }
+
+    #[test]
+    fn ties_pick_the_smallest_index_and_empty_trees_answer_nothing() {
+        let boxes = vec![Bounds::point([1.0, 0.0]), Bounds::point([0.0, 1.0]), Bounds::point([-1.0, 0.0])];
+        let tree = BoxTree::new(boxes);
+        let origin = [0.0, 0.0];
+        assert_eq!(tree.nearest(|b| b.distance_squared(origin), |_| 1.0), Some((0, 1.0)));
+        assert_eq!(tree.nearest(|b| b.distance_squared(origin), |_| f64::INFINITY), None);
+        let empty: BoxTree<2> = BoxTree::new(Vec::new());
+        assert!(empty.overlapping(&Bounds::point(origin)).is_empty());
+        assert_eq!(empty.nearest(|_| 0.0, |_| 0.0), None);
+        // NaN boxes are never found
+        let nan = BoxTree::new(vec![Bounds::point([f64::NAN, 0.0]), Bounds::point([0.0, 0.0])]);
+        assert_eq!(nan.overlapping(&Bounds::point(origin).expanded(1.0)), vec![1]);
+    }
+}
