@@ -1,23 +1,18 @@
 //! Exact check that 2D boundary segments neither cross nor touch, except consecutive segments at
-//! their shared vertex. Broad phase: a sparse uniform grid (cell ≈ the median segment length,
-//! enlarged so the grid holds O(n) entries); narrow phase: Shewchuk's exact `orient2d`.
+//! their shared vertex. Broad phase: the spatial index of the segments' boxes; narrow phase:
+//! Shewchuk's exact `orient2d`.
 
 use crate::loops::coord;
 use crate::FormatError;
 use robust::orient2d;
-use std::collections::HashMap;
+use crate::spatial_index::BoxTree;
 
 /// Fails with the location of the first crossing or touching pair of segments.
 /// `loop_of[s]` is the loop segment `s` belongs to (for the message).
 pub fn check(points: &[[f64; 3]], segments: &[[usize; 2]], loop_of: &[usize]) -> Result<(), FormatError> {
-    // Every candidate pair is tested (a pair sharing several cells more than once); the smallest
-    // failing pair is reported, so the message does not depend on hash order.
-    let mut first: Option<(usize, usize)> = None;
-    for_each_candidate_pair(points, segments, |i, j| {
-        if first.is_none_or(|f| (i, j) < f) && contact(points, segments[i], segments[j]).is_some() {
-            first = Some((i, j));
-        }
-    });
+    // The smallest failing pair is reported.
+    let index: BoxTree<2> = BoxTree::of_segments(points, segments);
+    let first = index.first_overlapping_pair(|i, j| contact(points, segments[i], segments[j]).is_some());
     if let Some((i, j)) = first {
         if let Some(contact) = contact(points, segments[i], segments[j]) {
             let (x, y) = (contact.at[0], contact.at[1]);
@@ -102,73 +97,4 @@ fn is_endpoint_touch(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3]) -> bool
 
 fn first_on(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3]) -> [f64; 3] {
     [c, d].into_iter().find(|&p| on_segment(a, b, p)).unwrap_or(a)
-}
-
-/// Calls `test(i, j)`, i < j, for the segments that share a grid cell.
-fn for_each_candidate_pair(points: &[[f64; 3]], segments: &[[usize; 2]], mut test: impl FnMut(usize, usize)) {
-    let n = segments.len();
-    if n < 2 {
-        return;
-    }
-    let length = |s: &[usize; 2]| {
-        let (a, b) = (points[s[0]], points[s[1]]);
-        (b[0] - a[0]).hypot(b[1] - a[1])
-    };
-    let mut lengths: Vec<f64> = segments.iter().map(length).collect();
-    let total: f64 = lengths.iter().sum();
-    let mid = n / 2;
-    lengths.select_nth_unstable_by(mid, |a, b| a.total_cmp(b));
-    // At least total/(4n): every segment then spans O(1) cells on average.
-    let mut cell = lengths[mid].max(total / (4.0 * n as f64));
-    if !(cell > 0.0 && cell.is_finite()) {
-        cell = 1.0;
-    }
-    let mut origin = [f64::INFINITY; 2];
-    let mut top = [f64::NEG_INFINITY; 2];
-    for s in segments {
-        for &v in s {
-            origin = [origin[0].min(points[v][0]), origin[1].min(points[v][1])];
-            top = [top[0].max(points[v][0]), top[1].max(points[v][1])];
-        }
-    }
-    // At most 4n cells across the extent, so that no segment spans more than ~4n cells. This also
-    // keeps cell indices small for far-apart tiny loops. (It was 2^40 across; when the lengths
-    // overflowed, e.g. one point at 1.8e308, `cell` fell back to 1 and one segment spanned 2^40
-    // cells: an out-of-memory found by fuzzing, issue 7.) With a far field, total ≥ 2 × extent,
-    // so this bound is below total/(4n) and the grid does not change.
-    cell = cell.max((top[0] - origin[0]).max(top[1] - origin[1]) / (4.0 * n as f64));
-    let index = |x: f64, o: f64| ((x - o) / cell).floor() as i64;
-    let mut grid: HashMap<(i64, i64), Vec<usize>> = HashMap::new();
-    for (s, seg) in segments.iter().enumerate() {
-        let (a, b) = (points[seg[0]], points[seg[1]]);
-        let (lo, hi) = if a[0] <= b[0] { (a, b) } else { (b, a) };
-        let (c0, c1) = (index(lo[0], origin[0]), index(hi[0], origin[0]));
-        let pad = 1e-9 * cell;
-        for cx in c0..=c1 {
-            // The segment's y-range within this column (padded against rounding).
-            let x0 = (origin[0] + cx as f64 * cell).max(lo[0]);
-            let x1 = (origin[0] + (cx + 1) as f64 * cell).min(hi[0]);
-            let y_at = |x: f64| {
-                if hi[0] == lo[0] {
-                    lo[1]
-                } else {
-                    lo[1] + (hi[1] - lo[1]) * ((x - lo[0]) / (hi[0] - lo[0]))
-                }
-            };
-            let (ya, yb) = if hi[0] == lo[0] { (lo[1], hi[1]) } else { (y_at(x0), y_at(x1)) };
-            let (ymin, ymax) = (ya.min(yb).max(a[1].min(b[1])) - pad, ya.max(yb).min(a[1].max(b[1])) + pad);
-            for cy in index(ymin, origin[1])..=index(ymax, origin[1]) {
-                grid.entry((cx, cy)).or_default().push(s);
-            }
-        }
-    }
-    for members in grid.values() {
-        for (k, &i) in members.iter().enumerate() {
-            for &j in &members[k + 1..] {
-                if i != j {
-                    test(i.min(j), i.max(j));
-                }
-            }
-        }
-    }
 }

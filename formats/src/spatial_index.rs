@@ -165,19 +165,23 @@ impl<const D: usize> BoxTree<D> {
         found
     }
 
-    /// Every pair (i, j), i < j, of items whose boxes overlap, in increasing order.
-    pub fn overlapping_pairs(&self) -> Vec<(usize, usize)> {
-        let mut pairs = Vec::new();
+    /// The first pair (i, j), i < j, in increasing order, of items whose boxes overlap and for
+    /// which `accept(i, j)` holds; `accept` sees the overlapping pairs in that order up to it.
+    pub fn first_overlapping_pair(&self, mut accept: impl FnMut(usize, usize) -> bool) -> Option<(usize, usize)> {
+        let mut partners = Vec::new();
         for i in 0..self.len() {
-            let first = pairs.len();
+            partners.clear();
             self.for_each_overlapping(&self.boxes[i], |j| {
                 if j > i {
-                    pairs.push((i, j));
+                    partners.push(j);
                 }
             });
-            pairs[first..].sort_unstable();
+            partners.sort_unstable();
+            if let Some(&j) = partners.iter().find(|&&j| accept(i, j)) {
+                return Some((i, j));
+            }
         }
-        pairs
+        None
     }
 
     /// The item of smallest `value(i)` and that value, by branch and bound: `lower_bound(b)` must
@@ -329,7 +333,14 @@ mod tests {
                 }
             }
         }
-        assert_eq!(tree.overlapping_pairs(), brute);
+        let mut seen = Vec::new();
+        let none = tree.first_overlapping_pair(|i, j| {
+            seen.push((i, j));
+            false
+        });
+        assert_eq!((none, seen), (None, brute.clone()));
+        let wanted = |&(i, j): &(usize, usize)| (i * 31 + j) % 97 == 5 && i > 1000;
+        assert_eq!(tree.first_overlapping_pair(|i, j| wanted(&(i, j))), brute.iter().copied().find(wanted));
     }
 
     #[test]

@@ -1,11 +1,11 @@
 //! Exact check that the triangles of a closed surface neither intersect nor touch, except
-//! neighbours along their shared edge or vertex. Broad phase: a sparse uniform grid on bounding
-//! boxes; narrow phase: edge–triangle tests on Shewchuk's exact `orient3d` / `orient2d`
+//! neighbours along their shared edge or vertex. Broad phase: the spatial index of the triangles'
+//! bounding boxes; narrow phase: edge–triangle tests on Shewchuk's exact `orient3d` / `orient2d`
 //! (two closed triangles meet iff an edge of one meets the other).
 
 use crate::FormatError;
 use robust::{orient2d, orient3d, Coord, Coord3D};
-use std::collections::HashMap;
+use crate::spatial_index::{BoxTree, Bounds};
 
 type P = [f64; 3];
 
@@ -15,13 +15,9 @@ fn c3(p: P) -> Coord3D<f64> {
 
 /// Fails with the location of the first pair of triangles that intersect.
 pub fn check(points: &[P], triangles: &[[usize; 3]]) -> Result<(), FormatError> {
-    // The smallest intersecting pair is reported, so the message does not depend on hash order.
-    let mut first: Option<(usize, usize)> = None;
-    for_each_candidate_pair(points, triangles, |i, j| {
-        if first.is_none_or(|f| (i, j) < f) && triangles_meet(points, triangles[i], triangles[j]) {
-            first = Some((i, j));
-        }
-    });
+    // The smallest intersecting pair is reported.
+    let index: BoxTree<3> = BoxTree::new(triangles.iter().map(|t| Bounds::of_points(t.iter().map(|&v| &points[v]))).collect());
+    let first = index.first_overlapping_pair(|i, j| triangles_meet(points, triangles[i], triangles[j]));
     if let Some((i, j)) = first {
         let p = points[triangles[i][0]];
         crate::bail!("self-intersecting surface: triangles {i} and {j} intersect near ({}, {}, {})", p[0], p[1], p[2]);
@@ -118,92 +114,4 @@ fn segments_meet_2d(a: Coord<f64>, b: Coord<f64>, c: Coord<f64>, d: Coord<f64>) 
         return true;
     }
     (o1 == 0.0 && within(a, b, c)) || (o2 == 0.0 && within(a, b, d)) || (o3 == 0.0 && within(c, d, a)) || (o4 == 0.0 && within(c, d, b))
-}
-
-/// Calls `test(i, j)`, i < j, once for each pair of triangles whose bounding boxes overlap.
-fn for_each_candidate_pair(points: &[P], triangles: &[[usize; 3]], mut test: impl FnMut(usize, usize)) {
-    let n = triangles.len();
-    if n < 2 {
-        return;
-    }
-    let boxes: Vec<[P; 2]> = triangles
-        .iter()
-        .map(|t| {
-            let mut b = [[f64::INFINITY; 3], [f64::NEG_INFINITY; 3]];
-            for &v in t {
-                for k in 0..3 {
-                    b[0][k] = b[0][k].min(points[v][k]);
-                    b[1][k] = b[1][k].max(points[v][k]);
-                }
-            }
-            b
-        })
-        .collect();
-    let mut extents: Vec<f64> = boxes.iter().map(|b| (0..3).map(|k| b[1][k] - b[0][k]).fold(0.0, f64::max)).collect();
-    let mean = extents.iter().sum::<f64>() / n as f64;
-    let mid = n / 2;
-    extents.select_nth_unstable_by(mid, |a, b| a.total_cmp(b));
-    let mut cell = extents[mid].max(mean);
-    if !(cell > 0.0 && cell.is_finite()) {
-        cell = 1.0;
-    }
-    let mut origin = [f64::INFINITY; 3];
-    let mut top = [f64::NEG_INFINITY; 3];
-    for b in &boxes {
-        for k in 0..3 {
-            origin[k] = origin[k].min(b[0][k]);
-            top[k] = top[k].max(b[1][k]);
-        }
-    }
-    // Far-apart tiny bodies: keep cell indices small (2^40 cells across at most).
-    cell = cell.max((0..3).map(|k| top[k] - origin[k]).fold(0.0, f64::max) / (1u64 << 40) as f64);
-    let pad = 1e-9 * cell;
-    let index = |x: f64, k: usize| ((x - origin[k]) / cell).floor() as i64;
-    let mut grid: HashMap<[i64; 3], Vec<usize>> = HashMap::new();
-    // Triangles spanning many cells (a far-field face among small wall facets) are checked
-    // against every box instead of filling the grid.
-    const MAX_SPAN: i64 = 32;
-    let mut large = Vec::new();
-    for (t, b) in boxes.iter().enumerate() {
-        let lo: Vec<i64> = (0..3).map(|k| index(b[0][k] - pad, k)).collect();
-        let hi: Vec<i64> = (0..3).map(|k| index(b[1][k] + pad, k)).collect();
-        if (0..3).any(|k| hi[k].saturating_sub(lo[k]) > MAX_SPAN) {
-            large.push(t);
-            continue;
-        }
-        for x in lo[0]..=hi[0] {
-            for y in lo[1]..=hi[1] {
-                for z in lo[2]..=hi[2] {
-                    grid.entry([x, y, z]).or_default().push(t);
-                }
-            }
-        }
-    }
-    let overlap = |i: usize, j: usize| (0..3).all(|k| boxes[i][0][k] <= boxes[j][1][k] && boxes[j][0][k] <= boxes[i][1][k]);
-    let is_large = {
-        let mut flags = vec![false; n];
-        for &t in &large {
-            flags[t] = true;
-        }
-        flags
-    };
-    for &i in &large {
-        for j in (0..n).filter(|&j| j != i && !(is_large[j] && j < i) && overlap(i, j)) {
-            test(i.min(j), i.max(j));
-        }
-    }
-    for (cell_key, members) in &grid {
-        for (k, &i) in members.iter().enumerate() {
-            for &j in &members[k + 1..] {
-                if !overlap(i, j) {
-                    continue;
-                }
-                // Test each pair in one cell only: the one holding the low corner of the overlap of
-                // their boxes (both boxes cover that cell).
-                if (0..3).all(|a| index(boxes[i][0][a].max(boxes[j][0][a]), a) == cell_key[a]) {
-                    test(i.min(j), i.max(j));
-                }
-            }
-        }
-    }
 }
