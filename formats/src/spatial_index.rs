@@ -82,8 +82,16 @@ impl<const D: usize> Bounds<D> {
     }
 }
 
-/// Items per leaf: measured on the IMR fill's queries (4 and 8 within 5%, 2 and 16 slower).
+/// Items per leaf.
 const LEAF_SIZE: usize = 4;
+/// Bins of the surface-area heuristic.
+const BINS: usize = 16;
+/// Below this depth splits follow the surface-area heuristic, which sets large boxes (a far-field
+/// edge) apart from small ones (wall edges) so they do not inflate the small ones' nodes; deeper
+/// down, median splits bound the depth by SAH_DEPTH + log₂ n whatever the input.
+const SAH_DEPTH: usize = 48;
+/// Traversal stack: one pending node per level at most.
+const STACK: usize = SAH_DEPTH + 66;
 
 #[derive(Clone, Debug)]
 struct Node<const D: usize> {
@@ -110,7 +118,7 @@ impl<const D: usize> BoxTree<D> {
         let centres: Vec<[f64; D]> = boxes.iter().map(Bounds::centre).collect();
         let mut nodes = Vec::with_capacity(2 * boxes.len() / LEAF_SIZE + 1);
         if !boxes.is_empty() {
-            build(&boxes, &centres, &mut order, 0, &mut nodes);
+            build(&boxes, &centres, &mut order, 0, 0, &mut nodes);
         }
         BoxTree { boxes, nodes, order }
     }
@@ -138,7 +146,7 @@ impl<const D: usize> BoxTree<D> {
         if self.nodes.is_empty() {
             return;
         }
-        let mut stack = vec![0usize];
+        let mut stack = Stack::new(0usize);
         while let Some(n) = stack.pop() {
             let node = &self.nodes[n];
             if !node.bounds.overlaps(query) {
@@ -196,7 +204,7 @@ impl<const D: usize> BoxTree<D> {
         let mut best: Option<(usize, f64)> = None;
         let beaten = |bound: f64, best: &Option<(usize, f64)>| best.is_some_and(|(_, v)| bound > v) || bound.is_nan();
         let Some(root) = self.nodes.first() else { return None };
-        let mut stack = vec![(0usize, lower_bound(&root.bounds))];
+        let mut stack = Stack::new((0usize, lower_bound(&root.bounds)));
         while let Some((n, bound)) = stack.pop() {
             if beaten(bound, &best) {
                 continue;
@@ -229,13 +237,36 @@ impl<const D: usize> BoxTree<D> {
     }
 }
 
+/// The traversal's pending nodes, without allocating (the depth is bounded, see [`SAH_DEPTH`]).
+struct Stack<T: Copy + Default> {
+    items: [T; STACK],
+    len: usize,
+}
+
+impl<T: Copy + Default> Stack<T> {
+    fn new(first: T) -> Stack<T> {
+        let mut items = [T::default(); STACK];
+        items[0] = first;
+        Stack { items, len: 1 }
+    }
+    fn push(&mut self, item: T) {
+        self.items[self.len] = item;
+        self.len += 1;
+    }
+    fn pop(&mut self) -> Option<T> {
+        self.len = self.len.checked_sub(1)?;
+        Some(self.items[self.len])
+    }
+}
+
 /// Builds the subtree over `order[..]` (item ids, whose position in the whole order starts at
-/// `offset`) and returns its node index.
+/// `offset`) at `depth` and returns its node index.
 fn build<const D: usize>(
     boxes: &[Bounds<D>],
     centres: &[[f64; D]],
     order: &mut [usize],
     offset: usize,
+    depth: usize,
     nodes: &mut Vec<Node<D>>,
 ) -> usize {
     let bounds = order.iter().fold(Bounds::EMPTY, |b, &i| b.union(&boxes[i]));
@@ -246,14 +277,77 @@ fn build<const D: usize>(
     }
     let spread = order.iter().fold(Bounds::EMPTY, |b, &i| b.union(&Bounds::point(centres[i])));
     let axis = (0..D).fold(0, |best, k| if spread.hi[k] - spread.lo[k] > spread.hi[best] - spread.lo[best] { k } else { best });
-    let half = order.len() / 2;
-    order.select_nth_unstable_by(half, |&i, &j| centres[i][axis].total_cmp(&centres[j][axis]).then(i.cmp(&j)));
+    let half = if depth < SAH_DEPTH { surface_area_split(boxes, centres, order, &spread, axis) } else { None };
+    let half = half.unwrap_or_else(|| {
+        let half = order.len() / 2;
+        order.select_nth_unstable_by(half, |&i, &j| centres[i][axis].total_cmp(&centres[j][axis]).then(i.cmp(&j)));
+        half
+    });
     let (left, right) = order.split_at_mut(half);
     nodes[here].count = 0;
-    build(boxes, centres, left, offset, nodes);
-    let second = build(boxes, centres, right, offset + half, nodes);
+    build(boxes, centres, left, offset, depth + 1, nodes);
+    let second = build(boxes, centres, right, offset + half, depth + 1, nodes);
     nodes[here].second = second;
     here
+}
+
+/// Surface-area-heuristic split of `order` along `axis` over [`BINS`] equal bins of the centres'
+/// spread (MacDonald & Booth, "Heuristics for ray tracing using space subdivision", 1990; binned
+/// as in Wald 2007): the plane minimising Σ area(side)·count(side). Partitions `order` (left part
+/// first, each part in its previous order) and returns the left count; None when the centres
+/// coincide along the axis.
+fn surface_area_split<const D: usize>(
+    boxes: &[Bounds<D>],
+    centres: &[[f64; D]],
+    order: &mut [usize],
+    spread: &Bounds<D>,
+    axis: usize,
+) -> Option<usize> {
+    let (lo, width) = (spread.lo[axis], spread.hi[axis] - spread.lo[axis]);
+    if !(width > 0.0 && width.is_finite()) {
+        return None;
+    }
+    let bin_of = |i: usize| ((((centres[i][axis] - lo) / width) * BINS as f64) as usize).min(BINS - 1);
+    let mut count = [0usize; BINS];
+    let mut bin_bounds = [Bounds::EMPTY; BINS];
+    for &i in order.iter() {
+        let b = bin_of(i);
+        count[b] += 1;
+        bin_bounds[b] = bin_bounds[b].union(&boxes[i]);
+    }
+    // cost of every plane between bin k − 1 and bin k, left part first
+    let mut left_cost = [0.0; BINS];
+    let (mut n, mut acc) = (0usize, Bounds::EMPTY);
+    for k in 1..BINS {
+        n += count[k - 1];
+        acc = acc.union(&bin_bounds[k - 1]);
+        left_cost[k] = n as f64 * area(&acc);
+    }
+    let (mut best, mut best_cost) = (None, f64::INFINITY);
+    let (mut n, mut acc) = (0usize, Bounds::EMPTY);
+    for k in (1..BINS).rev() {
+        n += count[k];
+        acc = acc.union(&bin_bounds[k]);
+        let cost = left_cost[k] + n as f64 * area(&acc);
+        if n < order.len() && n > 0 && cost < best_cost {
+            (best, best_cost) = (Some(k), cost);
+        }
+    }
+    let split = best?;
+    let (left, right): (Vec<usize>, Vec<usize>) = order.iter().partition(|&&i| bin_of(i) < split);
+    order[..left.len()].copy_from_slice(&left);
+    order[left.len()..].copy_from_slice(&right);
+    Some(left.len())
+}
+
+/// The box's surface measure for the heuristic: the half perimeter in 2D, the half surface in 3D.
+fn area<const D: usize>(b: &Bounds<D>) -> f64 {
+    let side: [f64; D] = std::array::from_fn(|k| (b.hi[k] - b.lo[k]).max(0.0));
+    if D < 3 {
+        side.iter().sum()
+    } else {
+        (0..D).flat_map(|i| (i + 1..D).map(move |j| (i, j))).map(|(i, j)| side[i] * side[j]).sum()
+    }
 }
 
 #[cfg(test)]
