@@ -13,6 +13,7 @@
 //! source -1, marker 0). The front lines are dropped: they are internal interfaces, not boundaries
 //! a solver should see.
 
+use crate::geometry::segment::plain_distance;
 use crate::mesher::cdt_2d::{self, CdtError};
 use crate::formats::{names, CellType, Mesh, Region};
 use crate::layered::mesh_cells::{self, CellTags};
@@ -175,7 +176,7 @@ pub fn prepare_boundary(mesh: &Mesh, gradation: f64, split_outer: bool) -> Resul
     let mut longest_edge: Vec<f64> = Vec::new();
     let all_edges = cavity.front.iter().copied().chain(cavity.outer.iter().map(|o| o.0));
     for e in all_edges {
-        let l = dist(pos(e[0]), pos(e[1]));
+        let l = plain_distance(pos(e[0]), pos(e[1]));
         for v in e {
             let k = *local.entry(v).or_insert_with(|| {
                 global.push(v);
@@ -332,15 +333,11 @@ pub fn check_front_used(triangles: &[[usize; 3]], front: &[[usize; 2]]) -> Resul
     }
 }
 
-fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
-    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt()
-}
-
 /// Interior split parameters of segment ab so that pieces follow the size field: n pieces with
 /// n = round(∫ ds / h), at equal increments of that integral.
 fn split_parameters(a: [f64; 2], b: [f64; 2], sizes: &SizeField) -> Vec<f64> {
     const SAMPLES: usize = 64;
-    let length = dist(a, b);
+    let length = plain_distance(a, b);
     let at = |t: f64| sizes.at([a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])]);
     let mut cumulative = vec![0.0];
     let mut previous = 1.0 / at(0.0);

@@ -9,7 +9,9 @@ use crate::mesher::cdt_2d;
 use crate::fill::fill_2d::{assemble, prepare_boundary, FillError, FillReport, PreparedBoundary};
 use crate::formats::triangle_io::{self, Pslg};
 use crate::formats::{CellType, Mesh, Region};
+use crate::geometry::segment::point_segment_distance;
 use crate::geometry::spatial_index::{BoxTree, Bounds};
+use crate::geometry::vec2::cross;
 use std::collections::HashMap;
 
 /// Marker of front segments in the exported `.poly` (the front's region code).
@@ -149,7 +151,8 @@ pub fn import_fill(mesh: &Mesh, node: &str, ele: &str, min_angle_deg: f64) -> Re
         // Orient as the triangle does (domain on the left).
         let e = if directed.contains_key(&[a, b]) { [a, b] } else { [b, a] };
         let k = prep.outer_pieces.iter().map(|&(edge, k)| (prep.edges[edge], k)).find(|&(o, _)| {
-            on_segment(all[e[0]], all[o[0]], all[o[1]], tolerance) && on_segment(all[e[1]], all[o[0]], all[o[1]], tolerance)
+            point_segment_distance(all[e[0]], all[o[0]], all[o[1]]) <= tolerance
+                && point_segment_distance(all[e[1]], all[o[0]], all[o[1]]) <= tolerance
         });
         match k {
             Some((_, k)) => outer.push((e, k)),
@@ -163,19 +166,6 @@ pub fn import_fill(mesh: &Mesh, node: &str, ele: &str, min_angle_deg: f64) -> Re
     }
     outer.sort();
     assemble(mesh, &prep, &extra, &triangles, &outer, min_angle_deg, 2.0 * min_angle_deg)
-}
-
-fn cross(a: [f64; 2], b: [f64; 2]) -> f64 {
-    a[0] * b[1] - a[1] * b[0]
-}
-
-/// p lies on segment ab within `tolerance`.
-fn on_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2], tolerance: f64) -> bool {
-    let d = [b[0] - a[0], b[1] - a[1]];
-    let l2 = d[0] * d[0] + d[1] * d[1];
-    let t = if l2 > 0.0 { ((p[0] - a[0]) * d[0] + (p[1] - a[1]) * d[1]) / l2 } else { 0.0 };
-    let q = [a[0] + t.clamp(0.0, 1.0) * d[0], a[1] + t.clamp(0.0, 1.0) * d[1]];
-    ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt() <= tolerance
 }
 
 /// Finds a known point within a tolerance (the nearest, by the spatial index).

@@ -4,6 +4,8 @@
 //! The spatial index and the chaining of segments into loops live in `blmesh-formats` (its wall
 //! checks need them too) and are re-exported here, so that every stage finds them in one place.
 
+pub mod segment;
 pub mod vec2;
+pub mod vec3;
 
 pub use crate::formats::spatial_index;

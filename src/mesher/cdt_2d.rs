@@ -7,6 +7,7 @@
 //! the frame and every front loop as constraints, odd faces are exactly the fluid — inside the
 //! frame, outside every body's front, and inside the front of every enclosed pocket.
 
+pub use crate::geometry::vec2::orient;
 use crate::geometry::spatial_index::{BoxTree, Bounds};
 use spade::handles::FixedVertexHandle;
 use spade::{ConstrainedDelaunayTriangulation, Point2, Triangulation};
@@ -180,16 +181,6 @@ pub fn extent(points: &[[f64; 2]]) -> f64 {
     } else {
         ((hi[0] - lo[0]).powi(2) + (hi[1] - lo[1]).powi(2)).sqrt()
     }
-}
-
-/// Twice the signed area of triangle (a, b, c) by the exact orientation predicate: > 0 iff
-/// counter-clockwise.
-pub fn orient(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> f64 {
-    robust::orient2d(
-        robust::Coord { x: a[0], y: a[1] },
-        robust::Coord { x: b[0], y: b[1] },
-        robust::Coord { x: c[0], y: c[1] },
-    )
 }
 
 /// The three interior angles (degrees) of triangle (a, b, c), at a, b and c.

@@ -21,6 +21,7 @@ use crate::mesher::cdt_2d::{self, Cdt, CdtError};
 use crate::mesher::size_field_2d::SizeField;
 use spade::handles::FixedVertexHandle;
 use spade::{Point2, PositionInTriangulation, Triangulation};
+use crate::geometry::segment::plain_distance;
 use crate::geometry::spatial_index::{BoxTree, Bounds};
 use std::collections::{HashMap, HashSet};
 
@@ -271,7 +272,7 @@ impl Refiner<'_> {
 /// that is nearer still.
 fn off_center(p: [[f64; 2]; 3], target_angle_deg: f64, size_at: impl Fn(usize) -> f64) -> Option<[f64; 2]> {
     let c = circumcenter(p[0], p[1], p[2])?;
-    let len = |a: [f64; 2], b: [f64; 2]| ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt();
+    let len = plain_distance;
     let k = (0..3).min_by(|&i, &j| len(p[i], p[(i + 1) % 3]).total_cmp(&len(p[j], p[(j + 1) % 3])))?;
     let (a, b) = (p[k], p[(k + 1) % 3]);
     let l = len(a, b);

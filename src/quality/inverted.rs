@@ -5,7 +5,7 @@
 //! split tets is (DESIGN.md, "Quality measures").
 
 use crate::layered::cell_topology::{QUAD_CORNER_TRIANGLES, WEDGE_SPLIT_TETS};
-use super::geometry::P3;
+use crate::geometry::vec3::P3;
 use crate::formats::{CellType, Mesh};
 use robust::{orient2d, orient3d, Coord, Coord3D};
 

@@ -19,7 +19,7 @@
 //! fan vertex (one that a virtual segment starts from), where each segment uses its own normal,
 //! because there the fan, not one column, turns the corner.
 
-use super::geometry::{add, angle_between_deg, centroid, cross, distance, norm, normalized, sub, P3};
+use crate::geometry::vec3::{add, angle_between_deg, centroid, cross, distance, norm, normalized, sub, P3};
 use super::report::{FirstHeightRatio, LayerReport, LayersReached, Orthogonality, RatioSummary};
 use super::stats::{mean, median_sorted, sorted};
 use crate::formats::{names, parameter, CellType, Mesh, Region};

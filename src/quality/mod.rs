@@ -8,7 +8,6 @@
 pub mod canvas;
 
 pub mod fill;
-pub mod geometry;
 pub mod histogram;
 pub mod inverted;
 pub mod layers;

@@ -17,7 +17,8 @@
 //! every round finds only neighbours along the front): a gap that wide is no narrow passage and is
 //! reported as none.
 
-use super::geometry::{distance, sub, P3};
+use crate::geometry::segment::closest_points;
+use crate::geometry::vec3::{distance, P3};
 use super::report::{FrontSource, NarrowestPassage};
 use super::stats::{median_sorted, sorted};
 use crate::formats::{names, CellType, Mesh, Region};
@@ -198,42 +199,6 @@ impl Chains {
     }
 }
 
-/// Closest points of segments p0p1 and q0q1 in the xy-plane: (distance, t on p, u on q).
-pub fn segment_distance(p0: P3, p1: P3, q0: P3, q1: P3) -> (f64, f64, f64) {
-    let d1 = sub(p1, p0);
-    let d2 = sub(q1, q0);
-    let cross = |a: P3, b: P3| a[0] * b[1] - a[1] * b[0];
-    let denom = cross(d1, d2);
-    if denom != 0.0 {
-        let t = cross(sub(q0, p0), d2) / denom;
-        let u = cross(sub(q0, p0), d1) / denom;
-        if (0.0..=1.0).contains(&t) && (0.0..=1.0).contains(&u) {
-            return (0.0, t, u);
-        }
-    }
-    // Otherwise the minimum is at an endpoint of one of them.
-    let project = |a: P3, d: P3, x: P3| -> f64 {
-        let dd = d[0] * d[0] + d[1] * d[1];
-        if dd == 0.0 {
-            0.0
-        } else {
-            (((x[0] - a[0]) * d[0] + (x[1] - a[1]) * d[1]) / dd).clamp(0.0, 1.0)
-        }
-    };
-    let at = |a: P3, d: P3, t: f64| [a[0] + t * d[0], a[1] + t * d[1], 0.0];
-    let flat = |x: P3| [x[0], x[1], 0.0];
-    let candidates = [
-        (0.0, project(q0, d2, p0)),
-        (1.0, project(q0, d2, p1)),
-        (project(p0, d1, q0), 0.0),
-        (project(p0, d1, q1), 1.0),
-    ];
-    candidates
-        .iter()
-        .map(|&(t, u)| (distance(at(flat(p0), d1, t), at(flat(q0), d2, u)), t, u))
-        .fold((f64::INFINITY, 0.0, 0.0), |best, c| if c.0 < best.0 { c } else { best })
-}
-
 /// The narrowest passage of a 2D mesh's top front, `None` in 3D or without a front. `passage`
 /// is `None` inside the result when the front never faces itself (a single convex loop).
 pub fn narrowest_passage(mesh: &Mesh) -> Option<NarrowestPassage> {
@@ -310,7 +275,8 @@ fn closest_passage_within(
             if gap > r || chains.max_arc(e1, e2, len) <= ARC_FACTOR * gap {
                 continue;
             }
-            let (d, t, u) = segment_distance(p(f1.a), p(f1.b), p(f2.a), p(f2.b));
+            let xy = |v: usize| [mesh.points[v][0], mesh.points[v][1]];
+            let (d, t, u) = closest_points(xy(f1.a), xy(f1.b), xy(f2.a), xy(f2.b));
             if d > r || best.is_some_and(|b| d >= b.0) {
                 continue;
             }

@@ -10,7 +10,7 @@
 //! [0°, 180°] (a face of a solid has no preferred side).
 
 use crate::layered::cell_topology::{TET_FACES, WEDGE_QUAD_FACES, WEDGE_TRIANGLE_FACES};
-use super::geometry::{angle_between_deg, sub, P3};
+use crate::geometry::vec3::{angle_between_deg, sub, P3};
 use crate::formats::{CellType, Mesh};
 
 /// Shape of one cell: its skewness and the extreme corner angles of the cell (3D: of its faces).

@@ -7,7 +7,7 @@
 //! (0, 1) and (2, 3); wedge: faces (0, 1, 2) and (3, 4, 5)). Virtual segments' first-layer
 //! triangles and targets that are not positive are left out.
 
-use super::geometry::{centroid, distance, P3};
+use crate::geometry::vec3::{centroid, distance, P3};
 use super::report::RatioSummary;
 use super::stats::{median_sorted, sorted};
 use crate::formats::{names, CellType, Mesh, Region};

@@ -16,7 +16,8 @@ use crate::formats::{names, Array, CellType, Mesh, Region};
 use crate::quality::skewness::{equiangle_skewness, planar_corner_angles};
 use crate::geometry::spatial_index::BoxTree;
 use crate::geometry::vec2::distance;
-use crate::retain::retain_2d::{along_loops, point_segment, segment_distance};
+use crate::geometry::segment::{point_segment_distance, segment_distance};
+use crate::retain::retain_2d::along_loops;
 use std::collections::{BTreeSet, HashMap};
 
 /// Rounds of measuring and splitting.
@@ -86,7 +87,7 @@ fn columns_to_split(mesh: &Mesh, ratio: f64) -> Result<BTreeSet<i32>, String> {
             let g = segments[j];
             if j >= front.len() {
                 // the far field or another outer boundary: no layers on its side
-                return point_segment(mid, points[g[0]], points[g[1]]) < reach;
+                return point_segment_distance(mid, points[g[0]], points[g[1]]) < reach;
             }
             if g[0] == e[0] || g[0] == e[1] || g[1] == e[0] || g[1] == e[1] {
                 return false;

@@ -5,6 +5,7 @@
 //! fill has to mesh.
 
 use crate::formats::{names, CellType, Mesh, Region};
+use crate::geometry::segment::{plain_distance, segment_distance};
 use crate::geometry::spatial_index::{BoxTree, Bounds};
 use crate::layered::mesh_cells::{self, CellTags};
 use std::collections::{BTreeMap, HashMap};
@@ -217,7 +218,7 @@ pub(crate) fn along_loops(points: &[[f64; 2]], edges: &[[usize; 2]]) -> Vec<(usi
         loop {
             result[e] = (loop_id, arc, 0.0);
             members.push(e);
-            arc += dist(points[edges[e][0]], points[edges[e][1]]);
+            arc += plain_distance(points[edges[e][0]], points[edges[e][1]]);
             match starting.get(&edges[e][1]) {
                 Some(&next) if result[next].0 == usize::MAX => e = next,
                 _ => break,
@@ -239,7 +240,7 @@ pub fn closest_facing(points: &[[f64; 2]], edges: &[[usize; 2]]) -> Option<(f64,
         return None;
     }
     let along = along_loops(points, edges);
-    let length: Vec<f64> = edges.iter().map(|e| dist(points[e[0]], points[e[1]])).collect();
+    let length: Vec<f64> = edges.iter().map(|e| plain_distance(points[e[0]], points[e[1]])).collect();
     let facing = |i: usize, j: usize, d: f64| {
         let (e, f) = (edges[i], edges[j]);
         if e[0] == f[0] || e[0] == f[1] || e[1] == f[0] || e[1] == f[1] {
@@ -275,27 +276,4 @@ pub fn closest_facing(points: &[[f64; 2]], edges: &[[usize; 2]]) -> Option<(f64,
             _ => r *= 2.0,
         }
     }
-}
-
-fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
-    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt()
-}
-
-/// Distance from p to segment ab.
-pub(crate) fn point_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
-    let d = [b[0] - a[0], b[1] - a[1]];
-    let l2 = d[0] * d[0] + d[1] * d[1];
-    let t = if l2 > 0.0 { (((p[0] - a[0]) * d[0] + (p[1] - a[1]) * d[1]) / l2).clamp(0.0, 1.0) } else { 0.0 };
-    dist(p, [a[0] + t * d[0], a[1] + t * d[1]])
-}
-
-/// Distance between segments ab and cd (0 when they cross, by exact orientation).
-pub fn segment_distance(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2]) -> f64 {
-    use crate::mesher::cdt_2d::orient;
-    let (o1, o2) = (orient(a, b, c), orient(a, b, d));
-    let (o3, o4) = (orient(c, d, a), orient(c, d, b));
-    if o1 * o2 < 0.0 && o3 * o4 < 0.0 {
-        return 0.0;
-    }
-    point_segment(a, c, d).min(point_segment(b, c, d)).min(point_segment(c, a, b)).min(point_segment(d, a, b))
 }

@@ -17,8 +17,7 @@
 use rayon::prelude::*;
 
 use crate::geometry::spatial_index::{BoxTree, Bounds};
-use crate::retain::retain_2d::point_segment;
-use crate::room::wall_clearance::midpoint_and_normal;
+use crate::geometry::segment::{midpoint_and_normal, point_segment_distance};
 
 type P2 = [f64; 2];
 
@@ -54,7 +53,7 @@ pub fn medial_room(points: &[P2], walls: &[[usize; 2]], boundary: &[[usize; 2]],
                     if is_own(&s) {
                         f64::INFINITY
                     } else {
-                        point_segment(p, points[s[0]], points[s[1]])
+                        point_segment_distance(p, points[s[0]], points[s[1]])
                     }
                 };
                 index.nearest(|b| b.distance_squared(p).sqrt(), distance).map_or(f64::INFINITY, |(_, d)| d)

@@ -1,28 +1,16 @@
 //! Clearance in front of each wall segment: the distance from the segment's midpoint along its
-//! fluid-side normal to the first other boundary (wall or far field) the ray meets. Issue 4 judges
-//! layer heights against the height a segment has room for,
-//! A = min(V_ideal, ½·clearance − retention height).
+//! fluid-side normal to the first other boundary (wall or far field) the ray meets. Layer heights
+//! are judged against the height a segment has room for, A = min(V_ideal, ½·clearance − retention
+//! height).
 //!
 //! Broad phase: the spatial index of the boundary segments, searched by branch and bound on the
 //! distance at which the ray enters each box.
 
+use crate::geometry::segment::{midpoint_and_normal, ray_hit};
 use crate::geometry::spatial_index::{BoxTree, Bounds};
 use rayon::prelude::*;
 
 type P2 = [f64; 2];
-
-/// Ray parameter t > 0 where origin + t·direction meets segment (a, b), if it does.
-fn ray_segment(origin: P2, direction: P2, a: P2, b: P2) -> Option<f64> {
-    let e = [b[0] - a[0], b[1] - a[1]];
-    let denominator = direction[0] * e[1] - direction[1] * e[0];
-    if denominator == 0.0 {
-        return None;
-    }
-    let w = [a[0] - origin[0], a[1] - origin[1]];
-    let t = (w[0] * e[1] - w[1] * e[0]) / denominator;
-    let u = (w[0] * direction[1] - w[1] * direction[0]) / denominator;
-    (t > 0.0 && (-1e-12..=1.0 + 1e-12).contains(&u)).then_some(t)
-}
 
 /// For each segment in `walls` (point index pairs with the fluid on the left), the clearance along
 /// its left normal to the nearest segment of `boundary` other than itself (`walls[i]` is matched
@@ -46,13 +34,6 @@ pub fn wall_clearance_hits(points: &[P2], walls: &[[usize; 2]], boundary: &[[usi
             None => (f64::INFINITY, None),
         })
         .collect()
-}
-
-/// The midpoint of segment ab, its left unit normal and its length; None for a zero-length one.
-pub(crate) fn midpoint_and_normal(a: P2, b: P2) -> Option<(P2, P2, f64)> {
-    let t = [b[0] - a[0], b[1] - a[1]];
-    let length = (t[0] * t[0] + t[1] * t[1]).sqrt();
-    (length > 0.0).then(|| ([0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1])], [-t[1] / length, t[0] / length], length))
 }
 
 /// The ray parameter at which origin + t·direction enters the box (0 when it starts inside,
@@ -85,7 +66,7 @@ fn first_hit(index: &BoxTree<2>, points: &[P2], boundary: &[[usize; 2]], origin:
         if s == own {
             return f64::INFINITY;
         }
-        ray_segment(origin, direction, points[s[0]], points[s[1]]).unwrap_or(f64::INFINITY)
+        ray_hit(origin, direction, points[s[0]], points[s[1]]).unwrap_or(f64::INFINITY)
     };
     match index.nearest(|b| entry(b, origin, direction), hit) {
         Some((id, t)) => (t, Some(id)),
@@ -110,7 +91,7 @@ mod tests {
                 boundary
                     .iter()
                     .filter(|s| **s != *w)
-                    .filter_map(|s| ray_segment(o, d, points[s[0]], points[s[1]]))
+                    .filter_map(|s| ray_hit(o, d, points[s[0]], points[s[1]]))
                     .fold(f64::INFINITY, f64::min)
             })
             .collect()

@@ -1,4 +1,4 @@
-//! Small vector helpers shared by the quality measures (plain `[f64; 3]`, no allocation).
+//! Small 3D vector helpers (points are `[x, y, z]`), used by the quality measures.
 
 pub type P3 = [f64; 3];
 
