@@ -4,6 +4,7 @@
 
 pub mod error;
 pub mod format;
+pub mod loops;
 pub mod mesh;
 pub mod orient;
 pub mod spatial_index;
@@ -12,7 +13,6 @@ pub mod triangle_io;
 mod crossings;
 mod dat;
 mod gltf;
-mod loops;
 mod msh;
 mod obj;
 mod poly;

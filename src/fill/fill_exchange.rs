@@ -9,6 +9,7 @@ use crate::mesher::cdt_2d;
 use crate::fill::fill_2d::{assemble, prepare_boundary, FillError, FillReport, PreparedBoundary};
 use crate::formats::triangle_io::{self, Pslg};
 use crate::formats::{CellType, Mesh, Region};
+use crate::geometry::loops::{chains, Travel};
 use crate::geometry::segment::point_segment_distance;
 use crate::geometry::spatial_index::{BoxTree, Bounds};
 use crate::geometry::vec2::cross;
@@ -52,21 +53,9 @@ fn hole_points(mesh: &Mesh, prep: &PreparedBoundary) -> Result<Vec<[f64; 2]>, Fi
         }
     }
     let front = &prep.cavity.front;
-    let next: HashMap<usize, usize> = front.iter().enumerate().map(|(i, e)| (e[0], i)).collect();
-    let mut seen = vec![false; front.len()];
     let mut holes = Vec::new();
-    for start in 0..front.len() {
-        if seen[start] {
-            continue;
-        }
-        let mut e = start;
-        while !seen[e] {
-            seen[e] = true;
-            match next.get(&front[e][1]) {
-                Some(&n) => e = n,
-                None => break,
-            }
-        }
+    for chain in chains(front, Travel::Directed) {
+        let start = chain.edges[chain.start];
         let cell = below.get(&front[start]).ok_or_else(|| {
             FillError::MissingInput(format!("front edge {:?} is not the top of a layer cell", front[start]))
         })?;

@@ -8,4 +8,5 @@ pub mod segment;
 pub mod vec2;
 pub mod vec3;
 
+pub use crate::formats::loops;
 pub use crate::formats::spatial_index;

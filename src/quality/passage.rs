@@ -17,13 +17,14 @@
 //! every round finds only neighbours along the front): a gap that wide is no narrow passage and is
 //! reported as none.
 
+use crate::geometry::loops::{self, Travel};
 use crate::geometry::segment::closest_points;
 use crate::geometry::vec3::{distance, P3};
 use super::report::{FrontSource, NarrowestPassage};
 use super::stats::{median_sorted, sorted};
 use crate::formats::{names, CellType, Mesh, Region};
 use crate::geometry::spatial_index::{BoxTree, Bounds};
-use std::collections::{BTreeMap, HashMap};
+use std::collections::BTreeMap;
 
 /// Arc length along the front / straight distance above which two closest points form a passage.
 pub const ARC_FACTOR: f64 = 2.0;
@@ -90,68 +91,34 @@ struct Chains {
 impl Chains {
     fn build(edges: &[FrontEdge], len: &[f64]) -> Chains {
         let m = edges.len();
-        let mut incident: HashMap<usize, Vec<usize>> = HashMap::new();
-        for (e, edge) in edges.iter().enumerate() {
-            incident.entry(edge.a).or_default().push(e);
-            incident.entry(edge.b).or_default().push(e);
-        }
-        // The other edge at a vertex of degree 2 (a front loop), if unvisited.
-        let next_at = |v: usize, from: usize, chain: &[usize]| -> Option<usize> {
-            match incident[&v].as_slice() {
-                &[x, y] => {
-                    let other = if x == from { y } else { x };
-                    Some(other).filter(|&o| o != from && chain[o] == usize::MAX)
-                }
-                _ => None,
-            }
-        };
+        let pairs: Vec<[usize; 2]> = edges.iter().map(|e| [e.a, e.b]).collect();
         let mut chains = Chains {
             chain: vec![usize::MAX; m],
             start: vec![0.0; m],
             forward: vec![true; m],
             loop_length: Vec::new(),
         };
-        for first in 0..m {
-            if chains.chain[first] != usize::MAX {
-                continue;
-            }
-            let id = chains.loop_length.len();
-            // Forward from `first`.
-            let (mut e, mut from, mut position) = (first, edges[first].a, 0.0);
-            let mut closed = false;
-            loop {
+        for (id, found) in loops::chains(&pairs, Travel::Undirected).iter().enumerate() {
+            // arc positions from the start of the edge the chain was started from: forward
+            // positive, backward negative
+            let mut place = |k: usize, position: f64| {
+                let e = found.edges[k];
                 chains.chain[e] = id;
-                chains.forward[e] = edges[e].a == from;
+                chains.forward[e] = edges[e].a == found.vertices[k];
                 chains.start[e] = if chains.forward[e] { position } else { position + len[e] };
-                position += len[e];
-                let to = if edges[e].a == from { edges[e].b } else { edges[e].a };
-                // Back at the start vertex through another edge: a closed loop.
-                if e != first && to == edges[first].a && incident[&to].len() == 2 {
-                    closed = true;
-                    break;
-                }
-                match next_at(to, e, &chains.chain) {
-                    Some(n) => {
-                        e = n;
-                        from = to;
-                    }
-                    None => break,
-                }
+            };
+            let mut position = 0.0;
+            for k in found.start..found.edges.len() {
+                place(k, position);
+                position += len[found.edges[k]];
             }
-            if !closed {
-                // Backward from `first`'s start, at negative positions.
-                let (mut v, mut prev, mut position) = (edges[first].a, first, 0.0);
-                while let Some(n) = next_at(v, prev, &chains.chain) {
-                    chains.chain[n] = id;
-                    // Walked towards v: forward if its end b is v.
-                    chains.forward[n] = edges[n].b == v;
-                    position -= len[n];
-                    chains.start[n] = if chains.forward[n] { position } else { position + len[n] };
-                    v = if edges[n].a == v { edges[n].b } else { edges[n].a };
-                    prev = n;
-                }
+            let total = position;
+            let mut position = 0.0;
+            for k in (0..found.start).rev() {
+                position -= len[found.edges[k]];
+                place(k, position);
             }
-            chains.loop_length.push(closed.then_some(position));
+            chains.loop_length.push(found.closed.then_some(total));
         }
         chains
     }

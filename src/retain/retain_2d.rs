@@ -5,6 +5,7 @@
 //! fill has to mesh.
 
 use crate::formats::{names, CellType, Mesh, Region};
+use crate::geometry::loops::{chains, Travel};
 use crate::geometry::segment::{plain_distance, segment_distance};
 use crate::geometry::spatial_index::{BoxTree, Bounds};
 use crate::layered::mesh_cells::{self, CellTags};
@@ -203,31 +204,18 @@ pub fn narrowest_front_pair(mesh: &Mesh) -> Option<Passage> {
 }
 
 /// Position of each edge along its loop: (loop id, arc length at its start, loop perimeter);
-/// edges on no closed loop get their own loop id.
+/// the edges of an open chain count as one loop of the chain's length.
 pub(crate) fn along_loops(points: &[[f64; 2]], edges: &[[usize; 2]]) -> Vec<(usize, f64, f64)> {
-    let starting: HashMap<usize, usize> = edges.iter().enumerate().map(|(i, e)| (e[0], i)).collect();
     let mut result = vec![(usize::MAX, 0.0, 0.0); edges.len()];
-    let mut loop_id = 0;
-    for first in 0..edges.len() {
-        if result[first].0 != usize::MAX {
-            continue;
-        }
-        let mut members = Vec::new();
+    for (loop_id, chain) in chains(edges, Travel::Directed).iter().enumerate() {
         let mut arc = 0.0;
-        let mut e = first;
-        loop {
+        for &e in &chain.edges {
             result[e] = (loop_id, arc, 0.0);
-            members.push(e);
             arc += plain_distance(points[edges[e][0]], points[edges[e][1]]);
-            match starting.get(&edges[e][1]) {
-                Some(&next) if result[next].0 == usize::MAX => e = next,
-                _ => break,
-            }
         }
-        for m in members {
-            result[m].2 = arc;
+        for &e in &chain.edges {
+            result[e].2 = arc;
         }
-        loop_id += 1;
     }
     result
 }
