@@ -398,3 +398,123 @@ impl ProtectionDisks {
         first.map(|i| self.disks[i].2)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::vec2::orient;
+
+    /// A closed square loop of `per_side` edges per side, counter-clockwise unless `hole`.
+    fn square(points: &mut Vec<[f64; 2]>, edges: &mut Vec<[usize; 2]>, half: f64, per_side: usize, hole: bool) {
+        let first = points.len();
+        let corners = [[-half, -half], [half, -half], [half, half], [-half, half]];
+        for c in 0..4 {
+            let (a, b) = (corners[c], corners[(c + 1) % 4]);
+            for k in 0..per_side {
+                let t = k as f64 / per_side as f64;
+                points.push([a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])]);
+            }
+        }
+        let n = points.len() - first;
+        for k in 0..n {
+            let (a, b) = (first + k, first + (k + 1) % n);
+            edges.push(if hole { [b, a] } else { [a, b] });
+        }
+    }
+
+    /// The size field of the boundary: each vertex its longest edge.
+    fn sizes(points: &[[f64; 2]], edges: &[[usize; 2]], gradation: f64) -> SizeField {
+        let mut h = vec![0.0f64; points.len()];
+        for e in edges {
+            let l = plain_distance(points[e[0]], points[e[1]]);
+            h[e[0]] = h[e[0]].max(l);
+            h[e[1]] = h[e[1]].max(l);
+        }
+        SizeField::new(points.iter().zip(&h).map(|(&p, &h)| (p, h)).collect(), gradation)
+    }
+
+    fn refine_squares(outer: (f64, usize), inner: (f64, usize)) -> (Vec<[f64; 2]>, Vec<[usize; 2]>, Refined) {
+        let (mut points, mut edges) = (Vec::new(), Vec::new());
+        square(&mut points, &mut edges, outer.0, outer.1, false);
+        square(&mut points, &mut edges, inner.0, inner.1, true);
+        let field = sizes(&points, &edges, 1.2);
+        let exempt = vec![false; points.len()];
+        let input = RefineInput {
+            points: &points,
+            edges: &edges,
+            sizes: &field,
+            exempt: &exempt,
+            target_angle_deg: 25.0,
+            accept_angle_deg: 20.0,
+            max_steiner: 200_000,
+        };
+        let refined = refine(&input).unwrap();
+        (points, edges, refined)
+    }
+
+    /// Properties every refinement keeps: counter-clockwise triangles filling exactly the domain,
+    /// every boundary edge one triangle's side in its own direction (never split), and the angle
+    /// and size targets met but for the triangles reported as given up, which all stand on a
+    /// boundary edge.
+    fn check(points: &[[f64; 2]], edges: &[[usize; 2]], refined: &Refined, domain_area: f64, gradation: f64) {
+        let all: Vec<[f64; 2]> = points.iter().chain(&refined.steiner).copied().collect();
+        let mut area = 0.0;
+        let mut sides: HashMap<[usize; 2], usize> = HashMap::new();
+        let mut below_targets = 0;
+        let field = sizes(points, edges, gradation);
+        let boundary: HashSet<[usize; 2]> = edges.iter().copied().collect();
+        for t in &refined.triangles {
+            let p = t.map(|v| all[v]);
+            let o = orient(p[0], p[1], p[2]);
+            assert!(o > 0.0, "triangle {t:?} is not counter-clockwise");
+            area += 0.5 * o;
+            for k in 0..3 {
+                *sides.entry([t[k], t[(k + 1) % 3]]).or_default() += 1;
+            }
+            let min_angle = cdt_2d::angles_deg(p[0], p[1], p[2]).into_iter().fold(180.0, f64::min);
+            let radius = circumcenter(p[0], p[1], p[2]).map_or(f64::INFINITY, |c| plain_distance(c, p[0]));
+            let local = p.iter().map(|&q| field.at(q)).fold(f64::INFINITY, f64::min);
+            if min_angle < 25.0 - 1e-9 || radius > SIZE_RATIO * local * (1.0 + 1e-9) {
+                below_targets += 1;
+                // given up only where a boundary edge, which may not be split, is in the way
+                let on_boundary = (0..3).any(|k| boundary.contains(&[t[k], t[(k + 1) % 3]]));
+                assert!(on_boundary, "interior triangle {p:?} off the targets: angle {min_angle}, radius {radius}");
+            }
+        }
+        assert!((area - domain_area).abs() <= 1e-12 * domain_area, "area {area} vs {domain_area}");
+        for e in edges {
+            assert_eq!(sides.get(e), Some(&1), "boundary edge {e:?} is not one triangle's side (split or lost)");
+        }
+        assert!(refined.complete, "the vertex budget ran out");
+        assert_eq!(below_targets, refined.given_up, "triangles off the targets vs reported");
+    }
+
+    #[test]
+    fn a_square_ring_meets_the_angle_and_size_targets() {
+        let (points, edges, refined) = refine_squares((2.0, 8), (0.5, 20));
+        check(&points, &edges, &refined, 16.0 - 1.0, 1.2);
+        // the frame's edges (0.5) are longer than the size graded from the hole allows there
+        // (≈ 0.35), so the triangles on some of its 32 edges stay too large
+        assert!(refined.given_up <= 20, "{}", refined.given_up);
+        assert!(refined.steiner.len() > 100);
+    }
+
+    #[test]
+    fn mixed_scales_refine_in_a_bounded_number_of_points() {
+        // wall edges of 1e-4 inside a far field of edges 1e3: a ratio of 1e7
+        let (points, edges, refined) = refine_squares((1e4, 10), (2e-3, 10));
+        check(&points, &edges, &refined, 4e8 - 1.6e-5, 1.2);
+        // the size grows by 20% per element: a few hundred layers of triangles, not 1e7
+        assert!(refined.triangles.len() < 20_000, "{} triangles", refined.triangles.len());
+    }
+
+    #[test]
+    fn scaling_by_a_power_of_two_scales_the_mesh_exactly() {
+        let (_, _, unit) = refine_squares((2.0, 8), (0.5, 20));
+        let s = 8192.0;
+        let (_, _, scaled) = refine_squares((2.0 * s, 8), (0.5 * s, 20));
+        assert_eq!(unit.triangles, scaled.triangles);
+        let back: Vec<[f64; 2]> = scaled.steiner.iter().map(|p| [p[0] / s, p[1] / s]).collect();
+        assert_eq!(unit.steiner, back);
+    }
+}
