@@ -265,3 +265,65 @@ pub fn closest_facing(points: &[[f64; 2]], edges: &[[usize; 2]]) -> Option<(f64,
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::segment::segment_distance;
+
+    /// A closed square loop of `per_side` edges per side, counter-clockwise unless `clockwise`.
+    fn square(points: &mut Vec<[f64; 2]>, edges: &mut Vec<[usize; 2]>, centre: [f64; 2], half: f64, per_side: usize, clockwise: bool) {
+        let first = points.len();
+        let corners = [[-half, -half], [half, -half], [half, half], [-half, half]];
+        for c in 0..4 {
+            let (a, b) = (corners[c], corners[(c + 1) % 4]);
+            for k in 0..per_side {
+                let t = k as f64 / per_side as f64;
+                points.push([centre[0] + a[0] + t * (b[0] - a[0]), centre[1] + a[1] + t * (b[1] - a[1])]);
+            }
+        }
+        let n = points.len() - first;
+        for k in 0..n {
+            let (a, b) = (first + k, first + (k + 1) % n);
+            edges.push(if clockwise { [b, a] } else { [a, b] });
+        }
+    }
+
+    #[test]
+    fn arc_positions_run_along_each_loop() {
+        let (mut points, mut edges) = (Vec::new(), Vec::new());
+        square(&mut points, &mut edges, [0.0, 0.0], 0.5, 4, false);
+        square(&mut points, &mut edges, [3.0, 0.0], 1.0, 2, true);
+        let along = along_loops(&points, &edges);
+        for (k, &(id, arc, perimeter)) in along.iter().enumerate() {
+            if k < 16 {
+                assert_eq!((id, perimeter), (0, 4.0));
+                assert!((arc - 0.25 * k as f64).abs() < 1e-12, "edge {k} at {arc}");
+            } else {
+                assert_eq!((id, perimeter), (1, 8.0));
+            }
+        }
+    }
+
+    #[test]
+    fn closest_facing_pair_is_the_gap_between_loops_not_a_corner() {
+        // two bodies 0.3 apart; each loop's own edges are much closer to each other (0 at their
+        // shared vertices, 0.25 across a corner) but never count
+        let (mut points, mut edges) = (Vec::new(), Vec::new());
+        square(&mut points, &mut edges, [0.0, 0.0], 0.5, 4, true);
+        square(&mut points, &mut edges, [1.3, 0.1], 0.5, 5, true);
+        let (d, i, j) = closest_facing(&points, &edges).unwrap();
+        assert!((d - 0.3).abs() < 1e-12, "{d}");
+        assert!(i < 16 && j >= 16, "one edge on each loop: {i} {j}");
+        // the brute force over all pairs on different loops agrees
+        let brute = (0..16)
+            .flat_map(|a| (16..edges.len()).map(move |b| (a, b)))
+            .map(|(a, b)| segment_distance(points[edges[a][0]], points[edges[a][1]], points[edges[b][0]], points[edges[b][1]]))
+            .fold(f64::INFINITY, f64::min);
+        assert_eq!(d, brute);
+        // a single convex loop faces nothing: across it the way around is at most twice the gap
+        let (mut one, mut one_edges) = (Vec::new(), Vec::new());
+        square(&mut one, &mut one_edges, [0.0, 0.0], 0.5, 4, true);
+        assert_eq!(closest_facing(&one, &one_edges), None);
+    }
+}
