@@ -7,6 +7,8 @@
 pub mod segment;
 pub mod vec2;
 pub mod vec3;
+#[cfg(test)]
+pub(crate) mod test_shapes;
 
 pub use crate::formats::loops;
 pub use crate::formats::spatial_index;

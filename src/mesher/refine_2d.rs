@@ -402,25 +402,8 @@ impl ProtectionDisks {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::geometry::test_shapes::square;
     use crate::geometry::vec2::orient;
-
-    /// A closed square loop of `per_side` edges per side, counter-clockwise unless `hole`.
-    fn square(points: &mut Vec<[f64; 2]>, edges: &mut Vec<[usize; 2]>, half: f64, per_side: usize, hole: bool) {
-        let first = points.len();
-        let corners = [[-half, -half], [half, -half], [half, half], [-half, half]];
-        for c in 0..4 {
-            let (a, b) = (corners[c], corners[(c + 1) % 4]);
-            for k in 0..per_side {
-                let t = k as f64 / per_side as f64;
-                points.push([a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])]);
-            }
-        }
-        let n = points.len() - first;
-        for k in 0..n {
-            let (a, b) = (first + k, first + (k + 1) % n);
-            edges.push(if hole { [b, a] } else { [a, b] });
-        }
-    }
 
     /// The size field of the boundary: each vertex its longest edge.
     fn sizes(points: &[[f64; 2]], edges: &[[usize; 2]], gradation: f64) -> SizeField {
@@ -435,8 +418,8 @@ mod tests {
 
     fn refine_squares(outer: (f64, usize), inner: (f64, usize)) -> (Vec<[f64; 2]>, Vec<[usize; 2]>, Refined) {
         let (mut points, mut edges) = (Vec::new(), Vec::new());
-        square(&mut points, &mut edges, outer.0, outer.1, false);
-        square(&mut points, &mut edges, inner.0, inner.1, true);
+        square(&mut points, &mut edges, [0.0, 0.0], outer.0, outer.1, false);
+        square(&mut points, &mut edges, [0.0, 0.0], inner.0, inner.1, true);
         let field = sizes(&points, &edges, 1.2);
         let exempt = vec![false; points.len()];
         let input = RefineInput {

@@ -269,25 +269,8 @@ pub fn closest_facing(points: &[[f64; 2]], edges: &[[usize; 2]]) -> Option<(f64,
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::geometry::test_shapes::square;
     use crate::geometry::segment::segment_distance;
-
-    /// A closed square loop of `per_side` edges per side, counter-clockwise unless `clockwise`.
-    fn square(points: &mut Vec<[f64; 2]>, edges: &mut Vec<[usize; 2]>, centre: [f64; 2], half: f64, per_side: usize, clockwise: bool) {
-        let first = points.len();
-        let corners = [[-half, -half], [half, -half], [half, half], [-half, half]];
-        for c in 0..4 {
-            let (a, b) = (corners[c], corners[(c + 1) % 4]);
-            for k in 0..per_side {
-                let t = k as f64 / per_side as f64;
-                points.push([centre[0] + a[0] + t * (b[0] - a[0]), centre[1] + a[1] + t * (b[1] - a[1])]);
-            }
-        }
-        let n = points.len() - first;
-        for k in 0..n {
-            let (a, b) = (first + k, first + (k + 1) % n);
-            edges.push(if clockwise { [b, a] } else { [a, b] });
-        }
-    }
 
     #[test]
     fn arc_positions_run_along_each_loop() {
