@@ -1,10 +1,14 @@
-//! The one spatial index for proximity queries in the plane and in space: a bounding-volume
-//! hierarchy over axis-aligned boxes in f64, built top-down by median splits along the longest
-//! axis of the box centres (a static k-d-tree-like BVH; see Wald, "On fast construction of
-//! SAH-based bounding volume hierarchies", 2007, for the family). The depth is ⌈log₂(n / leaf)⌉
-//! whatever the geometry, so build and query costs do not depend on the ratio of the largest to
-//! the smallest length in the input (a uniform grid's do: a cell sized for a wall edge of 1e-4
-//! makes a far-field edge of 1e3 span 1e14 cells).
+//! The one spatial index for proximity queries in the plane and in space: a static
+//! bounding-volume hierarchy over axis-aligned boxes in f64, built top-down along the longest axis
+//! of the box centres, by binned surface-area-heuristic splits (I. Wald, "On fast construction of
+//! SAH-based bounding volume hierarchies", IEEE Symposium on Interactive Ray Tracing, 2007) in
+//! its upper levels and by median splits below them. Its depth is at most 48 + log₂ n
+//! whatever the geometry, and the heuristic keeps large boxes apart from small ones, so build and
+//! query costs do not depend on the ratio of the largest to the smallest length in the input (a
+//! uniform grid's do: a cell sized for a wall edge of 1e-4 makes a far-field edge of 1e3 span
+//! 1e14 cells). Queries: boxes overlapping a box, the first overlapping pair accepted by a test,
+//! and the item of least value by branch and bound (nearest point or segment, first ray hit, the
+//! size field's weighted distance).
 //!
 //! Results are deterministic: the build breaks ties by item index, `overlapping` returns indices
 //! in increasing order, `nearest` the smallest index among equal values.
@@ -70,6 +74,29 @@ impl<const D: usize> Bounds<D> {
         std::array::from_fn(|k| 0.5 * (self.lo[k] + self.hi[k]))
     }
 
+    /// The parameter t ≥ 0 at which the ray origin + t·direction enters the box (0 when it starts
+    /// inside, +∞ when it misses it): a lower bound of the parameter of any point of the ray in
+    /// the box.
+    pub fn ray_entry(&self, origin: [f64; D], direction: [f64; D]) -> f64 {
+        let (mut enter, mut leave) = (0.0f64, f64::INFINITY);
+        for k in 0..D {
+            if direction[k] == 0.0 {
+                if origin[k] < self.lo[k] || origin[k] > self.hi[k] {
+                    return f64::INFINITY;
+                }
+                continue;
+            }
+            let (t0, t1) = ((self.lo[k] - origin[k]) / direction[k], (self.hi[k] - origin[k]) / direction[k]);
+            enter = enter.max(t0.min(t1));
+            leave = leave.min(t0.max(t1));
+        }
+        if enter <= leave {
+            enter
+        } else {
+            f64::INFINITY
+        }
+    }
+
     /// Squared Euclidean distance from p to the closest point of the box (0 inside). Never more
     /// than the same formula evaluated at any point of the box (each step rounds monotonically).
     pub fn distance_squared(&self, p: [f64; D]) -> f64 {
@@ -90,7 +117,8 @@ const BINS: usize = 16;
 /// edge) apart from small ones (wall edges) so they do not inflate the small ones' nodes; deeper
 /// down, median splits bound the depth by SAH_DEPTH + log₂ n whatever the input.
 const SAH_DEPTH: usize = 48;
-/// Traversal stack: one pending node per level at most.
+/// Traversal stack: one pending node per level at most, and median splits of at most 2⁶⁴ items
+/// add fewer than 64 levels.
 const STACK: usize = SAH_DEPTH + 66;
 
 #[derive(Clone, Debug)]
@@ -473,6 +501,12 @@ mod tests {
         let empty: BoxTree<2> = BoxTree::new(Vec::new());
         assert!(empty.overlapping(&Bounds::point(origin)).is_empty());
         assert_eq!(empty.nearest(|_| 0.0, |_| 0.0), None);
+        // rays enter at the slab bounds, or never
+        let square = Bounds { lo: [1.0, -1.0], hi: [2.0, 1.0] };
+        assert_eq!(square.ray_entry([0.0, 0.0], [1.0, 0.0]), 1.0);
+        assert_eq!(square.ray_entry([1.5, 0.0], [0.0, 1.0]), 0.0);
+        assert_eq!(square.ray_entry([0.0, 0.0], [-1.0, 0.0]), f64::INFINITY);
+        assert_eq!(square.ray_entry([0.0, 2.0], [1.0, 0.0]), f64::INFINITY);
         // NaN boxes are never found
         let nan = BoxTree::new(vec![Bounds::point([f64::NAN, 0.0]), Bounds::point([0.0, 0.0])]);
         assert_eq!(nan.overlapping(&Bounds::point(origin).expanded(1.0)), vec![1]);

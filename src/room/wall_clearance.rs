@@ -24,7 +24,7 @@ pub fn wall_clearance_hits(points: &[P2], walls: &[[usize; 2]], boundary: &[[usi
     if boundary.is_empty() {
         return vec![(f64::INFINITY, None); walls.len()];
     }
-    // padded: ray_segment accepts hits 1e-12 of a segment's length beyond its ends
+    // padded: ray_hit accepts hits 1e-12 of a segment's length beyond its ends
     let index: BoxTree<2> =
         BoxTree::new(boundary.iter().map(|s| Bounds::of_points([&points[s[0]], &points[s[1]]]).padded(1e-9)).collect());
     walls
@@ -34,28 +34,6 @@ pub fn wall_clearance_hits(points: &[P2], walls: &[[usize; 2]], boundary: &[[usi
             None => (f64::INFINITY, None),
         })
         .collect()
-}
-
-/// The ray parameter at which origin + t·direction enters the box (0 when it starts inside,
-/// +∞ when it misses it): a lower bound of the parameter of any hit inside the box.
-fn entry(bounds: &Bounds<2>, origin: P2, direction: P2) -> f64 {
-    let (mut enter, mut leave) = (0.0f64, f64::INFINITY);
-    for k in 0..2 {
-        if direction[k] == 0.0 {
-            if origin[k] < bounds.lo[k] || origin[k] > bounds.hi[k] {
-                return f64::INFINITY;
-            }
-            continue;
-        }
-        let (t0, t1) = ((bounds.lo[k] - origin[k]) / direction[k], (bounds.hi[k] - origin[k]) / direction[k]);
-        enter = enter.max(t0.min(t1));
-        leave = leave.min(t0.max(t1));
-    }
-    if enter <= leave {
-        enter
-    } else {
-        f64::INFINITY
-    }
 }
 
 /// The ray's first hit: (t, index into `boundary`), the smallest index among equal t; (+∞, None)
@@ -68,7 +46,7 @@ fn first_hit(index: &BoxTree<2>, points: &[P2], boundary: &[[usize; 2]], origin:
         }
         ray_hit(origin, direction, points[s[0]], points[s[1]]).unwrap_or(f64::INFINITY)
     };
-    match index.nearest(|b| entry(b, origin, direction), hit) {
+    match index.nearest(|b| b.ray_entry(origin, direction), hit) {
         Some((id, t)) => (t, Some(id)),
         None => (f64::INFINITY, None),
     }
