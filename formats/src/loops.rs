@@ -198,16 +198,6 @@ impl Loop {
         winding
     }
 
-    /// Bounding box [xmin, ymin, xmax, ymax].
-    pub fn bounds(&self, points: &[[f64; 3]]) -> [f64; 4] {
-        let mut b = [f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY];
-        for &v in &self.vertices {
-            let p = points[v];
-            b = [b[0].min(p[0]), b[1].min(p[1]), b[2].max(p[0]), b[3].max(p[1])];
-        }
-        b
-    }
-
     pub fn reverse(&mut self) {
         // vertices v0 v1 ... v(n-1) with segments s_i = (v_i, v_i+1) become v0 v(n-1) ... v1 with
         // segments s_(n-1) ... s_0.

@@ -10,6 +10,7 @@
 
 use crate::loops::{self, Loop};
 use crate::walls::{self, FAR_FIELD, WALL};
+use crate::spatial_index::{BoxTree, Bounds};
 use crate::{crossings, names, surface, Array, CellType, FormatError, Mesh, Region};
 use std::collections::HashMap;
 
@@ -259,27 +260,22 @@ fn all_walls(markers: &[i32]) -> bool {
 }
 
 /// For each loop, how many other loops enclose it (loops are known not to touch, so one vertex
-/// decides). Candidates are filtered by bounding boxes, sorted by area.
+/// decides). Candidates: the loops whose bounding box holds that vertex (spatial index).
 fn nesting_depths_2d(points: &[[f64; 3]], loops: &[Loop]) -> Vec<usize> {
-    let bounds: Vec<[f64; 4]> = loops.iter().map(|l| l.bounds(points)).collect();
-    let mut by_x: Vec<usize> = (0..loops.len()).collect();
-    by_x.sort_by(|&a, &b| bounds[a][0].total_cmp(&bounds[b][0]));
-    let mut depths = vec![0; loops.len()];
-    for (i, lp) in loops.iter().enumerate() {
-        let p = points[lp.vertices[0]];
-        let bi = bounds[i];
-        for &j in &by_x {
-            if bounds[j][0] > bi[0] {
-                break; // sorted by xmin: no later loop can enclose loop i
-            }
-            let bj = bounds[j];
-            let encloses_box = j != i && bj[1] <= bi[1] && bj[2] >= bi[2] && bj[3] >= bi[3];
-            if encloses_box && loops[j].winding_number(points, p) != 0 {
-                depths[i] += 1;
-            }
-        }
-    }
-    depths
+    let bounds: Vec<Bounds<2>> = loops.iter().map(|l| Bounds::of_leading(l.vertices.iter().map(|&v| &points[v]))).collect();
+    let index = BoxTree::new(bounds.clone());
+    loops
+        .iter()
+        .enumerate()
+        .map(|(i, lp)| {
+            let p = points[lp.vertices[0]];
+            let encloses = |j: usize| {
+                let (bi, bj) = (&bounds[i], &bounds[j]);
+                j != i && (0..2).all(|k| bj.lo[k] <= bi.lo[k] && bi.hi[k] <= bj.hi[k]) && loops[j].winding_number(points, p) != 0
+            };
+            index.overlapping(&Bounds::point([p[0], p[1]])).into_iter().filter(|&j| encloses(j)).count()
+        })
+        .collect()
 }
 
 fn orient_surfaces(mesh: &mut Mesh, markers: &[i32], bounded: bool) -> Result<(), FormatError> {
@@ -296,16 +292,23 @@ fn orient_surfaces(mesh: &mut Mesh, markers: &[i32], bounded: bool) -> Result<()
     }
     let components = surface::closed_components(&mesh.points, &triangles)?;
     crate::surface_crossings::check(&mesh.points, &triangles)?;
-    let boxes: Vec<[[f64; 3]; 2]> = components.iter().map(|c| surface::bounds(&mesh.points, &triangles, c)).collect();
+    let boxes: Vec<Bounds<3>> = components
+        .iter()
+        .map(|c| {
+            let [lo, hi] = surface::bounds(&mesh.points, &triangles, c);
+            Bounds { lo, hi }
+        })
+        .collect();
+    let index = BoxTree::new(boxes.clone());
     for (i, component) in components.iter().enumerate() {
         let p = mesh.points[triangles[component[0]][0]];
         let mut depth = 0;
-        for (j, other) in components.iter().enumerate() {
-            let inside_box = (0..3).all(|k| boxes[j][0][k] <= boxes[i][0][k] && boxes[i][1][k] <= boxes[j][1][k]);
+        for j in index.overlapping(&Bounds::point(p)) {
+            let inside_box = (0..3).all(|k| boxes[j].lo[k] <= boxes[i].lo[k] && boxes[i].hi[k] <= boxes[j].hi[k]);
             if j == i || !inside_box {
                 continue;
             }
-            match surface::contains(&mesh.points, &triangles, other, p) {
+            match surface::contains(&mesh.points, &triangles, &components[j], p) {
                 Some(true) => depth += 1,
                 Some(false) => {}
                 None => crate::bail!("cannot decide whether the surface at ({}, {}, {}) is inside another", p[0], p[1], p[2]),
