@@ -14,6 +14,7 @@
 //! a solver should see.
 
 use crate::geometry::segment::plain_distance;
+use crate::geometry::vec2::{signed_angle, sub};
 use crate::mesher::cdt_2d::{self, CdtError};
 use crate::formats::{names, CellType, Mesh, Region};
 use crate::layered::mesh_cells::{self, CellTags};
@@ -373,9 +374,7 @@ pub fn corner_angles(points: &[[f64; 2]], edges: &[[usize; 2]]) -> Vec<f64> {
         .map(|v| match (incoming[v], outgoing[v]) {
             (Some(u), Some(w)) => {
                 let (p, a, b) = (points[v], points[w], points[u]);
-                let da = [a[0] - p[0], a[1] - p[1]];
-                let db = [b[0] - p[0], b[1] - p[1]];
-                let angle = (da[0] * db[1] - da[1] * db[0]).atan2(da[0] * db[0] + da[1] * db[1]).to_degrees();
+                let angle = signed_angle(sub(a, p), sub(b, p)).to_degrees();
                 if angle <= 0.0 { angle + 360.0 } else { angle }
             }
             _ => 360.0,

@@ -8,6 +8,7 @@
 //! frame, outside every body's front, and inside the front of every enclosed pocket.
 
 pub use crate::geometry::vec2::orient;
+use crate::geometry::vec2::{cross, dot, sub};
 use crate::geometry::spatial_index::{BoxTree, Bounds};
 use spade::handles::FixedVertexHandle;
 use spade::{ConstrainedDelaunayTriangulation, Point2, Triangulation};
@@ -186,11 +187,8 @@ pub fn extent(points: &[[f64; 2]]) -> f64 {
 /// The three interior angles (degrees) of triangle (a, b, c), at a, b and c.
 pub fn angles_deg(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> [f64; 3] {
     let angle = |p: [f64; 2], q: [f64; 2], r: [f64; 2]| {
-        let u = [q[0] - p[0], q[1] - p[1]];
-        let v = [r[0] - p[0], r[1] - p[1]];
-        let cross = u[0] * v[1] - u[1] * v[0];
-        let dot = u[0] * v[0] + u[1] * v[1];
-        cross.abs().atan2(dot).to_degrees()
+        let (u, v) = (sub(q, p), sub(r, p));
+        cross(u, v).abs().atan2(dot(u, v)).to_degrees()
     };
     [angle(a, b, c), angle(b, c, a), angle(c, a, b)]
 }

@@ -15,7 +15,7 @@
 use crate::formats::{names, Array, CellType, Mesh, Region};
 use crate::quality::skewness::{equiangle_skewness, planar_corner_angles};
 use crate::geometry::spatial_index::BoxTree;
-use crate::geometry::vec2::distance;
+use crate::geometry::vec2::{distance, left_normal, sub, unit};
 use crate::geometry::segment::{point_segment_distance, segment_distance};
 use crate::retain::retain_2d::along_loops;
 use std::collections::{BTreeSet, HashMap};
@@ -81,7 +81,7 @@ fn columns_to_split(mesh: &Mesh, ratio: f64) -> Result<BTreeSet<i32>, String> {
         let reach = l / ratio;
         let mid = [0.5 * (points[e[0]][0] + points[e[1]][0]), 0.5 * (points[e[0]][1] + points[e[1]][1])];
         let (loop_e, s_e, perimeter) = along[k];
-        let normal_e = left_normal(points[e[0]], points[e[1]]);
+        let normal_e = unit_left_normal(points[e[0]], points[e[1]]);
         let near = index.overlapping(&index.bounds(k).expanded(reach));
         let too_close = near.into_iter().any(|j| {
             let g = segments[j];
@@ -102,7 +102,7 @@ fn columns_to_split(mesh: &Mesh, ratio: f64) -> Result<BTreeSet<i32>, String> {
             // folds back on itself (a funnel at the tip of a V): g in front of e, turned
             // more than 120° against it; around a convex fan neighbours turn away instead
             let mid_g = [0.5 * (points[g[0]][0] + points[g[1]][0]), 0.5 * (points[g[0]][1] + points[g[1]][1])];
-            let normal_g = left_normal(points[g[0]], points[g[1]]);
+            let normal_g = unit_left_normal(points[g[0]], points[g[1]]);
             let in_front = (mid_g[0] - mid[0]) * normal_e[0] + (mid_g[1] - mid[1]) * normal_e[1] > 0.0;
             let folded = in_front && normal_e[0] * normal_g[0] + normal_e[1] * normal_g[1] < -0.5;
             loop_g != loop_e || apart > 2.0 * d + l || folded
@@ -277,8 +277,7 @@ fn extend_point_array(name: &str, array: &mut Array, a: usize, b: usize, column:
     }
 }
 
-/// Unit normal on the left of a → b (into the cavity for a front line).
-fn left_normal(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
-    let l = distance(a, b).max(f64::MIN_POSITIVE);
-    [-(b[1] - a[1]) / l, (b[0] - a[0]) / l]
+/// Unit normal on the left of a → b (into the cavity for a front line); zero for a point.
+fn unit_left_normal(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
+    unit(left_normal(sub(b, a))).unwrap_or([0.0, 0.0])
 }
