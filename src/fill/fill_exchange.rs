@@ -10,7 +10,7 @@ use crate::fill::fill_2d::{assemble, prepare_boundary, FillError, FillReport, Pr
 use crate::formats::triangle_io::{self, Pslg};
 use crate::formats::{CellType, Mesh, Region};
 use crate::geometry::loops::{chains, Travel};
-use crate::geometry::segment::point_segment_distance;
+use crate::geometry::segment::{plain_distance, point_segment_distance};
 use crate::geometry::spatial_index::{BoxTree, Bounds};
 use crate::geometry::vec2::cross;
 use std::collections::HashMap;
@@ -167,14 +167,10 @@ struct PointLookup {
 impl PointLookup {
     fn new(points: &[[f64; 2]], tolerance: f64) -> PointLookup {
         let index = BoxTree::new(points.iter().map(|&p| Bounds::point(p)).collect());
-        PointLookup { index, points: points.to_vec(), tolerance: tolerance.max(f64::MIN_POSITIVE) }
+        PointLookup { index, points: points.to_vec(), tolerance }
     }
     fn find(&self, p: [f64; 2]) -> Option<usize> {
-        let distance = |i: usize| {
-            let q = self.points[i];
-            ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt()
-        };
-        let near = self.index.nearest(|b| b.distance_squared(p).sqrt(), distance)?;
+        let near = self.index.nearest(|b| b.distance_squared(p).sqrt(), |i| plain_distance(p, self.points[i]))?;
         (near.1 <= self.tolerance).then_some(near.0)
     }
 }

@@ -8,6 +8,7 @@
 //! frame, outside every body's front, and inside the front of every enclosed pocket.
 
 pub use crate::geometry::vec2::orient;
+use crate::geometry::segment::plain_distance;
 use crate::geometry::vec2::{cross, dot, sub};
 use crate::geometry::spatial_index::{BoxTree, Bounds};
 use spade::handles::FixedVertexHandle;
@@ -158,7 +159,7 @@ pub fn close_pair(points: &[[f64; 2]], tolerance: f64) -> Option<(usize, usize, 
             if j <= i {
                 continue;
             }
-            let d = ((points[j][0] - p[0]).powi(2) + (points[j][1] - p[1]).powi(2)).sqrt();
+            let d = plain_distance(points[j], *p);
             if d < tolerance && best.is_none_or(|b| d < b.2) {
                 best = Some((i, j, d));
             }

@@ -4,6 +4,7 @@
 //! vertices. Evaluated by branch and bound over the spatial index of the sources: no source in a
 //! box can give less than the smallest size plus the slope times the distance to the box.
 
+use crate::geometry::segment::plain_distance;
 use crate::geometry::spatial_index::{BoxTree, Bounds};
 
 pub struct SizeField {
@@ -27,7 +28,7 @@ impl SizeField {
         let lower_bound = |b: &Bounds<2>| self.min_size + self.slope * b.distance_squared(x).sqrt();
         let size = |i: usize| {
             let (p, h) = self.sources[i];
-            h + self.slope * ((x[0] - p[0]).powi(2) + (x[1] - p[1]).powi(2)).sqrt()
+            h + self.slope * plain_distance(x, p)
         };
         self.index.nearest(lower_bound, size).map_or(f64::INFINITY, |(_, h)| h)
     }
