@@ -4,14 +4,15 @@
 
 pub mod error;
 pub mod format;
+pub mod loops;
 pub mod mesh;
 pub mod orient;
+pub mod spatial_index;
 pub mod triangle_io;
 
 mod crossings;
 mod dat;
 mod gltf;
-mod loops;
 mod msh;
 mod obj;
 mod poly;

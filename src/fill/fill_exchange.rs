@@ -10,6 +10,10 @@ use crate::mesher::cdt_2d;
 use crate::fill::fill_2d::{assemble, check_front_used, prepare_boundary, FillReport, PreparedBoundary};
 use crate::formats::triangle_io::{Pslg, Triangulation};
 use crate::formats::{CellType, Mesh, Region};
+use crate::geometry::loops::{chains, Travel};
+use crate::geometry::segment::{plain_distance, point_segment_distance};
+use crate::geometry::spatial_index::{BoxTree, Bounds};
+use crate::geometry::vec2::cross;
 use std::collections::HashMap;
 
 /// Marker of front segments in the exported `.poly` (the front's region code).
@@ -56,21 +60,9 @@ fn hole_points(mesh: &Mesh, prep: &PreparedBoundary) -> Result<Vec<[f64; 2]>, St
         }
     }
     let front = &prep.cavity.front;
-    let next: HashMap<usize, usize> = front.iter().enumerate().map(|(i, e)| (e[0], i)).collect();
-    let mut seen = vec![false; front.len()];
     let mut holes = Vec::new();
-    for start in 0..front.len() {
-        if seen[start] {
-            continue;
-        }
-        let mut e = start;
-        while !seen[e] {
-            seen[e] = true;
-            match next.get(&front[e][1]) {
-                Some(&n) => e = n,
-                None => break,
-            }
-        }
+    for chain in chains(front, Travel::Directed) {
+        let start = chain.edges[chain.start];
         let cell = below.get(&front[start]).ok_or_else(|| {
             StageError::bad_input(format!("front edge {:?} is not the top of a layer cell", front[start]))
         })?;
@@ -158,7 +150,8 @@ pub fn import_fill(mesh: &Mesh, imported: &Triangulation, min_angle_deg: f64) ->
         // Orient as the triangle does (domain on the left).
         let e = if directed.contains_key(&[a, b]) { [a, b] } else { [b, a] };
         let k = prep.outer_pieces.iter().map(|&(edge, k)| (prep.edges[edge], k)).find(|&(o, _)| {
-            on_segment(all[e[0]], all[o[0]], all[o[1]], tolerance) && on_segment(all[e[1]], all[o[0]], all[o[1]], tolerance)
+            point_segment_distance(all[e[0]], all[o[0]], all[o[1]]) <= tolerance
+                && point_segment_distance(all[e[1]], all[o[0]], all[o[1]]) <= tolerance
         });
         match k {
             Some((_, k)) => outer.push((e, k)),
@@ -175,49 +168,21 @@ pub fn import_fill(mesh: &Mesh, imported: &Triangulation, min_angle_deg: f64) ->
     assemble(mesh, &prep, &extra, &triangles, &outer, min_angle_deg, 2.0 * min_angle_deg)
 }
 
-fn cross(a: [f64; 2], b: [f64; 2]) -> f64 {
-    a[0] * b[1] - a[1] * b[0]
-}
-
-/// p lies on segment ab within `tolerance`.
-fn on_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2], tolerance: f64) -> bool {
-    let d = [b[0] - a[0], b[1] - a[1]];
-    let l2 = d[0] * d[0] + d[1] * d[1];
-    let t = if l2 > 0.0 { ((p[0] - a[0]) * d[0] + (p[1] - a[1]) * d[1]) / l2 } else { 0.0 };
-    let q = [a[0] + t.clamp(0.0, 1.0) * d[0], a[1] + t.clamp(0.0, 1.0) * d[1]];
-    ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt() <= tolerance
-}
-
-/// Finds a known point within a tolerance (grid hashing).
+/// Finds a known point within a tolerance (the nearest, by the spatial index).
 struct PointLookup {
-    grid: HashMap<(i64, i64), Vec<usize>>,
+    index: BoxTree<2>,
     points: Vec<[f64; 2]>,
     tolerance: f64,
 }
 
 impl PointLookup {
     fn new(points: &[[f64; 2]], tolerance: f64) -> PointLookup {
-        let tolerance = tolerance.max(f64::MIN_POSITIVE);
-        let mut grid: HashMap<(i64, i64), Vec<usize>> = HashMap::new();
-        for (i, p) in points.iter().enumerate() {
-            grid.entry(Self::key(*p, tolerance)).or_default().push(i);
-        }
-        PointLookup { grid, points: points.to_vec(), tolerance }
-    }
-    fn key(p: [f64; 2], tolerance: f64) -> (i64, i64) {
-        ((p[0] / tolerance).floor() as i64, (p[1] / tolerance).floor() as i64)
+        let index = BoxTree::new(points.iter().map(|&p| Bounds::point(p)).collect());
+        PointLookup { index, points: points.to_vec(), tolerance }
     }
     fn find(&self, p: [f64; 2]) -> Option<usize> {
-        let (x, y) = Self::key(p, self.tolerance);
-        (-1..=1)
-            .flat_map(|dx| (-1..=1).map(move |dy| (x + dx, y + dy)))
-            .filter_map(|k| self.grid.get(&k))
-            .flatten()
-            .copied()
-            .find(|&i| {
-                let q = self.points[i];
-                ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt() <= self.tolerance
-            })
+        let near = self.index.nearest(|b| b.distance_squared(p).sqrt(), |i| plain_distance(p, self.points[i]))?;
+        (near.1 <= self.tolerance).then_some(near.0)
     }
 }
 

@@ -1,4 +1,5 @@
-//! Small 3D vector helpers shared by the surface stages (points and directions are `[x, y, z]`).
+//! Small 3D vector helpers (points and directions are `[x, y, z]`), shared by the surface stages
+//! and the quality measures.
 
 pub type P3 = [f64; 3];
 
@@ -24,6 +25,14 @@ pub fn cross(a: P3, b: P3) -> P3 {
 pub fn norm(a: P3) -> f64 {
     dot(a, a).sqrt()
 }
+pub fn distance(a: P3, b: P3) -> f64 {
+    norm(sub(a, b))
+}
+/// The mean of some points.
+pub fn centroid(points: &[P3]) -> P3 {
+    let sum = points.iter().fold([0.0; 3], |s, &p| add(s, p));
+    scale(sum, 1.0 / points.len().max(1) as f64)
+}
 /// Unit vector, or `None` for a zero or non-finite vector.
 pub fn unit(a: P3) -> Option<P3> {
     let n = norm(a);
@@ -32,6 +41,10 @@ pub fn unit(a: P3) -> Option<P3> {
 /// Angle between two non-zero vectors in radians, in [0, π] (accurate near 0 and π).
 pub fn angle(a: P3, b: P3) -> f64 {
     norm(cross(a, b)).atan2(dot(a, b))
+}
+/// [`angle`] in degrees, in [0, 180] (0 when either vector is zero).
+pub fn angle_between_deg(a: P3, b: P3) -> f64 {
+    angle(a, b).to_degrees()
 }
 /// Spherical interpolation between unit vectors `a` and `b` (not antipodal) at fraction `t`.
 pub fn slerp(a: P3, b: P3, t: f64) -> P3 {

@@ -7,6 +7,10 @@
 //! the frame and every front loop as constraints, odd faces are exactly the fluid — inside the
 //! frame, outside every body's front, and inside the front of every enclosed pocket.
 
+pub use crate::geometry::vec2::orient;
+use crate::geometry::segment::plain_distance;
+use crate::geometry::vec2::{cross, dot, sub};
+use crate::geometry::spatial_index::{BoxTree, Bounds};
 use spade::handles::FixedVertexHandle;
 use spade::{ConstrainedDelaunayTriangulation, Point2, Triangulation};
 use std::collections::{HashMap, VecDeque};
@@ -142,29 +146,22 @@ fn assign(parity: &mut [Option<bool>], queue: &mut VecDeque<usize>, face: usize,
     }
 }
 
-/// The closest pair of points nearer than `tolerance` (grid hashing with cells of that size), if
-/// any: (i, j, distance).
+/// The closest pair of points nearer than `tolerance`, if any: (i, j, distance), i < j, the
+/// smallest (i, j) among equally close pairs.
 pub fn close_pair(points: &[[f64; 2]], tolerance: f64) -> Option<(usize, usize, f64)> {
     if !(tolerance > 0.0) {
         return None;
     }
-    let cell = |p: &[f64; 2]| ((p[0] / tolerance).floor() as i64, (p[1] / tolerance).floor() as i64);
-    let mut grid: HashMap<(i64, i64), Vec<usize>> = HashMap::with_capacity(points.len());
-    for (i, p) in points.iter().enumerate() {
-        grid.entry(cell(p)).or_default().push(i);
-    }
+    let index = BoxTree::new(points.iter().map(|&p| Bounds::point(p)).collect());
     let mut best: Option<(usize, usize, f64)> = None;
     for (i, p) in points.iter().enumerate() {
-        let (cx, cy) = cell(p);
-        for dx in -1..=1 {
-            for dy in -1..=1 {
-                let Some(list) = grid.get(&(cx + dx, cy + dy)) else { continue };
-                for &j in list.iter().filter(|&&j| j > i) {
-                    let d = ((points[j][0] - p[0]).powi(2) + (points[j][1] - p[1]).powi(2)).sqrt();
-                    if d < tolerance && best.is_none_or(|b| d < b.2) {
-                        best = Some((i, j, d));
-                    }
-                }
+        for j in index.overlapping(&Bounds::point(*p).expanded(tolerance)) {
+            if j <= i {
+                continue;
+            }
+            let d = plain_distance(points[j], *p);
+            if d < tolerance && best.is_none_or(|b| d < b.2) {
+                best = Some((i, j, d));
             }
         }
     }
@@ -188,24 +185,11 @@ pub fn extent(points: &[[f64; 2]]) -> f64 {
     }
 }
 
-/// Twice the signed area of triangle (a, b, c) by the exact orientation predicate: > 0 iff
-/// counter-clockwise.
-pub fn orient(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> f64 {
-    robust::orient2d(
-        robust::Coord { x: a[0], y: a[1] },
-        robust::Coord { x: b[0], y: b[1] },
-        robust::Coord { x: c[0], y: c[1] },
-    )
-}
-
 /// The three interior angles (degrees) of triangle (a, b, c), at a, b and c.
 pub fn angles_deg(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> [f64; 3] {
     let angle = |p: [f64; 2], q: [f64; 2], r: [f64; 2]| {
-        let u = [q[0] - p[0], q[1] - p[1]];
-        let v = [r[0] - p[0], r[1] - p[1]];
-        let cross = u[0] * v[1] - u[1] * v[0];
-        let dot = u[0] * v[0] + u[1] * v[1];
-        cross.abs().atan2(dot).to_degrees()
+        let (u, v) = (sub(q, p), sub(r, p));
+        cross(u, v).abs().atan2(dot(u, v)).to_degrees()
     };
     [angle(a, b, c), angle(b, c, a), angle(c, a, b)]
 }

@@ -15,7 +15,7 @@
 //! horizontal axis completes a right-handed frame with the normal (right × up = normal). A
 //! `window` [x0, y0, x1, y1] is given in these picture coordinates, measured from the plane's point.
 
-use super::geometry::{add, cross, dot, normalized, scale, sub, P3};
+use crate::geometry::vec3::{add, cross, dot, unit, scale, sub, P3};
 use super::picture::{
     boundary_style, cell_color, draw_polygon, draw_segment, frame, render_png, PictureOptions, PixelMap,
 };
@@ -42,14 +42,14 @@ pub struct PlaneFrame {
 impl PlaneFrame {
     pub fn new(plane: &CutPlane) -> Result<PlaneFrame, StageError> {
         let finite = plane.point.iter().chain(&plane.normal).all(|c| c.is_finite());
-        let normal = normalized(plane.normal).filter(|_| finite).ok_or_else(|| {
+        let normal = unit(plane.normal).filter(|_| finite).ok_or_else(|| {
             StageError::bad_input(format!(
                 "cut plane: point {:?} and normal {:?} (a finite point and a nonzero normal needed)",
                 plane.point, plane.normal
             ))
         })?;
         let vertical = if normal[2].abs() > 0.5f64.sqrt() { [0.0, 1.0, 0.0] } else { [0.0, 0.0, 1.0] };
-        let up = normalized(sub(vertical, scale(normal, dot(vertical, normal)))).expect("an axis off the normal");
+        let up = unit(sub(vertical, scale(normal, dot(vertical, normal)))).expect("an axis off the normal");
         Ok(PlaneFrame { origin: plane.point, right: cross(up, normal), up, normal })
     }
     /// Signed distance of `p` from the plane, positive on the normal's side.

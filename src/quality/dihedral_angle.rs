@@ -7,7 +7,7 @@
 //! d − a projected on the plane orthogonal to b − a. Unsigned: a flat or inverted tet shows angles
 //! near 0° or 180°, and `inverted` says which it is.
 
-use super::geometry::{angle_between_deg, dot, normalized, scale, sub, P3};
+use crate::geometry::vec3::{angle_between_deg, dot, unit, scale, sub, P3};
 use crate::formats::{CellType, Mesh};
 
 /// Each edge of a tet with the two vertices off it.
@@ -18,7 +18,7 @@ const EDGES_AND_OPPOSITE: [([usize; 2], [usize; 2]); 6] =
 /// 13 23; 0 at an edge of zero length.
 pub fn dihedral_angles_deg(corners: [P3; 4]) -> [f64; 6] {
     EDGES_AND_OPPOSITE.map(|([a, b], [c, d])| {
-        let Some(axis) = normalized(sub(corners[b], corners[a])) else { return 0.0 };
+        let Some(axis) = unit(sub(corners[b], corners[a])) else { return 0.0 };
         let across = |v: usize| {
             let r = sub(corners[v], corners[a]);
             sub(r, scale(axis, dot(r, axis)))
@@ -44,7 +44,7 @@ pub fn cell_min_dihedral_angle_deg(mesh: &Mesh, i: usize) -> Option<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::quality::geometry::{cross, norm};
+    use crate::geometry::vec3::{cross, norm};
 
     /// The angle at edge (a, b) from the outward normals of its two faces: 180° − their angle.
     fn from_face_normals(t: [P3; 4], a: usize, b: usize, c: usize, d: usize) -> f64 {

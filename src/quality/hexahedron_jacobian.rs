@@ -25,7 +25,7 @@
 //! error (Higham, "Accuracy and Stability of Numerical Algorithms", 2nd ed., Lemma 3.1:
 //! γ_n = nu/(1 − nu)).
 
-use super::geometry::{sub, P3};
+use crate::geometry::vec3::{sub, P3};
 
 /// Index of corner (i, j, k) in VTK's hexahedron order.
 const fn corner(i: usize, j: usize, k: usize) -> usize {
@@ -122,7 +122,7 @@ pub fn hexahedron_is_inverted(corners: &[P3; 8]) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::quality::geometry::{cross, dot};
+    use crate::geometry::vec3::{cross, dot};
     use crate::quality::inverted::tet_is_inverted;
 
     const UNIT_CUBE: [P3; 8] = [

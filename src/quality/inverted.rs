@@ -6,7 +6,7 @@
 //! hexahedron unless its Jacobian is provably positive (`hexahedron_jacobian`).
 
 use crate::layered::cell_topology::{PYRAMID_SPLIT_TETS, QUAD_CORNER_TRIANGLES, WEDGE_SPLIT_TETS};
-use super::geometry::P3;
+use crate::geometry::vec3::P3;
 use super::hexahedron_jacobian::hexahedron_is_inverted;
 use crate::formats::{CellType, Mesh};
 use robust::{orient2d, orient3d, Coord, Coord3D};

@@ -20,7 +20,7 @@
 //! fan vertex (one that a virtual segment starts from), where each segment uses its own normal,
 //! because there the fan, not one column, turns the corner.
 
-use super::geometry::{add, angle_between_deg, centroid, cross, distance, norm, normalized, sub, P3};
+use crate::geometry::vec3::{add, angle_between_deg, centroid, cross, distance, norm, unit, sub, P3};
 use super::report::{FirstHeightRatio, LayerReport, LayersReached, Orthogonality, RatioSummary};
 use super::stats::{mean, median_sorted, sorted};
 use crate::formats::{names, CellType, Mesh, Region};
@@ -76,8 +76,8 @@ fn wall_normal(mesh: &Mesh, wall: &[usize]) -> Option<P3> {
     let p = |k: usize| mesh.points[wall[k]];
     let t = sub(p(1), p(0));
     match wall.len() {
-        2 => normalized([-t[1], t[0], 0.0]),
-        3 => normalized(cross(t, sub(p(2), p(0)))),
+        2 => unit([-t[1], t[0], 0.0]),
+        3 => unit(cross(t, sub(p(2), p(0)))),
         _ => None,
     }
 }
@@ -215,7 +215,7 @@ pub fn layer_report(mesh: &Mesh) -> Option<LayerReport> {
             let normal = if fan_vertices.contains(&bottom) {
                 Some(*own_normal)
             } else {
-                vertex_normal.get(&bottom).and_then(|&s| normalized(s))
+                vertex_normal.get(&bottom).and_then(|&s| unit(s))
             };
             if let Some(normal) = normal {
                 let angle = angle_between_deg(sub(mesh.points[top], mesh.points[bottom]), normal);

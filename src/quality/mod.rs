@@ -17,7 +17,6 @@ pub mod picture;
 
 pub mod dihedral_angle;
 pub mod fill;
-pub mod geometry;
 pub mod hexahedron_jacobian;
 pub mod inverted;
 pub mod layers;

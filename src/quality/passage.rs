@@ -10,20 +10,22 @@
 //! across a U-turn of the front they differ by at least π/2; across a slot much more. Concave
 //! corners sharper than about 53° (cot(θ/2) > 2) count as passages too — they are narrowings.
 //!
-//! Broad phase: a uniform grid of cell size r holding every edge; all pairs within r are examined
-//! exactly, with r doubled from the mean edge length until a passage is found or r reaches
-//! the cap: `MAX_SEARCH_FRACTION` of the front's extent or `MAX_SEARCH_EDGES` median front edge
+//! Broad phase: the spatial index of the edges' boxes; all pairs within r are examined exactly,
+//! with r doubled from the mean edge length until a passage is found or r reaches the cap: `MAX_SEARCH_FRACTION` of the front's extent or `MAX_SEARCH_EDGES` median front edge
 //! lengths, whichever is smaller. Edge pairs farther than r apart can never beat a pair found
 //! within r. The cap bounds the cost where the front never faces itself (a convex loop, where
 //! every round finds only neighbours along the front): a gap that wide is no narrow passage and is
 //! reported as none.
 
-use super::geometry::{distance, sub, P3};
+use crate::geometry::loops::{self, Travel};
+use crate::geometry::segment::closest_points;
+use crate::geometry::vec3::{distance, P3};
 use super::report::{FrontSource, NarrowestPassage};
 use super::stats::{median_sorted, sorted};
 use crate::formats::{names, CellType, Mesh, Region};
 use crate::layered::cell_topology::top_edge;
-use std::collections::{BTreeMap, HashMap};
+use crate::geometry::spatial_index::{BoxTree, Bounds};
+use std::collections::BTreeMap;
 
 /// Arc length along the front / straight distance above which two closest points form a passage.
 pub const ARC_FACTOR: f64 = 2.0;
@@ -87,68 +89,34 @@ struct Chains {
 impl Chains {
     fn build(edges: &[FrontEdge], len: &[f64]) -> Chains {
         let m = edges.len();
-        let mut incident: HashMap<usize, Vec<usize>> = HashMap::new();
-        for (e, edge) in edges.iter().enumerate() {
-            incident.entry(edge.a).or_default().push(e);
-            incident.entry(edge.b).or_default().push(e);
-        }
-        // The other edge at a vertex of degree 2 (a front loop), if unvisited.
-        let next_at = |v: usize, from: usize, chain: &[usize]| -> Option<usize> {
-            match incident[&v].as_slice() {
-                &[x, y] => {
-                    let other = if x == from { y } else { x };
-                    Some(other).filter(|&o| o != from && chain[o] == usize::MAX)
-                }
-                _ => None,
-            }
-        };
+        let pairs: Vec<[usize; 2]> = edges.iter().map(|e| [e.a, e.b]).collect();
         let mut chains = Chains {
             chain: vec![usize::MAX; m],
             start: vec![0.0; m],
             forward: vec![true; m],
             loop_length: Vec::new(),
         };
-        for first in 0..m {
-            if chains.chain[first] != usize::MAX {
-                continue;
-            }
-            let id = chains.loop_length.len();
-            // Forward from `first`.
-            let (mut e, mut from, mut position) = (first, edges[first].a, 0.0);
-            let mut closed = false;
-            loop {
+        for (id, found) in loops::chains(&pairs, Travel::Undirected).iter().enumerate() {
+            // arc positions from the start of the edge the chain was started from: forward
+            // positive, backward negative
+            let mut place = |k: usize, position: f64| {
+                let e = found.edges[k];
                 chains.chain[e] = id;
-                chains.forward[e] = edges[e].a == from;
+                chains.forward[e] = edges[e].a == found.vertices[k];
                 chains.start[e] = if chains.forward[e] { position } else { position + len[e] };
-                position += len[e];
-                let to = if edges[e].a == from { edges[e].b } else { edges[e].a };
-                // Back at the start vertex through another edge: a closed loop.
-                if e != first && to == edges[first].a && incident[&to].len() == 2 {
-                    closed = true;
-                    break;
-                }
-                match next_at(to, e, &chains.chain) {
-                    Some(n) => {
-                        e = n;
-                        from = to;
-                    }
-                    None => break,
-                }
+            };
+            let mut position = 0.0;
+            for k in found.start..found.edges.len() {
+                place(k, position);
+                position += len[found.edges[k]];
             }
-            if !closed {
-                // Backward from `first`'s start, at negative positions.
-                let (mut v, mut prev, mut position) = (edges[first].a, first, 0.0);
-                while let Some(n) = next_at(v, prev, &chains.chain) {
-                    chains.chain[n] = id;
-                    // Walked towards v: forward if its end b is v.
-                    chains.forward[n] = edges[n].b == v;
-                    position -= len[n];
-                    chains.start[n] = if chains.forward[n] { position } else { position + len[n] };
-                    v = if edges[n].a == v { edges[n].b } else { edges[n].a };
-                    prev = n;
-                }
+            let total = position;
+            let mut position = 0.0;
+            for k in (0..found.start).rev() {
+                position -= len[found.edges[k]];
+                place(k, position);
             }
-            chains.loop_length.push(closed.then_some(position));
+            chains.loop_length.push(found.closed.then_some(total));
         }
         chains
     }
@@ -196,42 +164,6 @@ impl Chains {
     }
 }
 
-/// Closest points of segments p0p1 and q0q1 in the xy-plane: (distance, t on p, u on q).
-pub fn segment_distance(p0: P3, p1: P3, q0: P3, q1: P3) -> (f64, f64, f64) {
-    let d1 = sub(p1, p0);
-    let d2 = sub(q1, q0);
-    let cross = |a: P3, b: P3| a[0] * b[1] - a[1] * b[0];
-    let denom = cross(d1, d2);
-    if denom != 0.0 {
-        let t = cross(sub(q0, p0), d2) / denom;
-        let u = cross(sub(q0, p0), d1) / denom;
-        if (0.0..=1.0).contains(&t) && (0.0..=1.0).contains(&u) {
-            return (0.0, t, u);
-        }
-    }
-    // Otherwise the minimum is at an endpoint of one of them.
-    let project = |a: P3, d: P3, x: P3| -> f64 {
-        let dd = d[0] * d[0] + d[1] * d[1];
-        if dd == 0.0 {
-            0.0
-        } else {
-            (((x[0] - a[0]) * d[0] + (x[1] - a[1]) * d[1]) / dd).clamp(0.0, 1.0)
-        }
-    };
-    let at = |a: P3, d: P3, t: f64| [a[0] + t * d[0], a[1] + t * d[1], 0.0];
-    let flat = |x: P3| [x[0], x[1], 0.0];
-    let candidates = [
-        (0.0, project(q0, d2, p0)),
-        (1.0, project(q0, d2, p1)),
-        (project(p0, d1, q0), 0.0),
-        (project(p0, d1, q1), 1.0),
-    ];
-    candidates
-        .iter()
-        .map(|&(t, u)| (distance(at(flat(p0), d1, t), at(flat(q0), d2, u)), t, u))
-        .fold((f64::INFINITY, 0.0, 0.0), |best, c| if c.0 < best.0 { c } else { best })
-}
-
 /// The narrowest passage of a 2D mesh's top front, `None` in 3D or without a front. `passage`
 /// is `None` inside the result when the front never faces itself (a single convex loop).
 pub fn narrowest_passage(mesh: &Mesh) -> Option<NarrowestPassage> {
@@ -244,18 +176,9 @@ pub fn narrowest_passage(mesh: &Mesh) -> Option<NarrowestPassage> {
     let len: Vec<f64> = edges.iter().map(|e| distance(p(e.a), p(e.b))).collect();
     let chains = Chains::build(&edges, &len);
 
-    let mut lo = [f64::INFINITY; 2];
-    let mut hi = [f64::NEG_INFINITY; 2];
-    let boxes: Vec<[f64; 4]> = edges
-        .iter()
-        .map(|e| {
-            let (a, b) = (p(e.a), p(e.b));
-            let bx = [a[0].min(b[0]), a[1].min(b[1]), a[0].max(b[0]), a[1].max(b[1])];
-            lo = [lo[0].min(bx[0]), lo[1].min(bx[1])];
-            hi = [hi[0].max(bx[2]), hi[1].max(bx[3])];
-            bx
-        })
-        .collect();
+    let index: BoxTree<2> = BoxTree::new(edges.iter().map(|e| Bounds::of_leading([&p(e.a), &p(e.b)])).collect());
+    let all: Bounds<2> = Bounds::of_leading(edges.iter().flat_map(|e| [&mesh.points[e.a], &mesh.points[e.b]]));
+    let (lo, hi) = (all.lo, all.hi);
     let result = |best: Option<(f64, usize, usize, P3, P3)>| NarrowestPassage {
         front,
         front_edges: edges.len(),
@@ -276,7 +199,7 @@ pub fn narrowest_passage(mesh: &Mesh) -> Option<NarrowestPassage> {
         return Some(result(None));
     }
     loop {
-        if let Some(best) = closest_passage_within(mesh, &edges, &len, &boxes, &chains, lo, r) {
+        if let Some(best) = closest_passage_within(mesh, &edges, &len, &index, &chains, r) {
             return Some(result(Some(best)));
         }
         if r >= max_r {
@@ -286,64 +209,50 @@ pub fn narrowest_passage(mesh: &Mesh) -> Option<NarrowestPassage> {
     }
 }
 
-/// The closest qualifying edge pair at distance ≤ r, examining every pair within r via a grid.
+/// The closest qualifying edge pair at distance ≤ r, examining every pair whose boxes come within
+/// r of each other.
 fn closest_passage_within(
     mesh: &Mesh,
     edges: &[FrontEdge],
     len: &[f64],
-    boxes: &[[f64; 4]],
+    index: &BoxTree<2>,
     chains: &Chains,
-    origin: [f64; 2],
     r: f64,
 ) -> Option<(f64, usize, usize, P3, P3)> {
-    let cell_of = |x: f64, axis: usize| ((x - origin[axis]) / r).floor() as i64;
-    let mut grid: HashMap<(i64, i64), Vec<usize>> = HashMap::new();
-    for (e, b) in boxes.iter().enumerate() {
-        for i in cell_of(b[0], 0)..=cell_of(b[2], 0) {
-            for j in cell_of(b[1], 1)..=cell_of(b[3], 1) {
-                grid.entry((i, j)).or_default().push(e);
-            }
-        }
-    }
     let p = |v: usize| mesh.points[v];
-    let mut seen = vec![usize::MAX; edges.len()];
     let mut best: Option<(f64, usize, usize, P3, P3)> = None;
-    for (e1, b) in boxes.iter().enumerate() {
-        for i in cell_of(b[0] - r, 0)..=cell_of(b[2] + r, 0) {
-            for j in cell_of(b[1] - r, 1)..=cell_of(b[3] + r, 1) {
-                let Some(list) = grid.get(&(i, j)) else { continue };
-                for &e2 in list {
-                    if e2 <= e1 || seen[e2] == e1 {
-                        continue;
-                    }
-                    seen[e2] = e1;
-                    let (f1, f2) = (&edges[e1], &edges[e2]);
-                    if f1.a == f2.a || f1.a == f2.b || f1.b == f2.a || f1.b == f2.b {
-                        continue;
-                    }
-                    // Cheap rejections: boxes too far apart, or neighbours along the front too
-                    // close along it for any of their points to qualify.
-                    let b2 = &boxes[e2];
-                    let gap_x = (b2[0] - b[2]).max(b[0] - b2[2]).max(0.0);
-                    let gap_y = (b2[1] - b[3]).max(b[1] - b2[3]).max(0.0);
-                    let gap = gap_x.hypot(gap_y);
-                    if gap > r || chains.max_arc(e1, e2, len) <= ARC_FACTOR * gap {
-                        continue;
-                    }
-                    let (d, t, u) = segment_distance(p(f1.a), p(f1.b), p(f2.a), p(f2.b));
-                    if d > r || best.is_some_and(|b| d >= b.0) {
-                        continue;
-                    }
-                    let arc = chains.arc_between(
-                        (e1, chains.position(e1, t, len[e1])),
-                        (e2, chains.position(e2, u, len[e2])),
-                    );
-                    if arc > ARC_FACTOR * d {
-                        let at =
-                            |a: P3, b: P3, s: f64| [a[0] + s * (b[0] - a[0]), a[1] + s * (b[1] - a[1]), 0.0];
-                        best = Some((d, e1, e2, at(p(f1.a), p(f1.b), t), at(p(f2.a), p(f2.b), u)));
-                    }
-                }
+    for e1 in 0..edges.len() {
+        let b = index.bounds(e1);
+        for e2 in index.overlapping(&b.expanded(r)) {
+            if e2 <= e1 {
+                continue;
+            }
+            let (f1, f2) = (&edges[e1], &edges[e2]);
+            if f1.a == f2.a || f1.a == f2.b || f1.b == f2.a || f1.b == f2.b {
+                continue;
+            }
+            // Cheap rejections: boxes too far apart, or neighbours along the front too
+            // close along it for any of their points to qualify.
+            let b2 = index.bounds(e2);
+            let gap_x = (b2.lo[0] - b.hi[0]).max(b.lo[0] - b2.hi[0]).max(0.0);
+            let gap_y = (b2.lo[1] - b.hi[1]).max(b.lo[1] - b2.hi[1]).max(0.0);
+            let gap = gap_x.hypot(gap_y);
+            if gap > r || chains.max_arc(e1, e2, len) <= ARC_FACTOR * gap {
+                continue;
+            }
+            let xy = |v: usize| [mesh.points[v][0], mesh.points[v][1]];
+            let (d, t, u) = closest_points(xy(f1.a), xy(f1.b), xy(f2.a), xy(f2.b));
+            if d > r || best.is_some_and(|b| d >= b.0) {
+                continue;
+            }
+            let arc = chains.arc_between(
+                (e1, chains.position(e1, t, len[e1])),
+                (e2, chains.position(e2, u, len[e2])),
+            );
+            if arc > ARC_FACTOR * d {
+                let at =
+                    |a: P3, b: P3, s: f64| [a[0] + s * (b[0] - a[0]), a[1] + s * (b[1] - a[1]), 0.0];
+                best = Some((d, e1, e2, at(p(f1.a), p(f1.b), t), at(p(f2.a), p(f2.b), u)));
             }
         }
     }

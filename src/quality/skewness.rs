@@ -14,7 +14,7 @@ use crate::layered::cell_topology::{
     HEXAHEDRON_QUAD_FACES, PYRAMID_QUAD_FACES, PYRAMID_TRIANGLE_FACES, TET_FACES, WEDGE_QUAD_FACES,
     WEDGE_TRIANGLE_FACES,
 };
-use super::geometry::{angle_between_deg, sub, P3};
+use crate::geometry::vec3::{angle_between_deg, sub, P3};
 use crate::formats::{CellType, Mesh};
 
 /// Shape of one cell: its skewness and the extreme corner angles of the cell (3D: of its faces).

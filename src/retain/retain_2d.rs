@@ -7,6 +7,9 @@
 use crate::error::StageError;
 use crate::formats::{names, CellType, Mesh, Region};
 use crate::layered::cell_topology::top_edge;
+use crate::geometry::loops::{chains, Travel};
+use crate::geometry::segment::{plain_distance, segment_distance};
+use crate::geometry::spatial_index::{BoxTree, Bounds};
 use crate::layered::mesh_cells::{self, CellTags};
 use std::collections::{BTreeMap, HashMap};
 use std::fmt;
@@ -187,44 +190,31 @@ pub fn narrowest_front_pair(mesh: &Mesh) -> Option<Passage> {
 }
 
 /// Position of each edge along its loop: (loop id, arc length at its start, loop perimeter);
-/// edges on no closed loop get their own loop id.
+/// the edges of an open chain count as one loop of the chain's length.
 pub(crate) fn along_loops(points: &[[f64; 2]], edges: &[[usize; 2]]) -> Vec<(usize, f64, f64)> {
-    let starting: HashMap<usize, usize> = edges.iter().enumerate().map(|(i, e)| (e[0], i)).collect();
     let mut result = vec![(usize::MAX, 0.0, 0.0); edges.len()];
-    let mut loop_id = 0;
-    for first in 0..edges.len() {
-        if result[first].0 != usize::MAX {
-            continue;
-        }
-        let mut members = Vec::new();
+    for (loop_id, chain) in chains(edges, Travel::Directed).iter().enumerate() {
         let mut arc = 0.0;
-        let mut e = first;
-        loop {
+        for &e in &chain.edges {
             result[e] = (loop_id, arc, 0.0);
-            members.push(e);
-            arc += dist(points[edges[e][0]], points[edges[e][1]]);
-            match starting.get(&edges[e][1]) {
-                Some(&next) if result[next].0 == usize::MAX => e = next,
-                _ => break,
-            }
+            arc += plain_distance(points[edges[e][0]], points[edges[e][1]]);
         }
-        for m in members {
-            result[m].2 = arc;
+        for &e in &chain.edges {
+            result[e].2 = arc;
         }
-        loop_id += 1;
     }
     result
 }
 
-/// Closest pair of segments that face each other (see [`narrowest_passage`]): uniform-grid broad
-/// phase with cell size r, doubled until a pair within r is found (any pair closer than r has
-/// overlapping r-expanded boxes). Returns (distance, edge index, edge index).
+/// Closest pair of segments that face each other (see [`narrowest_passage`]): the pairs whose
+/// boxes come within r of each other, r doubled until a pair within r is found (any pair closer
+/// than r has overlapping r-expanded boxes). Returns (distance, edge index, edge index).
 pub fn closest_facing(points: &[[f64; 2]], edges: &[[usize; 2]]) -> Option<(f64, usize, usize)> {
     if edges.len() < 2 {
         return None;
     }
     let along = along_loops(points, edges);
-    let length: Vec<f64> = edges.iter().map(|e| dist(points[e[0]], points[e[1]])).collect();
+    let length: Vec<f64> = edges.iter().map(|e| plain_distance(points[e[0]], points[e[1]])).collect();
     let facing = |i: usize, j: usize, d: f64| {
         let (e, f) = (edges[i], edges[j]);
         if e[0] == f[0] || e[0] == f[1] || e[1] == f[0] || e[1] == f[1] {
@@ -238,48 +228,19 @@ pub fn closest_facing(points: &[[f64; 2]], edges: &[[usize; 2]]) -> Option<(f64,
         let backward = (si - (sj + length[j])).rem_euclid(perimeter);
         forward.min(backward) > 2.0 * d
     };
-    let boxes: Vec<[f64; 4]> = edges
-        .iter()
-        .map(|e| {
-            let (a, b) = (points[e[0]], points[e[1]]);
-            [a[0].min(b[0]), a[1].min(b[1]), a[0].max(b[0]), a[1].max(b[1])]
-        })
-        .collect();
-    let mut lo = [f64::INFINITY; 2];
-    let mut hi = [f64::NEG_INFINITY; 2];
-    for b in &boxes {
-        lo = [lo[0].min(b[0]), lo[1].min(b[1])];
-        hi = [hi[0].max(b[2]), hi[1].max(b[3])];
-    }
-    let diagonal = ((hi[0] - lo[0]).powi(2) + (hi[1] - lo[1]).powi(2)).sqrt();
+    let index: BoxTree<2> = BoxTree::of_segments(points, edges);
+    let all = Bounds::of_points(edges.iter().flatten().map(|&v| &points[v]));
+    let diagonal = ((all.hi[0] - all.lo[0]).powi(2) + (all.hi[1] - all.lo[1]).powi(2)).sqrt();
     let mean_length = length.iter().sum::<f64>() / edges.len() as f64;
     let mut r = mean_length.max(diagonal * 1e-9).max(f64::MIN_POSITIVE);
     loop {
-        let cell_of = |x: f64, y: f64| (((x - lo[0]) / r).floor() as i64, ((y - lo[1]) / r).floor() as i64);
-        let mut grid: HashMap<(i64, i64), Vec<usize>> = HashMap::new();
-        for (i, b) in boxes.iter().enumerate() {
-            let (x0, y0) = cell_of(b[0], b[1]);
-            let (x1, y1) = cell_of(b[2], b[3]);
-            for x in x0..=x1 {
-                for y in y0..=y1 {
-                    grid.entry((x, y)).or_default().push(i);
-                }
-            }
-        }
         let mut best: Option<(f64, usize, usize)> = None;
-        for (i, b) in boxes.iter().enumerate() {
-            let (x0, y0) = cell_of(b[0] - r, b[1] - r);
-            let (x1, y1) = cell_of(b[2] + r, b[3] + r);
-            for x in x0..=x1 {
-                for y in y0..=y1 {
-                    let Some(list) = grid.get(&(x, y)) else { continue };
-                    for &j in list.iter().filter(|&&j| j > i) {
-                        let (e, f) = (edges[i], edges[j]);
-                        let d = segment_distance(points[e[0]], points[e[1]], points[f[0]], points[f[1]]);
-                        if best.is_none_or(|b| d < b.0) && facing(i, j, d) {
-                            best = Some((d, i, j));
-                        }
-                    }
+        for i in 0..edges.len() {
+            for j in index.overlapping(&index.bounds(i).expanded(r)).into_iter().filter(|&j| j > i) {
+                let (e, f) = (edges[i], edges[j]);
+                let d = segment_distance(points[e[0]], points[e[1]], points[f[0]], points[f[1]]);
+                if best.is_none_or(|b| d < b.0) && facing(i, j, d) {
+                    best = Some((d, i, j));
                 }
             }
         }
@@ -291,25 +252,47 @@ pub fn closest_facing(points: &[[f64; 2]], edges: &[[usize; 2]]) -> Option<(f64,
     }
 }
 
-fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
-    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt()
-}
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::test_shapes::square;
+    use crate::geometry::segment::segment_distance;
 
-/// Distance from p to segment ab.
-pub(crate) fn point_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
-    let d = [b[0] - a[0], b[1] - a[1]];
-    let l2 = d[0] * d[0] + d[1] * d[1];
-    let t = if l2 > 0.0 { (((p[0] - a[0]) * d[0] + (p[1] - a[1]) * d[1]) / l2).clamp(0.0, 1.0) } else { 0.0 };
-    dist(p, [a[0] + t * d[0], a[1] + t * d[1]])
-}
-
-/// Distance between segments ab and cd (0 when they cross, by exact orientation).
-pub fn segment_distance(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2]) -> f64 {
-    use crate::mesher::cdt_2d::orient;
-    let (o1, o2) = (orient(a, b, c), orient(a, b, d));
-    let (o3, o4) = (orient(c, d, a), orient(c, d, b));
-    if o1 * o2 < 0.0 && o3 * o4 < 0.0 {
-        return 0.0;
+    #[test]
+    fn arc_positions_run_along_each_loop() {
+        let (mut points, mut edges) = (Vec::new(), Vec::new());
+        square(&mut points, &mut edges, [0.0, 0.0], 0.5, 4, false);
+        square(&mut points, &mut edges, [3.0, 0.0], 1.0, 2, true);
+        let along = along_loops(&points, &edges);
+        for (k, &(id, arc, perimeter)) in along.iter().enumerate() {
+            if k < 16 {
+                assert_eq!((id, perimeter), (0, 4.0));
+                assert!((arc - 0.25 * k as f64).abs() < 1e-12, "edge {k} at {arc}");
+            } else {
+                assert_eq!((id, perimeter), (1, 8.0));
+            }
+        }
     }
-    point_segment(a, c, d).min(point_segment(b, c, d)).min(point_segment(c, a, b)).min(point_segment(d, a, b))
+
+    #[test]
+    fn closest_facing_pair_is_the_gap_between_loops_not_a_corner() {
+        // two bodies 0.3 apart; each loop's own edges are much closer to each other (0 at their
+        // shared vertices, 0.25 across a corner) but never count
+        let (mut points, mut edges) = (Vec::new(), Vec::new());
+        square(&mut points, &mut edges, [0.0, 0.0], 0.5, 4, true);
+        square(&mut points, &mut edges, [1.3, 0.1], 0.5, 5, true);
+        let (d, i, j) = closest_facing(&points, &edges).unwrap();
+        assert!((d - 0.3).abs() < 1e-12, "{d}");
+        assert!(i < 16 && j >= 16, "one edge on each loop: {i} {j}");
+        // the brute force over all pairs on different loops agrees
+        let brute = (0..16)
+            .flat_map(|a| (16..edges.len()).map(move |b| (a, b)))
+            .map(|(a, b)| segment_distance(points[edges[a][0]], points[edges[a][1]], points[edges[b][0]], points[edges[b][1]]))
+            .fold(f64::INFINITY, f64::min);
+        assert_eq!(d, brute);
+        // a single convex loop faces nothing: across it the way around is at most twice the gap
+        let (mut one, mut one_edges) = (Vec::new(), Vec::new());
+        square(&mut one, &mut one_edges, [0.0, 0.0], 0.5, 4, true);
+        assert_eq!(closest_facing(&one, &one_edges), None);
+    }
 }
