@@ -21,6 +21,10 @@ pub enum Format {
     Glb,
     /// Gmsh MSH 4.1 ASCII (write only).
     Msh,
+    /// Gmsh MSH 2.2 ASCII (write only; by name, `msh2`).
+    Msh2,
+    /// An OpenFOAM case directory (`constant/polyMesh`, write only; see [`crate::foam`]).
+    Foam,
     /// SU2 native (write only).
     Su2,
 }
@@ -38,11 +42,17 @@ impl Format {
             "gltf" => Format::Gltf,
             "glb" => Format::Glb,
             "msh" => Format::Msh,
+            "msh2" => Format::Msh2,
+            "foam" => Format::Foam,
             "su2" => Format::Su2,
             _ => return None,
         })
     }
+    /// The format of a path by its extension; a directory named `polyMesh` is [`Format::Foam`].
     pub fn from_path(path: &Path) -> Option<Format> {
+        if path.file_name().is_some_and(|name| name == "polyMesh") {
+            return Some(Format::Foam);
+        }
         path.extension().and_then(|e| e.to_str()).and_then(Format::from_name)
     }
     pub fn name(self) -> &'static str {
@@ -57,6 +67,8 @@ impl Format {
             Format::Gltf => "gltf",
             Format::Glb => "glb",
             Format::Msh => "msh",
+            Format::Msh2 => "msh2",
+            Format::Foam => "foam",
             Format::Su2 => "su2",
         }
     }
@@ -74,16 +86,19 @@ pub fn read(bytes: &[u8], format: Format) -> Result<Mesh, FormatError> {
         Format::Stl => crate::stl::read(bytes),
         Format::Obj => crate::obj::read(bytes),
         Format::Gltf | Format::Glb => crate::gltf::read(bytes),
-        Format::Msh | Format::Su2 => Err(FormatError::new(format!(".{} is an output format only", format.name()))),
+        Format::Msh | Format::Msh2 | Format::Foam | Format::Su2 => Err(FormatError::new(format!(".{} is an output format only", format.name()))),
     }
 }
 
-/// Encodes `mesh` as `format`.
+/// Encodes `mesh` as `format`, one file. [`Format::Foam`] is a directory of files:
+/// [`crate::foam::poly_mesh_files`].
 pub fn write(mesh: &Mesh, format: Format) -> Result<Vec<u8>, FormatError> {
     match format {
         Format::Vtu => crate::vtk::write_xml(mesh),
         Format::Vtk => crate::vtk::write_legacy(mesh),
         Format::Msh => crate::msh::write(mesh),
+        Format::Msh2 => crate::msh::write_version_2(mesh),
+        Format::Foam => Err(FormatError::new("an OpenFOAM case is a directory, not one file")),
         Format::Su2 => crate::su2::write(mesh),
         _ => Err(FormatError::new(format!(".{} is an input format only", format.name()))),
     }

@@ -3,6 +3,7 @@
 //! only turns bytes into meshes and back.
 
 pub mod error;
+pub mod foam;
 pub mod format;
 pub mod mesh;
 pub mod orient;

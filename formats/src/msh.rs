@@ -25,25 +25,9 @@ fn gmsh_type(kind: CellType) -> u32 {
 pub fn write(mesh: &Mesh) -> Result<Vec<u8>, FormatError> {
     let sm = SolverMesh::new(mesh)?;
     let dim = mesh.dimension;
-    for g in &sm.groups {
-        if g.marker <= 0 {
-            crate::bail!(
-                "boundary marker {} ('{}') cannot be a Gmsh physical tag (must be positive)",
-                g.marker,
-                g.name
-            );
-        }
-    }
     let mut s = String::new();
     s.push_str("$MeshFormat\n4.1 0 8\n$EndMeshFormat\n");
-
-    s.push_str("$PhysicalNames\n");
-    writeln!(s, "{}", sm.groups.len() + 1).unwrap();
-    for g in &sm.groups {
-        writeln!(s, "{} {} \"{}\"", dim - 1, g.marker, g.name).unwrap();
-    }
-    writeln!(s, "{dim} 1 \"fluid\"").unwrap();
-    s.push_str("$EndPhysicalNames\n");
+    s.push_str(&physical_names(&sm, dim)?);
 
     // Entities: boundary entity k+1 carries group k; the fluid entity is tag 1 of dimension `dim`.
     let bbox = |cells: &mut dyn Iterator<Item = usize>| {
@@ -135,6 +119,66 @@ pub fn write(mesh: &Mesh) -> Result<Vec<u8>, FormatError> {
         for &c in cells {
             tag += 1;
             write!(s, "{tag}").unwrap();
+            for &v in mesh.cell(c) {
+                write!(s, " {}", sm.new_index[v] + 1).unwrap();
+            }
+            s.push('\n');
+        }
+    }
+    s.push_str("$EndElements\n");
+    Ok(s.into_bytes())
+}
+
+/// `$PhysicalNames`: the boundary groups and the fluid (both versions); refuses a marker that
+/// cannot be a physical tag.
+fn physical_names(sm: &SolverMesh, dim: usize) -> Result<String, FormatError> {
+    for g in &sm.groups {
+        if g.marker <= 0 {
+            crate::bail!(
+                "boundary marker {} ('{}') cannot be a Gmsh physical tag (must be positive)",
+                g.marker,
+                g.name
+            );
+        }
+    }
+    let mut s = String::from("$PhysicalNames\n");
+    writeln!(s, "{}", sm.groups.len() + 1).unwrap();
+    for g in &sm.groups {
+        writeln!(s, "{} {} \"{}\"", dim - 1, g.marker, g.name).unwrap();
+    }
+    writeln!(s, "{dim} 1 \"fluid\"").unwrap();
+    s.push_str("$EndPhysicalNames\n");
+    Ok(s)
+}
+
+/// Gmsh MSH 2.2 ASCII, the legacy version many FEM codes still read exclusively: the physical
+/// groups, element types and node orderings of [`write`]. Each element carries two tags, its
+/// physical group (the marker; 1 for the fluid) and its elementary entity (numbered as in
+/// [`write`]); boundary groups come first, then the volume cells, each in mesh order.
+pub fn write_version_2(mesh: &Mesh) -> Result<Vec<u8>, FormatError> {
+    let sm = SolverMesh::new(mesh)?;
+    let dim = mesh.dimension;
+    let mut s = String::new();
+    s.push_str("$MeshFormat\n2.2 0 8\n$EndMeshFormat\n");
+    s.push_str(&physical_names(&sm, dim)?);
+
+    writeln!(s, "$Nodes\n{}", sm.points.len()).unwrap();
+    for (k, &p) in sm.points.iter().enumerate() {
+        let [x, y, z] = mesh.points[p];
+        writeln!(s, "{} {x:e} {y:e} {z:e}", k + 1).unwrap();
+    }
+    s.push_str("$EndNodes\n");
+
+    // (physical tag, elementary entity, cells)
+    let boundary = sm.groups.iter().enumerate().map(|(k, g)| (g.marker, k + 1, &g.cells));
+    let groups: Vec<(i32, usize, &Vec<usize>)> = boundary.chain(std::iter::once((1, 1, &sm.volume))).collect();
+    let total: usize = groups.iter().map(|g| g.2.len()).sum();
+    writeln!(s, "$Elements\n{total}").unwrap();
+    let mut tag = 0;
+    for (physical, entity, cells) in groups {
+        for &c in cells {
+            tag += 1;
+            write!(s, "{tag} {} 2 {physical} {entity}", gmsh_type(mesh.cell_types[c])).unwrap();
             for &v in mesh.cell(c) {
                 write!(s, " {}", sm.new_index[v] + 1).unwrap();
             }

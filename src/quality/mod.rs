@@ -17,6 +17,7 @@ pub mod fill;
 pub mod geometry;
 pub mod inverted;
 pub mod layers;
+pub mod openfoam_measures;
 pub mod passage;
 pub mod report;
 pub mod skewness;
@@ -94,6 +95,7 @@ pub fn measure(mesh: &Mesh) -> Result<QualityReport, StageError> {
         fill: fill::fill_report(mesh),
         available_height: available_height_report(mesh),
         narrowest_passage: passage::narrowest_passage(mesh),
+        openfoam: openfoam_measures::openfoam_report(mesh),
     })
 }
 

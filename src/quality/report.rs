@@ -46,6 +46,11 @@
 //! | `narrowest_passage.distance` | float \| null | the gap; null when the front nowhere faces itself closer than min(¼ of its extent, 200 median front edges) |
 //! | `narrowest_passage.cells` | [int, int] \| null | the two cells whose edges bound it |
 //! | `narrowest_passage.between` | [[x,y,z],[x,y,z]] \| null | its two end points |
+//! | `openfoam` | object \| null | checkMesh's measures on the polyMesh blmesh writes (2D: extruded one cell thick; `openfoam_measures.rs`); null when the mesh has none (air or retention cells left, a non-conforming face) |
+//! | `openfoam.cells`, `faces`, `internal_faces` | int | polyMesh counts |
+//! | `openfoam.non_orthogonality` | {`max_deg`, `average_deg`, `severe_faces`, `error_faces`} | angle between the owner-to-neighbour centres and an internal face's normal: the largest, checkMesh's average (the angle of the mean cosine), faces above 70° (checkMesh's warning) and at 90° or more (its error) |
+//! | `openfoam.skewness` | {`max`, `high_faces`} | checkMesh's face skewness (boundary faces included) and the faces above 4 (a failed check) |
+//! | `openfoam.aspect_ratio` | {`max`, `high_cells`, `high_cells_outside_layers`} | checkMesh's cell aspect ratio, the cells above 1000 (a failed check, expected in layers that resolve y+ ≈ 1) and how many of those are not wall-layer cells (null without `region`) |
 
 use super::stats::UnitDistribution;
 use serde::Serialize;
@@ -69,6 +74,7 @@ pub struct QualityReport {
     pub fill: Option<FillReport>,
     pub available_height: Option<AvailableHeight>,
     pub narrowest_passage: Option<NarrowestPassage>,
+    pub openfoam: Option<OpenFoamReport>,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -170,6 +176,37 @@ pub struct NarrowestPassage {
     pub distance: Option<f64>,
     pub cells: Option<[usize; 2]>,
     pub between: Option<[[f64; 3]; 2]>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct OpenFoamReport {
+    pub cells: usize,
+    pub faces: usize,
+    pub internal_faces: usize,
+    pub non_orthogonality: NonOrthogonality,
+    pub skewness: FaceSkewness,
+    pub aspect_ratio: AspectRatio,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct NonOrthogonality {
+    pub max_deg: f64,
+    pub average_deg: f64,
+    pub severe_faces: usize,
+    pub error_faces: usize,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct FaceSkewness {
+    pub max: f64,
+    pub high_faces: usize,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct AspectRatio {
+    pub max: f64,
+    pub high_cells: usize,
+    pub high_cells_outside_layers: Option<usize>,
 }
 
 impl QualityReport {

@@ -119,6 +119,20 @@ impl QualityReport {
                 p.front_edges
             );
         }
+        if let Some(o) = &self.openfoam {
+            let _ = writeln!(out, "{}", openfoam_line(o));
+        }
         out
     }
+}
+
+/// checkMesh's three figures, its thresholds, and whether high aspect ratios are the layers'.
+fn openfoam_line(o: &super::report::OpenFoamReport) -> String {
+    let (n, s, a) = (&o.non_orthogonality, &o.skewness, &o.aspect_ratio);
+    let layers_only = a.high_cells > 0 && a.high_cells_outside_layers == Some(0);
+    let expected = if layers_only { ", all in the wall layers: expected where they resolve y+ ≈ 1" } else { "" };
+    format!(
+        "OpenFOAM (checkMesh): non-orthogonality max {:.2}° average {:.2}° ({} faces > 70°); skewness max {:.3} ({} faces > 4); aspect ratio max {:.1} ({} cells > 1000{expected})",
+        n.max_deg, n.average_deg, n.severe_faces, s.max, s.high_faces, a.max, a.high_cells
+    )
 }
