@@ -1,0 +1,165 @@
+//! OpenFOAM reads blmesh's polyMesh: every 2D case of pipelines/Makefile is meshed by the
+//! Makefile's own rules, written with `bl-fill -o CASE/constant/polyMesh` and checked by
+//! OpenFOAM's `checkMesh` (Debian's `openfoam` package, v1912, which scripts/setup-openfoam.sh
+//! installs). No check may fail but the aspect ratio's (layers resolving y+ ≈ 1 exceed its 1000
+//! by design), and bl-quality's `openfoam` figures must be checkMesh's to 1%.
+//!
+//! Without OpenFOAM the test fails; `BLMESH_SKIP_OPENFOAM=1` skips it on a machine without it.
+
+mod support;
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use support::*;
+
+/// Checks a case is known to fail, with the reason. The test fails when one of them passes, so
+/// that the entry is removed.
+const KNOWN_FAILURES: &[(&str, &str, &str)] = &[(
+    "imr",
+    "***Max skewness",
+    "IMR's three sharp convex tips: a radial face of each tip's layer fan, layer after layer \
+     (29 + 29 + 10 faces), exceeds checkMesh's skewness 4, up to 13.5",
+)];
+
+fn skipped() -> bool {
+    let skip = std::env::var_os("BLMESH_SKIP_OPENFOAM").is_some_and(|v| !v.is_empty());
+    if skip {
+        eprintln!("BLMESH_SKIP_OPENFOAM is set: OpenFOAM's checkMesh is not run");
+    }
+    skip
+}
+
+/// Runs `checkMesh -case DIR` with OpenFOAM's environment (Debian's bashrc unless one is already
+/// set up) and returns its output.
+fn check_mesh(case_dir: &Path) -> String {
+    let script = r#"set +u
+        [ -n "${WM_PROJECT_DIR:-}" ] || . /usr/share/openfoam/etc/bashrc >/dev/null 2>&1
+        command -v checkMesh >/dev/null || { echo "checkMesh not found" >&2; exit 127; }
+        exec checkMesh -case "$1""#;
+    let out = Command::new("bash").args(["-c", script, "check-mesh"]).arg(case_dir).output().expect("run bash");
+    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
+    assert!(
+        out.status.code() != Some(127),
+        "OpenFOAM's checkMesh not found: run scripts/setup-openfoam.sh (or set BLMESH_SKIP_OPENFOAM=1 to skip this test)"
+    );
+    assert!(
+        stdout.contains("\nEnd"),
+        "checkMesh on {} did not finish: {stdout}{}",
+        case_dir.display(),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    stdout
+}
+
+/// The number after `key` in `line`.
+fn number_after(line: &str, key: &str) -> Option<f64> {
+    let rest = &line[line.find(key)? + key.len()..];
+    let number: String = rest.trim_start().chars().take_while(|c| c.is_ascii_digit() || "+-.e".contains(*c)).collect();
+    number.parse().ok()
+}
+
+/// The number after the first of `keys` that a line of checkMesh's output has.
+fn figure(log: &str, keys: &[&str]) -> f64 {
+    keys.iter()
+        .find_map(|key| log.lines().find_map(|line| number_after(line, key)))
+        .unwrap_or_else(|| panic!("none of {keys:?} with a number in checkMesh's output:\n{log}"))
+}
+
+fn agree(case: &str, what: &str, ours: f64, theirs: f64) -> Option<String> {
+    let close = (ours - theirs).abs() <= 0.01 * theirs.abs().max(1e-12);
+    (!close).then(|| format!("{case}: {what}: bl-quality {ours}, checkMesh {theirs}"))
+}
+
+/// Every problem of one case: failed checks other than the aspect ratio's (and its known one),
+/// figures that disagree.
+fn problems_of(case: &str, log: &str, quality: &serde_json::Value) -> Vec<String> {
+    let known: Vec<&(&str, &str, &str)> = KNOWN_FAILURES.iter().filter(|k| k.0 == case).collect();
+    let failed: Vec<&str> = log.lines().map(str::trim).filter(|l| l.starts_with("***")).collect();
+    let mut problems: Vec<String> = failed
+        .iter()
+        .filter(|l| !l.starts_with("***High aspect ratio cells found"))
+        .filter(|l| !known.iter().any(|k| l.starts_with(k.1)))
+        .map(|l| format!("{case}: checkMesh: {l}"))
+        .collect();
+    for (_, check, why) in &known {
+        if !failed.iter().any(|l| l.starts_with(check)) {
+            problems.push(format!("{case}: passes '{check}' now ({why}): remove it from KNOWN_FAILURES"));
+        }
+    }
+    let verdict_ok = if failed.is_empty() {
+        log.contains("\nMesh OK.")
+    } else {
+        log.contains(&format!("\nFailed {} mesh checks.", failed.len()))
+    };
+    if !verdict_ok {
+        problems.push(format!("{case}: checkMesh's verdict does not match its {} failed checks", failed.len()));
+    }
+    let ours = |path: &str| num(quality, &format!("/openfoam/{path}"));
+    let cells = figure(log, &["    cells:"]);
+    if ours("cells") != cells {
+        problems.push(format!("{case}: bl-quality has {} polyMesh cells, checkMesh {cells}", ours("cells")));
+    }
+    let non_orthogonality = log.lines().find(|l| l.contains("Mesh non-orthogonality Max:")).unwrap_or_default();
+    let average = number_after(non_orthogonality, "average:").unwrap_or(f64::NAN);
+    let pairs = [
+        ("non-orthogonality max", ours("non_orthogonality/max_deg"), figure(log, &["Mesh non-orthogonality Max:"])),
+        ("non-orthogonality average", ours("non_orthogonality/average_deg"), average),
+        ("skewness max", ours("skewness/max"), figure(log, &["Max skewness ="])),
+        // "Max aspect ratio = X OK." or "***High aspect ratio cells found, Max aspect ratio: X, …"
+        ("aspect ratio max", ours("aspect_ratio/max"), figure(log, &["Max aspect ratio =", "Max aspect ratio:"])),
+    ];
+    problems.extend(pairs.iter().filter_map(|&(what, a, b)| agree(case, what, a, b)));
+    problems
+}
+
+/// The Makefile's list of 2D cases.
+fn pipeline_cases() -> Vec<String> {
+    let out = Command::new("make")
+        .args(["-s", "-C"])
+        .arg(repo().join("pipelines"))
+        .args(["--eval", "print-cases: ; @echo $(CASES)", "print-cases"])
+        .output()
+        .expect("run make (GNU make is needed to run the pipelines' rules)");
+    assert!(out.status.success(), "make print-cases: {}", String::from_utf8_lossy(&out.stderr));
+    String::from_utf8_lossy(&out.stdout).split_whitespace().map(str::to_string).collect()
+}
+
+#[test]
+fn checkmesh_accepts_every_2d_pipeline_case() {
+    if skipped() {
+        return;
+    }
+    let cases = pipeline_cases();
+    assert!(cases.len() >= 6, "pipelines/Makefile lists {cases:?}");
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("out");
+    let bin = PathBuf::from(env!("CARGO_BIN_EXE_bl-fill")).parent().unwrap().to_path_buf();
+    let targets: Vec<String> = cases.iter().map(|c| format!("{}/{c}/mesh.vtu", out.display())).collect();
+    let made = Command::new("make")
+        .args(["-s", "-j2", "-C"])
+        .arg(repo().join("pipelines"))
+        .arg(format!("OUT={}", out.display()))
+        .arg(format!("BIN={}", bin.display()))
+        .args(["CARGO=true", "QUIET=-q"])
+        .args(&targets)
+        .output()
+        .expect("run make");
+    assert!(made.status.success(), "the pipelines failed: {}", String::from_utf8_lossy(&made.stderr));
+
+    let mut problems = Vec::new();
+    for case in &cases {
+        let stages = out.join(case);
+        let case_dir = tmp.path().join("foam").join(case);
+        let poly_mesh = case_dir.join("constant/polyMesh");
+        let retained = stages.join("retained.vtu");
+        run_ok(env!("CARGO_BIN_EXE_bl-fill"), &["-q", retained.to_str().unwrap(), "-o", poly_mesh.to_str().unwrap()]);
+        for file in ["points", "faces", "owner", "neighbour", "boundary"] {
+            assert!(poly_mesh.join(file).is_file(), "{case}: no polyMesh/{file}");
+        }
+        assert!(case_dir.join("system/controlDict").is_file(), "{case}: no case skeleton");
+        let quality = quality(&stages.join("mesh.vtu"), tmp.path());
+        let log = check_mesh(&case_dir);
+        problems.extend(problems_of(case, &log, &quality));
+    }
+    assert!(problems.is_empty(), "{}", problems.join("\n"));
+}
