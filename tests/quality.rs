@@ -632,6 +632,7 @@ fn json_keys_are_the_documented_ones_in_order() {
         "fill",
         "available_height",
         "narrowest_passage",
+        "openfoam",
     ];
     // serde_json's Map sorts keys; the text keeps the struct's order: check both.
     let positions: Vec<usize> =
