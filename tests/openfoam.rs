@@ -8,6 +8,7 @@
 
 mod support;
 
+use blmesh::formats::{foam, names, Array, CellType, Mesh, Region};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use support::*;
@@ -161,5 +162,96 @@ fn checkmesh_accepts_every_2d_pipeline_case() {
         let log = check_mesh(&case_dir);
         problems.extend(problems_of(case, &log, &quality));
     }
+    assert!(problems.is_empty(), "{}", problems.join("\n"));
+}
+
+/// A 3D block over the unit square: two thin layers of wedges on a wall of triangles (z = 0),
+/// then two layers of cubes split into 6 tets each along their main diagonal (Kuhn's split,
+/// conforming from cube to cube and with the wedges' tops); far field on top, the sides left to
+/// `defaultFaces`.
+fn wedges_under_tets() -> Mesh {
+    let n = 3;
+    let h = 1.0 / n as f64;
+    let levels = [0.0, 0.02, 0.05, 0.05 + h, 0.05 + 2.0 * h];
+    let mut m = Mesh::new(3);
+    for &z in &levels {
+        for j in 0..=n {
+            for i in 0..=n {
+                m.points.push([i as f64 * h, j as f64 * h, z]);
+            }
+        }
+    }
+    let p = |i: usize, j: usize, k: usize| (k * (n + 1) + j) * (n + 1) + i;
+    let (mut region, mut marker) = (Vec::new(), Vec::new());
+    let mut push = |m: &mut Mesh, kind: CellType, vertices: &[usize], r: Region, k: i32| {
+        m.push_cell(kind, vertices);
+        region.push(r.code());
+        marker.push(k);
+    };
+    // The triangles of every level, counter-clockwise seen from +z, split along (0,0)-(1,1).
+    let triangles: Vec<[(usize, usize); 3]> = (0..n)
+        .flat_map(|j| (0..n).map(move |i| (i, j)))
+        .flat_map(|(i, j)| [[(i, j), (i + 1, j), (i + 1, j + 1)], [(i, j), (i + 1, j + 1), (i, j + 1)]])
+        .collect();
+    for k in 0..2 {
+        for t in &triangles {
+            let v: Vec<usize> = [k, k + 1].iter().flat_map(|&l| t.iter().map(move |&(i, j)| p(i, j, l))).collect();
+            push(&mut m, CellType::Wedge, &v, Region::WallLayer, 0);
+        }
+    }
+    let volume = |m: &Mesh, v: &[usize; 4]| {
+        let d = |a: usize| [0, 1, 2].map(|c| m.points[v[a]][c] - m.points[v[0]][c]);
+        let (a, b, c) = (d(1), d(2), d(3));
+        a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) + a[2] * (b[0] * c[1] - b[1] * c[0])
+    };
+    let axes = [[1, 0, 0], [0, 1, 0], [0, 0, 1]];
+    for k in 2..4 {
+        for j in 0..n {
+            for i in 0..n {
+                for order in [[0, 1, 2], [0, 2, 1], [1, 0, 2], [1, 2, 0], [2, 0, 1], [2, 1, 0]] {
+                    let mut corner = [i, j, k];
+                    let mut tet = [p(i, j, k); 4];
+                    for (step, &axis) in order.iter().enumerate() {
+                        (0..3).for_each(|c| corner[c] += axes[axis][c]);
+                        tet[step + 1] = p(corner[0], corner[1], corner[2]);
+                    }
+                    if volume(&m, &tet) < 0.0 {
+                        tet.swap(2, 3);
+                    }
+                    push(&mut m, CellType::Tetra, &tet, Region::Fill, 0);
+                }
+            }
+        }
+    }
+    for t in &triangles {
+        push(&mut m, CellType::Triangle, &t.map(|(i, j)| p(i, j, 0)), Region::Wall, 1);
+        push(&mut m, CellType::Triangle, &t.map(|(i, j)| p(i, j, 4)), Region::FarField, 2);
+    }
+    m.cell_data.insert(names::REGION.into(), Array::Int { components: 1, values: region });
+    m.cell_data.insert(names::MARKER.into(), Array::Int { components: 1, values: marker });
+    m.validate().unwrap();
+    m
+}
+
+#[test]
+fn checkmesh_accepts_a_3d_mesh_of_wedges_and_tets() {
+    if skipped() {
+        return;
+    }
+    let mesh = wedges_under_tets();
+    let tmp = tempfile::tempdir().unwrap();
+    let poly_mesh = tmp.path().join("constant/polyMesh");
+    let system = tmp.path().join("system");
+    for (dir, files) in [(&poly_mesh, foam::poly_mesh_files(&mesh).unwrap()), (&system, foam::case_skeleton())] {
+        std::fs::create_dir_all(dir).unwrap();
+        for file in files {
+            std::fs::write(dir.join(file.name), file.bytes).unwrap();
+        }
+    }
+    let quality: serde_json::Value = serde_json::from_str(&blmesh::quality::measure(&mesh).unwrap().to_json()).unwrap();
+    let log = check_mesh(tmp.path());
+    assert!(log.contains("tetrahedra:    108") && log.contains("prisms:        36"), "{log}");
+    assert!(log.contains("Mesh has 3 geometric"), "{log}");
+    let problems = problems_of("wedges under tets", &log, &quality);
     assert!(problems.is_empty(), "{}", problems.join("\n"));
 }
