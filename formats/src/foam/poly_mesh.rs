@@ -77,6 +77,49 @@ struct FaceCandidate {
     patch: Option<usize>,
 }
 
+/// The faces met so far, by key.
+#[derive(Default)]
+struct FaceMatching {
+    candidates: Vec<FaceCandidate>,
+    by_key: HashMap<[usize; 4], usize>,
+}
+
+impl FaceMatching {
+    /// A face of `cell`: new, or the other side of one met before (whose owner is the lower cell).
+    fn add(&mut self, face: Vec<usize>, cell: usize) -> Result<(), String> {
+        let Some(key) = face_key(&face) else { return Err("a face has a repeated point".into()) };
+        match self.by_key.get(&key) {
+            None => {
+                self.by_key.insert(key, self.candidates.len());
+                self.candidates.push(FaceCandidate { points: face, owner: cell, neighbour: None, patch: None });
+            }
+            Some(&index) => {
+                let candidate = &mut self.candidates[index];
+                if candidate.neighbour.is_some() || candidate.owner == cell {
+                    return Err(format!("face {face:?} is shared by three cells (the mesh is not conforming)"));
+                }
+                candidate.neighbour = Some(cell);
+            }
+        }
+        Ok(())
+    }
+
+    /// Puts the boundary face with these points into `patch`; returns its index.
+    fn assign(&mut self, points: &[usize], patch: usize) -> Result<usize, &'static str> {
+        let index = face_key(points).and_then(|key| self.by_key.get(&key).copied());
+        let index = index.ok_or("is not a face of any volume cell")?;
+        let candidate = &mut self.candidates[index];
+        if candidate.neighbour.is_some() {
+            return Err("lies between two cells: a polyMesh has no internal boundaries");
+        }
+        if candidate.patch.is_some() {
+            return Err("covers a boundary face a second time");
+        }
+        candidate.patch = Some(patch);
+        Ok(index)
+    }
+}
+
 /// The sorted points of a face, padded: equal for the two sides of one face. Faces have 3 or 4
 /// points; a repeated point makes the face degenerate (`None`).
 fn face_key(points: &[usize]) -> Option<[usize; 4]> {
@@ -100,15 +143,17 @@ impl PolyMesh {
         let front_points = exported.points.len();
         let walls: Vec<bool> = exported.groups.iter().map(|g| is_wall(mesh, g)).collect();
 
-        let mut points: Vec<[f64; 3]> = exported.points.iter().map(|&p| mesh.points[p]).collect();
-        if extruded {
+        let points: Vec<[f64; 3]> = if extruded {
+            // The front at z = 0, the back at z = thickness.
             let thickness = extrusion_thickness(mesh, &exported, &walls)?;
-            points.extend(exported.points.iter().map(|&p| [mesh.points[p][0], mesh.points[p][1], thickness]));
-        }
+            let at = |z: f64| move |&p: &usize| [mesh.points[p][0], mesh.points[p][1], z];
+            exported.points.iter().map(at(0.0)).chain(exported.points.iter().map(at(thickness))).collect()
+        } else {
+            exported.points.iter().map(|&p| mesh.points[p]).collect()
+        };
         let local = |c: usize| -> Vec<usize> { mesh.cell(c).iter().map(|&v| exported.new_index[v]).collect() };
 
-        let mut candidates: Vec<FaceCandidate> = Vec::new();
-        let mut by_key: HashMap<[usize; 4], usize> = HashMap::new();
+        let mut matching = FaceMatching::default();
         for (cell, &c) in exported.volume.iter().enumerate() {
             let kind = mesh.cell_types[c];
             let volume_cell = if extruded {
@@ -121,22 +166,7 @@ impl PolyMesh {
                 crate::bail!("cell {c}: OpenFOAM cannot take a {} as a volume cell", kind.name());
             };
             for face in faces {
-                let Some(key) = face_key(&face) else {
-                    crate::bail!("cell {c} ({}) has a face with a repeated point", kind.name());
-                };
-                match by_key.get(&key) {
-                    None => {
-                        by_key.insert(key, candidates.len());
-                        candidates.push(FaceCandidate { points: face, owner: cell, neighbour: None, patch: None });
-                    }
-                    Some(&index) => {
-                        let candidate = &mut candidates[index];
-                        if candidate.neighbour.is_some() || candidate.owner == cell {
-                            crate::bail!("cell {c} shares a face {key:?} already shared by two cells (the mesh is not conforming)");
-                        }
-                        candidate.neighbour = Some(cell);
-                    }
-                }
+                matching.add(face, cell).map_err(|e| FormatError::new(format!("cell {c} ({}): {e}", kind.name())))?;
             }
         }
 
@@ -148,27 +178,13 @@ impl PolyMesh {
             for &c in &group.cells {
                 let v = local(c);
                 let face = if extruded { vec![v[0], v[1], v[1] + front_points, v[0] + front_points] } else { v };
-                let index = face_key(&face).and_then(|key| by_key.get(&key).copied());
-                let Some(index) = index else {
-                    crate::bail!("boundary cell {c} ('{}') is not a face of any volume cell", group.name);
-                };
-                let candidate = &mut candidates[index];
-                if candidate.neighbour.is_some() {
-                    crate::bail!(
-                        "boundary cell {c} ('{}') lies between two cells: a polyMesh has no internal boundaries",
-                        group.name
-                    );
-                }
-                if candidate.patch.is_some() {
-                    crate::bail!("boundary cell {c} ('{}') covers a boundary face a second time", group.name);
-                }
-                candidate.patch = Some(g);
-                faces.push(index);
+                let index = matching.assign(&face, g);
+                faces.push(index.map_err(|e| FormatError::new(format!("boundary cell {c} ('{}') {e}", group.name)))?);
             }
             let kind = if walls[g] {
                 PatchType::Wall
             } else if group.name.to_ascii_lowercase().contains("symmetry") {
-                symmetry_type(&points, faces.iter().map(|&f| candidates[f].points.as_slice()))
+                symmetry_type(&points, faces.iter().map(|&f| matching.candidates[f].points.as_slice()))
             } else {
                 PatchType::Patch
             };
@@ -177,6 +193,7 @@ impl PolyMesh {
         // Boundary faces without a boundary cell: an extruded mesh's front and back, the rest.
         let mut front_and_back = Vec::new();
         let mut default_faces = Vec::new();
+        let candidates = matching.candidates;
         for (index, candidate) in candidates.iter().enumerate() {
             if candidate.neighbour.is_some() || candidate.patch.is_some() {
                 continue;
