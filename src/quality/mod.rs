@@ -20,6 +20,7 @@ pub mod fill;
 pub mod hexahedron_jacobian;
 pub mod inverted;
 pub mod layers;
+pub mod openfoam_measures;
 pub mod passage;
 pub mod report;
 pub mod skewness;
@@ -97,6 +98,7 @@ pub fn measure(mesh: &Mesh) -> Result<QualityReport, StageError> {
         fill: fill::fill_report(mesh),
         available_height: available_height_report(mesh),
         narrowest_passage: passage::narrowest_passage(mesh),
+        openfoam: openfoam_measures::openfoam_report(mesh),
     })
 }
 
