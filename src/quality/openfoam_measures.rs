@@ -12,7 +12,7 @@
 //! aspect ratio above 1000 are failed checks. Layers resolving y+ ≈ 1 have aspect ratios far
 //! above 1000 by design, so the report counts the high-aspect cells outside the wall layers apart.
 
-use super::geometry::{add, cross, dot, norm, scale, sub, P3};
+use crate::geometry::vec3::{add, cross, dot, norm, scale, sub, P3};
 use super::report::{AspectRatio, FaceSkewness, NonOrthogonality, OpenFoamReport};
 use crate::formats::foam::PolyMesh;
 use crate::formats::{names, Mesh, Region};
