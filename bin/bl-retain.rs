@@ -9,7 +9,8 @@ mod stage_io;
 
 use blmesh::formats::Region;
 use blmesh::retain::column_splitting::{split_long_front_columns, DEFAULT_SPLIT_RATIO};
-use blmesh::retain::retain_2d::{narrowest_passage, retain};
+use blmesh::quality::passage::narrowest_passage;
+use blmesh::retain::retain_2d::retain;
 use clap::Parser;
 use common::{CommandError, InFile, Log};
 use std::process::ExitCode;
@@ -56,7 +57,7 @@ fn stage(args: &Args) -> Result<(), CommandError> {
         count(Region::Front),
         mesh.point_count(),
         input.mesh.point_count(),
-        narrowest_passage(&mesh)
+        narrowest_passage(&mesh).and_then(|p| p.distance).unwrap_or(f64::INFINITY)
     ));
     args.io.write_mesh(&mesh)
 }

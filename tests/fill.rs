@@ -7,7 +7,12 @@ use blmesh::air::air_mesh_2d::build_air_mesh;
 use blmesh::error::StageError;
 use blmesh::fill::fill_2d::{fill, FillOptions, FillReport};
 use blmesh::formats::{CellType, Mesh, Region};
-use blmesh::retain::retain_2d::{narrowest_passage, retain};
+use blmesh::retain::retain_2d::retain;
+
+/// The narrowest passage of a mesh as bl-quality measures it (infinite where the front never faces itself).
+fn narrowest_passage(mesh: &Mesh) -> f64 {
+    blmesh::quality::passage::narrowest_passage(mesh).and_then(|p| p.distance).unwrap_or(f64::INFINITY)
+}
 use layered::{Layered, Layering, Shape};
 use std::collections::{HashMap, HashSet};
 

@@ -86,6 +86,58 @@ pub fn chain(lines: &[(usize, usize)], point_count: usize) -> Result<Vec<Vec<usi
     Ok(loops)
 }
 
+/// The line cells of a 2D mesh sorted into wall lines and carried lines.
+pub struct SortedLines {
+    /// (start, end) point of every wall line, in cell order.
+    pub wall_lines: Vec<(usize, usize)>,
+    pub wall_markers: Vec<i32>,
+    /// The other lines, on their own renumbered points.
+    pub carried: Carried,
+}
+
+/// Sorts the line cells of a 2D mesh by their `region` (wall or carried). Without a `region`
+/// array a line's marker says (1 wall, 2 far field, others a named boundary); without a `marker`
+/// array a line gets its region's marker (1 wall, 2 far field, 0 others); with neither, every line
+/// is a wall.
+pub fn sort_lines(mesh: &Mesh) -> SortedLines {
+    let region = mesh.cell_int(names::REGION);
+    let marker = mesh.cell_int(names::MARKER);
+    let mut sorted = SortedLines { wall_lines: Vec::new(), wall_markers: Vec::new(), carried: Carried::default() };
+    let mut carried_index = vec![usize::MAX; mesh.point_count()];
+    for i in 0..mesh.cell_count() {
+        let cell = mesh.cell(i);
+        let (a, b) = (cell[0], cell[1]);
+        let r = match (region, marker) {
+            (Some(r), _) => r[i],
+            (None, Some(m)) if m[i] == 2 => Region::FarField.code(),
+            (None, Some(m)) if m[i] != 1 => Region::Boundary.code(),
+            (None, _) => Region::Wall.code(),
+        };
+        let m = match marker {
+            Some(m) => m[i],
+            None if r == Region::Wall.code() => 1,
+            None if r == Region::FarField.code() => 2,
+            None => 0,
+        };
+        if r == Region::Wall.code() {
+            sorted.wall_lines.push((a, b));
+            sorted.wall_markers.push(m);
+        } else {
+            let carried = &mut sorted.carried;
+            let mut carry = |p: usize| {
+                if carried_index[p] == usize::MAX {
+                    carried_index[p] = carried.points.len();
+                    carried.points.push([mesh.points[p][0], mesh.points[p][1]]);
+                }
+                carried_index[p]
+            };
+            let (ca, cb) = (carry(a), carry(b));
+            carried.lines.push(CarriedLine { a: ca, b: cb, region: r, marker: m });
+        }
+    }
+    sorted
+}
+
 /// Sorts the line cells of a 2D mesh into wall loops and carried lines. Exact consecutive
 /// duplicate points in a wall loop are merged (DESIGN.md, "Duplicate points").
 pub fn split_boundaries(mesh: &Mesh) -> Result<(Vec<WallLoop>, Carried), StageError> {
@@ -98,38 +150,8 @@ pub fn split_boundaries(mesh: &Mesh) -> Result<(Vec<WallLoop>, Carried), StageEr
             kind.name()
         )));
     }
-    let region = mesh.cell_int(names::REGION);
-    let marker = mesh.cell_int(names::MARKER);
     let points: Vec<P2> = mesh.points.iter().map(|p| [p[0], p[1]]).collect();
-    let mut wall_lines = Vec::new();
-    let mut wall_markers = Vec::new();
-    let mut carried = Carried::default();
-    let mut carried_index = vec![usize::MAX; points.len()];
-    for i in 0..mesh.cell_count() {
-        let cell = mesh.cell(i);
-        let (a, b) = (cell[0], cell[1]);
-        let m = marker.map_or(1, |m| m[i]);
-        let r = match region {
-            Some(r) => r[i],
-            None if m == 1 => Region::Wall.code(),
-            None if m == 2 => Region::FarField.code(),
-            None => Region::Boundary.code(),
-        };
-        if r == Region::Wall.code() {
-            wall_lines.push((a, b));
-            wall_markers.push(m);
-        } else {
-            let mut carry = |p: usize| {
-                if carried_index[p] == usize::MAX {
-                    carried_index[p] = carried.points.len();
-                    carried.points.push(points[p]);
-                }
-                carried_index[p]
-            };
-            let (ca, cb) = (carry(a), carry(b));
-            carried.lines.push(CarriedLine { a: ca, b: cb, region: r, marker: m });
-        }
-    }
+    let SortedLines { wall_lines, wall_markers, carried } = sort_lines(mesh);
     if wall_lines.is_empty() {
         return Err(StageError::bad_input("no wall lines (region 5 / marker 1) in the input"));
     }

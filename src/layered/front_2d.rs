@@ -7,7 +7,7 @@
 //! length, inside a fan) exactly when its end column is a virtual copy (`wall_vertex` = 2): the
 //! first vertex of a fan is the original wall vertex, the copies follow it.
 
-use crate::layered::boundary_loops::{chain, Carried, CarriedLine};
+use crate::layered::boundary_loops::{chain, sort_lines, Carried, SortedLines};
 use crate::geometry::vec2::{self, P2};
 use crate::error::StageError;
 use crate::formats::{names, parameter, Array, CellType, Mesh, Region};
@@ -150,32 +150,10 @@ impl Front {
         let (Some(normal), 3) = (normal.as_float(), normal.components()) else {
             return Err(StageError::bad_input("point array 'normal' must be Float with 3 components"));
         };
-        let Some(region) = mesh.cell_int(names::REGION) else {
+        if mesh.cell_int(names::REGION).is_none() {
             return Err(StageError::bad_input("no cell array 'region': run bl-normals first"));
-        };
-        let marker = mesh.cell_int(names::MARKER);
-        let mut wall_lines = Vec::new();
-        let mut wall_markers = Vec::new();
-        let mut carried = Carried::default();
-        let mut carried_index = vec![usize::MAX; mesh.point_count()];
-        for i in 0..mesh.cell_count() {
-            let (a, b) = (mesh.cell(i)[0], mesh.cell(i)[1]);
-            let m = marker.map_or(if region[i] == Region::Wall.code() { 1 } else { 0 }, |m| m[i]);
-            if region[i] == Region::Wall.code() {
-                wall_lines.push((a, b));
-                wall_markers.push(m);
-            } else {
-                let mut carry = |p: usize| {
-                    if carried_index[p] == usize::MAX {
-                        carried_index[p] = carried.points.len();
-                        carried.points.push([mesh.points[p][0], mesh.points[p][1]]);
-                    }
-                    carried_index[p]
-                };
-                let (ca, cb) = (carry(a), carry(b));
-                carried.lines.push(CarriedLine { a: ca, b: cb, region: region[i], marker: m });
-            }
         }
+        let SortedLines { wall_lines, wall_markers, carried } = sort_lines(mesh);
         if wall_lines.is_empty() {
             return Err(StageError::bad_input("no wall lines (region 5) in the front"));
         }

@@ -54,6 +54,16 @@ impl LayerHeights {
     /// The layer model a mesh's parameters record (bl-initial writes them), checked as [`Self::new`]
     /// checks it.
     pub fn from_parameters(mesh: &Mesh) -> Result<LayerHeights, StageError> {
+        Self::read_parameters(mesh, None)
+    }
+
+    /// [`Self::from_parameters`] for measuring a finished mesh, which may come from another tool
+    /// and record no β: the regular layers' heights do not depend on it, so β = 1 stands in.
+    pub fn of_regular_layers(mesh: &Mesh) -> Result<LayerHeights, StageError> {
+        Self::read_parameters(mesh, Some(1.0))
+    }
+
+    fn read_parameters(mesh: &Mesh, missing_retention: Option<f64>) -> Result<LayerHeights, StageError> {
         let get = |key: &str| {
             mesh.parameters
                 .get(key)
@@ -64,7 +74,11 @@ impl LayerHeights {
         if !(layers >= 1.0 && layers <= MAX_LAYERS as f64) || layers.fract() != 0.0 {
             return Err(StageError::bad_input(format!("parameter 'layers' must be an integer in 1..={MAX_LAYERS}, got {layers}")));
         }
-        LayerHeights::new(get(parameter::FIRST_HEIGHT)?, get(parameter::GROWTH)?, layers as usize, get(parameter::RETENTION)?)
+        let retention = match (mesh.parameters.get(parameter::RETENTION), missing_retention) {
+            (None, Some(stand_in)) => stand_in,
+            _ => get(parameter::RETENTION)?,
+        };
+        LayerHeights::new(get(parameter::FIRST_HEIGHT)?, get(parameter::GROWTH)?, layers as usize, retention)
     }
 
     /// Height of layer k in 0..=N (N = the retention layer).

@@ -153,7 +153,7 @@ pub fn layer_report(mesh: &Mesh) -> Option<LayerReport> {
     };
 
     // the run's layer model, when the mesh records one (bl-initial onwards)
-    let model = LayerHeights::from_parameters(mesh).ok();
+    let model = LayerHeights::of_regular_layers(mesh).ok();
     let n = model.map(|m| m.layers);
     let alpha = model.map(|m| m.first_height);
     let ideal_total = model.map(|m| m.ideal_total_height());

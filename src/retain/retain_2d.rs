@@ -8,8 +8,7 @@ use crate::error::StageError;
 use crate::formats::{names, CellType, Mesh, Region};
 use crate::layered::cell_topology::top_edge;
 use crate::geometry::loops::{chains, Travel};
-use crate::geometry::segment::{plain_distance, segment_distance};
-use crate::geometry::spatial_index::{BoxTree, Bounds};
+use crate::geometry::segment::plain_distance;
 use crate::layered::mesh_cells::{self, CellTags};
 use std::collections::{BTreeMap, HashMap};
 use std::fmt;
@@ -162,33 +161,6 @@ fn check_closed(edges: &[[usize; 2]]) -> Result<(), StageError> {
     Ok(())
 }
 
-/// The narrowest passage between fronts and the front lines that realise it.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Passage {
-    pub distance: f64,
-    /// Cell indices of the two front lines.
-    pub cells: [usize; 2],
-}
-
-/// Minimum distance between front edges (region 6 lines) that face each other across the fluid:
-/// edges sharing no vertex and, on the same loop, further apart along the front than twice their
-/// distance (otherwise the closest "passage" would be two edges around one fan corner, a distance
-/// of the fan's own edge length). Infinity when there is no such pair.
-pub fn narrowest_passage(mesh: &Mesh) -> f64 {
-    narrowest_front_pair(mesh).map_or(f64::INFINITY, |p| p.distance)
-}
-
-/// The narrowest passage and the front lines that realise it.
-pub fn narrowest_front_pair(mesh: &Mesh) -> Option<Passage> {
-    let regions = mesh.regions()?;
-    let cells: Vec<usize> = (0..mesh.cell_count())
-        .filter(|&i| regions[i] == Some(Region::Front) && mesh.cell_types[i] == CellType::Line)
-        .collect();
-    let edges: Vec<[usize; 2]> = cells.iter().map(|&i| [mesh.cell(i)[0], mesh.cell(i)[1]]).collect();
-    let points: Vec<[f64; 2]> = mesh.points.iter().map(|p| [p[0], p[1]]).collect();
-    closest_facing(&points, &edges).map(|(distance, a, b)| Passage { distance, cells: [cells[a], cells[b]] })
-}
-
 /// Position of each edge along its loop: (loop id, arc length at its start, loop perimeter);
 /// the edges of an open chain count as one loop of the chain's length.
 pub(crate) fn along_loops(points: &[[f64; 2]], edges: &[[usize; 2]]) -> Vec<(usize, f64, f64)> {
@@ -206,57 +178,10 @@ pub(crate) fn along_loops(points: &[[f64; 2]], edges: &[[usize; 2]]) -> Vec<(usi
     result
 }
 
-/// Closest pair of segments that face each other (see [`narrowest_passage`]): the pairs whose
-/// boxes come within r of each other, r doubled until a pair within r is found (any pair closer
-/// than r has overlapping r-expanded boxes). Returns (distance, edge index, edge index).
-pub fn closest_facing(points: &[[f64; 2]], edges: &[[usize; 2]]) -> Option<(f64, usize, usize)> {
-    if edges.len() < 2 {
-        return None;
-    }
-    let along = along_loops(points, edges);
-    let length: Vec<f64> = edges.iter().map(|e| plain_distance(points[e[0]], points[e[1]])).collect();
-    let facing = |i: usize, j: usize, d: f64| {
-        let (e, f) = (edges[i], edges[j]);
-        if e[0] == f[0] || e[0] == f[1] || e[1] == f[0] || e[1] == f[1] {
-            return false;
-        }
-        let ((li, si, perimeter), (lj, sj, _)) = (along[i], along[j]);
-        if li != lj {
-            return true;
-        }
-        let forward = (sj - (si + length[i])).rem_euclid(perimeter);
-        let backward = (si - (sj + length[j])).rem_euclid(perimeter);
-        forward.min(backward) > 2.0 * d
-    };
-    let index: BoxTree<2> = BoxTree::of_segments(points, edges);
-    let all = Bounds::of_points(edges.iter().flatten().map(|&v| &points[v]));
-    let diagonal = ((all.hi[0] - all.lo[0]).powi(2) + (all.hi[1] - all.lo[1]).powi(2)).sqrt();
-    let mean_length = length.iter().sum::<f64>() / edges.len() as f64;
-    let mut r = mean_length.max(diagonal * 1e-9).max(f64::MIN_POSITIVE);
-    loop {
-        let mut best: Option<(f64, usize, usize)> = None;
-        for i in 0..edges.len() {
-            for j in index.overlapping(&index.bounds(i).expanded(r)).into_iter().filter(|&j| j > i) {
-                let (e, f) = (edges[i], edges[j]);
-                let d = segment_distance(points[e[0]], points[e[1]], points[f[0]], points[f[1]]);
-                if best.is_none_or(|b| d < b.0) && facing(i, j, d) {
-                    best = Some((d, i, j));
-                }
-            }
-        }
-        match best {
-            Some(b) if b.0 <= r => return Some(b),
-            _ if r > 2.0 * diagonal => return best,
-            _ => r *= 2.0,
-        }
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::geometry::test_shapes::square;
-    use crate::geometry::segment::segment_distance;
 
     #[test]
     fn arc_positions_run_along_each_loop() {
@@ -272,27 +197,5 @@ mod tests {
                 assert_eq!((id, perimeter), (1, 8.0));
             }
         }
-    }
-
-    #[test]
-    fn closest_facing_pair_is_the_gap_between_loops_not_a_corner() {
-        // two bodies 0.3 apart; each loop's own edges are much closer to each other (0 at their
-        // shared vertices, 0.25 across a corner) but never count
-        let (mut points, mut edges) = (Vec::new(), Vec::new());
-        square(&mut points, &mut edges, [0.0, 0.0], 0.5, 4, true);
-        square(&mut points, &mut edges, [1.3, 0.1], 0.5, 5, true);
-        let (d, i, j) = closest_facing(&points, &edges).unwrap();
-        assert!((d - 0.3).abs() < 1e-12, "{d}");
-        assert!(i < 16 && j >= 16, "one edge on each loop: {i} {j}");
-        // the brute force over all pairs on different loops agrees
-        let brute = (0..16)
-            .flat_map(|a| (16..edges.len()).map(move |b| (a, b)))
-            .map(|(a, b)| segment_distance(points[edges[a][0]], points[edges[a][1]], points[edges[b][0]], points[edges[b][1]]))
-            .fold(f64::INFINITY, f64::min);
-        assert_eq!(d, brute);
-        // a single convex loop faces nothing: across it the way around is at most twice the gap
-        let (mut one, mut one_edges) = (Vec::new(), Vec::new());
-        square(&mut one, &mut one_edges, [0.0, 0.0], 0.5, 4, true);
-        assert_eq!(closest_facing(&one, &one_edges), None);
     }
 }
