@@ -6,10 +6,14 @@
 //! `--fail-on-inverted` exits 1 when any cell is inverted, after writing the report.
 //! Pictures (2D): `--png FILE` the mesh, whole or `--window X0 Y0 X1 Y1`, coloured by
 //! `--color region|skewness`, `--width` pixels wide; `--hist FILE` the skewness histogram.
+//! 3D: `--cut-plane X,Y,Z,NX,NY,NZ --png FILE` pictures the cut of the mesh by the plane through
+//! (X, Y, Z) with normal (NX, NY, NZ), the same colours, `--window` in the picture's coordinates
+//! (`blmesh::quality::cut_plane_picture`: measured from the plane's point, seen from the side the
+//! normal points to).
 
 mod common;
 
-use blmesh::quality::{self, picture};
+use blmesh::quality::{self, cut_plane_picture, picture};
 use clap::Parser;
 use common::{CommandError, InFile};
 use std::path::PathBuf;
@@ -27,10 +31,13 @@ struct Args {
     /// Write the report as JSON to FILE (`-` = stdout, replacing the table).
     #[arg(long, value_name = "FILE")]
     json: Option<PathBuf>,
-    /// Write a PNG picture of the (2D) mesh to FILE.
+    /// Write a PNG picture of the (2D) mesh, or of a 3D mesh's `--cut-plane`, to FILE.
     #[arg(long, value_name = "FILE")]
     png: Option<PathBuf>,
-    /// Picture only this window of the mesh.
+    /// 3D: picture the cut by the plane through X,Y,Z with normal NX,NY,NZ (needs --png).
+    #[arg(long, value_name = "X,Y,Z,NX,NY,NZ", value_delimiter = ',', num_args = 6, allow_negative_numbers = true)]
+    cut_plane: Option<Vec<f64>>,
+    /// Picture only this window of the mesh (of the cut, in picture coordinates).
     #[arg(long, num_args = 4, value_names = ["X0", "Y0", "X1", "Y1"], allow_negative_numbers = true)]
     window: Option<Vec<f64>>,
     /// Colour the picture's cells by region or by equiangle skewness (inverted cells: magenta).
@@ -88,8 +95,22 @@ fn main() -> ExitCode {
                 return Err(CommandError::usage("--window applies to --png"));
             }
         }
+        let cut_plane = match &args.cut_plane {
+            Some(c) if c.len() != 6 => {
+                return Err(CommandError::usage(format!("--cut-plane {c:?}: needs X,Y,Z,NX,NY,NZ (six numbers)")));
+            }
+            Some(_) if args.png.is_none() => return Err(CommandError::usage("--cut-plane applies to --png")),
+            Some(c) => Some(cut_plane_picture::CutPlane { point: [c[0], c[1], c[2]], normal: [c[3], c[4], c[5]] }),
+            None => None,
+        };
         let inputs: Vec<PathBuf> = args.input.iter().cloned().collect();
         let input = common::read_single(&inputs, args.format.as_deref())?;
+        if args.png.is_some() && cut_plane.is_none() && input.mesh.dimension == 3 {
+            return Err(CommandError::usage(format!(
+                "{}: a 3D mesh is pictured by a plane cut: add --cut-plane X,Y,Z,NX,NY,NZ",
+                input.name
+            )));
+        }
         let report = quality::measure(&input.mesh).in_file(&input.name)?;
 
         let json_to_stdout = args.json.as_ref().is_some_and(|p| p.as_os_str() == "-");
@@ -107,7 +128,11 @@ fn main() -> ExitCode {
                 window: args.window.as_ref().map(|w| [w[0], w[1], w[2], w[3]]),
                 coloring: args.color.into(),
             };
-            let png = picture::mesh_png(&input.mesh, &options).in_file(&input.name)?;
+            let png = match &cut_plane {
+                Some(plane) => cut_plane_picture::cut_plane_png(&input.mesh, plane, &options),
+                None => picture::mesh_png(&input.mesh, &options),
+            }
+            .in_file(&input.name)?;
             common::write_atomically(path, &png)?;
             log.info(format!("picture written to {}", path.display()));
         }

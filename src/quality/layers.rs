@@ -10,6 +10,12 @@
 //! same `source`). A segment is virtual when its wall has zero length (3D: zero area); virtual
 //! segments are counted apart and have no height or orthogonality figures.
 //!
+//! In 3D (SPEC.md §3b) the wall of a source is the set of its layer-0 cell's points at `level` 0:
+//! a real facet's wedge stands on the facet's three corners, while a ridge strip's first cell (a
+//! wedge lying on its side, (u_j0, u_j1, u_{j+1}1, v_j0, v_j1, v_{j+1}1)) touches the wall along
+//! the ridge edge and a fan's first tet (p_0, p_1, q_1, r_1) at its corner vertex, so both are
+//! virtual. Without `level` the wall cell, then the layer-0 cell's bottom face stand in.
+//!
 //! Heights: from the centroid of the wall edge/facet to the centroid of a cell's top edge/face
 //! (quad: (j_{k+1}, i_{k+1}); wedge: (3, 4, 5)). Total height uses the segment's highest regular
 //! (`region` wall layer, retention excluded) cell, which is layer N−1 when the segment is complete.
@@ -18,7 +24,9 @@
 //! vertical edges) and the wall normal at its wall vertex. That normal is the normalised sum of the
 //! unit normals of the real segments sharing the vertex (the bisector at a corner), except at a
 //! fan vertex (one that a virtual segment starts from), where each segment uses its own normal,
-//! because there the fan, not one column, turns the corner.
+//! because there the fan, not one column, turns the corner. In 3D every facet uses its own
+//! normal: a vertex has a column per side there, and the most normal of a smooth vertex differs
+//! from each facet's normal by what the report is meant to show.
 
 use super::geometry::{add, angle_between_deg, centroid, cross, distance, norm, normalized, sub, P3};
 use super::report::{FirstHeightRatio, LayerReport, LayersReached, Orthogonality, RatioSummary};
@@ -82,6 +90,25 @@ fn wall_normal(mesh: &Mesh, wall: &[usize]) -> Option<P3> {
     }
 }
 
+/// The wall of a 3D source: the vertices of its layer-0 cell at `level` 0 (SPEC.md §3b: a real
+/// facet's three, a strip's ridge edge, a fan's corner vertex), else its wall triangle. `None`
+/// when neither is known (no `level` array and no wall cell: the caller falls back to the layer-0
+/// cell's bottom face).
+fn wall_3d(mesh: &Mesh, first: Option<usize>, wall_cell: Option<usize>, level: Option<&[i32]>) -> Option<Vec<usize>> {
+    if let (Some(c), Some(level)) = (first, level) {
+        let mut wall: Vec<usize> = Vec::new();
+        for &v in mesh.cell(c) {
+            if level[v] == 0 && !wall.contains(&v) {
+                wall.push(v);
+            }
+        }
+        if !wall.is_empty() {
+            return Some(wall);
+        }
+    }
+    wall_cell.map(|w| mesh.cell(w).to_vec())
+}
+
 /// Smallest wall length/area that is not a virtual segment: relative to the mesh's extent.
 fn virtual_tolerance(mesh: &Mesh) -> f64 {
     let mut lo = [f64::INFINITY; 3];
@@ -139,8 +166,15 @@ pub fn layer_report(mesh: &Mesh) -> Option<LayerReport> {
     }
 
     let tolerance = virtual_tolerance(mesh);
+    let level = mesh.point_int(names::LEVEL);
     let wall_of = |seg: &Segment| -> Option<Wall> {
         let first = seg.cells.iter().find(|&&(k, _, _)| k == 0).map(|&(_, c, _)| c);
+        if mesh.dimension == 3 {
+            if let Some(wall) = wall_3d(mesh, first, seg.wall_cell, level) {
+                let real = wall.len() == 3 && wall_measure(mesh, &wall) > tolerance;
+                return Some(if real { Wall::Real(wall) } else { Wall::Virtual(wall) });
+            }
+        }
         let wall = match first {
             Some(c) => match (mesh.cell_types[c], layer_cell_bottom(mesh.cell_types[c])) {
                 // The virtual segment's triangle (i_0, j_1, i_1): its wall is the single vertex i_0.
@@ -167,7 +201,9 @@ pub fn layer_report(mesh: &Mesh) -> Option<LayerReport> {
     let mut firsts: Vec<(Vec<usize>, usize, P3)> = Vec::new();
     let mut unknown_wall = 0;
 
-    for seg in segments.values() {
+    // (source, wall vertices) of the real 3D facets
+    let mut firsts_by_source: Vec<(i32, Vec<usize>)> = Vec::new();
+    for (&source, seg) in &segments {
         let regular: Vec<(i32, usize)> = seg.cells.iter().filter(|c| c.2).map(|&(k, c, _)| (k, c)).collect();
         let wall = match wall_of(seg) {
             Some(Wall::Real(w)) => w,
@@ -182,6 +218,9 @@ pub fn layer_report(mesh: &Mesh) -> Option<LayerReport> {
             }
         };
         real_counts.push(regular.len());
+        if mesh.dimension == 3 && wall.len() == 3 {
+            firsts_by_source.push((source, wall.clone()));
+        }
         let base = centroid(&wall.iter().map(|&v| mesh.points[v]).collect::<Vec<_>>());
         let height_to_top = |c: usize| {
             let top = top_vertices(mesh.cell_types[c], mesh.cell(c));
@@ -212,7 +251,8 @@ pub fn layer_report(mesh: &Mesh) -> Option<LayerReport> {
     let mut worst = (0.0, [0.0; 3]);
     for (_, cell, own_normal) in &firsts {
         for (bottom, top) in side_edges(mesh.cell_types[*cell], mesh.cell(*cell)) {
-            let normal = if fan_vertices.contains(&bottom) {
+            // In 3D a vertex has one column per side, so each facet is judged by its own normal.
+            let normal = if mesh.dimension == 3 || fan_vertices.contains(&bottom) {
                 Some(*own_normal)
             } else {
                 vertex_normal.get(&bottom).and_then(|&s| normalized(s))
@@ -235,6 +275,13 @@ pub fn layer_report(mesh: &Mesh) -> Option<LayerReport> {
             / first_ratios.len() as f64,
     });
     let (target_height_ratio, target_width_ratio) = super::targets::target_ratios(mesh);
+    let target_scale_ratio = (mesh.dimension == 3).then(|| {
+        let facets: HashMap<i32, [P3; 3]> = firsts_by_source
+            .iter()
+            .map(|&(s, ref wall)| (s, std::array::from_fn(|k| mesh.points[wall[k]])))
+            .collect();
+        super::targets::target_scale_ratio(mesh, &facets)
+    });
     Some(LayerReport {
         requested_layers: n,
         segments: real_counts.len(),
@@ -254,5 +301,6 @@ pub fn layer_report(mesh: &Mesh) -> Option<LayerReport> {
         }),
         target_height_ratio,
         target_width_ratio,
+        target_scale_ratio,
     })
 }

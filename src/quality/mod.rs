@@ -32,7 +32,7 @@ pub use report::QualityReport;
 
 use crate::error::StageError;
 use crate::formats::{CellType, Mesh, Region};
-use report::{AngleRange, Inverted, REPORT_VERSION};
+use report::{AngleRange, Inverted, TetDihedral, REPORT_VERSION};
 use stats::UnitDistribution;
 use std::collections::BTreeMap;
 
@@ -94,11 +94,22 @@ pub fn measure(mesh: &Mesh) -> Result<QualityReport, StageError> {
         inverted,
         skewness,
         angles,
+        tet_dihedral: (mesh.dimension == 3).then(|| tet_dihedral_report(mesh)),
         layers: layers::layer_report(mesh),
         fill: fill::fill_report(mesh),
         available_height: available_height_report(mesh),
         narrowest_passage: passage::narrowest_passage(mesh),
     })
+}
+
+/// The tets' smallest dihedral angles, `None` without tets.
+fn tet_dihedral_report(mesh: &Mesh) -> Option<TetDihedral> {
+    let angles: Vec<(usize, f64)> = (0..mesh.cell_count())
+        .filter_map(|c| Some((c, dihedral_angle::cell_min_dihedral_angle_deg(mesh, c)?)))
+        .collect();
+    let &(min_cell, min_deg) = angles.iter().min_by(|a, b| a.1.total_cmp(&b.1))?;
+    let values = stats::sorted(&angles.iter().map(|a| a.1).collect::<Vec<_>>());
+    Some(TetDihedral { cells: angles.len(), min_deg, min_cell, median_deg: stats::median_sorted(&values)? })
 }
 
 /// Reached height over available height per real wall segment (2D layered meshes only).

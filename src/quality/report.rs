@@ -2,12 +2,14 @@
 //! stable: a key is never renamed or repurposed (a new figure gets a new key, and
 //! `report_version` grows when one is removed). A figure that the mesh cannot give yet (an array or
 //! a parameter a later stage produces) is `null`, never an error. Maps keyed by cell type use
-//! `line`, `triangle`, `quad`, `tetra`, `wedge`; by region the names of SPEC.md §1 (`wall_layer`,
+//! `line`, `triangle`, `quad`, `tetra`, `wedge`, `pyramid`, `hexahedron`; by region the names of SPEC.md §1 (`wall_layer`,
 //! `retention`, `air`, `fill`, `wall`, `front`, `farfield`, `boundary`, and `unknown` for a code
 //! outside the table).
 //!
 //! "Measured cells" are the cells of the mesh's own dimension (2D: triangles, quads; 3D: tets,
-//! wedges); boundary cells (lines, 3D triangles) are only counted. Angles are in degrees.
+//! wedges, pyramids, hexahedra); boundary cells (lines, 3D triangles and quads) are only counted.
+//! Angles are in degrees. Keys marked *3D* are absent from a 2D report (so a 2D report keeps its
+//! exact form); inside a 3D report they are `null` when the mesh cannot give them.
 //!
 //! | key | type | meaning |
 //! |---|---|---|
@@ -16,15 +18,16 @@
 //! | `points`, `cells` | int | counts |
 //! | `cells_by_type` | {type: int} | cells per type (types present) |
 //! | `cells_by_region` | {region: int} \| null | cells per `region`; null without the array |
-//! | `inverted.total` | int | measured cells that are inverted |
+//! | `inverted.total` | int | measured cells that are inverted (SPEC.md §3a: a quad by its 4 corner triangles, a wedge by its 18 tets, a pyramid by its 4 tets, a hexahedron unless its 27 Bézier Jacobian coefficients are positive) |
 //! | `inverted.by_type` | {type: int} | the same per measured type present (0 included) |
 //! | `inverted.first_cells` | [int] | indices of the first (up to 20) inverted cells |
 //! | `skewness` | {type: dist} | equiangle skewness per measured type; dist = `count`, `min`, `max`, `mean`, `p99` (nearest rank), `histogram` (10 counts, bin k = [k/10, (k+1)/10), last closed) |
 //! | `angles` | {type: {`min_deg`, `max_deg`}} | extreme corner angles per measured type (3D: face corners) |
+//! | `tet_dihedral` | {`cells`, `min_deg`, `min_cell`, `median_deg`} \| null | *3D*: per tetra its smallest dihedral angle (`dihedral_angle.rs`); the smallest over the tets, which tet, and the median; null without tets |
 //! | `layers` | object \| null | layer figures (needs `region`, `layer`, `source`), below |
 //! | `layers.requested_layers` | int \| null | parameter `layers` (N) |
 //! | `layers.segments` | int | real wall segments (3D facets) with layer cells or a wall cell |
-//! | `layers.virtual_segments` | int | zero-length (fan) segments, counted apart |
+//! | `layers.virtual_segments` | int | zero-length (fan) segments, counted apart; 3D: the sources of the strip quads and fan triangles (SPEC.md §3b), whose wall is an edge or a vertex |
 //! | `layers.segments_without_wall` | int | sources whose wall could not be found (no layer-0 cell, no wall cell) |
 //! | `layers.layers_reached` | {`min`, `mean`, `max`} \| null | regular layer cells per real segment |
 //! | `layers.virtual_layers_reached` | {`min`, `mean`, `max`} \| null | the same over virtual segments |
@@ -32,9 +35,10 @@
 //! | `layers.ideal_total_height` | float \| null | V = Σ_{k<N} α γ^k |
 //! | `layers.total_height_ratio` | {`min`, `median`, `max`} \| null | per real segment: wall centroid to the top of its highest regular layer, over V |
 //! | `layers.first_height_ratio` | {`min`, `median`, `max`, `within_10_percent`} \| null | wall centroid to the first layer's top, over α; `within_10_percent` the fraction in [0.9, 1.1] |
-//! | `layers.orthogonality` | {`worst_deg`, `worst_at`, `mean_deg`, `side_edges`} \| null | angle of first-layer side edges to the wall normal at their wall vertex (average of the adjacent real segments' normals; a segment's own normal at a fan vertex); `worst_at` the wall vertex of the worst |
-//! | `layers.target_height_ratio` | {`min`, `median`, `max`} \| null | regular layer cells: height over `target_height` (`targets.rs`) |
+//! | `layers.orthogonality` | {`worst_deg`, `worst_at`, `mean_deg`, `side_edges`} \| null | angle of first-layer side edges to the wall normal at their wall vertex (2D: average of the adjacent real segments' normals, a segment's own normal at a fan vertex; 3D: the facet's own normal, for the three side edges of each real facet's first wedge); `worst_at` the wall vertex of the worst |
+//! | `layers.target_height_ratio` | {`min`, `median`, `max`} \| null | regular layer cells: height over `target_height` (`targets.rs`; 3D strip and fan cells included, their height taken between their lowest and highest `level`) |
 //! | `layers.target_width_ratio` | {`min`, `median`, `max`} \| null | 2D regular layer quads: bottom and top edge lengths over `target_width` |
+//! | `layers.target_scale_ratio` | {`min`, `median`, `max`} \| null | *3D*: regular wedges of real facets: the linear scale of their bottom and top triangles against the facet, √(area / facet area), over `target_scale` (s_bottom, s_top); null without the array |
 //! | `fill` | {`cells`, `min_angle_deg`, `min_angle_at`, `below_20_deg`, `below_20_deg_exempt`} \| null | cells of region fill: smallest corner angle and where (2D: its corner), cells with a corner below 20°, and (2D) how many of those have each such corner at a front vertex whose fluid-side angle is below 40° (issue 5's exemption; `fill.rs`) |
 //! | `available_height` | object \| null | 2D layered meshes: layer height against the room each real segment has, A = min(V, ½·clearance − retention height), clearance = distance from the segment midpoint along its normal to the nearest other wall or the far field (`crate::room::available_height`) |
 //! | `available_height.segments` | int | real segments measured |
@@ -65,6 +69,9 @@ pub struct QualityReport {
     pub inverted: Inverted,
     pub skewness: BTreeMap<String, UnitDistribution>,
     pub angles: BTreeMap<String, AngleRange>,
+    /// A *3D* key: `None` in 2D (absent), `Some(None)` in 3D without tets (null).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tet_dihedral: Option<Option<TetDihedral>>,
     pub layers: Option<LayerReport>,
     pub fill: Option<FillReport>,
     pub available_height: Option<AvailableHeight>,
@@ -99,6 +106,18 @@ pub struct LayerReport {
     pub orthogonality: Option<Orthogonality>,
     pub target_height_ratio: Option<RatioSummary>,
     pub target_width_ratio: Option<RatioSummary>,
+    /// A *3D* key: `None` in 2D (absent), `Some(None)` in 3D without the array (null).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub target_scale_ratio: Option<Option<RatioSummary>>,
+}
+
+/// The smallest dihedral angles of the tets.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct TetDihedral {
+    pub cells: usize,
+    pub min_deg: f64,
+    pub min_cell: usize,
+    pub median_deg: f64,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]

@@ -47,6 +47,12 @@ impl QualityReport {
                 );
             }
         }
+        if let Some(d) = self.tet_dihedral {
+            let line = d.map(|d| {
+                format!("min {:.2}° (cell {}), median {:.2}° over {} tets", d.min_deg, d.min_cell, d.median_deg, d.cells)
+            });
+            let _ = writeln!(out, "tet dihedral angles: {}", or_dash(line));
+        }
         if let Some(l) = &self.layers {
             let reached = l.layers_reached.map(|r| format!("min {} mean {:.2} max {}", r.min, r.mean, r.max));
             let _ = writeln!(
@@ -69,11 +75,14 @@ impl QualityReport {
             });
             let _ = writeln!(out, "total height / ideal: {}", or_dash(total));
             let _ = writeln!(out, "first height / requested: {}", or_dash(first));
+            let dimension = self.dimension;
             let ortho = l.orthogonality.map(|o| {
-                format!(
-                    "worst {:.2}° at ({:.6}, {:.6}), mean {:.2}°",
-                    o.worst_deg, o.worst_at[0], o.worst_at[1], o.mean_deg
-                )
+                let at = if dimension == 3 {
+                    format!("({:.6}, {:.6}, {:.6})", o.worst_at[0], o.worst_at[1], o.worst_at[2])
+                } else {
+                    format!("({:.6}, {:.6})", o.worst_at[0], o.worst_at[1])
+                };
+                format!("worst {:.2}° at {at}, mean {:.2}°", o.worst_deg, o.mean_deg)
             });
             let _ = writeln!(out, "orthogonality at the wall: {}", or_dash(ortho));
             let ratio = |r: Option<super::report::RatioSummary>| {
@@ -86,6 +95,9 @@ impl QualityReport {
                     or_dash(ratio(l.target_height_ratio)),
                     or_dash(ratio(l.target_width_ratio))
                 );
+            }
+            if let Some(scale) = l.target_scale_ratio {
+                let _ = writeln!(out, "scale / target: {}", or_dash(ratio(scale)));
             }
         }
         if let Some(f) = &self.fill {

@@ -6,13 +6,25 @@
 //! A cell's height is the distance between the centroids of its bottom and top
 //! ([`layer_cell_bottom`], [`layer_cell_top`]: quad edges (0, 1) and (3, 2); wedge faces (0, 1, 2)
 //! and (3, 4, 5)). Virtual segments' first-layer triangles and targets that are not positive are
-//! left out.
+//! left out. In 3D, where the strips' and fans' first cells (a wedge lying on its side, a tet;
+//! SPEC.md §3b) have no bottom facing the wall, a cell's height is taken between the centroids of
+//! its points at its lowest and at its highest `level` — for a facet's wedge or a strip's
+//! hexahedron the same two faces.
+//!
+//! `target_scale` (3D, SPEC.md §1 and §3b): a real facet's target cell is the facet scaled by
+//! s_bottom at its bottom and s_top at its top, so each regular wedge of a real facet is measured
+//! by the linear scale √(area / facet area) of its bottom and top triangles over those. The
+//! strips' and fans' scale targets (a rectangle, the triangle of unit directions) are not measured.
 
-use super::geometry::{centroid, distance, P3};
+use super::geometry::{centroid, cross, distance, norm, sub, P3};
 use super::report::RatioSummary;
 use super::stats::{median_sorted, sorted};
 use crate::formats::{names, CellType, Mesh, Region};
 use crate::layered::cell_topology::{layer_cell_bottom, layer_cell_top};
+use std::collections::HashMap;
+
+/// The cell array of the 3D target scales (SPEC.md §1), Float64 × 2.
+pub const TARGET_SCALE: &str = "target_scale";
 
 fn summary(values: &[f64]) -> Option<RatioSummary> {
     let s = sorted(values);
@@ -30,12 +42,21 @@ pub fn target_ratios(mesh: &Mesh) -> (Option<RatioSummary>, Option<RatioSummary>
     let mut heights = Vec::new();
     let mut widths = Vec::new();
     let point = |v: usize| mesh.points[v];
+    let level = mesh.point_int(names::LEVEL).filter(|_| mesh.dimension == 3);
     for c in 0..mesh.cell_count() {
         if region[c] != Region::WallLayer.code() {
             continue;
         }
         let v = mesh.cell(c);
         let kind = mesh.cell_types[c];
+        if let Some(level) = level {
+            if let (Some(h), Some(t)) = (height_by_level(mesh, c, level), height_target.map(|t| t[c])) {
+                if t > 0.0 && t.is_finite() {
+                    heights.push(h / t);
+                }
+            }
+            continue;
+        }
         if kind == CellType::Triangle {
             continue; // a fan segment's first-layer triangle
         }
@@ -56,4 +77,54 @@ pub fn target_ratios(mesh: &Mesh) -> (Option<RatioSummary>, Option<RatioSummary>
         }
     }
     (summary(&heights), summary(&widths))
+}
+
+/// Distance between the centroids of a cell's points at its lowest and at its highest `level`
+/// (`None` when they are one level or a point has no level).
+fn height_by_level(mesh: &Mesh, c: usize, level: &[i32]) -> Option<f64> {
+    let cell = mesh.cell(c);
+    if cell.iter().any(|&v| level[v] < 0) {
+        return None;
+    }
+    let lowest = cell.iter().map(|&v| level[v]).min()?;
+    let highest = cell.iter().map(|&v| level[v]).max()?;
+    if lowest == highest {
+        return None;
+    }
+    let at = |l: i32| -> Vec<P3> { cell.iter().filter(|&&v| level[v] == l).map(|&v| mesh.points[v]).collect() };
+    Some(distance(centroid(&at(lowest)), centroid(&at(highest))))
+}
+
+fn triangle_area(t: [P3; 3]) -> f64 {
+    0.5 * norm(cross(sub(t[1], t[0]), sub(t[2], t[0])))
+}
+
+/// Summary of √(area / facet area) / s over the bottoms and tops of the regular wedges of the
+/// real facets `facets` (source → its corners), `None` without the array or a wedge to measure.
+pub fn target_scale_ratio(mesh: &Mesh, facets: &HashMap<i32, [P3; 3]>) -> Option<RatioSummary> {
+    let region = mesh.cell_int(names::REGION)?;
+    let source = mesh.cell_int(names::SOURCE)?;
+    let scale = mesh.cell_float(TARGET_SCALE).filter(|_| mesh.cell_data.get(TARGET_SCALE).is_some_and(|a| a.components() == 2))?;
+    let mut ratios = Vec::new();
+    for c in 0..mesh.cell_count() {
+        if region[c] != Region::WallLayer.code() || mesh.cell_types[c] != CellType::Wedge {
+            continue;
+        }
+        let Some(&facet) = facets.get(&source[c]) else { continue };
+        let facet_area = triangle_area(facet);
+        if !(facet_area > 0.0) {
+            continue;
+        }
+        let v = mesh.cell(c);
+        let (Some(bottom), Some(top)) = (layer_cell_bottom(CellType::Wedge), layer_cell_top(CellType::Wedge)) else {
+            continue;
+        };
+        for (side, target) in [(bottom, scale[2 * c]), (top, scale[2 * c + 1])] {
+            if target > 0.0 && target.is_finite() {
+                let area = triangle_area(std::array::from_fn(|k| mesh.points[v[side[k]]]));
+                ratios.push((area / facet_area).sqrt() / target);
+            }
+        }
+    }
+    summary(&ratios)
 }
