@@ -35,7 +35,7 @@ struct Args {
     #[arg(long, value_name = "FILE")]
     png: Option<PathBuf>,
     /// 3D: picture the cut by the plane through X,Y,Z with normal NX,NY,NZ (needs --png).
-    #[arg(long, value_name = "X,Y,Z,NX,NY,NZ", value_delimiter = ',', num_args = 6, allow_negative_numbers = true)]
+    #[arg(long, value_name = "X,Y,Z,NX,NY,NZ", value_delimiter = ',', allow_negative_numbers = true)]
     cut_plane: Option<Vec<f64>>,
     /// Picture only this window of the mesh (of the cut, in picture coordinates).
     #[arg(long, num_args = 4, value_names = ["X0", "Y0", "X1", "Y1"], allow_negative_numbers = true)]

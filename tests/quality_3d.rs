@@ -1,0 +1,556 @@
+//! bl-quality's 3D report on layered meshes laid out as formats/SPEC.md §3b says — built here
+//! from the library's marching directions and initial prism mesh over tests/data/3d (wedges over
+//! the real facets; the strips' first wedges and hexahedra and the fans' first tets and wedges
+//! assembled in this file from the directions' strips and fans) — and on hand-made cells. The
+//! expected figures are computed here independently (centroids, face normals and angles written
+//! in this file).
+
+mod surfaces_3d;
+
+use blmesh::formats::{names, parameter, Array, CellType, Mesh, Region};
+use blmesh::initial::initial_mesh_3d::{build_initial_mesh_3d, InitialMesh3d, InitialOptions3d};
+use blmesh::layered::layer_heights::LayerHeights;
+use blmesh::normals::surface_sides_3d::{surface_normals, SurfaceNormals, VirtualCell};
+use blmesh::normals::FanOptions;
+use blmesh::quality::{measure, QualityReport};
+use surfaces_3d::{cross, dot, face_normal, sub, unit, P3};
+
+fn centroid(points: &[P3]) -> P3 {
+    let n = points.len() as f64;
+    points.iter().fold([0.0; 3], |s, p| [s[0] + p[0] / n, s[1] + p[1] / n, s[2] + p[2] / n])
+}
+
+fn distance(a: P3, b: P3) -> f64 {
+    dot(sub(a, b), sub(a, b)).sqrt()
+}
+
+/// Angle between two vectors in degrees, by atan2 of |a × b| and a · b.
+fn degrees(a: P3, b: P3) -> f64 {
+    dot(cross(a, b), cross(a, b)).sqrt().atan2(dot(a, b)).to_degrees()
+}
+
+fn diagonal(points: &[P3]) -> f64 {
+    let (lo, hi) = bounds(points);
+    distance(lo, hi)
+}
+
+fn bounds(points: &[P3]) -> (P3, P3) {
+    let lo = std::array::from_fn(|d| points.iter().map(|p| p[d]).fold(f64::INFINITY, f64::min));
+    let hi = std::array::from_fn(|d| points.iter().map(|p| p[d]).fold(f64::NEG_INFINITY, f64::max));
+    (lo, hi)
+}
+
+/// A 3D layered mesh with everything the test needs to check the report against.
+struct Layered {
+    mesh: Mesh,
+    surface: surfaces_3d::Surface,
+    normals: SurfaceNormals,
+    initial: InitialMesh3d,
+    heights: LayerHeights,
+    /// Strip quads and fan triangles, in `source` order after the facets.
+    strip_quads: usize,
+    fan_triangles: usize,
+}
+
+#[derive(Default)]
+struct Cells {
+    kinds: Vec<CellType>,
+    vertices: Vec<Vec<usize>>,
+    region: Vec<i32>,
+    layer: Vec<i32>,
+    source: Vec<i32>,
+    marker: Vec<i32>,
+}
+
+impl Cells {
+    fn push(&mut self, kind: CellType, vertices: Vec<usize>, region: Region, layer: i32, source: i32, marker: i32) {
+        self.kinds.push(kind);
+        self.vertices.push(vertices);
+        self.region.push(region.code());
+        self.layer.push(layer);
+        self.source.push(source);
+        self.marker.push(marker);
+    }
+}
+
+fn int(values: Vec<i32>) -> Array {
+    Array::Int { components: 1, values }
+}
+
+/// The vertex order of a strip's first wedge.
+#[derive(Clone, Copy, PartialEq)]
+enum StripWedge {
+    /// SPEC.md §3b's (U_j0, U_j1, U_{j+1}1, V_j0, V_j1, V_{j+1}1): its bottom's right-hand normal
+    /// points away from its top wherever the hexahedra above it are positive, so it is inverted.
+    AsWritten,
+    /// (U_j0, U_{j+1}1, U_j1, V_j0, V_{j+1}1, V_j1): the same cell, positive.
+    Positive,
+}
+
+/// The SPEC.md §3b mesh over a bundled surface: columns of copies (point = level · copies +
+/// copy, as the initial mesh numbers them), the wall triangles, each real facet's wedges, each
+/// strip quad (U_j, V_j, V_{j+1}, U_{j+1})'s first wedge (U_j0, U_j1, U_{j+1}1, V_j0, V_j1,
+/// V_{j+1}1) and hexahedra above, each fan triangle (p, q, r)'s first tet (p_0, p_1, q_1, r_1)
+/// and wedges above, and the outer front. The strips' hexahedra follow SPEC.md; their first
+/// wedge is ordered by `strip_wedge`.
+fn layered_with(name: &str, first_height_over_diagonal: f64, layers: usize, strip_wedge: StripWedge) -> Layered {
+    let surface = surfaces_3d::surface(name);
+    let normals = surface_normals(&surface.points, &surface.triangles, &FanOptions::default()).unwrap();
+    let heights = LayerHeights::new(first_height_over_diagonal * diagonal(&surface.points), 1.15, layers, 1.0).unwrap();
+    let initial =
+        build_initial_mesh_3d(&surface.points, &surface.triangles, &normals, &[], &[], &InitialOptions3d::new(heights))
+            .unwrap();
+    let copies = initial.copies;
+    let at = |copy: usize, level: usize| level * copies + copy;
+    let n = layers;
+    let layer_region = |k: usize| if k < n { Region::WallLayer } else { Region::Retention };
+    let facets = surface.triangles.len();
+
+    let mut cells = Cells::default();
+    for (f, t) in normals.triangle_copies.iter().enumerate() {
+        cells.push(CellType::Triangle, t.iter().map(|&c| at(c, 0)).collect(), Region::Wall, -1, f as i32, 1);
+    }
+    for (w, wedge) in initial.wedges.iter().enumerate() {
+        let k = initial.wedge_layer[w];
+        cells.push(CellType::Wedge, wedge.to_vec(), layer_region(k), k as i32, initial.wedge_facet[w] as i32, 0);
+    }
+    let mut strip_quads = 0;
+    for strip in &normals.strips {
+        for cell in &strip.cells {
+            // The library's quad runs (u_i, u_{i+1}, w_{i+1}, w_i); as SPEC.md's
+            // (U_j, V_j, V_{j+1}, U_{j+1}) that is U = w, V = u.
+            let VirtualCell::Quad([q0, q1, q2, q3]) = *cell else { panic!("{name}: a strip triangle") };
+            let spec = [q3, q0, q1, q2];
+            let source = (facets + strip_quads) as i32;
+            let first_wedge = match strip_wedge {
+                StripWedge::AsWritten => {
+                    [at(spec[0], 0), at(spec[0], 1), at(spec[3], 1), at(spec[1], 0), at(spec[1], 1), at(spec[2], 1)]
+                }
+                StripWedge::Positive => {
+                    [at(spec[0], 0), at(spec[3], 1), at(spec[0], 1), at(spec[1], 0), at(spec[2], 1), at(spec[1], 1)]
+                }
+            };
+            cells.push(
+                CellType::Wedge,
+                first_wedge.to_vec(),
+                layer_region(0),
+                0,
+                source,
+                0,
+            );
+            for k in 1..=n {
+                let mut hexahedron: Vec<usize> = spec.iter().map(|&c| at(c, k)).collect();
+                hexahedron.extend(spec.iter().map(|&c| at(c, k + 1)));
+                cells.push(CellType::Hexahedron, hexahedron, layer_region(k), k as i32, source, 0);
+            }
+            strip_quads += 1;
+        }
+    }
+    let mut fan_triangles = 0;
+    for fan in &normals.fans {
+        for &[p, q, r] in &fan.triangles {
+            let source = (facets + strip_quads + fan_triangles) as i32;
+            cells.push(CellType::Tetra, vec![at(p, 0), at(p, 1), at(q, 1), at(r, 1)], layer_region(0), 0, source, 0);
+            for k in 1..=n {
+                let wedge = vec![at(p, k), at(q, k), at(r, k), at(p, k + 1), at(q, k + 1), at(r, k + 1)];
+                cells.push(CellType::Wedge, wedge, layer_region(k), k as i32, source, 0);
+            }
+            fan_triangles += 1;
+        }
+    }
+    for t in &initial.front {
+        cells.push(CellType::Triangle, t.to_vec(), Region::Front, -1, -1, 0);
+    }
+
+    let mut mesh = Mesh::new(3);
+    mesh.points = initial.points.clone();
+    for (kind, v) in cells.kinds.iter().zip(&cells.vertices) {
+        mesh.push_cell(*kind, v);
+    }
+    for (array, values) in [
+        (names::REGION, cells.region),
+        (names::LAYER, cells.layer),
+        (names::SOURCE, cells.source),
+        (names::MARKER, cells.marker),
+    ] {
+        mesh.cell_data.insert(array.into(), int(values));
+    }
+    let points = mesh.points.len();
+    let first_copy = |c: usize| normals.copy_offsets[normals.copies[c].vertex] == c;
+    let wall_vertex = (0..points).map(|p| if p >= copies { 0 } else if first_copy(p) { 1 } else { 2 }).collect();
+    mesh.point_data.insert(names::LEVEL.into(), int((0..points).map(|p| (p / copies) as i32).collect()));
+    mesh.point_data.insert(names::COLUMN.into(), int((0..points).map(|p| (p % copies) as i32).collect()));
+    mesh.point_data.insert(names::WALL_VERTEX.into(), int(wall_vertex));
+    let normal = (0..points).flat_map(|p| if p < copies { normals.copies[p].normal } else { [0.0; 3] }).collect();
+    mesh.point_data.insert(names::NORMAL.into(), Array::Float { components: 3, values: normal });
+    for (key, value) in [
+        (parameter::FIRST_HEIGHT, heights.first_height),
+        (parameter::GROWTH, heights.growth),
+        (parameter::LAYERS, layers as f64),
+        (parameter::RETENTION, heights.retention),
+    ] {
+        mesh.parameters.insert(key.into(), value);
+    }
+    mesh.validate().unwrap();
+    Layered { mesh, surface, normals, initial, heights, strip_quads, fan_triangles }
+}
+
+fn layered(name: &str, first_height_over_diagonal: f64, layers: usize) -> Layered {
+    layered_with(name, first_height_over_diagonal, layers, StripWedge::Positive)
+}
+
+fn report(mesh: &Mesh) -> QualityReport {
+    measure(mesh).expect("a consistent mesh is measurable")
+}
+
+/// Minimum and maximum of some values.
+fn extremes(values: &[f64]) -> (f64, f64) {
+    values.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| (lo.min(v), hi.max(v)))
+}
+
+#[test]
+fn box_report_counts_facets_strips_and_fans_and_measures_the_layers() {
+    let n = 6;
+    let case = layered("box.gltf", 1e-3, n);
+    let r = report(&case.mesh);
+    let facets = case.surface.triangles.len();
+    assert_eq!(r.dimension, 3);
+    // The box: 12 facets, 12 ridges each split into quads, 8 corner fans.
+    assert_eq!(facets, 12);
+    assert!(case.strip_quads >= 12 && case.fan_triangles >= 8 * 3, "{} {}", case.strip_quads, case.fan_triangles);
+
+    // A valid initial mesh: no cell of any type is inverted.
+    assert_eq!(r.inverted.total, 0, "inverted: {:?}", r.inverted);
+    for kind in ["wedge", "hexahedron", "tetra"] {
+        assert_eq!(r.inverted.by_type.get(kind), Some(&0), "{kind}");
+    }
+    assert_eq!(r.cells_by_type["hexahedron"], case.strip_quads * n);
+    assert_eq!(r.cells_by_type["tetra"], case.fan_triangles);
+
+    let layers = r.layers.as_ref().expect("layer figures");
+    assert_eq!(layers.requested_layers, Some(n));
+    assert_eq!(layers.segments, facets);
+    assert_eq!(layers.virtual_segments, case.strip_quads + case.fan_triangles);
+    let reached = layers.layers_reached.unwrap();
+    assert_eq!((reached.min, reached.max), (n, n));
+    let virtual_reached = layers.virtual_layers_reached.unwrap();
+    assert_eq!((virtual_reached.min, virtual_reached.max), (n, n));
+    assert_eq!(layers.segments_short_of_requested, Some(0));
+
+    // First and total heights, independently: facet centroid to the centroid of its copies at
+    // level 1 and at level N, over α and over Σ α γ^k.
+    let copies = case.initial.copies;
+    let column_point = |c: usize, level: usize| case.initial.points[level * copies + c];
+    let ideal: f64 = (0..n).map(|k| case.heights.first_height * 1.15f64.powi(k as i32)).sum();
+    let mut first = Vec::new();
+    let mut total = Vec::new();
+    for (f, t) in case.surface.triangles.iter().enumerate() {
+        let wall = centroid(&t.map(|v| case.surface.points[v]));
+        let top = |level: usize| centroid(&case.normals.triangle_copies[f].map(|c| column_point(c, level)));
+        first.push(distance(wall, top(1)) / case.heights.first_height);
+        total.push(distance(wall, top(n)) / ideal);
+    }
+    let (first_min, first_max) = extremes(&first);
+    let measured = layers.first_height_ratio.unwrap();
+    assert!((measured.min - first_min).abs() < 1e-9 && (measured.max - first_max).abs() < 1e-9, "{measured:?}");
+    let (total_min, total_max) = extremes(&total);
+    let measured_total = layers.total_height_ratio.unwrap();
+    assert!((measured_total.min - total_min).abs() < 1e-9 && (measured_total.max - total_max).abs() < 1e-9);
+    assert!((layers.ideal_total_height.unwrap() - ideal).abs() < 1e-12 * ideal);
+    // The initial mesh halves its total height until valid: the first height is the requested
+    // one times the kept fraction of H_all.
+    let kept = case.initial.height / case.heights.total_height();
+    assert!((first_min - kept).abs() < 1e-9, "{first_min} vs {kept}");
+
+    // Flat faces marching along their exact normals: every side edge orthogonal to its facet.
+    let orthogonality = layers.orthogonality.unwrap();
+    assert_eq!(orthogonality.side_edges, 3 * facets);
+    assert!(orthogonality.worst_deg < 1e-9, "{orthogonality:?}");
+
+    // Skewness: the box's facets are right isosceles triangles (45°, 45°, 90°): skew 0.25 on
+    // every real wedge (its sides are rectangles), so bin [0.2, 0.3) holds at least those.
+    let wedges = &r.skewness["wedge"];
+    assert!(wedges.histogram[2] >= facets * (n + 1), "{wedges:?}");
+
+    // Tet dihedral angles: the fans' first tets, against the angle between face normals.
+    let dihedral = r.tet_dihedral.flatten().expect("tets present");
+    assert_eq!(dihedral.cells, case.fan_triangles);
+    let mut smallest = f64::INFINITY;
+    for c in (0..case.mesh.cell_count()).filter(|&c| case.mesh.cell_types[c] == CellType::Tetra) {
+        let t: [P3; 4] = std::array::from_fn(|k| case.mesh.points[case.mesh.cell(c)[k]]);
+        for (a, b, c, d) in [(0, 1, 2, 3), (0, 2, 1, 3), (0, 3, 1, 2), (1, 2, 0, 3), (1, 3, 0, 2), (2, 3, 0, 1)] {
+            let outward = |p: usize, q: usize, r: usize, away: usize| {
+                let normal = unit(cross(sub(t[q], t[p]), sub(t[r], t[p])));
+                if dot(normal, sub(t[away], t[p])) > 0.0 { [-normal[0], -normal[1], -normal[2]] } else { normal }
+            };
+            smallest = smallest.min(180.0 - degrees(outward(a, b, c, d), outward(a, b, d, c)));
+        }
+    }
+    assert!((dihedral.min_deg - smallest).abs() < 1e-6, "{} vs {smallest}", dihedral.min_deg);
+    assert!(dihedral.min_deg > 0.0);
+    assert_eq!(case.mesh.cell_types[dihedral.min_cell], CellType::Tetra);
+}
+
+#[test]
+fn target_heights_and_scales_are_compared_where_the_arrays_exist() {
+    let n = 4;
+    let mut case = layered("box.gltf", 1e-3, n);
+    assert!(report(&case.mesh).layers.unwrap().target_scale_ratio == Some(None), "null without the array");
+    // Targets: each layer's height as the initial mesh split H_all (the model's proportions), and
+    // scale 1 at bottom and top on the real facets (a flat face's front does not grow).
+    let kept = case.initial.height / case.heights.total_height();
+    let (layer, region, source) = {
+        let m = &case.mesh;
+        (m.cell_int(names::LAYER).unwrap().to_vec(), m.cell_int(names::REGION).unwrap().to_vec(), m.cell_int(names::SOURCE).unwrap().to_vec())
+    };
+    let facets = case.surface.triangles.len() as i32;
+    let cells = case.mesh.cell_count();
+    let target_height: Vec<f64> =
+        (0..cells).map(|c| if layer[c] >= 0 { kept * case.heights.layer_height(layer[c] as usize) } else { 0.0 }).collect();
+    let target_scale: Vec<f64> =
+        (0..cells).flat_map(|c| if layer[c] >= 0 && source[c] < facets { [1.0, 1.0] } else { [0.0, 0.0] }).collect();
+    case.mesh.cell_data.insert(names::TARGET_HEIGHT.into(), Array::Float { components: 1, values: target_height.clone() });
+    case.mesh.cell_data.insert("target_scale".into(), Array::Float { components: 2, values: target_scale });
+    let layers = report(&case.mesh).layers.unwrap();
+
+    // Independently: every regular layer cell's height between the centroids of its points at
+    // its lowest and highest level, over its target.
+    let level = case.mesh.point_int(names::LEVEL).unwrap();
+    let mut ratios = Vec::new();
+    for c in (0..cells).filter(|&c| region[c] == Region::WallLayer.code()) {
+        let cell = case.mesh.cell(c);
+        let levels: Vec<i32> = cell.iter().map(|&v| level[v]).collect();
+        let (lo, hi) = (*levels.iter().min().unwrap(), *levels.iter().max().unwrap());
+        let at = |l: i32| centroid(&cell.iter().filter(|&&v| level[v] == l).map(|&v| case.mesh.points[v]).collect::<Vec<_>>());
+        ratios.push(distance(at(lo), at(hi)) / target_height[c]);
+    }
+    let (lo, hi) = extremes(&ratios);
+    let measured = layers.target_height_ratio.unwrap();
+    assert!((measured.min - lo).abs() < 1e-9 && (measured.max - hi).abs() < 1e-9, "{measured:?} vs {lo} {hi}");
+    // The facets' wedges are exact: at most 1, and the strips' and fans' cells, whose corners
+    // fan out, are shorter between their level centroids.
+    assert!((hi - 1.0).abs() < 1e-9, "{hi}");
+    assert!(lo < 1.0);
+
+    let scale = layers.target_scale_ratio.flatten().expect("scale ratios");
+    assert!((scale.min - 1.0).abs() < 1e-9 && (scale.max - 1.0).abs() < 1e-9, "{scale:?}");
+}
+
+#[test]
+fn ushape_orthogonality_is_measured_against_the_facet_normals() {
+    let case = layered("ushape.stl", 1e-5, 10);
+    let r = report(&case.mesh);
+    assert_eq!(r.inverted.total, 0, "{:?}", r.inverted);
+    let layers = r.layers.unwrap();
+    assert_eq!(layers.segments, case.surface.triangles.len());
+    // Independently: the worst angle between a facet's side edges and its normal.
+    let copies = case.initial.copies;
+    let mut worst = (0.0f64, [0.0; 3]);
+    for (f, t) in case.surface.triangles.iter().enumerate() {
+        let normal = face_normal(&case.surface.points, *t);
+        for &c in &case.normals.triangle_copies[f] {
+            let (bottom, top) = (case.initial.points[c], case.initial.points[copies + c]);
+            let angle = degrees(sub(top, bottom), normal);
+            if angle > worst.0 {
+                worst = (angle, bottom);
+            }
+        }
+    }
+    let o = layers.orthogonality.unwrap();
+    assert!((o.worst_deg - worst.0).abs() < 1e-9, "{} vs {}", o.worst_deg, worst.0);
+    assert_eq!(o.worst_at, worst.1);
+    // The concave corner of the U marches one most normal over faces at 90°: about 45° off each.
+    assert!(o.worst_deg > 30.0 && o.worst_deg < 60.0, "{o:?}");
+}
+
+#[test]
+fn strip_wedges_in_the_order_spec_writes_are_counted_inverted() {
+    let n = 3;
+    let case = layered_with("box.gltf", 1e-3, n, StripWedge::AsWritten);
+    let r = report(&case.mesh);
+    // Exactly the strips' first wedges: one per strip quad, every 1 + n cells of the strips.
+    assert_eq!(r.inverted.total, case.strip_quads, "{:?}", r.inverted);
+    assert_eq!(r.inverted.by_type["wedge"], case.strip_quads);
+    assert_eq!(r.inverted.by_type["hexahedron"], 0);
+    let (layer, source) = (case.mesh.cell_int(names::LAYER).unwrap(), case.mesh.cell_int(names::SOURCE).unwrap());
+    let facets = case.surface.triangles.len() as i32;
+    for &c in &r.inverted.first_cells {
+        assert_eq!(layer[c], 0);
+        assert!(source[c] >= facets && source[c] < facets + case.strip_quads as i32);
+    }
+}
+
+// ---------- hand-made cells ----------
+
+fn unit_hexahedron() -> Vec<P3> {
+    vec![
+        [0., 0., 0.],
+        [1., 0., 0.],
+        [1., 1., 0.],
+        [0., 1., 0.],
+        [0., 0., 1.],
+        [1., 0., 1.],
+        [1., 1., 1.],
+        [0., 1., 1.],
+    ]
+}
+
+#[test]
+fn an_inverted_hexahedron_and_wedge_are_counted_per_type() {
+    let mut m = Mesh::new(3);
+    // Cell 0: the unit cube; cell 1: the cube with a top corner pushed below the bottom.
+    m.points = unit_hexahedron();
+    let mut folded = unit_hexahedron();
+    folded[6] = [1., 1., -0.5];
+    let offset = m.points.len();
+    m.points.extend(folded);
+    m.push_cell(CellType::Hexahedron, &(0..8).collect::<Vec<_>>());
+    m.push_cell(CellType::Hexahedron, &(offset..offset + 8).collect::<Vec<_>>());
+    // Cell 2: a right wedge; cell 3: the same with its top corner 5 dropped below its bottom.
+    let wedge = [[0., 0., 2.], [1., 0., 2.], [0., 1., 2.], [0., 0., 3.], [1., 0., 3.], [0., 1., 3.]];
+    for drop in [false, true] {
+        let first = m.points.len();
+        m.points.extend(wedge);
+        if drop {
+            m.points[first + 5][2] = 1.5;
+        }
+        m.push_cell(CellType::Wedge, &(first..first + 6).collect::<Vec<_>>());
+    }
+    // Cell 4: a positive tet, cell 5 the same mirrored; cell 6 a pyramid over the unit square.
+    let first = m.points.len();
+    m.points.extend([[0., 0., 5.], [1., 0., 5.], [0., 1., 5.], [0., 0., 6.]]);
+    m.push_cell(CellType::Tetra, &[first, first + 1, first + 2, first + 3]);
+    m.push_cell(CellType::Tetra, &[first, first + 2, first + 1, first + 3]);
+    let first = m.points.len();
+    m.points.extend([[0., 0., 8.], [1., 0., 8.], [1., 1., 8.], [0., 1., 8.], [0.5, 0.5, 9.]]);
+    m.push_cell(CellType::Pyramid, &(first..first + 5).collect::<Vec<_>>());
+    let r = report(&m);
+    assert_eq!(r.inverted.total, 3, "{:?}", r.inverted);
+    assert_eq!(r.inverted.by_type["hexahedron"], 1);
+    assert_eq!(r.inverted.by_type["wedge"], 1);
+    assert_eq!(r.inverted.by_type["tetra"], 1);
+    assert_eq!(r.inverted.by_type["pyramid"], 0);
+    assert_eq!(r.inverted.first_cells, vec![1, 3, 5]);
+    // Skewness from the worst face angle: the cube's faces are squares (0), the pyramid's
+    // triangles isosceles with a 2·atan(1/√1.5)... computed here.
+    assert!(r.skewness["hexahedron"].min.abs() < 1e-12);
+    let apex = [0.5, 0.5, 9.0];
+    let base = degrees(sub(apex, [0., 0., 8.]), [1., 0., 0.]);
+    let top = 180.0 - 2.0 * base;
+    let skew = ((top.max(base) - 60.0) / 120.0).max((60.0 - top.min(base)) / 60.0);
+    assert!((r.skewness["pyramid"].max - skew).abs() < 1e-9, "{} vs {skew}", r.skewness["pyramid"].max);
+    // Dihedral angles of the corner tet: 90° at its axis edges, arccos(1/√3) ≈ 54.7° elsewhere.
+    let d = r.tet_dihedral.flatten().unwrap();
+    assert_eq!(d.cells, 2);
+    assert!((d.min_deg - (1.0 / 3f64.sqrt()).acos().to_degrees()).abs() < 1e-9);
+}
+
+// ---------- JSON keys ----------
+
+#[test]
+fn json_has_the_3d_keys_and_a_2d_report_does_not() {
+    let case = layered("box.gltf", 1e-3, 3);
+    let json: serde_json::Value = serde_json::from_str(&report(&case.mesh).to_json()).unwrap();
+    for key in ["inverted", "skewness", "angles", "tet_dihedral", "layers"] {
+        assert!(json.get(key).is_some(), "{key}");
+    }
+    let dihedral = &json["tet_dihedral"];
+    for key in ["cells", "min_deg", "min_cell", "median_deg"] {
+        assert!(dihedral[key].is_number(), "tet_dihedral.{key}");
+    }
+    let layers = &json["layers"];
+    for key in ["segments", "virtual_segments", "layers_reached", "first_height_ratio", "total_height_ratio", "orthogonality"] {
+        assert!(!layers[key].is_null(), "layers.{key}");
+    }
+    assert!(layers["target_scale_ratio"].is_null() && layers.get("target_scale_ratio").is_some());
+    assert_eq!(layers["orthogonality"]["worst_at"].as_array().unwrap().len(), 3);
+    for key in ["available_height", "narrowest_passage"] {
+        assert!(json[key].is_null(), "{key} is 2D only");
+    }
+    for kind in ["wedge", "hexahedron", "tetra"] {
+        assert!(json["skewness"][kind]["max"].is_number(), "{kind}");
+        assert!(json["inverted"]["by_type"][kind].is_number(), "{kind}");
+    }
+
+    // A 2D layered quad strip: none of the 3D keys.
+    let mut m = Mesh::new(2);
+    m.points = vec![[0., 0., 0.], [1., 0., 0.], [1., 0.1, 0.], [0., 0.1, 0.]];
+    m.push_cell(CellType::Quad, &[0, 1, 2, 3]);
+    m.push_cell(CellType::Line, &[0, 1]);
+    m.cell_data.insert(names::REGION.into(), int(vec![Region::WallLayer.code(), Region::Wall.code()]));
+    m.cell_data.insert(names::LAYER.into(), int(vec![0, -1]));
+    m.cell_data.insert(names::SOURCE.into(), int(vec![0, 0]));
+    let json: serde_json::Value = serde_json::from_str(&report(&m).to_json()).unwrap();
+    assert!(json.get("tet_dihedral").is_none());
+    assert!(json["layers"].get("target_scale_ratio").is_none());
+    assert!(json["layers"].get("orthogonality").is_some());
+}
+
+// ---------- the cut picture through bl-quality ----------
+
+fn bl_quality(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_bl-quality")).args(args).output().expect("bl-quality runs")
+}
+
+fn decode_png(bytes: &[u8]) -> (u32, u32, Vec<u8>) {
+    let decoder = png::Decoder::new(std::io::Cursor::new(bytes));
+    let mut reader = decoder.read_info().expect("a PNG");
+    let mut buf = vec![0; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut buf).expect("one frame");
+    assert_eq!(info.color_type, png::ColorType::Rgb);
+    buf.truncate(info.buffer_size());
+    (info.width, info.height, buf)
+}
+
+fn count_colour(img: &(u32, u32, Vec<u8>), colour: [u8; 3]) -> usize {
+    img.2.chunks(3).filter(|p| *p == colour).count()
+}
+
+#[test]
+fn bl_quality_draws_a_plane_cut_of_a_3d_mesh() {
+    let case = layered("box.gltf", 1e-2, 4);
+    let dir = tempfile::tempdir().unwrap();
+    let input = dir.path().join("box.vtu");
+    std::fs::write(&input, blmesh::formats::write(&case.mesh, blmesh::formats::Format::Vtu).unwrap()).unwrap();
+    let input = input.to_str().unwrap();
+    let (lo, hi) = bounds(&case.surface.points);
+    let middle = centroid(&[lo, hi]);
+    let plane = format!("{},{},{},0,0,1", middle[0], middle[1], middle[2]);
+    // The pictures stay in the target's test directory to be looked at.
+    let pictures = std::path::Path::new(env!("CARGO_TARGET_TMPDIR"));
+    let png = pictures.join("box-cut-region.png");
+    let out = bl_quality(&[input, "--cut-plane", &plane, "--png", png.to_str().unwrap(), "-q"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let stdout = String::from_utf8(out.stdout).unwrap();
+    eprintln!("{stdout}");
+    assert!(stdout.starts_with("3D mesh:") && stdout.contains("tet dihedral angles:"), "{stdout}");
+    let img = decode_png(&std::fs::read(&png).unwrap());
+    let wall_layer = count_colour(&img, [107, 174, 214]);
+    let retention = count_colour(&img, [253, 174, 107]);
+    assert!(wall_layer > 100 && retention > 10, "wall layer {wall_layer} px, retention {retention} px");
+
+    // Skewness colouring and a window in picture coordinates (a corner of the section).
+    let half = 0.5 * (hi[0] - lo[0]);
+    let skew_png = pictures.join("box-cut-skewness-corner.png");
+    let window: Vec<String> = [-half * 1.2, -half * 1.2, -half * 0.8, -half * 0.8].iter().map(|v| v.to_string()).collect();
+    let mut args = vec![input, "--cut-plane", &plane, "--png", skew_png.to_str().unwrap(), "--color", "skewness", "-q", "--window"];
+    args.extend(window.iter().map(String::as_str));
+    let out = bl_quality(&args);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let img = decode_png(&std::fs::read(&skew_png).unwrap());
+    assert_eq!(count_colour(&img, [107, 174, 214]), 0, "skewness colours, not region colours");
+    let background = count_colour(&img, [255, 255, 255]);
+    assert!(background < (img.0 * img.1) as usize, "the window shows cells");
+
+    // A 3D picture needs the plane; a plane needs a picture and six numbers.
+    let out = bl_quality(&[input, "--png", png.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--cut-plane"));
+    let out = bl_quality(&[input, "--cut-plane", &plane]);
+    assert_eq!(out.status.code(), Some(2));
+    let out = bl_quality(&[input, "--cut-plane", "0,0,0,0,0", "--png", png.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    // A zero normal is bad input, not a panic.
+    let out = bl_quality(&[input, "--cut-plane", "0,0,0,0,0,0", "--png", png.to_str().unwrap()]);
+    assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("normal"));
+}
