@@ -359,8 +359,9 @@ fn ushape_orthogonality_is_measured_against_the_facet_normals() {
     let o = layers.orthogonality.unwrap();
     assert!((o.worst_deg - worst.0).abs() < 1e-9, "{} vs {}", o.worst_deg, worst.0);
     assert_eq!(o.worst_at, worst.1);
-    // The concave corner of the U marches one most normal over faces at 90°: about 45° off each.
-    assert!(o.worst_deg > 30.0 && o.worst_deg < 60.0, "{o:?}");
+    // The concave ridge of the U marches one most normal, the bisector of faces at 90°: 45° off
+    // each.
+    assert!((o.worst_deg - 45.0).abs() < 1e-6, "{o:?}");
 }
 
 #[test]
