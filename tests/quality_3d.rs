@@ -383,17 +383,10 @@ fn strip_wedges_in_the_order_spec_writes_are_counted_inverted() {
 
 // ---------- hand-made cells ----------
 
+/// The unit cube in VTK's order: the bottom square counter-clockwise at z = 0, then above it.
 fn unit_hexahedron() -> Vec<P3> {
-    vec![
-        [0., 0., 0.],
-        [1., 0., 0.],
-        [1., 1., 0.],
-        [0., 1., 0.],
-        [0., 0., 1.],
-        [1., 0., 1.],
-        [1., 1., 1.],
-        [0., 1., 1.],
-    ]
+    let square = [[0., 0.], [1., 0.], [1., 1.], [0., 1.]];
+    [0., 1.].iter().flat_map(|&z| square.map(|[x, y]| [x, y, z])).collect()
 }
 
 #[test]
