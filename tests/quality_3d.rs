@@ -336,14 +336,9 @@ fn target_heights_and_scales_are_compared_where_the_arrays_exist() {
     assert!((scale.min - 1.0).abs() < 1e-9 && (scale.max - 1.0).abs() < 1e-9, "{scale:?}");
 }
 
-#[test]
-fn ushape_orthogonality_is_measured_against_the_facet_normals() {
-    let case = layered("ushape.stl", 1e-5, 10);
-    let r = report(&case.mesh);
-    assert_eq!(r.inverted.total, 0, "{:?}", r.inverted);
-    let layers = r.layers.unwrap();
-    assert_eq!(layers.segments, case.surface.triangles.len());
-    // Independently: the worst angle between a facet's side edges and its normal.
+/// The worst angle between a first-layer side edge and its facet's normal, and its wall point,
+/// computed from the surface and the initial mesh's columns.
+fn worst_side_edge(case: &Layered) -> (f64, P3) {
     let copies = case.initial.copies;
     let mut worst = (0.0f64, [0.0; 3]);
     for (f, t) in case.surface.triangles.iter().enumerate() {
@@ -356,12 +351,33 @@ fn ushape_orthogonality_is_measured_against_the_facet_normals() {
             }
         }
     }
-    let o = layers.orthogonality.unwrap();
-    assert!((o.worst_deg - worst.0).abs() < 1e-9, "{} vs {}", o.worst_deg, worst.0);
-    assert_eq!(o.worst_at, worst.1);
-    // The concave ridge of the U marches one most normal, the bisector of faces at 90°: 45° off
-    // each.
-    assert!((o.worst_deg - 45.0).abs() < 1e-6, "{o:?}");
+    worst
+}
+
+#[test]
+fn every_bundled_case_is_measured_per_facet_strip_and_fan() {
+    for (name, first_height, n) in [("box.gltf", 1e-3, 5), ("ushape.stl", 1e-5, 10), ("spot.obj", 1e-3, 5)] {
+        let case = layered(name, first_height, n);
+        let r = report(&case.mesh);
+        assert_eq!(r.inverted.total, 0, "{name}: {:?}", r.inverted);
+        let layers = r.layers.unwrap();
+        assert_eq!(layers.segments, case.surface.triangles.len(), "{name}");
+        assert_eq!(layers.virtual_segments, case.strip_quads + case.fan_triangles, "{name}");
+        let reached = layers.layers_reached.unwrap();
+        assert_eq!((reached.min, reached.max), (n, n), "{name}");
+        assert_eq!(layers.orthogonality.unwrap().side_edges, 3 * case.surface.triangles.len());
+        let (worst, at) = worst_side_edge(&case);
+        let o = layers.orthogonality.unwrap();
+        assert!((o.worst_deg - worst).abs() < 1e-9, "{name}: {} vs {worst}", o.worst_deg);
+        if worst > 1e-6 {
+            assert_eq!(o.worst_at, at, "{name}"); // a box's angles are all 0: no one worst there
+        }
+        if name == "ushape.stl" {
+            // The concave ridge of the U marches one most normal, the bisector of faces at
+            // 90°: 45° off each.
+            assert!((o.worst_deg - 45.0).abs() < 1e-6, "{o:?}");
+        }
+    }
 }
 
 #[test]
@@ -544,6 +560,14 @@ fn bl_quality_draws_a_plane_cut_of_a_3d_mesh() {
     assert_eq!(out.status.code(), Some(2));
     let out = bl_quality(&[input, "--cut-plane", "0,0,0,0,0", "--png", png.to_str().unwrap()]);
     assert_eq!(out.status.code(), Some(2));
+    // A 2D mesh has no plane cut.
+    let mut flat = Mesh::new(2);
+    flat.points = vec![[0., 0., 0.], [1., 0., 0.], [0., 1., 0.]];
+    flat.push_cell(CellType::Triangle, &[0, 1, 2]);
+    let flat_path = dir.path().join("flat.vtu");
+    std::fs::write(&flat_path, blmesh::formats::write(&flat, blmesh::formats::Format::Vtu).unwrap()).unwrap();
+    let out = bl_quality(&[flat_path.to_str().unwrap(), "--cut-plane", "0,0,0,0,0,1", "--png", png.to_str().unwrap()]);
+    assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("3D meshes only"));
     // A zero normal is bad input, not a panic.
     let out = bl_quality(&[input, "--cut-plane", "0,0,0,0,0,0", "--png", png.to_str().unwrap()]);
     assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("normal"));
