@@ -3,7 +3,8 @@
 //! layer model the mesh's parameters record ([`LayerHeights::from_parameters`]),
 //! first-layer height against α, and orthogonality of the first layer at the wall.
 //!
-//! Cells are grouped by their `source`; the layout is SPEC.md §3: a layer cell of segment i → j is
+//! Cells are grouped by their `source` (not by `layered::layer_stack`, which refuses truncated
+//! layers and first-layer tets, both of which this report must measure); the layout is SPEC.md §3: a layer cell of segment i → j is
 //! the quad (i_k, j_k, j_{k+1}, i_{k+1}) (3D: the wedge on the facet, bottom = the facet), a
 //! virtual segment's first-layer cell the triangle (i_0, j_1, i_1). A segment's wall is taken from
 //! its layer-0 cell (bottom edge / face), else from its wall boundary cell (`region` wall with the
@@ -201,8 +202,8 @@ pub fn layer_report(mesh: &Mesh) -> Option<LayerReport> {
     let mut firsts: Vec<(Vec<usize>, usize, P3)> = Vec::new();
     let mut unknown_wall = 0;
 
-    // (source, wall vertices) of the real 3D facets
-    let mut firsts_by_source: Vec<(i32, Vec<usize>)> = Vec::new();
+    // (source, corners) of the real 3D facets
+    let mut real_facets: Vec<(i32, Vec<usize>)> = Vec::new();
     for (&source, seg) in &segments {
         let regular: Vec<(i32, usize)> = seg.cells.iter().filter(|c| c.2).map(|&(k, c, _)| (k, c)).collect();
         let wall = match wall_of(seg) {
@@ -219,7 +220,7 @@ pub fn layer_report(mesh: &Mesh) -> Option<LayerReport> {
         };
         real_counts.push(regular.len());
         if mesh.dimension == 3 && wall.len() == 3 {
-            firsts_by_source.push((source, wall.clone()));
+            real_facets.push((source, wall.clone()));
         }
         let base = centroid(&wall.iter().map(|&v| mesh.points[v]).collect::<Vec<_>>());
         let height_to_top = |c: usize| {
@@ -276,7 +277,7 @@ pub fn layer_report(mesh: &Mesh) -> Option<LayerReport> {
     });
     let (target_height_ratio, target_width_ratio) = super::targets::target_ratios(mesh);
     let target_scale_ratio = (mesh.dimension == 3).then(|| {
-        let facets: HashMap<i32, [P3; 3]> = firsts_by_source
+        let facets: HashMap<i32, [P3; 3]> = real_facets
             .iter()
             .map(|&(s, ref wall)| (s, std::array::from_fn(|k| mesh.points[wall[k]])))
             .collect();
