@@ -143,9 +143,13 @@ pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), CommandError> {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
     };
-    let mut tmp = tempfile::Builder::new()
-        .prefix(".blmesh-")
-        .suffix(".tmp")
+    let mut builder = tempfile::Builder::new();
+    builder.prefix(".blmesh-").suffix(".tmp");
+    // Created as any Unix tool creates its output: 0666 less the umask (tempfile's own default
+    // is 0600, which the rename would carry over to the result).
+    #[cfg(unix)]
+    builder.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o666));
+    let mut tmp = builder
         .tempfile_in(dir)
         .map_err(|e| CommandError::failed_on(&name, e))?;
     tmp.write_all(bytes)
