@@ -13,13 +13,11 @@
 //! Together these make the layer an embedded set of annuli, and every split of it into levels
 //! along the same side edges is then valid too: each corner orientation of a sub-quad is linear in
 //! the level fraction and positive at both ends. All tests are exact (`robust::orient2d`); the
-//! broad phase is a BVH (`obvhs`, f32 boxes rounded outwards), so the check is O(n log n).
+//! broad phase is the spatial index (`geometry::spatial_index`), so the check is O(n log n).
 
 use crate::layered::front_2d::Front;
 use crate::geometry::vec2::{self, orient, P2};
-use obvhs::aabb::Aabb;
-use obvhs::bvh2::{builder::build_bvh2, Bvh2};
-use obvhs::BvhBuildParams;
+use crate::geometry::spatial_index::{BoxTree, Bounds};
 
 /// A boundary edge between two point indices.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -82,48 +80,10 @@ impl std::fmt::Display for LayerDefect {
     }
 }
 
-/// f32 box that contains the f64 box: rounding to f32 moves a value by at most half an f32 ulp,
-/// so widening by one relative epsilon (plus the smallest normal, for values near 0) covers it.
-fn aabb_of(points: impl Iterator<Item = P2>) -> Aabb {
-    let pad = |f: f32| f.abs() * f32::EPSILON + f32::MIN_POSITIVE;
-    let down = |x: f64| {
-        let f = x as f32;
-        f - pad(f)
-    };
-    let up = |x: f64| {
-        let f = x as f32;
-        f + pad(f)
-    };
-    let mut lo = [f64::INFINITY; 2];
-    let mut hi = [f64::NEG_INFINITY; 2];
-    for p in points {
-        for d in 0..2 {
-            lo[d] = lo[d].min(p[d]);
-            hi[d] = hi[d].max(p[d]);
-        }
-    }
-    Aabb::new(glam::Vec3A::new(down(lo[0]), down(lo[1]), 0.0), glam::Vec3A::new(up(hi[0]), up(hi[1]), 0.0))
-}
-
-fn build(boxes: &[Aabb]) -> Bvh2 {
-    build_bvh2(boxes, BvhBuildParams::fast_build(), &mut std::time::Duration::default())
-}
-
-/// Calls `visit(i)` for every box i that overlaps `query`; stops when `visit` returns false.
-fn overlapping(bvh: &Bvh2, boxes: &[Aabb], query: &Aabb, mut visit: impl FnMut(usize) -> bool) {
-    let mut go_on = true;
-    bvh.aabb_traverse(*query, |bvh, node_id| {
-        let node = &bvh.nodes[node_id as usize];
-        for k in 0..node.prim_count {
-            let i = bvh.primitive_indices[(node.first_index + k) as usize] as usize;
-            if boxes[i].intersect_aabb(query) && !visit(i) {
-                go_on = false;
-                return false;
-            }
-        }
-        true
-    });
-    let _ = go_on;
+/// The bounding box of some points.
+fn bounds_of(points: impl Iterator<Item = P2>) -> Bounds<2> {
+    let points: Vec<P2> = points.collect();
+    Bounds::of_points(points.iter())
 }
 
 /// Closed segments pq and rs share at least one point (exact).
@@ -171,25 +131,8 @@ pub fn find_wall_crossing(points: &[P2], edges: &[Edge]) -> Option<(usize, usize
 }
 
 fn find_crossing(points: &[P2], site: &[usize], edges: &[Edge]) -> Option<(usize, usize)> {
-    let boxes: Vec<Aabb> = edges.iter().map(|e| aabb_of([points[e.a], points[e.b]].into_iter())).collect();
-    if boxes.is_empty() {
-        return None;
-    }
-    let bvh = build(&boxes);
-    let mut found = None;
-    for (i, e) in edges.iter().enumerate() {
-        overlapping(&bvh, &boxes, &boxes[i], |j| {
-            if j > i && edges_conflict(points, site, *e, edges[j]) {
-                found = Some((i, j));
-                return false;
-            }
-            true
-        });
-        if found.is_some() {
-            break;
-        }
-    }
-    found
+    let index = BoxTree::new(edges.iter().map(|e| bounds_of([points[e.a], points[e.b]].into_iter())).collect());
+    index.first_overlapping_pair(|i, j| edges_conflict(points, site, edges[i], edges[j]))
 }
 
 /// Sites of `point_count` points whose first columns are the front's: a fan copy is the same
@@ -285,25 +228,21 @@ pub fn check_thick_layer(front: &Front, top: &[P2]) -> Result<(), LayerDefect> {
     }
 
     // 3. swallowed vertices (cells are convex and counter-clockwise here)
-    let boxes: Vec<Aabb> = cells.iter().map(|c| aabb_of(c.iter().map(|&p| points[p]))).collect();
-    let bvh = build(&boxes);
-    let mut defect = None;
+    let index = BoxTree::new(cells.iter().map(|c| bounds_of(c.iter().map(|&p| points[p]))).collect());
     for p in 0..points.len() {
         if p < columns && site[p] != p {
             continue; // a fan copy: same position as its original
         }
         let q = points[p];
-        overlapping(&bvh, &boxes, &aabb_of(std::iter::once(q)), |s| {
+        let defect = index.overlapping(&Bounds::point(q)).into_iter().find_map(|s| {
             let cell = &cells[s];
             if cell.iter().any(|&v| site[v] == site[p]) {
-                return true;
+                return None;
             }
             let n = cell.len();
-            if (0..n).all(|i| orient(points[cell[i]], points[cell[(i + 1) % n]], q) >= 0.0) {
-                defect = Some(LayerDefect::Swallowed { segment: s, at: q });
-                return false;
-            }
-            true
+            (0..n)
+                .all(|i| orient(points[cell[i]], points[cell[(i + 1) % n]], q) >= 0.0)
+                .then_some(LayerDefect::Swallowed { segment: s, at: q })
         });
         if let Some(d) = defect {
             return Err(d);
