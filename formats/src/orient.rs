@@ -66,7 +66,7 @@ fn orient_in_place(mesh: &mut Mesh, domain: Domain) -> Result<(), FormatError> {
     walls::set_boundary_arrays(mesh, &markers);
     for &m in &markers {
         // A default name another marker already carries (a file naming marker 43 'wall') would
-        // make the mesh unwritable: the marker stays unnamed then (found by fuzzing, issue 7).
+        // make the mesh unwritable: the marker stays unnamed then (found by fuzzing, docs/RELIABILITY.md).
         let name = walls::default_marker_name(m);
         if !mesh.boundary_names.contains_key(&m) && !mesh.boundary_names.values().any(|n| *n == name) {
             mesh.boundary_names.insert(m, name);

@@ -1,4 +1,4 @@
-//! The 2D air mesh (paper §4.1, "air mesh"; DESIGN.md pipeline stage bl-airmesh): triangles
+//! The 2D air mesh (paper §4.1, "air mesh"; docs/DESIGN.md pipeline stage bl-airmesh): triangles
 //! filling the space between the outer front (the top of the retention layer) and the fixed frame
 //! (the far-field loop carried in the file), so that the solver can keep the fronts from crossing
 //! each other or the frame: a step that keeps every air triangle positive cannot make two fronts

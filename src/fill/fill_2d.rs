@@ -1,4 +1,4 @@
-//! bl-fill, 2D (DESIGN.md pipeline): isotropic triangles between the top front of the layers and
+//! bl-fill, 2D (docs/DESIGN.md pipeline): isotropic triangles between the top front of the layers and
 //! the far field, conforming to the front without any vertex added on it.
 //!
 //! Sizes: every boundary vertex carries the length of its longest boundary edge; the size at x is

@@ -2,7 +2,7 @@
 //! segment's column becomes V_e = sqrt(V_current · V_ideal), so targets that cannot be reached in a
 //! narrow gap shrink instead of twisting the cells.
 //!
-//! How V_e is shared among the layers (DESIGN.md, Decisions): the first height α is kept (it is
+//! How V_e is shared among the layers (docs/DESIGN.md, Decisions): the first height α is kept (it is
 //! what y+ needs) and the column's growth ratio γ_e ≥ 1 is solved for; only when V_e < N·α is α
 //! scaled down. The retention layer's target is β × the height of the layer below it.
 

@@ -1,4 +1,4 @@
-//! The rigid-mapping iteration of a layered mesh (paper §4, DESIGN.md "Math" and "Decisions"),
+//! The rigid-mapping iteration of a layered mesh (paper §4, docs/DESIGN.md "Math" and "Decisions"),
 //! written once over the dimension: the layers and the air mesh form one [`RigidMappingProblem`]
 //! of triangles (2D) or tetrahedra (3D); each iteration
 //!

@@ -139,7 +139,7 @@ pub fn sort_lines(mesh: &Mesh) -> SortedLines {
 }
 
 /// Sorts the line cells of a 2D mesh into wall loops and carried lines. Exact consecutive
-/// duplicate points in a wall loop are merged (DESIGN.md, "Duplicate points").
+/// duplicate points in a wall loop are merged (docs/DESIGN.md, "Duplicate points").
 pub fn split_boundaries(mesh: &Mesh) -> Result<(Vec<WallLoop>, Carried), StageError> {
     if mesh.dimension != 2 {
         return Err(StageError::bad_input(format!("expects a 2D mesh, got dimension {}", mesh.dimension)));

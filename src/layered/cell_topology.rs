@@ -25,7 +25,7 @@
 //! triangle facing the air. Face angles do not depend on the orientation.
 //!
 //! Sub-simplex splits (a cell is valid when every sub-simplex is strictly positive): the 4 corner
-//! triangles of a quad are both diagonal splits; all 4 positive ⇔ strictly convex (DESIGN.md,
+//! triangles of a quad are both diagonal splits; all 4 positive ⇔ strictly convex (docs/DESIGN.md,
 //! "Cells"). The 18 tets of a wedge are the 3 tets of each of its 6 valid diagonal splits
 //! (Dompierre et al., "How to subdivide pyramids, prisms and hexahedra into tetrahedra", 1999):
 //! a split is a total order of the three vertical edges; on each side face the diagonal runs from

@@ -1,12 +1,12 @@
 //! The layer model every stage reads: α (first height), γ (growth), N (regular layers), β
 //! (retention); the k-th regular layer is α·γ^k (k < N), the retention layer β × the layer below
-//! it (the paper, §3.2 "Vertical" and §5.1; DESIGN.md, "Layer heights and eq. 2"). bl-initial
+//! it (the paper, §3.2 "Vertical" and §5.1; docs/DESIGN.md, "Layer heights and eq. 2"). bl-initial
 //! records the four numbers in the mesh's parameters; the later stages read them back with
 //! [`LayerHeights::from_parameters`]. Eq. 2's redistribution of a column's height over its layers
 //! is `crate::iterate::adaptive_height`, written on this model.
 //!
 //! Without `--layers`, N = ⌊ln(mean wall segment / α) / ln γ⌋ + 1, so the top regular layer is
-//! about as tall as the wall spacing (DESIGN.md).
+//! about as tall as the wall spacing (docs/DESIGN.md).
 //!
 //! `--yplus Y --reynolds Re --chord C` gives α from a flat-plate skin-friction correlation:
 //! Schlichting's empirical formula for the local skin-friction coefficient of a turbulent flat plate,

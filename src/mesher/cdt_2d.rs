@@ -1,7 +1,7 @@
 //! Constrained Delaunay triangulation of closed 2D boundary loops and the classification of its
 //! faces into inside and outside, shared by the air mesh (`air_mesh_2d`) and the fill (`fill_2d`).
 //!
-//! The triangulation is spade's CDT (DESIGN.md, "Dependency notes": `bulk_load_cdt`). Faces are
+//! The triangulation is spade's CDT (docs/DESIGN.md, "Dependency notes": `bulk_load_cdt`). Faces are
 //! classified by a flood fill from the unbounded face that flips a parity bit each time it crosses
 //! a constraint edge (the even-odd rule evaluated on the triangulation, purely topological): with
 //! the frame and every front loop as constraints, odd faces are exactly the fluid — inside the

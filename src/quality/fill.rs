@@ -1,4 +1,4 @@
-//! Angles of the fill (issue 5): the fill's smallest corner angle, the cells with a corner below
+//! Angles of the fill: the fill's smallest corner angle, the cells with a corner below
 //! 20°, and which of those the issue exempts — a small angle at a front vertex whose fluid-side
 //! angle is below 40° cannot be avoided, since the fill may not add vertices on the front.
 //!

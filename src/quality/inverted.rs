@@ -2,7 +2,7 @@
 //! crate): a cell is inverted when any of its sub-simplices (`layered::cell_topology`) has signed
 //! area or volume ≤ 0. A quad counts as inverted when any of its 4 corner triangles (both diagonal
 //! splits) is, so a non-convex quad of positive total area is inverted; a wedge when any of its 18
-//! split tets is (DESIGN.md, "Quality measures"); a pyramid when any of its 4 split tets is; a
+//! split tets is (docs/DESIGN.md, "Quality measures"); a pyramid when any of its 4 split tets is; a
 //! hexahedron unless its Jacobian is provably positive (`hexahedron_jacobian`).
 
 use crate::layered::cell_topology::{PYRAMID_SPLIT_TETS, QUAD_CORNER_TRIANGLES, WEDGE_SPLIT_TETS};

@@ -1,5 +1,5 @@
 //! Layer completeness per wall segment (2D) / facet (3D): layers reached, total height against the
-//! ideal V = Σ_{k<N} α γ^k (the paper's eq. 2 ideal; DESIGN.md "Layer heights and eq. 2") of the
+//! ideal V = Σ_{k<N} α γ^k (the paper's eq. 2 ideal; docs/DESIGN.md "Layer heights and eq. 2") of the
 //! layer model the mesh's parameters record ([`LayerHeights::from_parameters`]),
 //! first-layer height against α, and orthogonality of the first layer at the wall.
 //!

@@ -1,5 +1,5 @@
-//! The measuring stick of blmesh: quality figures of any stage's mesh (DESIGN.md, "Quality
-//! measures"; issue 2 item 5). [`measure`] computes a [`QualityReport`]; `report.rs` documents its
+//! The measuring stick of blmesh: quality figures of any stage's mesh (docs/DESIGN.md, "Quality
+//! measures"). [`measure`] computes a [`QualityReport`]; `report.rs` documents its
 //! keys, `table.rs` prints it for people.
 //!
 //! Figures whose inputs a stage has not produced yet (the `region`, `layer`, `source` arrays, the

@@ -1,4 +1,4 @@
-//! Narrowest passage of a 2D mesh: the smallest gap across the top front (issue 5), where the
+//! Narrowest passage of a 2D mesh: the smallest gap across the top front, where the
 //! front faces itself — in a slot, between two bodies, or in a sharp concave corner.
 //!
 //! The front is the mesh's `region` front lines when it has them (bl-retain onwards), else the top

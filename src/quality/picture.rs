@@ -1,5 +1,5 @@
 //! A PNG picture of a 2D mesh, whole or a window of it, cells coloured by region or by equiangle
-//! skewness (issue 5, "Pictures from bl-quality"). Inverted cells are magenta whatever the
+//! skewness. Inverted cells are magenta whatever the
 //! colouring; boundary lines are drawn over the cells (wall black, front blue, far field grey).
 //! A legend strip runs above the mesh when a font is available (`canvas.rs`).
 //!
@@ -54,7 +54,7 @@ fn region_color(region: Option<Region>) -> RGBColor {
 }
 
 /// Green (0) → yellow (0.5) → orange (0.8) → red (0.95) → dark red (1), following the
-/// good/acceptable/bad thresholds of DESIGN.md's quality measures.
+/// good/acceptable/bad thresholds of docs/DESIGN.md's quality measures.
 pub fn skewness_color(skew: f64) -> RGBColor {
     const STOPS: [(f64, [f64; 3]); 5] = [
         (0.0, [26.0, 152.0, 80.0]),

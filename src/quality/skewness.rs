@@ -1,7 +1,7 @@
 //! Corner angles and equiangle skewness of a cell.
 //!
 //! skew = max((θmax − θe)/(180 − θe), (θe − θmin)/θe), θe = 60° for a triangle, 90° for a quad
-//! (DESIGN.md, "Quality measures"; the equiangle skewness of Fluent/Gambit). Tets, wedges,
+//! (docs/DESIGN.md, "Quality measures"; the equiangle skewness of Fluent/Gambit). Tets, wedges,
 //! pyramids and hexahedra take the worst over their faces (triangle faces θe = 60°, quad faces
 //! θe = 90°).
 //!

@@ -1,7 +1,7 @@
 //! How closely the regular layer cells match the targets bl-target (and bl-iterate's eq. 2)
 //! stored on them: each cell's height over its `target_height`, and in 2D each quad's bottom and
 //! top edge lengths over its `target_width` pair — the shape the rigid-mapping energy pulls the
-//! cells towards (DESIGN.md, "Target width" and "Layer heights and eq. 2").
+//! cells towards (docs/DESIGN.md, "Target width" and "Layer heights and eq. 2").
 //!
 //! A cell's height is the distance between the centroids of its bottom and top
 //! ([`layer_cell_bottom`], [`layer_cell_top`]: quad edges (0, 1) and (3, 2); wedge faces (0, 1, 2)

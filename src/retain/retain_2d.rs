@@ -1,4 +1,4 @@
-//! bl-retain (DESIGN.md pipeline; paper §4: the retention layer only protects the layers during
+//! bl-retain (docs/DESIGN.md pipeline; paper §4: the retention layer only protects the layers during
 //! the iterations and is discarded): drops the air mesh and the retention layer, merges the
 //! coincident virtual copies of wall vertices, and writes the cavity boundary — the top of the
 //! remaining layers — as front lines. Also the narrowest passage between fronts, the width the
