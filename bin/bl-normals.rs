@@ -1,4 +1,4 @@
-//! bl-normals: marching normals (and virtual fan segments) on the walls.
+//! bl-normals: marching normals (and virtual fan segments, 3D ridge strips and corner fans) on the walls.
 //!
 //! `bl-normals WALLS [-o front.vtu] [--farfield K] [--max-segment L] [--fan-angle DEG] [--fan-step DEG]`
 
@@ -22,14 +22,14 @@ struct Args {
     #[command(flatten)]
     io: stage_io::IoArgs,
     #[arg(long, value_name = "K", help = format!(
-        "When the input has no far field: make a square frame K × the walls' largest extent [default: {}]",
+        "When the input has no far field: make a square (2D) or cube (3D) K × the walls' largest extent [default: {}]",
         NormalsOptions::default().farfield
     ))]
     farfield: Option<f64>,
-    /// Split wall segments longer than L (input units)
+    /// Split wall segments longer than L (input units; 2D walls only)
     #[arg(long, value_name = "L")]
     max_segment: Option<f64>,
-    /// Smallest convex turning angle (degrees) that gets extra normals
+    /// Smallest convex turning angle (degrees) that gets extra normals (3D: across a ridge edge)
     #[arg(long, value_name = "DEG", default_value_t = DEFAULT_FAN_ANGLE_DEG)]
     fan_angle: f64,
     /// Largest angle (degrees) between neighbouring normals of a fan
@@ -75,6 +75,31 @@ fn stage(args: &Args) -> Result<(), CommandError> {
         fan: FanOptions { fan_angle: args.fan_angle.to_radians(), fan_step: args.fan_step.to_radians() },
     };
     let (front, report) = compute_front(&walls, &options).in_file(&name)?;
+    if let Some(surface) = &report.surface {
+        let p = surface.worst_margin_at;
+        log.info(format!(
+            "{} wall surfaces, {} wall vertices, {} marching directions; {} ridges ({} strip cells), {} corners ({} fan triangles); \
+             worst margin {:.4} ({:.1}° from a face) at ({:e}, {:e}, {:e})",
+            report.loops,
+            report.wall_vertices,
+            surface.copies,
+            surface.ridges,
+            surface.strip_cells,
+            surface.corners,
+            surface.fan_triangles,
+            surface.worst_margin,
+            surface.worst_margin.clamp(-1.0, 1.0).acos().to_degrees(),
+            p[0],
+            p[1],
+            p[2]
+        ));
+        if report.frame_made {
+            log.info(format!("no far field in the input: made a box {} × the walls' extent", options.farfield));
+        } else if args.farfield.is_some() {
+            log.info("the input has a far field: --farfield ignored");
+        }
+        return args.io.write_mesh(&front);
+    }
     let virtual_segments: usize = report.fans.iter().map(|f| f.virtual_segments).sum();
     let turns = report.fans.iter().map(|f| f.turn.to_degrees());
     let (lo, hi) = turns.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), t| (lo.min(t), hi.max(t)));

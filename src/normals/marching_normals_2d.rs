@@ -41,11 +41,14 @@ pub struct FanCorner {
 /// What the normals stage did, for the binary to report.
 #[derive(Clone, Debug, Default)]
 pub struct NormalsReport {
+    /// Wall loops (2D) or connected wall surfaces, the bodies (3D).
     pub loops: usize,
     pub wall_vertices: usize,
     pub fans: Vec<FanCorner>,
     /// Whether the frame was made here (the input had no far field).
     pub frame_made: bool,
+    /// Ridges, corners and margins of a 3D surface (`None` in 2D).
+    pub surface: Option<super::surface_front_3d::SurfaceReport>,
 }
 
 /// Signed convex turning angle at `at`: positive where the fluid-side angle exceeds 180° (convex
@@ -54,7 +57,7 @@ pub fn turning_angle(before: P2, at: P2, after: P2) -> f64 {
     -vec2::signed_angle(vec2::sub(at, before), vec2::sub(after, at))
 }
 
-/// The normals stage. See the module documentation.
+/// The normals stage on 2D walls. See the module documentation.
 pub fn compute_front(walls: &Mesh, options: &NormalsOptions) -> Result<(Mesh, NormalsReport), StageError> {
     let (mut loops, mut carried) = split_boundaries(walls)?;
     if let Some(l) = options.max_segment {
