@@ -7,7 +7,9 @@ mod surfaces_3d;
 
 use blmesh::geometry::triangle_intersection_3d::triangles_intersect;
 use blmesh::initial::initial_mesh_3d::{build_initial_mesh_3d, InitialMesh3d, InitialOptions3d};
+use blmesh::formats::CellType;
 use blmesh::layered::cell_topology::WEDGE_SPLIT_TETS;
+use blmesh::normals::marching_surface_3d::MarchingSurface;
 use blmesh::layered::layer_heights::LayerHeights;
 use blmesh::normals::surface_sides_3d::surface_normals;
 use blmesh::normals::FanOptions;
@@ -32,11 +34,12 @@ fn build(name: &str, first_height_over_diagonal: f64, layers: usize) -> (surface
     let normals_time = start.elapsed();
     let heights = LayerHeights::new(first_height_over_diagonal * diagonal(&s.points), 1.15, layers, 1.0).unwrap();
     let start = Instant::now();
-    let mesh = build_initial_mesh_3d(&s.points, &s.triangles, &normals, &[], &[], &InitialOptions3d::new(heights)).unwrap();
+    let marching = MarchingSurface::from_normals(&s.points, &normals, vec![1; s.triangles.len()]);
+    let mesh = build_initial_mesh_3d(&marching, &[], &[], &InitialOptions3d::new(heights)).unwrap();
     eprintln!(
-        "{name}: directions {normals_time:?}, initial mesh {:?}: {} wedges, {} front triangles, H_all {:.3e} of {:.3e} after {} halvings",
+        "{name}: directions {normals_time:?}, initial mesh {:?}: {} layer cells, {} front triangles, H_all {:.3e} of {:.3e} after {} halvings",
         start.elapsed(),
-        mesh.wedges.len(),
+        mesh.cells.len(),
         mesh.front.len(),
         mesh.height,
         mesh.start_height,
@@ -52,9 +55,11 @@ fn c3(p: P3) -> Coord3D<f64> {
     Coord3D { x: p[0], y: p[1], z: p[2] }
 }
 
-/// Every split tet positive: det(b − a, c − a, d − a) > 0, i.e. Shewchuk's orient3d < 0.
+/// Every split tet of every facet's wedge positive: det(b − a, c − a, d − a) > 0, i.e. Shewchuk's
+/// orient3d < 0 (the strips' and fans' cells are re-checked in tests/fronts_3d.rs).
 fn assert_no_fold(name: &str, mesh: &InitialMesh3d) {
-    for (w, wedge) in mesh.wedges.iter().enumerate() {
+    for (w, cell) in mesh.cells.iter().enumerate().filter(|(_, c)| c.kind == CellType::Wedge) {
+        let wedge = &cell.corners;
         for t in WEDGE_SPLIT_TETS {
             let [a, b, c, d] = t.map(|k| mesh.points[wedge[k]]);
             assert!(orient3d(c3(a), c3(b), c3(c), c3(d)) < 0.0, "{name}: wedge {w} folds");
@@ -86,9 +91,11 @@ fn box_initial_mesh_is_valid_and_marches_along_the_face_normals() {
     let (s, mesh) = build("box.gltf", 1e-3, 20);
     assert_no_fold("box", &mesh);
     assert_front_free_by_brute_force("box", &mesh);
-    assert_eq!(mesh.wedges.len(), 12 * 21);
-    for (w, wedge) in mesh.wedges.iter().enumerate() {
-        let n = surfaces_3d::face_normal(&s.points, s.triangles[mesh.wedge_facet[w]]);
+    let facet_wedges: Vec<_> = mesh.cells.iter().filter(|c| c.source < s.triangles.len()).collect();
+    assert_eq!(facet_wedges.len(), 12 * 21);
+    for cell in facet_wedges {
+        let wedge = &cell.corners;
+        let n = surfaces_3d::face_normal(&s.points, s.triangles[cell.source]);
         for k in 0..3 {
             let side = surfaces_3d::sub(mesh.points[wedge[k + 3]], mesh.points[wedge[k]]);
             assert!(surfaces_3d::degrees_between(surfaces_3d::unit(side), n) < 1.0);

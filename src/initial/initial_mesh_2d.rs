@@ -17,61 +17,9 @@ use crate::layered::layer_heights::{layers_from_spacing, LayerHeights};
 use crate::geometry::vec2::{self, orient, P2};
 use crate::error::StageError;
 use crate::formats::{names, parameter, Array, CellType, Mesh, Region};
+use crate::initial::initial_options::{Halving, InitialDefect, InitialOptions, InitialReport};
 
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct InitialOptions {
-    /// α.
-    pub first_height: f64,
-    /// γ.
-    pub growth: f64,
-    /// N regular layers; None: from the wall spacing.
-    pub layers: Option<usize>,
-    /// β.
-    pub retention: f64,
-    /// Start H_all here instead of at the ideal total height.
-    pub initial_height: Option<f64>,
-    /// Give up after this many halvings.
-    pub max_halvings: usize,
-}
-
-impl InitialOptions {
-    /// γ when neither the command line nor the input file gives one.
-    pub const DEFAULT_GROWTH: f64 = 1.2;
-    /// β when neither the command line nor the input file gives one: the retention layer as high
-    /// as the layer below it.
-    pub const DEFAULT_RETENTION: f64 = 1.0;
-
-    pub fn new(first_height: f64, growth: f64) -> InitialOptions {
-        InitialOptions {
-            first_height,
-            growth,
-            layers: None,
-            retention: InitialOptions::DEFAULT_RETENTION,
-            initial_height: None,
-            max_halvings: 60,
-        }
-    }
-}
-
-/// One rejected height and why.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Halving {
-    pub rejected_height: f64,
-    pub defect: LayerDefect,
-}
-
-#[derive(Clone, Debug, PartialEq)]
-pub struct InitialReport {
-    pub heights: LayerHeights,
-    /// Whether N came from the wall spacing.
-    pub layers_from_spacing: bool,
-    pub start_height: f64,
-    /// H_all of the mesh written.
-    pub initial_height: f64,
-    pub halvings: Vec<Halving>,
-}
-
-/// The initial stage on a normals-stage mesh.
+/// The initial stage on a 2D normals-stage mesh.
 pub fn build_initial_mesh(front_mesh: &Mesh, options: &InitialOptions) -> Result<(Mesh, InitialReport), StageError> {
     let front = Front::from_mesh(front_mesh)?;
     build_initial_from_front(&front, options)
@@ -112,7 +60,7 @@ pub fn build_initial_from_front(front: &Front, options: &InitialOptions) -> Resu
         match checked {
             Ok(mesh) => break mesh,
             Err(defect) => {
-                halvings.push(Halving { rejected_height: height, defect });
+                halvings.push(Halving { rejected_height: height, defect: InitialDefect::Planar(defect) });
                 if halvings.len() >= options.max_halvings {
                     return Err(StageError::failed(format!(
                         "no valid initial layer after {} halvings (down to {height:.3e}): {defect}",

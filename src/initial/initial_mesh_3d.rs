@@ -1,10 +1,11 @@
-//! The thin initial prism mesh on a closed triangle surface (the paper, §3.1 and Algorithm 1,
-//! in 3D): every copy of a wall vertex ([`crate::normals::surface_sides_3d`]) marches along its
+//! The thin initial layer mesh on a closed triangle surface (the paper, §3.1 and Algorithm 1, in
+//! 3D): every copy of a wall vertex ([`crate::normals::marching_surface_3d`]) marches along its
 //! direction; one thick layer of total height H_all is halved until
 //!
-//! 1. no layer cell folds: each wall facet's wedge in each of the N + 1 layers has all 18 split
-//!    tets positive (exact `orient3d`, `cell_topology::WEDGE_SPLIT_TETS`). A tet's volume is cubic,
-//!    not linear, in the height, so every layer is checked, not only the thick one;
+//! 1. no layer cell folds: every split tet of every wedge (18), pyramid (4) and tet is positive
+//!    (exact `orient3d`, the tables of `layered::cell_topology`), every hexahedron has positive
+//!    Bézier coefficients of its Jacobian (`quality::hexahedron_jacobian`). A cell's volume is
+//!    not linear in the height, so every layer is checked, not only the thick one;
 //! 2. the outer front (level N + 1: the facets' tops, the strips' quads split into triangles and
 //!    the fans' triangles) intersects neither itself — hence no other body's front — nor any
 //!    wall, nor the given obstacles (a far field, boundaries without layers), by the BVH and
@@ -13,18 +14,34 @@
 //! The layers split the total in the proportions α·γ^k, the retention layer β × the layer below
 //! ([`LayerHeights`]). H_all starts from the ideal total height or from `initial_height`.
 //!
-//! The result is plain arrays: points level by level (copy c of level l at l·copies + c), the
-//! wedges of the real facets, and the outer front's triangles. The cells over the strips and fans
-//! (zero-area at the wall) are not built here; their tops are part of the checked front, and
-//! their columns are the copies' columns.
+//! **Cells** (formats/SPEC.md §3b), per wall cell and layer k in 0..=N, over the copies' columns:
+//! - a real facet (a, b, c): the wedge (a_k, b_k, c_k, a_{k+1}, b_{k+1}, c_{k+1});
+//! - a strip quad (a, b, c, d) — a, b copies of the ridge vertex u, c, d of the next one w:
+//!   layer 0 the wedge (a_0, a_1, b_1, d_0, d_1, c_1) running along the ridge (its edge a_0 b_0
+//!   has zero width, so the wedge keeps a_0 only), layers k ≥ 1 the hexahedron (a_k b_k c_k d_k,
+//!   then level k + 1). Its side faces towards the real facets are their wedges' quads;
+//! - a fade-out triangle (p, q, d) where a ridge ends (p, q copies of u, d the one copy of w):
+//!   layer 0 has five corners p_0, p_1, q_1, d_0, d_1 and two side faces towards its neighbours
+//!   along the ridge; a side against a real facet must stay a quad (the facet's wedge face), a side
+//!   against the next fade-out cell is split along d_0–(its copy at level 1). So the cell is a
+//!   pyramid on its real side's quad with its apex at the other copy's level 1, or, between two
+//!   fade-out cells, the two tets (p_0, p_1, q_1, d_0) and (q_1, p_1, d_1, d_0). A cell with real
+//!   facets on both sides would need a non-standard cell: `normals::surface_sides_3d` gives every
+//!   fading ridge one intermediate copy at least, so it does not occur. Layers k ≥ 1: wedges;
+//! - a fan triangle (p, q, r): layer 0 the tet (p_0, p_1, q_1, r_1), layers k ≥ 1 wedges.
 
 use crate::error::StageError;
+use crate::formats::{names, parameter, Array, CellType, Mesh, Region};
 use crate::geometry::vec3::{self, P3};
 use crate::initial::front_intersection_3d::{first_defect, first_defect_between, SurfaceDefect};
 use crate::initial::halving::{halve_until_valid, RejectedHeight};
-use crate::layered::cell_topology::WEDGE_SPLIT_TETS;
-use crate::layered::layer_heights::LayerHeights;
-use crate::normals::surface_sides_3d::SurfaceNormals;
+use crate::initial::initial_options::{InitialDefect, InitialOptions, InitialReport};
+use crate::layered::cell_topology::{PYRAMID_SPLIT_TETS, WEDGE_SPLIT_TETS};
+use crate::layered::layer_heights::{layers_from_spacing, LayerHeights};
+use crate::normals::marching_surface_3d::{push_carried, BoundaryColumns, CarriedSurface, MarchingSurface, WallCell};
+use crate::normals::surface_sides_3d::VirtualCell;
+use crate::quality::hexahedron_jacobian::hexahedron_is_inverted;
+use std::collections::HashSet;
 
 /// Options of the 3D initial mesh.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -45,8 +62,8 @@ impl InitialOptions3d {
 /// Why a total height was rejected.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum InitialDefect3d {
-    /// A split tet of the wedge of this wall facet in this layer is not positive.
-    Fold { facet: usize, layer: usize, at: P3 },
+    /// A layer cell over this wall cell (`source`) in this layer is not positive.
+    Fold { kind: CellType, source: usize, layer: usize, at: P3 },
     /// A triangle of the outer front is degenerate (collinear corners).
     DegenerateFront { at: P3 },
     /// Two triangles of the outer front meet.
@@ -60,8 +77,13 @@ pub enum InitialDefect3d {
 impl std::fmt::Display for InitialDefect3d {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         let (what, at) = match self {
-            InitialDefect3d::Fold { facet, layer, at } => {
-                return write!(f, "the wedge of wall facet {facet} folds in layer {layer} near ({:.6e}, {:.6e}, {:.6e})", at[0], at[1], at[2]);
+            InitialDefect3d::Fold { kind, source, layer, at } => {
+                let name = format!("{kind:?}").to_lowercase();
+                return write!(
+                    f,
+                    "the {name} over wall cell {source} folds in layer {layer} near ({:.6e}, {:.6e}, {:.6e})",
+                    at[0], at[1], at[2]
+                );
             }
             InitialDefect3d::DegenerateFront { at } => ("a triangle of the front degenerates", at),
             InitialDefect3d::FrontCrossesItself { at } => ("the front meets itself", at),
@@ -75,6 +97,15 @@ impl std::fmt::Display for InitialDefect3d {
 /// One rejected height and why.
 pub type Halving3d = RejectedHeight<InitialDefect3d>;
 
+/// One layer cell: its type, corners (point indices, VTK order), wall cell and layer.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LayerCell {
+    pub kind: CellType,
+    pub corners: Vec<usize>,
+    pub source: usize,
+    pub layer: usize,
+}
+
 /// The initial layered mesh as plain arrays.
 #[derive(Clone, Debug, PartialEq)]
 pub struct InitialMesh3d {
@@ -83,69 +114,41 @@ pub struct InitialMesh3d {
     pub copies: usize,
     /// N + 2.
     pub levels: usize,
-    /// Wedges (bottom triangle, then the top above it; SPEC.md's wedge order) of the real facets,
-    /// facet by facet, layer 0 (at the wall) to N (retention).
-    pub wedges: Vec<[usize; 6]>,
-    /// Facet and layer of each wedge.
-    pub wedge_facet: Vec<usize>,
-    pub wedge_layer: Vec<usize>,
-    /// The outer front's triangles over level N + 1 points, counter-clockwise from the fluid.
+    /// Every layer cell, wall cell by wall cell, layer 0 (at the wall) to N (retention).
+    pub cells: Vec<LayerCell>,
+    /// The outer front's triangles over level N + 1 points, counter-clockwise from the fluid,
+    /// with the wall cell each lies over.
     pub front: Vec<[usize; 3]>,
+    pub front_source: Vec<usize>,
     /// H_all of this mesh.
     pub height: f64,
     pub start_height: f64,
     pub halvings: Vec<Halving3d>,
 }
 
-/// Builds the initial mesh over the wall surface (`points`, `triangles`, with its marching
-/// directions `normals`), keeping the outer front off the `obstacles` (triangles over
-/// `obstacle_points`; empty when there are none).
+/// Builds the initial mesh over the wall surface over the copies, keeping the outer front off
+/// the `obstacles` (triangles over `obstacle_points`; empty when there are none).
 pub fn build_initial_mesh_3d(
-    points: &[P3],
-    triangles: &[[usize; 3]],
-    normals: &SurfaceNormals,
+    surface: &MarchingSurface,
     obstacle_points: &[P3],
     obstacles: &[[usize; 3]],
     options: &InitialOptions3d,
 ) -> Result<InitialMesh3d, StageError> {
-    if normals.triangle_copies.len() != triangles.len() {
-        return Err(StageError::bad_input("the marching directions belong to another surface"));
-    }
     let heights = &options.heights;
     let start_height = options.initial_height.unwrap_or_else(|| heights.total_height());
     if !(start_height > 0.0 && start_height.is_finite()) {
         return Err(StageError::bad_input(format!("initial height must be positive, got {start_height}")));
     }
-    // The walls and obstacles alone must be valid: no halving can fix them.
-    let mut boundary_points = points.to_vec();
-    boundary_points.extend_from_slice(obstacle_points);
-    let mut boundaries = triangles.to_vec();
-    boundaries.extend(obstacles.iter().map(|t| t.map(|v| v + points.len())));
-    if let Some(defect) = first_defect(&boundary_points, &boundaries) {
-        let t = match defect {
-            SurfaceDefect::Degenerate(t) | SurfaceDefect::Intersecting(t, _) => boundaries[t],
-        };
-        let p = boundary_points[t[0]];
-        return Err(StageError::bad_input(format!(
-            "the boundaries themselves are invalid near ({:e}, {:e}, {:e}): {}",
-            p[0],
-            p[1],
-            p[2],
-            match defect {
-                SurfaceDefect::Degenerate(_) => "a degenerate triangle",
-                SurfaceDefect::Intersecting(..) => "two triangles intersect",
-            }
-        )));
-    }
-
+    check_boundaries(surface, obstacle_points, obstacles)?;
     let fractions = heights.level_fractions();
-    let copies = normals.copies.len();
+    let copies = surface.copy_count();
     let levels = fractions.len();
-    let top_triangles = normals.front_triangles();
+    let cells = layer_cells(surface, levels)?;
+    let (top_triangles, front_source) = front_over_copies(surface);
     let attempt = |height: f64| {
-        let mesh_points = level_points(points, normals, &fractions, height);
-        match first_fold(&mesh_points, normals, copies, levels, points)
-            .or_else(|| front_defect(&mesh_points, copies, levels, normals, &top_triangles, obstacle_points, obstacles))
+        let mesh_points = level_points(surface, &fractions, height);
+        match first_fold(&mesh_points, &cells, surface, copies)
+            .or_else(|| front_defect(&mesh_points, copies, levels, surface, &top_triangles, obstacle_points, obstacles))
         {
             Some(defect) => Err(defect),
             None => Ok(mesh_points),
@@ -154,41 +157,139 @@ pub fn build_initial_mesh_3d(
     let (mesh_points, height, halvings) = halve_until_valid(start_height, options.max_halvings, attempt)?;
     let top = (levels - 1) * copies;
     let front = top_triangles.iter().map(|t| t.map(|c| top + c)).collect();
-    let (mut wedges, mut wedge_facet, mut wedge_layer) = (Vec::new(), Vec::new(), Vec::new());
-    for (facet, corner) in normals.triangle_copies.iter().enumerate() {
-        for layer in 0..levels - 1 {
-            wedges.push(wedge(corner, layer, copies));
-            wedge_facet.push(facet);
-            wedge_layer.push(layer);
+    Ok(InitialMesh3d { points: mesh_points, copies, levels, cells, front, front_source, height, start_height, halvings })
+}
+
+/// The walls and obstacles alone must be valid: no halving can fix them.
+fn check_boundaries(surface: &MarchingSurface, obstacle_points: &[P3], obstacles: &[[usize; 3]]) -> Result<(), StageError> {
+    let mut boundary_points = surface.vertex_positions.clone();
+    let walls = surface.vertex_positions.len();
+    boundary_points.extend_from_slice(obstacle_points);
+    let mut boundaries = surface.wall_triangles();
+    boundaries.extend(obstacles.iter().map(|t| t.map(|v| v + walls)));
+    let Some(defect) = first_defect(&boundary_points, &boundaries) else { return Ok(()) };
+    let t = match defect {
+        SurfaceDefect::Degenerate(t) | SurfaceDefect::Intersecting(t, _) => boundaries[t],
+    };
+    let p = boundary_points[t[0]];
+    Err(StageError::bad_input(format!(
+        "the boundaries themselves are invalid near ({:e}, {:e}, {:e}): {}",
+        p[0],
+        p[1],
+        p[2],
+        match defect {
+            SurfaceDefect::Degenerate(_) => "a degenerate triangle",
+            SurfaceDefect::Intersecting(..) => "two triangles intersect",
+        }
+    )))
+}
+
+/// The front's triangles over copies and the wall cell under each.
+fn front_over_copies(surface: &MarchingSurface) -> (Vec<[usize; 3]>, Vec<usize>) {
+    let (mut triangles, mut sources) = (Vec::new(), Vec::new());
+    for (s, cell) in surface.wall_cells().enumerate() {
+        let face = cell.copies();
+        for k in 1..face.len() - 1 {
+            triangles.push([face[0], face[k], face[k + 1]]);
+            sources.push(s);
         }
     }
-    Ok(InitialMesh3d { points: mesh_points, copies, levels, wedges, wedge_facet, wedge_layer, front, height, start_height, halvings })
+    (triangles, sources)
 }
 
 /// Every copy at every level for total height `height`.
-fn level_points(points: &[P3], normals: &SurfaceNormals, fractions: &[f64], height: f64) -> Vec<P3> {
-    let mut all = Vec::with_capacity(fractions.len() * normals.copies.len());
+fn level_points(surface: &MarchingSurface, fractions: &[f64], height: f64) -> Vec<P3> {
+    let mut all = Vec::with_capacity(fractions.len() * surface.copy_count());
     for &f in fractions {
-        all.extend(normals.copies.iter().map(|c| vec3::add_scaled(points[c.vertex], c.normal, f * height)));
+        all.extend(surface.positions.iter().zip(&surface.normals).map(|(&p, &n)| vec3::add_scaled(p, n, f * height)));
     }
     all
 }
 
-/// The wedge of a facet whose corners march along copies `corner`, in `layer`.
-fn wedge(corner: &[usize; 3], layer: usize, copies: usize) -> [usize; 6] {
-    let (bottom, top) = (layer * copies, (layer + 1) * copies);
-    [bottom + corner[0], bottom + corner[1], bottom + corner[2], top + corner[0], top + corner[1], top + corner[2]]
+/// The layer cells of every wall cell (module documentation, "Cells").
+fn layer_cells(surface: &MarchingSurface, levels: usize) -> Result<Vec<LayerCell>, StageError> {
+    let copies = surface.copy_count();
+    let at = |c: usize, l: usize| l * copies + c;
+    let facet_edges: HashSet<(usize, usize)> =
+        surface.facets.iter().flat_map(|t| (0..3).map(move |k| (t[k], t[(k + 1) % 3]))).collect();
+    let mut cells = Vec::with_capacity(surface.wall_cell_count() * (levels - 1));
+    for (source, cell) in surface.wall_cells().enumerate() {
+        let mut push = |kind: CellType, corners: Vec<usize>, layer: usize| cells.push(LayerCell { kind, corners, source, layer });
+        let prism = |t: [usize; 3], k: usize| vec![at(t[0], k), at(t[1], k), at(t[2], k), at(t[0], k + 1), at(t[1], k + 1), at(t[2], k + 1)];
+        match cell {
+            WallCell::Facet(&t) => {
+                for k in 0..levels - 1 {
+                    push(CellType::Wedge, prism(t, k), k);
+                }
+            }
+            WallCell::Fan(&[p, q, r]) => {
+                push(CellType::Tetra, vec![at(p, 0), at(p, 1), at(q, 1), at(r, 1)], 0);
+                for k in 1..levels - 1 {
+                    push(CellType::Wedge, prism([p, q, r], k), k);
+                }
+            }
+            WallCell::Strip(&VirtualCell::Quad([a, b, c, d])) => {
+                push(CellType::Wedge, vec![at(a, 0), at(a, 1), at(b, 1), at(d, 0), at(d, 1), at(c, 1)], 0);
+                for k in 1..levels - 1 {
+                    let mut corners: Vec<usize> = [a, b, c, d].iter().map(|&x| at(x, k)).collect();
+                    corners.extend([a, b, c, d].iter().map(|&x| at(x, k + 1)));
+                    push(CellType::Hexahedron, corners, k);
+                }
+            }
+            WallCell::Strip(&VirtualCell::Triangle(t)) => {
+                // Rotated so that the two copies of one vertex come first: (p, q, d).
+                let r = (0..3).find(|&k| surface.vertex[t[k]] == surface.vertex[t[(k + 1) % 3]]).unwrap_or(0);
+                let [p, q, d] = [t[r], t[(r + 1) % 3], t[(r + 2) % 3]];
+                let p_side_real = facet_edges.contains(&(p, d));
+                let q_side_real = facet_edges.contains(&(d, q));
+                match (p_side_real, q_side_real) {
+                    (true, true) => {
+                        let x = surface.positions[p];
+                        return Err(StageError::bad_input(format!(
+                            "the ridge fading out at ({:e}, {:e}, {:e}) has real facets on both sides of one strip triangle",
+                            x[0], x[1], x[2]
+                        )));
+                    }
+                    (true, false) => push(CellType::Pyramid, vec![at(p, 0), at(d, 0), at(d, 1), at(p, 1), at(q, 1)], 0),
+                    (false, true) => push(CellType::Pyramid, vec![at(q, 0), at(q, 1), at(d, 1), at(d, 0), at(p, 1)], 0),
+                    (false, false) => {
+                        push(CellType::Tetra, vec![at(p, 0), at(p, 1), at(q, 1), at(d, 0)], 0);
+                        push(CellType::Tetra, vec![at(q, 1), at(p, 1), at(d, 1), at(d, 0)], 0);
+                    }
+                }
+                for k in 1..levels - 1 {
+                    push(CellType::Wedge, prism([p, q, d], k), k);
+                }
+            }
+        }
+    }
+    Ok(cells)
 }
 
-/// The first facet (then layer) whose wedge has a non-positive split tet.
-fn first_fold(mesh_points: &[P3], normals: &SurfaceNormals, copies: usize, levels: usize, points: &[P3]) -> Option<InitialDefect3d> {
-    for (facet, corner) in normals.triangle_copies.iter().enumerate() {
-        for layer in 0..levels - 1 {
-            let w = wedge(corner, layer, copies).map(|i| mesh_points[i]);
-            if WEDGE_SPLIT_TETS.iter().any(|t| !(vec3::orient(w[t[0]], w[t[1]], w[t[2]], w[t[3]]) > 0.0)) {
-                let at = points[normals.copies[corner[0]].vertex];
-                return Some(InitialDefect3d::Fold { facet, layer, at });
-            }
+/// Whether a layer cell is positive by the rules of formats/SPEC.md §3a.
+pub fn layer_cell_is_positive(kind: CellType, corners: &[P3]) -> bool {
+    let tets_positive = |tets: &[[usize; 4]]| tets.iter().all(|t| vec3::orient(corners[t[0]], corners[t[1]], corners[t[2]], corners[t[3]]) > 0.0);
+    match kind {
+        CellType::Wedge => tets_positive(&WEDGE_SPLIT_TETS),
+        CellType::Pyramid => tets_positive(&PYRAMID_SPLIT_TETS),
+        CellType::Tetra => tets_positive(&[[0, 1, 2, 3]]),
+        CellType::Hexahedron => {
+            let c: [P3; 8] = std::array::from_fn(|k| corners[k]);
+            !hexahedron_is_inverted(&c)
+        }
+        _ => false,
+    }
+}
+
+/// The first layer cell that is not positive.
+fn first_fold(mesh_points: &[P3], cells: &[LayerCell], surface: &MarchingSurface, copies: usize) -> Option<InitialDefect3d> {
+    let mut corners = Vec::with_capacity(8);
+    for cell in cells {
+        corners.clear();
+        corners.extend(cell.corners.iter().map(|&i| mesh_points[i]));
+        if !layer_cell_is_positive(cell.kind, &corners) {
+            let at = surface.positions[cell.corners[0] % copies];
+            return Some(InitialDefect3d::Fold { kind: cell.kind, source: cell.source, layer: cell.layer, at });
         }
     }
     None
@@ -199,7 +300,7 @@ fn front_defect(
     mesh_points: &[P3],
     copies: usize,
     levels: usize,
-    normals: &SurfaceNormals,
+    surface: &MarchingSurface,
     top_triangles: &[[usize; 3]],
     obstacle_points: &[P3],
     obstacles: &[[usize; 3]],
@@ -213,7 +314,7 @@ fn front_defect(
         None => {}
     }
     // The walls are the level-0 facets over their copies.
-    if let Some(SurfaceDefect::Intersecting(t, _)) = first_defect_between(mesh_points, &front, &normals.triangle_copies) {
+    if let Some(SurfaceDefect::Intersecting(t, _)) = first_defect_between(mesh_points, &front, &surface.facets) {
         return Some(InitialDefect3d::FrontMeetsWall { at: at(front[t], mesh_points) });
     }
     if !obstacles.is_empty() {
@@ -225,4 +326,93 @@ fn front_defect(
         }
     }
     None
+}
+
+/// The initial stage on a 3D normals-stage mesh (formats/SPEC.md §3b): the layered mesh with the
+/// wall cells at level 0, the front triangles at level N + 1 and the carried boundaries.
+pub fn build_initial_surface_mesh(front_mesh: &Mesh, options: &InitialOptions) -> Result<(Mesh, InitialReport), StageError> {
+    let (surface, carried) = MarchingSurface::from_mesh(front_mesh)?;
+    let (layers, from_spacing) = match options.layers {
+        Some(n) => (n, false),
+        None => {
+            let lengths: Vec<f64> = surface
+                .facets
+                .iter()
+                .flat_map(|t| (0..3).map(move |k| (t[k], t[(k + 1) % 3])))
+                .map(|(a, b)| vec3::norm(vec3::sub(surface.positions[a], surface.positions[b])))
+                .collect();
+            let mean = lengths.iter().sum::<f64>() / lengths.len().max(1) as f64;
+            (layers_from_spacing(mean, options.first_height, options.growth)?, true)
+        }
+    };
+    let heights = LayerHeights::new(options.first_height, options.growth, layers, options.retention)?;
+    let options_3d = InitialOptions3d { heights, initial_height: options.initial_height, max_halvings: options.max_halvings };
+    let initial = build_initial_mesh_3d(&surface, &carried.points, &carried.triangles, &options_3d)?;
+    let mut mesh = layered_mesh(&surface, &carried, &initial, &heights);
+    mesh.boundary_names = front_mesh.boundary_names.clone();
+    mesh.parameters = front_mesh.parameters.clone();
+    mesh.parameters.insert(parameter::DIMENSION.into(), 3.0);
+    mesh.parameters.insert(parameter::FIRST_HEIGHT.into(), heights.first_height);
+    mesh.parameters.insert(parameter::GROWTH.into(), heights.growth);
+    mesh.parameters.insert(parameter::LAYERS.into(), heights.layers as f64);
+    mesh.parameters.insert(parameter::RETENTION.into(), heights.retention);
+    mesh.parameters.insert(parameter::INITIAL_HEIGHT.into(), initial.height);
+    let halvings = initial
+        .halvings
+        .iter()
+        .map(|h| RejectedHeight { rejected_height: h.rejected_height, defect: InitialDefect::Surface(h.defect) })
+        .collect();
+    let report = InitialReport {
+        heights,
+        layers_from_spacing: from_spacing,
+        start_height: initial.start_height,
+        initial_height: initial.height,
+        halvings,
+    };
+    Ok((mesh, report))
+}
+
+/// The mesh of SPEC.md §3b: points level by level then the carried ones; layer cells, wall
+/// cells (level 0), front triangles (level N + 1), carried triangles.
+fn layered_mesh(surface: &MarchingSurface, carried: &CarriedSurface, initial: &InitialMesh3d, heights: &LayerHeights) -> Mesh {
+    let copies = initial.copies;
+    let mut mesh = Mesh::new(3);
+    mesh.points = initial.points.clone();
+    mesh.points.extend_from_slice(&carried.points);
+    let total = mesh.points.len();
+    let (mut column, mut level, mut wall_vertex) = (vec![-1; total], vec![-1; total], vec![0; total]);
+    let mut normal = vec![0.0; 3 * total];
+    for l in 0..initial.levels {
+        for c in 0..copies {
+            column[l * copies + c] = c as i32;
+            level[l * copies + c] = l as i32;
+        }
+    }
+    wall_vertex[..copies].copy_from_slice(&surface.wall_vertex_flags());
+    for c in 0..copies {
+        normal[3 * c..3 * c + 3].copy_from_slice(&surface.normals[c]);
+    }
+    let mut columns = BoundaryColumns::default();
+    let mut layer = Vec::new();
+    for cell in &initial.cells {
+        mesh.push_cell(cell.kind, &cell.corners);
+        let region = if cell.layer < heights.layers { Region::WallLayer } else { Region::Retention };
+        columns.push(region.code(), 0, cell.source as i32);
+        layer.push(cell.layer as i32);
+    }
+    surface.push_wall_cells(&mut mesh, &mut columns, 0);
+    for (t, &s) in initial.front.iter().zip(&initial.front_source) {
+        mesh.push_cell(CellType::Triangle, t);
+        columns.push(Region::Front.code(), 0, s as i32);
+    }
+    push_carried(&mut mesh, &mut columns, carried, initial.points.len(), surface.wall_cell_count());
+    layer.resize(mesh.cell_count(), -1);
+    columns.insert_into(&mut mesh);
+    let int = |values: Vec<i32>| Array::Int { components: 1, values };
+    mesh.cell_data.insert(names::LAYER.into(), int(layer));
+    mesh.point_data.insert(names::COLUMN.into(), int(column));
+    mesh.point_data.insert(names::LEVEL.into(), int(level));
+    mesh.point_data.insert(names::WALL_VERTEX.into(), int(wall_vertex));
+    mesh.point_data.insert(names::NORMAL.into(), Array::Float { components: 3, values: normal });
+    mesh
 }

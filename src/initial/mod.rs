@@ -8,6 +8,20 @@ pub mod front_intersection_3d;
 pub mod halving;
 pub mod initial_mesh_2d;
 pub mod initial_mesh_3d;
+pub mod initial_options;
 
 pub use front_intersection_2d::LayerDefect;
-pub use initial_mesh_2d::{build_initial_mesh, Halving, InitialOptions, InitialReport};
+pub use initial_options::{Halving, InitialDefect, InitialOptions, InitialReport};
+
+use crate::error::StageError;
+use crate::formats::Mesh;
+
+/// The initial stage on a normals-stage mesh of either dimension: 2D fronts
+/// ([`initial_mesh_2d::build_initial_mesh`]) or the 3D wall surface over the marching copies
+/// ([`initial_mesh_3d::build_initial_surface_mesh`]).
+pub fn build_initial_mesh(front_mesh: &Mesh, options: &InitialOptions) -> Result<(Mesh, InitialReport), StageError> {
+    match front_mesh.dimension {
+        3 => initial_mesh_3d::build_initial_surface_mesh(front_mesh, options),
+        _ => initial_mesh_2d::build_initial_mesh(front_mesh, options),
+    }
+}
