@@ -184,6 +184,9 @@ pub mod names {
     pub const TARGET_WIDTH: &str = "target_width";
     /// Cell, Float 1: target height of a layer cell.
     pub const TARGET_HEIGHT: &str = "target_height";
+    /// Cell, Float 2: linear scale of a 3D layer cell's target face at its bottom and at its top
+    /// (SPEC.md §3b).
+    pub const TARGET_SCALE: &str = "target_scale";
 }
 
 /// Well-known parameter keys (SPEC.md, "Parameters").

@@ -242,7 +242,7 @@ pub fn segment_geometry(mesh: &Mesh) -> Result<Vec<SegmentGeometry>, StageError>
     Ok(segments)
 }
 
-/// The target stage: adds cell arrays `target_width` (bottom, top) and `target_height` to a layered
+/// The target stage in 2D: adds cell arrays `target_width` (bottom, top) and `target_height` to a layered
 /// mesh; cells outside the layers get zeros. Heights come from the mesh's parameters.
 pub fn compute_targets(mesh: &Mesh, options: &TargetOptions) -> Result<Mesh, StageError> {
     if !(options.min_width >= 0.0) {

@@ -1,0 +1,157 @@
+//! The target stage on a 3D layered mesh (`bl-target`; the paper, §3.2, in 3D; formats/SPEC.md
+//! §3b): per layer cell a target height and the linear scale of its target face at its bottom
+//! and top level.
+//!
+//! **Height**: α·γ^k for layer k < N, the retention layer β × the layer below — the one layer
+//! model, [`LayerHeights`].
+//!
+//! **Scale** at level height z (z_l = Σ_{k<l} target heights): the 2D offset rule generalised.
+//! A real facet's target face is the facet itself scaled by s(z) = √(A(z)/A(0)), where A(z) is
+//! the area of the facet offset by z along its corners' marching directions (its vector area
+//! taken along the facet's own normal, so that it shrinks where the wall is concave), floored at
+//! `min_width` (a linear fraction, as the 2D width floor); then blended towards its Laplace
+//! smoothing over the neighbouring facets as in 2D, W = (1 − t)·s + t·S[s] with t = z / z_top.
+//! For the true normals of a smooth wall A(z)/A(0) = (1 + κ₁z)(1 + κ₂z), the parallel surface's
+//! growth, so nothing is lost to the discrete principal curvatures, which need a fitted patch and
+//! are undefined on the sharp ridges and corners where the strips and fans take over. A virtual
+//! cell (strip or fan: zero area at the wall) opens linearly with height: its target is the face
+//! of its unit directions (a fan triangle of unit directions; a strip the ridge edge's length by
+//! the angle between its directions), scaled by s = z in the directions across the ridge.
+
+use super::TargetOptions;
+use crate::error::StageError;
+use crate::formats::{names, Array, CellType, Mesh, Region};
+use crate::geometry::vec3::{self, P3};
+use crate::layered::layer_heights::LayerHeights;
+use std::collections::HashMap;
+
+/// Scale per wall cell (the `source` of its layer cells) and level.
+fn level_scales(mesh: &Mesh, level_heights: &[f64], options: &TargetOptions) -> Result<HashMap<usize, Vec<f64>>, StageError> {
+    let missing = |what: &str| StageError::bad_input(format!("{what} missing: run bl-initial first"));
+    let region = mesh.cell_int(names::REGION).ok_or_else(|| missing("cell array 'region'"))?;
+    let source = mesh.cell_int(names::SOURCE).ok_or_else(|| missing("cell array 'source'"))?;
+    let normal = mesh.point_float(names::NORMAL).ok_or_else(|| missing("point array 'normal'"))?;
+    if mesh.point_data.get(names::NORMAL).map(Array::components) != Some(3) {
+        return Err(StageError::bad_input("point array 'normal' must have 3 components"));
+    }
+    let key = |p: P3| p.map(|x| (x + 0.0).to_bits());
+    let top = level_heights[level_heights.len() - 1];
+    let mut virtual_cells = Vec::new();
+    let mut facets: Vec<(usize, Vec<f64>)> = Vec::new();
+    let mut facet_corners: Vec<[[u64; 3]; 3]> = Vec::new();
+    for i in (0..mesh.cell_count()).filter(|&i| region[i] == Region::Wall.code()) {
+        let s = usize::try_from(source[i]).map_err(|_| StageError::bad_input(format!("wall cell {i} has source {}", source[i])))?;
+        let cell = mesh.cell(i);
+        let p: Vec<P3> = cell.iter().map(|&v| mesh.points[v]).collect();
+        let n: Vec<P3> = cell.iter().map(|&v| [normal[3 * v], normal[3 * v + 1], normal[3 * v + 2]]).collect();
+        let distinct = (0..p.len()).filter(|&a| (0..a).all(|b| key(p[a]) != key(p[b]))).count();
+        if mesh.cell_types[i] != CellType::Triangle || distinct < 3 {
+            virtual_cells.push(s);
+            continue;
+        }
+        let wall = vec3::triangle_normal(p[0], p[1], p[2]);
+        let area = vec3::norm(wall);
+        if !(area > 0.0) {
+            return Err(StageError::bad_input(format!("wall facet {s} has zero area")));
+        }
+        let unit = vec3::scale(wall, 1.0 / area);
+        let scales = level_heights
+            .iter()
+            .map(|&z| {
+                let q: Vec<P3> = (0..3).map(|k| vec3::add_scaled(p[k], n[k], z)).collect();
+                let ratio = vec3::dot(vec3::triangle_normal(q[0], q[1], q[2]), unit) / area;
+                ratio.max(0.0).sqrt().max(options.min_width)
+            })
+            .collect();
+        facets.push((s, scales));
+        facet_corners.push([key(p[0]), key(p[1]), key(p[2])]);
+    }
+    let smoothed = smooth_over_neighbours(&facets, &facet_corners, options.smoothing_passes);
+    let mut out: HashMap<usize, Vec<f64>> = HashMap::new();
+    for ((s, raw), smooth) in facets.iter().zip(smoothed) {
+        let blended = (0..level_heights.len())
+            .map(|l| {
+                let t = if top > 0.0 { level_heights[l] / top } else { 0.0 };
+                (1.0 - t) * raw[l] + t * smooth[l]
+            })
+            .collect();
+        out.insert(*s, blended);
+    }
+    for s in virtual_cells {
+        out.insert(s, level_heights.to_vec());
+    }
+    Ok(out)
+}
+
+/// Laplace smoothing (λ = ½) of each facet's scales over the facets sharing an edge with it.
+fn smooth_over_neighbours(facets: &[(usize, Vec<f64>)], corners: &[[[u64; 3]; 3]], passes: usize) -> Vec<Vec<f64>> {
+    let mut by_edge: HashMap<([u64; 3], [u64; 3]), Vec<usize>> = HashMap::new();
+    for (f, c) in corners.iter().enumerate() {
+        for k in 0..3 {
+            let (a, b) = (c[k], c[(k + 1) % 3]);
+            by_edge.entry((a.min(b), a.max(b))).or_default().push(f);
+        }
+    }
+    let mut neighbours: Vec<Vec<usize>> = vec![Vec::new(); facets.len()];
+    for list in by_edge.values() {
+        for &f in list {
+            neighbours[f].extend(list.iter().copied().filter(|&g| g != f));
+        }
+    }
+    for list in &mut neighbours {
+        list.sort_unstable();
+        list.dedup();
+    }
+    let mut values: Vec<Vec<f64>> = facets.iter().map(|(_, v)| v.clone()).collect();
+    for _ in 0..passes {
+        let old = values.clone();
+        for (f, list) in neighbours.iter().enumerate() {
+            if list.is_empty() {
+                continue;
+            }
+            for l in 0..values[f].len() {
+                let mean = list.iter().map(|&g| old[g][l]).sum::<f64>() / list.len() as f64;
+                values[f][l] = 0.5 * old[f][l] + 0.5 * mean;
+            }
+        }
+    }
+    values
+}
+
+/// The target stage in 3D: adds cell arrays `target_scale` (bottom, top) and `target_height` to a
+/// layered mesh; cells outside the layers get zeros. Heights come from the mesh's parameters.
+pub fn compute_targets_3d(mesh: &Mesh, options: &TargetOptions) -> Result<Mesh, StageError> {
+    if !(options.min_width >= 0.0) {
+        return Err(StageError::bad_input("min_width must be non-negative"));
+    }
+    if options.width_rule != super::WidthRule::Offset {
+        return Err(StageError::bad_input("the eq1 width rule is for 2D meshes; 3D targets follow the offset rule"));
+    }
+    let heights = LayerHeights::from_parameters(mesh)?;
+    let level_heights = heights.level_heights();
+    let scales = level_scales(mesh, &level_heights, options)?;
+    let region = mesh.cell_int(names::REGION).ok_or_else(|| StageError::bad_input("cell array 'region' missing"))?;
+    let layer = mesh.cell_int(names::LAYER).ok_or_else(|| StageError::bad_input("cell array 'layer' missing"))?;
+    let source = mesh.cell_int(names::SOURCE).ok_or_else(|| StageError::bad_input("cell array 'source' missing"))?;
+    let mut scale = vec![0.0; 2 * mesh.cell_count()];
+    let mut height = vec![0.0; mesh.cell_count()];
+    for i in 0..mesh.cell_count() {
+        if region[i] != Region::WallLayer.code() && region[i] != Region::Retention.code() {
+            continue;
+        }
+        let k = usize::try_from(layer[i]).ok().filter(|&k| k <= heights.layers).ok_or_else(|| {
+            StageError::bad_input(format!("layer cell {i} has layer {} but the mesh has {} + 1 layers", layer[i], heights.layers))
+        })?;
+        let s = usize::try_from(source[i])
+            .ok()
+            .and_then(|s| scales.get(&s))
+            .ok_or_else(|| StageError::bad_input(format!("layer cell {i} has source {} without a wall cell", source[i])))?;
+        scale[2 * i] = s[k];
+        scale[2 * i + 1] = s[k + 1];
+        height[i] = heights.layer_height(k);
+    }
+    let mut out = mesh.clone();
+    out.cell_data.insert(names::TARGET_SCALE.into(), Array::Float { components: 2, values: scale });
+    out.cell_data.insert(names::TARGET_HEIGHT.into(), Array::Float { components: 1, values: height });
+    Ok(out)
+}
