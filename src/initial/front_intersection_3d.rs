@@ -142,3 +142,95 @@ pub fn first_defect_between(points: &[P3], first: &[[usize; 3]], second: &[[usiz
     }
     None
 }
+
+/// Whether the closed segment a–b meets the closed triangle t, touching included (exact
+/// `orient3d`): its ends are not strictly on one side of the triangle's plane and the segment's
+/// line does not pass strictly outside one of the triangle's edges; a segment in the triangle's
+/// plane is tested in the projection that drops the normal's largest axis (exact `orient2d`).
+pub fn segment_meets_triangle(a: P3, b: P3, t: [P3; 3]) -> bool {
+    use crate::geometry::vec3::orient;
+    let (sa, sb) = (orient(t[0], t[1], t[2], a), orient(t[0], t[1], t[2], b));
+    if (sa > 0.0 && sb > 0.0) || (sa < 0.0 && sb < 0.0) {
+        return false;
+    }
+    if sa == 0.0 && sb == 0.0 {
+        return coplanar_segment_meets_triangle(a, b, t);
+    }
+    let s: [f64; 3] = std::array::from_fn(|k| orient(a, b, t[k], t[(k + 1) % 3]));
+    !(s.iter().any(|&x| x > 0.0) && s.iter().any(|&x| x < 0.0))
+}
+
+/// The first segment (i, then its lowest triangle j) that meets a triangle, skipping the pairs
+/// for which `skip(i, j)` holds (a column and the facets at its own foot).
+pub fn first_segment_crossing(
+    points: &[P3],
+    segments: &[[usize; 2]],
+    triangles: &[[usize; 3]],
+    skip: impl Fn(usize, usize) -> bool,
+) -> Option<(usize, usize)> {
+    let index = TriangleBoxes::new(points, triangles);
+    for (i, s) in segments.iter().enumerate() {
+        let mut partner: Option<usize> = None;
+        index.for_each_overlapping(&box_of(points, [s[0], s[1], s[1]]), |j| {
+            if partner.is_none_or(|p| j < p)
+                && !skip(i, j)
+                && segment_meets_triangle(points[s[0]], points[s[1]], triangles[j].map(|v| points[v]))
+            {
+                partner = Some(j);
+            }
+        });
+        if let Some(j) = partner {
+            return Some((i, j));
+        }
+    }
+    None
+}
+
+/// The closed segment and the closed triangle in one plane, projected to the two axes the
+/// plane does not face away from (the projection keeps incidence exactly).
+fn coplanar_segment_meets_triangle(a: P3, b: P3, t: [P3; 3]) -> bool {
+    let n = crate::geometry::vec3::triangle_normal(t[0], t[1], t[2]);
+    let drop = (0..3).max_by(|&i, &j| n[i].abs().total_cmp(&n[j].abs())).unwrap_or(2);
+    let (u, v) = ((drop + 1) % 3, (drop + 2) % 3);
+    let c = |p: P3| robust::Coord { x: p[u], y: p[v] };
+    let o = |p: P3, q: P3, r: P3| robust::orient2d(c(p), c(q), c(r));
+    let turn = o(t[0], t[1], t[2]);
+    if turn == 0.0 {
+        return false;
+    }
+    let inside = |p: P3| (0..3).all(|k| o(t[k], t[(k + 1) % 3], p) * turn >= 0.0);
+    if inside(a) || inside(b) {
+        return true;
+    }
+    let on_segment = |p: P3, q: P3, r: P3| (0..2).all(|d| {
+        let (x, y, z) = ([p[u], p[v]][d], [q[u], q[v]][d], [r[u], r[v]][d]);
+        x.min(y) <= z && z <= x.max(y)
+    });
+    (0..3).any(|k| {
+        let (p, q) = (t[k], t[(k + 1) % 3]);
+        let (d1, d2, d3, d4) = (o(p, q, a), o(p, q, b), o(a, b, p), o(a, b, q));
+        (d1 * d2 < 0.0 && d3 * d4 < 0.0)
+            || (d1 == 0.0 && on_segment(p, q, a))
+            || (d2 == 0.0 && on_segment(p, q, b))
+            || (d3 == 0.0 && on_segment(a, b, p))
+            || (d4 == 0.0 && on_segment(a, b, q))
+    })
+}
+
+#[cfg(test)]
+mod segment_tests {
+    use super::*;
+
+    #[test]
+    fn segments_against_a_triangle() {
+        let t = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
+        assert!(segment_meets_triangle([0.2, 0.2, -1.0], [0.2, 0.2, 1.0], t));
+        assert!(!segment_meets_triangle([0.8, 0.8, -1.0], [0.8, 0.8, 1.0], t));
+        assert!(!segment_meets_triangle([0.2, 0.2, 0.5], [0.2, 0.2, 1.0], t));
+        assert!(segment_meets_triangle([0.2, 0.2, 0.0], [0.2, 0.2, 1.0], t), "touching counts");
+        // In the plane: through the triangle, beside it, and touching its corner.
+        assert!(segment_meets_triangle([-1.0, 0.3, 0.0], [2.0, 0.3, 0.0], t));
+        assert!(!segment_meets_triangle([1.0, 1.0, 0.0], [1.0, 2.0, 0.0], t));
+        assert!(segment_meets_triangle([1.0, 0.0, 0.0], [2.0, 0.0, 0.0], t));
+    }
+}

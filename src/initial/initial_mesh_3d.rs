@@ -9,7 +9,9 @@
 //! 2. the outer front (level N + 1: the facets' tops, the strips' quads split into triangles and
 //!    the fans' triangles) intersects neither itself — hence no other body's front — nor any
 //!    wall, nor the given obstacles (a far field, boundaries without layers), by the BVH and
-//!    exact test of [`crate::initial::front_intersection_3d`].
+//!    exact test of [`crate::initial::front_intersection_3d`]; nor does any column (a copy's
+//!    segment from the wall to the front) cross an obstacle or another wall facet — so a front
+//!    that jumped clean past a far field or around a small body is rejected too.
 //!
 //! The layers split the total in the proportions α·γ^k, the retention layer β × the layer below
 //! ([`LayerHeights`]). H_all starts from the ideal total height or from `initial_height`.
@@ -33,7 +35,7 @@
 use crate::error::StageError;
 use crate::formats::{names, parameter, Array, CellType, Mesh, Region};
 use crate::geometry::vec3::{self, P3};
-use crate::initial::front_intersection_3d::{first_defect, first_defect_between, SurfaceDefect};
+use crate::initial::front_intersection_3d::{first_defect, first_defect_between, first_segment_crossing, SurfaceDefect};
 use crate::initial::halving::{halve_until_valid, RejectedHeight};
 use crate::initial::initial_options::{InitialDefect, InitialOptions, InitialReport};
 use crate::layered::cell_topology::{PYRAMID_SPLIT_TETS, WEDGE_SPLIT_TETS};
@@ -72,6 +74,8 @@ pub enum InitialDefect3d {
     FrontMeetsWall { at: P3 },
     /// The outer front meets an obstacle (far field or another boundary).
     FrontMeetsObstacle { at: P3 },
+    /// The column of the copy at `at` crosses a wall or an obstacle.
+    ColumnCrosses { at: P3 },
 }
 
 impl std::fmt::Display for InitialDefect3d {
@@ -89,6 +93,7 @@ impl std::fmt::Display for InitialDefect3d {
             InitialDefect3d::FrontCrossesItself { at } => ("the front meets itself", at),
             InitialDefect3d::FrontMeetsWall { at } => ("the front meets a wall", at),
             InitialDefect3d::FrontMeetsObstacle { at } => ("the front meets a boundary without layers", at),
+            InitialDefect3d::ColumnCrosses { at } => ("a column crosses a wall or a boundary without layers", at),
         };
         write!(f, "{what} near ({:.6e}, {:.6e}, {:.6e})", at[0], at[1], at[2])
     }
@@ -317,13 +322,20 @@ fn front_defect(
     if let Some(SurfaceDefect::Intersecting(t, _)) = first_defect_between(mesh_points, &front, &surface.facets) {
         return Some(InitialDefect3d::FrontMeetsWall { at: at(front[t], mesh_points) });
     }
-    if !obstacles.is_empty() {
-        let mut all = mesh_points.to_vec();
-        all.extend_from_slice(obstacle_points);
-        let shifted: Vec<[usize; 3]> = obstacles.iter().map(|t| t.map(|v| v + mesh_points.len())).collect();
-        if let Some(SurfaceDefect::Intersecting(t, _)) = first_defect_between(&all, &front, &shifted) {
-            return Some(InitialDefect3d::FrontMeetsObstacle { at: at(front[t], &all) });
-        }
+    let mut all = mesh_points.to_vec();
+    all.extend_from_slice(obstacle_points);
+    let shifted: Vec<[usize; 3]> = obstacles.iter().map(|t| t.map(|v| v + mesh_points.len())).collect();
+    if let Some(SurfaceDefect::Intersecting(t, _)) = first_defect_between(&all, &front, &shifted) {
+        return Some(InitialDefect3d::FrontMeetsObstacle { at: at(front[t], &all) });
+    }
+    // Columns against the wall facets not at their own foot, and against the obstacles.
+    let columns: Vec<[usize; 2]> = (0..copies).map(|c| [c, top + c]).collect();
+    let mut boundaries = surface.facets.clone();
+    boundaries.extend_from_slice(&shifted);
+    let facets = surface.facets.len();
+    let at_foot = |c: usize, j: usize| j < facets && boundaries[j].iter().any(|&v| surface.vertex[v] == surface.vertex[c]);
+    if let Some((c, _)) = first_segment_crossing(&all, &columns, &boundaries, at_foot) {
+        return Some(InitialDefect3d::ColumnCrosses { at: surface.positions[c] });
     }
     None
 }
