@@ -140,6 +140,33 @@ fn cone() -> (Vec<P3>, Triangles) {
     (points, triangles)
 }
 
+/// A latitude-longitude sphere with one meridian pushed out by 0.6·sin(polar angle): a convex
+/// crease that is sharp at the equator and fades out towards the poles (the ridge's fade-out
+/// cells).
+fn creased_sphere() -> (Vec<P3>, Triangles) {
+    let (nu, nv) = (24, 12);
+    let mut points: Vec<P3> = vec![[0.0, 0.0, 1.0], [0.0, 0.0, -1.0]];
+    for j in 1..nv {
+        let theta = PI * j as f64 / nv as f64;
+        for i in 0..nu {
+            let phi = 2.0 * PI * i as f64 / nu as f64;
+            let r = if i == 0 { 1.0 + 0.6 * theta.sin() } else { 1.0 };
+            points.push([r * theta.sin() * phi.cos(), r * theta.sin() * phi.sin(), r * theta.cos()]);
+        }
+    }
+    let ring = |j: usize, i: usize| 2 + (j - 1) * nu + i % nu;
+    let mut triangles = Vec::new();
+    for i in 0..nu {
+        triangles.push([0, ring(1, i), ring(1, i + 1)]);
+        triangles.push([1, ring(nv - 1, i + 1), ring(nv - 1, i)]);
+        for j in 1..nv - 1 {
+            triangles.push([ring(j, i), ring(j + 1, i), ring(j + 1, i + 1)]);
+            triangles.push([ring(j, i), ring(j + 1, i + 1), ring(j, i + 1)]);
+        }
+    }
+    (points, triangles)
+}
+
 fn union(parts: Vec<(Vec<P3>, Triangles)>) -> (Vec<P3>, Triangles) {
     let (mut points, mut triangles) = (Vec::new(), Vec::new());
     for (p, t) in parts {
@@ -431,6 +458,18 @@ fn made_surfaces_give_valid_layers() {
     assert!(kinds.contains(&CellType::Hexahedron), "the trailing edge is a strip");
     let (p, t) = cone();
     run_stages("cone", &wall_mesh(p, &t, None), 1e-3, 20);
+}
+
+/// A convex ridge that fades out (a crease sharp at the equator, gentle towards the poles): its
+/// strip triangles' prisms twist by the angle between the ridge end's one direction and the side
+/// copies, and fold in layer 1 at every height (docs/DECISIONS.md, "3D fade-out of a ridge").
+#[test]
+#[ignore = "a fading ridge folds its fade-out prisms; see docs/DECISIONS.md"]
+fn a_fading_ridge_gives_valid_layers() {
+    let (p, t) = creased_sphere();
+    let creased = run_stages("creased sphere", &wall_mesh(p, &t, None), 1e-3, 20);
+    let tets = creased.initial.cell_types.iter().filter(|&&k| k == CellType::Tetra).count();
+    assert!(tets >= 2, "the crease fades out: tet pairs at its ends");
 }
 
 #[test]

@@ -24,10 +24,14 @@ pub fn halve_until_valid<T, D: std::fmt::Display>(
         match attempt(height) {
             Ok(result) => return Ok((result, height, halvings)),
             Err(defect) => {
-                let message = format!(
+                let mut message = format!(
                     "no valid initial layer after {} halvings (down to {height:.3e}): {defect}",
                     halvings.len() + 1
                 );
+                if let Some(first) = halvings.first() {
+                    // The first reason is usually the one to fix; the last may be rounding.
+                    message += &format!("; first rejected at {:.3e}: {}", first.rejected_height, first.defect);
+                }
                 halvings.push(RejectedHeight { rejected_height: height, defect });
                 if halvings.len() >= max_halvings {
                     return Err(StageError::failed(message));
@@ -48,6 +52,6 @@ mod tests {
         assert_eq!((result, height), (2.0, 1.0));
         assert_eq!(rejected.iter().map(|r| r.rejected_height).collect::<Vec<_>>(), [8.0, 4.0, 2.0]);
         let error = halve_until_valid(8.0, 2, |_| Err::<(), _>("never")).unwrap_err();
-        assert!(!error.is_bad_input() && error.message.contains("after 2 halvings (down to 4.000e0): never"), "{}", error.message);
+        assert!(!error.is_bad_input() && error.message.contains("after 2 halvings (down to 4.000e0): never; first rejected at 8.000e0: never"), "{}", error.message);
     }
 }

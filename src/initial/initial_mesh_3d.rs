@@ -23,13 +23,14 @@
 //!   has zero width, so the wedge keeps a_0 only), layers k ≥ 1 the hexahedron (a_k b_k c_k d_k,
 //!   then level k + 1). Its side faces towards the real facets are their wedges' quads;
 //! - a fade-out triangle (p, q, d) where a ridge ends (p, q copies of u, d the one copy of w):
-//!   layer 0 has five corners p_0, p_1, q_1, d_0, d_1 and two side faces towards its neighbours
-//!   along the ridge; a side against a real facet must stay a quad (the facet's wedge face), a side
-//!   against the next fade-out cell is split along d_0–(its copy at level 1). So the cell is a
-//!   pyramid on its real side's quad with its apex at the other copy's level 1, or, between two
-//!   fade-out cells, the two tets (p_0, p_1, q_1, d_0) and (q_1, p_1, d_1, d_0). A cell with real
-//!   facets on both sides would need a non-standard cell: `normals::surface_sides_3d` gives every
-//!   fading ridge one intermediate copy at least, so it does not occur. Layers k ≥ 1: wedges;
+//!   layer 0 has five corners p_0, p_1, q_1, d_0, d_1; it is the two tets (p_0, p_1, q_1, d_0)
+//!   and (q_1, p_1, d_1, d_0), whose side faces are split along d_0–p_1 and d_0–q_1. These are
+//!   positive whenever the copies fan out in order; a pyramid on a neighbouring real facet's quad
+//!   (the conforming choice) is not: its apex must lie beyond the plane of the ridge edge and d's
+//!   direction, which fails at one end of the fade-out or the other whenever d's direction lies
+//!   inside the chain of u's copies (formats/SPEC.md §3b, docs/DECISIONS.md). So the two real
+//!   facets beside a fade-out meet it, in layer 0 only, with a quad face against two triangles.
+//!   Layers k ≥ 1: wedges;
 //! - a fan triangle (p, q, r): layer 0 the tet (p_0, p_1, q_1, r_1), layers k ≥ 1 wedges.
 
 use crate::error::StageError;
@@ -43,7 +44,6 @@ use crate::layered::layer_heights::{layers_from_spacing, LayerHeights};
 use crate::normals::marching_surface_3d::{push_carried, BoundaryColumns, CarriedSurface, MarchingSurface, WallCell};
 use crate::normals::surface_sides_3d::VirtualCell;
 use crate::quality::hexahedron_jacobian::hexahedron_is_inverted;
-use std::collections::HashSet;
 
 /// Options of the 3D initial mesh.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -148,7 +148,7 @@ pub fn build_initial_mesh_3d(
     let fractions = heights.level_fractions();
     let copies = surface.copy_count();
     let levels = fractions.len();
-    let cells = layer_cells(surface, levels)?;
+    let cells = layer_cells(surface, levels);
     let (top_triangles, front_source) = front_over_copies(surface);
     let attempt = |height: f64| {
         let mesh_points = level_points(surface, &fractions, height);
@@ -212,11 +212,9 @@ fn level_points(surface: &MarchingSurface, fractions: &[f64], height: f64) -> Ve
 }
 
 /// The layer cells of every wall cell (module documentation, "Cells").
-fn layer_cells(surface: &MarchingSurface, levels: usize) -> Result<Vec<LayerCell>, StageError> {
+fn layer_cells(surface: &MarchingSurface, levels: usize) -> Vec<LayerCell> {
     let copies = surface.copy_count();
     let at = |c: usize, l: usize| l * copies + c;
-    let facet_edges: HashSet<(usize, usize)> =
-        surface.facets.iter().flat_map(|t| (0..3).map(move |k| (t[k], t[(k + 1) % 3]))).collect();
     let mut cells = Vec::with_capacity(surface.wall_cell_count() * (levels - 1));
     for (source, cell) in surface.wall_cells().enumerate() {
         let mut push = |kind: CellType, corners: Vec<usize>, layer: usize| cells.push(LayerCell { kind, corners, source, layer });
@@ -245,30 +243,15 @@ fn layer_cells(surface: &MarchingSurface, levels: usize) -> Result<Vec<LayerCell
                 // Rotated so that the two copies of one vertex come first: (p, q, d).
                 let r = (0..3).find(|&k| surface.vertex[t[k]] == surface.vertex[t[(k + 1) % 3]]).unwrap_or(0);
                 let [p, q, d] = [t[r], t[(r + 1) % 3], t[(r + 2) % 3]];
-                let p_side_real = facet_edges.contains(&(p, d));
-                let q_side_real = facet_edges.contains(&(d, q));
-                match (p_side_real, q_side_real) {
-                    (true, true) => {
-                        let x = surface.positions[p];
-                        return Err(StageError::bad_input(format!(
-                            "the ridge fading out at ({:e}, {:e}, {:e}) has real facets on both sides of one strip triangle",
-                            x[0], x[1], x[2]
-                        )));
-                    }
-                    (true, false) => push(CellType::Pyramid, vec![at(p, 0), at(d, 0), at(d, 1), at(p, 1), at(q, 1)], 0),
-                    (false, true) => push(CellType::Pyramid, vec![at(q, 0), at(q, 1), at(d, 1), at(d, 0), at(p, 1)], 0),
-                    (false, false) => {
-                        push(CellType::Tetra, vec![at(p, 0), at(p, 1), at(q, 1), at(d, 0)], 0);
-                        push(CellType::Tetra, vec![at(q, 1), at(p, 1), at(d, 1), at(d, 0)], 0);
-                    }
-                }
+                push(CellType::Tetra, vec![at(p, 0), at(p, 1), at(q, 1), at(d, 0)], 0);
+                push(CellType::Tetra, vec![at(q, 1), at(p, 1), at(d, 1), at(d, 0)], 0);
                 for k in 1..levels - 1 {
                     push(CellType::Wedge, prism([p, q, d], k), k);
                 }
             }
         }
     }
-    Ok(cells)
+    cells
 }
 
 /// Whether a layer cell is positive by the rules of formats/SPEC.md §3a.

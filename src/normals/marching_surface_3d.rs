@@ -82,6 +82,12 @@ impl MarchingSurface {
         }
     }
 
+    /// Per copy: `wall_vertex` 1 for the first copy of its wall vertex, 2 for the others.
+    pub fn wall_vertex_flags(&self) -> Vec<i32> {
+        let mut seen = vec![false; self.vertex_positions.len()];
+        self.vertex.iter().map(|&v| if std::mem::replace(&mut seen[v], true) { 2 } else { 1 }).collect()
+    }
+
     pub fn copy_count(&self) -> usize {
         self.positions.len()
     }
@@ -125,10 +131,9 @@ impl MarchingSurface {
         mesh.points.extend_from_slice(&self.positions);
         mesh.points.extend_from_slice(&carried.points);
         let mut normal = Vec::with_capacity(3 * mesh.points.len());
-        let mut wall_vertex = Vec::with_capacity(mesh.points.len());
-        for c in 0..copies {
-            normal.extend_from_slice(&self.normals[c]);
-            wall_vertex.push(if c == 0 || self.vertex[c - 1] != self.vertex[c] { 1 } else { 2 });
+        let mut wall_vertex = self.wall_vertex_flags();
+        for n in &self.normals {
+            normal.extend_from_slice(n);
         }
         normal.resize(3 * mesh.points.len(), 0.0);
         wall_vertex.resize(mesh.points.len(), 0);

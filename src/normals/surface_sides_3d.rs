@@ -22,8 +22,7 @@
 //! corners or ridge ends, or closed. Between its two sides' copies every vertex of the ridge gets
 //! k intermediate copies, slerped at fractions m/(k + 1), and k is *one number per ridge*: with Θ
 //! the largest angle between the two sides' normals over the ridge's split vertices (its ridge
-//! vertices and corners), k = ⌈Θ/`fan_step`⌉ − 1 (the 2D count), at least 1 on a ridge that
-//! fades out (so that each of its fade-out triangles meets at most one real facet). So neighbouring directions are
+//! vertices and corners), k = ⌈Θ/`fan_step`⌉ − 1 (the 2D count). So neighbouring directions are
 //! at most `fan_step` apart everywhere along it, closer where the ridge is gentler, and the strip
 //! of virtual cells between consecutive copies runs unbroken from end to end. Across each ridge
 //! edge (u, w) the copies of u and w pair up into k + 1 zero-area quads; where the ridge fades out
@@ -486,12 +485,6 @@ fn count_intermediates(
     let count_options = FanOptions { fan_angle: 0.0, ..*options };
     for ridge in ridges {
         ridge.intermediate = if ridge.largest_angle > 0.0 { virtual_segment_count(ridge.largest_angle, &count_options) } else { 0 };
-        // A ridge that fades out gets at least one intermediate copy: its fade-out cells then
-        // have at most one side against a real facet each (see `initial::initial_mesh_3d`).
-        let fades_out = !ridge.closed && [ridge.vertices[0], ridge.vertices[ridge.vertices.len() - 1]].iter().any(|&v| !sides.is_split(v));
-        if ridge.largest_angle > 0.0 && fades_out {
-            ridge.intermediate = ridge.intermediate.max(1);
-        }
     }
     Ok(())
 }
