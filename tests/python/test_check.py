@@ -79,7 +79,19 @@ run(grid({Q: [[0, 1, 2, 3]], TET: [[0, 1, 3, 4]]}, face), "--dimension", "3", ex
 run(grid({Q: [[0, 2, 1, 3]], TET: [[0, 1, 3, 4]]}, face), "--dimension", "3", expect_ok=False, needle="3D quad")
 
 cube = [[i & 1, i >> 1 & 1, i >> 2] for i in (0, 1, 3, 2, 4, 5, 7, 6)]
-run(grid({HEX: [list(range(8))]}, cube), expect_ok=False, needle="VTK type 12")
+run(grid({HEX: [list(range(8))]}, cube), "--dimension", "3", expect_ok=True, needle="1 hexahedron")
+run(grid({HEX: [[4, 5, 6, 7, 0, 1, 2, 3]]}, cube), "--dimension", "3", expect_ok=False, needle="hexahedron with a Jacobian")
+PYR = pv.CellType.PYRAMID
+apex = [[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [0.5, 0.5, 1]]
+run(grid({PYR: [[0, 1, 2, 3, 4]]}, apex), "--dimension", "3", expect_ok=True, needle="1 pyramid")
+run(grid({PYR: [[0, 3, 2, 1, 4]]}, apex), "--dimension", "3", expect_ok=False, needle="pyramid with a split tet")
+# A corner fan's virtual wall triangle: three coincident copies of one vertex, zero area.
+T = pv.CellType.TRIANGLE
+copies = grid({T: [[0, 1, 2]], TET: [[3, 4, 5, 6]]}, [[0, 0, 0]] * 3 + [[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]])
+copies.point_data["wall_vertex"] = np.array([1, 2, 2, 0, 0, 0, 0], dtype=np.int32)
+run(copies, "--dimension", "3", expect_ok=True, needle="none inverted")
+copies.point_data["wall_vertex"] = np.array([1, 1, 1, 0, 0, 0, 0], dtype=np.int32)
+run(copies, "--dimension", "3", expect_ok=False, needle="triangle of zero area")
 
 m = grid({Q: [[0, 1, 2, 3]]}, square, region=[1])
 run(m, "--stage", "normals", "--dimension", "2", expect_ok=False, needle="point array 'normal' is missing")
