@@ -24,7 +24,7 @@ use robust::{orient3d, Coord3D};
 use std::collections::HashMap;
 use std::f64::consts::PI;
 use std::process::{Command, Stdio};
-use surfaces_3d::{degrees_between, face_normal, sub, unit, P3};
+use surfaces_3d::{degrees_between, diagonal, face_normal, sub, unit, P3};
 
 type Triangles = Vec<[usize; 3]>;
 
@@ -73,14 +73,13 @@ fn icosphere(centre: P3, radius: f64, subdivisions: usize) -> (Vec<P3>, Triangle
     (points, triangles)
 }
 
-/// A closed grid surface: `ring(i, j)` for i in 0..nu around, j in 0..nv around or along.
-fn grid_surface(nu: usize, nv: usize, closed_v: bool, point: impl Fn(usize, usize) -> P3) -> (Vec<P3>, Triangles) {
-    let rows = if closed_v { nv } else { nv + 1 };
-    let points = (0..nu).flat_map(|i| (0..rows).map(move |j| (i, j))).map(|(i, j)| point(i, j)).collect();
-    let at = |i: usize, j: usize| (i % nu) * rows + j % rows;
+/// A grid closed in both directions (a torus): `point(i, j)` for i in 0..nu, j in 0..nv.
+fn periodic_grid(nu: usize, nv: usize, point: impl Fn(usize, usize) -> P3) -> (Vec<P3>, Triangles) {
+    let points = (0..nu).flat_map(|i| (0..nv).map(move |j| (i, j))).map(|(i, j)| point(i, j)).collect();
+    let at = |i: usize, j: usize| (i % nu) * nv + j % nv;
     let mut triangles = Vec::new();
     for i in 0..nu {
-        for j in 0..(if closed_v { nv } else { nv }) {
+        for j in 0..nv {
             let (a, b, c, d) = (at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1));
             triangles.push([a, b, c]);
             triangles.push([a, c, d]);
@@ -91,7 +90,7 @@ fn grid_surface(nu: usize, nv: usize, closed_v: bool, point: impl Fn(usize, usiz
 
 fn torus() -> (Vec<P3>, Triangles) {
     let (nu, nv, big, small) = (32, 12, 1.0, 0.35);
-    grid_surface(nu, nv, true, |i, j| {
+    periodic_grid(nu, nv, |i, j| {
         let (u, v) = (2.0 * PI * i as f64 / nu as f64, 2.0 * PI * j as f64 / nv as f64);
         [(big + small * v.cos()) * u.cos(), (big + small * v.cos()) * u.sin(), small * v.sin()]
     })
@@ -175,16 +174,6 @@ fn union(parts: Vec<(Vec<P3>, Triangles)>) -> (Vec<P3>, Triangles) {
         triangles.extend(t.iter().map(|t| t.map(|v| v + offset)));
     }
     (points, triangles)
-}
-
-fn diagonal(points: &[P3]) -> f64 {
-    (0..3)
-        .map(|d| {
-            let (lo, hi) = points.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| (lo.min(p[d]), hi.max(p[d])));
-            (hi - lo).powi(2)
-        })
-        .sum::<f64>()
-        .sqrt()
 }
 
 /// The three stages through the library, each output checked.

@@ -15,17 +15,7 @@ use blmesh::normals::surface_sides_3d::surface_normals;
 use blmesh::normals::FanOptions;
 use robust::{orient3d, Coord3D};
 use std::time::Instant;
-use surfaces_3d::{surface, P3};
-
-fn diagonal(points: &[P3]) -> f64 {
-    (0..3)
-        .map(|d| {
-            let (lo, hi) = points.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| (lo.min(p[d]), hi.max(p[d])));
-            (hi - lo).powi(2)
-        })
-        .sum::<f64>()
-        .sqrt()
-}
+use surfaces_3d::{diagonal, surface, P3};
 
 fn build(name: &str, first_height_over_diagonal: f64, layers: usize) -> (surfaces_3d::Surface, InitialMesh3d) {
     let s = surface(name);

@@ -9,7 +9,7 @@ use crate::geometry::vec3::P3;
 /// have no extent or K ≤ 1.
 pub fn box_around(min: P3, max: P3, k: f64) -> Option<(Vec<P3>, Vec<[usize; 3]>)> {
     let extent = (0..3).map(|d| max[d] - min[d]).fold(0.0, f64::max);
-    if !(extent > 0.0 && extent.is_finite()) || !(k > 1.0) || !k.is_finite() {
+    if !(extent > 0.0 && extent.is_finite() && k > 1.0 && k.is_finite()) {
         return None;
     }
     let half = 0.5 * k * extent;

@@ -54,3 +54,13 @@ pub fn face_normal(points: &[P3], t: [usize; 3]) -> P3 {
 pub fn degrees_between(a: P3, b: P3) -> f64 {
     dot(cross(a, b), cross(a, b)).sqrt().atan2(dot(a, b)).to_degrees()
 }
+/// The length of the bounding box's diagonal.
+pub fn diagonal(points: &[P3]) -> f64 {
+    (0..3)
+        .map(|d| {
+            let (lo, hi) = points.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| (lo.min(p[d]), hi.max(p[d])));
+            (hi - lo).powi(2)
+        })
+        .sum::<f64>()
+        .sqrt()
+}
