@@ -1,4 +1,4 @@
-//! bl-target: per layer cell the target widths (bottom, top) and height.
+//! bl-target: per layer cell the target widths (2D) or scales (3D), bottom and top, and height.
 //!
 //! `bl-target INITIAL [-o target.vtu] [--width-rule offset|eq1] [--smoothing-passes P]
 //! [--min-width F] [--first-height H] [--growth R] [--retention B]`
@@ -58,7 +58,8 @@ struct Args {
     /// Laplace smoothing passes along the front
     #[arg(long, value_name = "P", default_value_t = TargetOptions::default().smoothing_passes)]
     smoothing_passes: usize,
-    /// Smallest target width as a fraction of the wall segment (concave corners)
+    /// Smallest target width as a fraction of the wall segment (concave corners); in 3D the
+    /// smallest linear scale of a facet's target
     #[arg(long, value_name = "F", default_value_t = TargetOptions::default().min_width)]
     min_width: f64,
     /// Override the file's first-layer height α
@@ -103,7 +104,11 @@ fn stage(args: &Args) -> Result<(), CommandError> {
         min_width: args.min_width,
     };
     let target = compute_targets(&mesh, &options).in_file(&input.name)?;
-    log.info(format!("targets for {} layer cells ({:?} width rule)", count_layer_cells(&target), args.width_rule));
+    if target.cell_data.contains_key(blmesh::formats::names::TARGET_SCALE) {
+        log.info(format!("targets for {} layer cells (offset area rule)", count_layer_cells(&target)));
+    } else {
+        log.info(format!("targets for {} layer cells ({:?} width rule)", count_layer_cells(&target), args.width_rule));
+    }
     args.io.write_mesh(&target)
 }
 

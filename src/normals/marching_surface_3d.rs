@@ -148,24 +148,22 @@ impl MarchingSurface {
 
     /// The wall cells over the copies at `offset + copy`, region 5, `source` their number.
     pub fn push_wall_cells(&self, mesh: &mut Mesh, columns: &mut BoundaryColumns, offset: usize) {
+        // A strip or fan carries the marker of the first facet at its first copy's vertex.
+        let mut vertex_marker = vec![WALL_MARKER; self.vertex_positions.len()];
+        for (t, &m) in self.facets.iter().zip(&self.facet_markers).rev() {
+            for &c in t {
+                vertex_marker[self.vertex[c]] = m;
+            }
+        }
         for (s, cell) in self.wall_cells().enumerate() {
             let copies: Vec<usize> = cell.copies().iter().map(|&c| offset + c).collect();
             mesh.push_cell(if copies.len() == 4 { CellType::Quad } else { CellType::Triangle }, &copies);
             let marker = match cell {
                 WallCell::Facet(_) => self.facet_markers[s],
-                // A strip or fan carries the marker of the facet on its first copy's side.
-                _ => self.marker_near(cell.copies()[0]),
+                _ => vertex_marker[self.vertex[cell.copies()[0]]],
             };
             columns.push(Region::Wall.code(), marker, s as i32);
         }
-    }
-
-    fn marker_near(&self, copy: usize) -> i32 {
-        let v = self.vertex[copy];
-        self.facets
-            .iter()
-            .position(|t| t.iter().any(|&c| self.vertex[c] == v))
-            .map_or(WALL_MARKER, |f| self.facet_markers[f])
     }
 
     /// The marching surface and the carried boundaries of a `bl-normals` mesh (any point numbering).
