@@ -7,6 +7,8 @@
 #   make -C pipelines external-fill  IMR's cavity meshed by Shewchuk's Triangle (PyPI `triangle`)
 #                                 through bl-fill --export / --import -> out/imr/mesh-triangle.vtu
 #   make -C pipelines bench       blmesh against Gmsh on every case + scaling study -> bench/RESULTS.md
+#   make -C pipelines fronts3d    the 3D front stages (bl-normals, bl-initial, bl-target) on every 3D
+#                                 case, each with bl-quality's report and a plane cut -> out/3d/CASE/
 #
 # Parameters follow the paper's code: first height 0.01, growth 1.15, its layer counts.
 
@@ -37,7 +39,7 @@ naca2412_INPUT := $(DATA)/naca2412.dat
 naca2412_FLAGS := --layers 20
 naca2412_NORMALS_FLAGS := --farfield 20
 
-.PHONY: all demo build pipe bench external-fill clean $(CASES)
+.PHONY: all demo build pipe bench external-fill fronts3d clean $(CASES) $(CASES_3D)
 .DELETE_ON_ERROR:
 
 all: $(CASES)
@@ -98,6 +100,39 @@ external-fill: $(OUT)/imr/retained.vtu
 	PY=$$(bash $(ROOT)/scripts/setup-python.sh | tail -n 1) && $$PY triangle_fill.py $(OUT)/imr/cavity.poly $(OUT)/imr/cavity.1
 	$(BIN)/bl-fill $< --import $(OUT)/imr/cavity.1.node $(OUT)/imr/cavity.1.ele -o $(OUT)/imr/mesh-triangle.vtu
 	@echo "external fill: $(abspath $(OUT))/imr/mesh-triangle.vtu"
+
+# 3D fronts (the solver stages bl-airmesh onwards are 2D only so far): first height 1e-3 × the
+# bounding-box diagonal and 20 layers, the U-shape 1e-5 × its diagonal and 45 layers (the paper's).
+DATA_3D  := $(ROOT)/tests/data/3d
+CASES_3D := box3d ushape3d spot3d
+box3d_INPUT    := $(DATA_3D)/box.gltf
+box3d_FLAGS    := --first-height 1.732e-3 --layers 20
+box3d_CUT      := 0.5,0.5,0.5,0,1,0
+ushape3d_INPUT := $(DATA_3D)/ushape.stl
+ushape3d_FLAGS := --first-height 1.428e-4 --layers 45
+ushape3d_CUT   := 5,5,11,0,0,1
+spot3d_INPUT   := $(DATA_3D)/spot.obj
+spot3d_FLAGS   := --first-height 2.588e-3 --layers 20
+spot3d_CUT     := 0,0,0,1,0,0
+
+define CASE_RULES_3D
+$(1): $(OUT)/3d/$(1)/quality.json $(OUT)/3d/$(1)/cut.png
+
+$(OUT)/3d/$(1)/normals.vtu: $$($(1)_INPUT) | build
+	@mkdir -p $$(@D)
+	$(BIN)/bl-normals $(QUIET) $$< -o $$@
+$(OUT)/3d/$(1)/initial.vtu: $(OUT)/3d/$(1)/normals.vtu
+	$(BIN)/bl-initial $(QUIET) --growth $(GROWTH) $$($(1)_FLAGS) $$< -o $$@
+$(OUT)/3d/$(1)/target.vtu: $(OUT)/3d/$(1)/initial.vtu
+	$(BIN)/bl-target $(QUIET) $$< -o $$@
+$(OUT)/3d/$(1)/quality.json: $(OUT)/3d/$(1)/target.vtu
+	$(BIN)/bl-quality $$< --json $$@ --fail-on-inverted
+$(OUT)/3d/$(1)/cut.png: $(OUT)/3d/$(1)/target.vtu
+	$(BIN)/bl-quality $$< --cut-plane $$($(1)_CUT) --png $$@ > /dev/null
+endef
+$(foreach c,$(CASES_3D),$(eval $(call CASE_RULES_3D,$(c))))
+
+fronts3d: $(CASES_3D)
 
 bench: build
 	./bench
