@@ -83,7 +83,7 @@ fn random_configurations_mesh_without_inverted_cells() {
 
 // Regression cases: the seeds on which bl-iterate stopped with exit 1, "rest shape of simplex K
 // has non-positive or non-finite volume" (a narrowing column's target width extrapolated to 0
-// once the layers grew past their initial height; fixed in src/layer_iteration.rs
+// once the layers grew past their initial height; fixed in src/iterate/layer_iteration_2d.rs
 // `WidthProfile::at`). 17 of the 1,000 seeds with 10 layers, 18 of the first 20 with 5 layers.
 macro_rules! regression {
     ($($name:ident = $seed:expr, $layers:expr;)*) => {$(
