@@ -213,13 +213,9 @@ pub fn total_energy<const D: usize>(
 where
     Dim<D>: SimplexDim<D>,
 {
-    deterministic_sum(weights.len(), |f| {
-        let a = weights[f];
-        if a == 0.0 {
-            return 0.0;
-        }
-        let j = edge_matrix(x, &simplices[f * (D + 1)..(f + 1) * (D + 1)]) * rest_inverse[f];
-        a * energy::<D>(&j)
+    weighted_sum::<D>(simplices, weights, |f, vertices| {
+        let j = edge_matrix(x, vertices) * rest_inverse[f];
+        energy::<D>(&j)
     })
 }
 
@@ -234,15 +230,26 @@ pub fn directional_derivative<const D: usize>(
 where
     Dim<D>: SimplexDim<D>,
 {
+    weighted_sum::<D>(simplices, weights, |f, vertices| {
+        let j = edge_matrix(x, vertices) * rest_inverse[f];
+        let dj = edge_matrix(direction, vertices) * rest_inverse[f];
+        gradient::<D>(&j).dot(&dj)
+    })
+}
+
+/// Σ_f a_f · term(f, vertices of f) over the simplices of nonzero weight a_f, summed in a fixed
+/// order whatever the number of threads.
+fn weighted_sum<const D: usize>(
+    simplices: &[usize],
+    weights: &[f64],
+    term: impl Fn(usize, &[usize]) -> f64 + Sync,
+) -> f64 {
     deterministic_sum(weights.len(), |f| {
         let a = weights[f];
         if a == 0.0 {
             return 0.0;
         }
-        let vertices = &simplices[f * (D + 1)..(f + 1) * (D + 1)];
-        let j = edge_matrix(x, vertices) * rest_inverse[f];
-        let dj = edge_matrix(direction, vertices) * rest_inverse[f];
-        a * gradient::<D>(&j).dot(&dj)
+        a * term(f, &simplices[f * (D + 1)..(f + 1) * (D + 1)])
     })
 }
 
