@@ -1,18 +1,17 @@
-//! bl-quality's 3D report on layered meshes laid out as formats/SPEC.md §3b says — built here
-//! from the library's marching directions and initial prism mesh over tests/data/3d (wedges over
-//! the real facets; the strips' first wedges and hexahedra and the fans' first tets and wedges
-//! assembled in this file from the directions' strips and fans) — and on hand-made cells. The
-//! expected figures are computed here independently (centroids, face normals and angles written
-//! in this file).
+//! bl-quality's 3D report on the layered meshes of the real stages (bl-normals, bl-initial and
+//! bl-target through the library over tests/data/3d; layout formats/SPEC.md §3b) and on
+//! hand-made cells. The expected figures are computed here independently (the wall cells told
+//! apart by their distinct corner positions as SPEC.md §3b says, centroids, face normals and
+//! angles written in this file).
 
 mod surfaces_3d;
 
-use blmesh::formats::{names, parameter, Array, CellType, Mesh, Region};
-use blmesh::initial::initial_mesh_3d::{build_initial_mesh_3d, InitialMesh3d, InitialOptions3d};
+use blmesh::formats::{names, orient, Array, CellType, Mesh, Region};
+use blmesh::initial::{build_initial_mesh, InitialOptions};
 use blmesh::layered::layer_heights::LayerHeights;
-use blmesh::normals::surface_sides_3d::{surface_normals, SurfaceNormals, VirtualCell};
-use blmesh::normals::FanOptions;
+use blmesh::normals::{compute_front, NormalsOptions};
 use blmesh::quality::{measure, QualityReport};
+use blmesh::target::{compute_targets, TargetOptions};
 use surfaces_3d::{cross, dot, face_normal, sub, unit, P3};
 
 fn centroid(points: &[P3]) -> P3 {
@@ -29,174 +28,101 @@ fn degrees(a: P3, b: P3) -> f64 {
     dot(cross(a, b), cross(a, b)).sqrt().atan2(dot(a, b)).to_degrees()
 }
 
-fn diagonal(points: &[P3]) -> f64 {
-    let (lo, hi) = bounds(points);
-    distance(lo, hi)
-}
-
 fn bounds(points: &[P3]) -> (P3, P3) {
     let lo = std::array::from_fn(|d| points.iter().map(|p| p[d]).fold(f64::INFINITY, f64::min));
     let hi = std::array::from_fn(|d| points.iter().map(|p| p[d]).fold(f64::NEG_INFINITY, f64::max));
     (lo, hi)
 }
 
-/// A 3D layered mesh with everything the test needs to check the report against.
-struct Layered {
-    mesh: Mesh,
-    surface: surfaces_3d::Surface,
-    normals: SurfaceNormals,
-    initial: InitialMesh3d,
-    heights: LayerHeights,
-    /// Strip quads and fan triangles, in `source` order after the facets.
-    strip_quads: usize,
-    fan_triangles: usize,
+/// The kinds of wall cell of SPEC.md §3b, told apart by the distinct positions of their corners.
+#[derive(Clone, Copy, PartialEq, Debug)]
+enum WallCell {
+    Facet,
+    StripQuad,
+    FadeOut,
+    Fan,
 }
 
-#[derive(Default)]
-struct Cells {
-    kinds: Vec<CellType>,
-    vertices: Vec<Vec<usize>>,
-    region: Vec<i32>,
-    layer: Vec<i32>,
-    source: Vec<i32>,
-    marker: Vec<i32>,
-}
-
-impl Cells {
-    fn push(&mut self, kind: CellType, vertices: Vec<usize>, region: Region, layer: i32, source: i32, marker: i32) {
-        self.kinds.push(kind);
-        self.vertices.push(vertices);
-        self.region.push(region.code());
-        self.layer.push(layer);
-        self.source.push(source);
-        self.marker.push(marker);
+fn wall_cell_kind(mesh: &Mesh, cell: &[usize]) -> WallCell {
+    let mut positions: Vec<[u64; 3]> = cell.iter().map(|&v| mesh.points[v].map(f64::to_bits)).collect();
+    positions.sort();
+    positions.dedup();
+    match (cell.len(), positions.len()) {
+        (3, 3) => WallCell::Facet,
+        (4, 2) => WallCell::StripQuad,
+        (3, 2) => WallCell::FadeOut,
+        (3, 1) => WallCell::Fan,
+        other => panic!("a wall cell SPEC.md §3b does not have: {other:?}"),
     }
+}
+
+/// The real stages' meshes over a bundled surface, with what the test needs to check the report.
+struct Layered {
+    /// bl-initial's output.
+    mesh: Mesh,
+    /// bl-target's output over it.
+    target: Mesh,
+    surface: surfaces_3d::Surface,
+    heights: LayerHeights,
+    /// The kept total height over the requested one (the initial mesh halves until valid).
+    kept: f64,
+    /// Copies (columns): point = level · copies + copy.
+    copies: usize,
+    /// The copies under each real facet, in the facets' order.
+    facet_copies: Vec<[usize; 3]>,
+    /// The wall cells' kinds, in `source` order (facets, strip cells, fans).
+    wall_cells: Vec<WallCell>,
+}
+
+impl Layered {
+    fn count(&self, kind: WallCell) -> usize {
+        self.wall_cells.iter().filter(|&&k| k == kind).count()
+    }
+    fn virtual_cells(&self) -> usize {
+        self.wall_cells.len() - self.count(WallCell::Facet)
+    }
+    fn column_point(&self, copy: usize, level: usize) -> P3 {
+        self.mesh.points[level * self.copies + copy]
+    }
+}
+
+fn layered(name: &str, first_height_over_diagonal: f64, layers: usize) -> Layered {
+    let surface = surfaces_3d::surface(name);
+    let mut walls = Mesh::new(3);
+    walls.points = surface.points.clone();
+    for t in &surface.triangles {
+        walls.push_cell(CellType::Triangle, t);
+    }
+    orient::orient_walls(&mut walls).unwrap();
+    let (normals, _) = compute_front(&walls, &NormalsOptions::default()).unwrap_or_else(|e| panic!("{name}: {e}"));
+    let mut options = InitialOptions::new(first_height_over_diagonal * surfaces_3d::diagonal(&surface.points), 1.15);
+    options.layers = Some(layers);
+    let (mesh, initial_report) = build_initial_mesh(&normals, &options).unwrap_or_else(|e| panic!("{name}: {e}"));
+    let target = compute_targets(&mesh, &TargetOptions::default()).unwrap_or_else(|e| panic!("{name}: {e}"));
+    let heights = initial_report.heights;
+    let kept = initial_report.initial_height / heights.total_height();
+
+    // The wall cells of the normals stage, over the copies (copy c is point c there).
+    let region = normals.cell_int(names::REGION).unwrap();
+    let mut wall_cells = Vec::new();
+    let mut facet_copies = Vec::new();
+    for (c, (_, cell)) in normals.cells().enumerate() {
+        if region[c] == Region::Wall.code() {
+            let kind = wall_cell_kind(&normals, cell);
+            if kind == WallCell::Facet {
+                facet_copies.push([cell[0], cell[1], cell[2]]);
+            }
+            wall_cells.push(kind);
+        }
+    }
+    let level = mesh.point_int(names::LEVEL).unwrap();
+    let copies = level.iter().filter(|&&l| l == 0).count();
+    assert_eq!(facet_copies.len(), surface.triangles.len(), "{name}: one real facet per input triangle");
+    Layered { mesh, target, surface, heights, kept, copies, facet_copies, wall_cells }
 }
 
 fn int(values: Vec<i32>) -> Array {
     Array::Int { components: 1, values }
-}
-
-/// The vertex order of a strip's first wedge.
-#[derive(Clone, Copy, PartialEq)]
-enum StripWedge {
-    /// SPEC.md §3b's (U_j0, U_j1, U_{j+1}1, V_j0, V_j1, V_{j+1}1): its bottom's right-hand normal
-    /// points away from its top wherever the hexahedra above it are positive, so it is inverted.
-    AsWritten,
-    /// (U_j0, U_{j+1}1, U_j1, V_j0, V_{j+1}1, V_j1): the same cell, positive.
-    Positive,
-}
-
-/// The SPEC.md §3b mesh over a bundled surface: columns of copies (point = level · copies +
-/// copy, as the initial mesh numbers them), the wall triangles, each real facet's wedges, each
-/// strip quad (U_j, V_j, V_{j+1}, U_{j+1})'s first wedge (U_j0, U_j1, U_{j+1}1, V_j0, V_j1,
-/// V_{j+1}1) and hexahedra above, each fan triangle (p, q, r)'s first tet (p_0, p_1, q_1, r_1)
-/// and wedges above, and the outer front. The strips' hexahedra follow SPEC.md; their first
-/// wedge is ordered by `strip_wedge`.
-fn layered_with(name: &str, first_height_over_diagonal: f64, layers: usize, strip_wedge: StripWedge) -> Layered {
-    let surface = surfaces_3d::surface(name);
-    let normals = surface_normals(&surface.points, &surface.triangles, &FanOptions::default()).unwrap();
-    let heights = LayerHeights::new(first_height_over_diagonal * diagonal(&surface.points), 1.15, layers, 1.0).unwrap();
-    let initial =
-        build_initial_mesh_3d(&surface.points, &surface.triangles, &normals, &[], &[], &InitialOptions3d::new(heights))
-            .unwrap();
-    let copies = initial.copies;
-    let at = |copy: usize, level: usize| level * copies + copy;
-    let n = layers;
-    let layer_region = |k: usize| if k < n { Region::WallLayer } else { Region::Retention };
-    let facets = surface.triangles.len();
-
-    let mut cells = Cells::default();
-    for (f, t) in normals.triangle_copies.iter().enumerate() {
-        cells.push(CellType::Triangle, t.iter().map(|&c| at(c, 0)).collect(), Region::Wall, -1, f as i32, 1);
-    }
-    for (w, wedge) in initial.wedges.iter().enumerate() {
-        let k = initial.wedge_layer[w];
-        cells.push(CellType::Wedge, wedge.to_vec(), layer_region(k), k as i32, initial.wedge_facet[w] as i32, 0);
-    }
-    let mut strip_quads = 0;
-    for strip in &normals.strips {
-        for cell in &strip.cells {
-            // The library's quad runs (u_i, u_{i+1}, w_{i+1}, w_i); as SPEC.md's
-            // (U_j, V_j, V_{j+1}, U_{j+1}) that is U = w, V = u.
-            let VirtualCell::Quad([q0, q1, q2, q3]) = *cell else { panic!("{name}: a strip triangle") };
-            let spec = [q3, q0, q1, q2];
-            let source = (facets + strip_quads) as i32;
-            let first_wedge = match strip_wedge {
-                StripWedge::AsWritten => {
-                    [at(spec[0], 0), at(spec[0], 1), at(spec[3], 1), at(spec[1], 0), at(spec[1], 1), at(spec[2], 1)]
-                }
-                StripWedge::Positive => {
-                    [at(spec[0], 0), at(spec[3], 1), at(spec[0], 1), at(spec[1], 0), at(spec[2], 1), at(spec[1], 1)]
-                }
-            };
-            cells.push(
-                CellType::Wedge,
-                first_wedge.to_vec(),
-                layer_region(0),
-                0,
-                source,
-                0,
-            );
-            for k in 1..=n {
-                let mut hexahedron: Vec<usize> = spec.iter().map(|&c| at(c, k)).collect();
-                hexahedron.extend(spec.iter().map(|&c| at(c, k + 1)));
-                cells.push(CellType::Hexahedron, hexahedron, layer_region(k), k as i32, source, 0);
-            }
-            strip_quads += 1;
-        }
-    }
-    let mut fan_triangles = 0;
-    for fan in &normals.fans {
-        for &[p, q, r] in &fan.triangles {
-            let source = (facets + strip_quads + fan_triangles) as i32;
-            cells.push(CellType::Tetra, vec![at(p, 0), at(p, 1), at(q, 1), at(r, 1)], layer_region(0), 0, source, 0);
-            for k in 1..=n {
-                let wedge = vec![at(p, k), at(q, k), at(r, k), at(p, k + 1), at(q, k + 1), at(r, k + 1)];
-                cells.push(CellType::Wedge, wedge, layer_region(k), k as i32, source, 0);
-            }
-            fan_triangles += 1;
-        }
-    }
-    for t in &initial.front {
-        cells.push(CellType::Triangle, t.to_vec(), Region::Front, -1, -1, 0);
-    }
-
-    let mut mesh = Mesh::new(3);
-    mesh.points = initial.points.clone();
-    for (kind, v) in cells.kinds.iter().zip(&cells.vertices) {
-        mesh.push_cell(*kind, v);
-    }
-    for (array, values) in [
-        (names::REGION, cells.region),
-        (names::LAYER, cells.layer),
-        (names::SOURCE, cells.source),
-        (names::MARKER, cells.marker),
-    ] {
-        mesh.cell_data.insert(array.into(), int(values));
-    }
-    let points = mesh.points.len();
-    let first_copy = |c: usize| normals.copy_offsets[normals.copies[c].vertex] == c;
-    let wall_vertex = (0..points).map(|p| if p >= copies { 0 } else if first_copy(p) { 1 } else { 2 }).collect();
-    mesh.point_data.insert(names::LEVEL.into(), int((0..points).map(|p| (p / copies) as i32).collect()));
-    mesh.point_data.insert(names::COLUMN.into(), int((0..points).map(|p| (p % copies) as i32).collect()));
-    mesh.point_data.insert(names::WALL_VERTEX.into(), int(wall_vertex));
-    let normal = (0..points).flat_map(|p| if p < copies { normals.copies[p].normal } else { [0.0; 3] }).collect();
-    mesh.point_data.insert(names::NORMAL.into(), Array::Float { components: 3, values: normal });
-    for (key, value) in [
-        (parameter::FIRST_HEIGHT, heights.first_height),
-        (parameter::GROWTH, heights.growth),
-        (parameter::LAYERS, layers as f64),
-        (parameter::RETENTION, heights.retention),
-    ] {
-        mesh.parameters.insert(key.into(), value);
-    }
-    mesh.validate().unwrap();
-    Layered { mesh, surface, normals, initial, heights, strip_quads, fan_triangles }
-}
-
-fn layered(name: &str, first_height_over_diagonal: f64, layers: usize) -> Layered {
-    layered_with(name, first_height_over_diagonal, layers, StripWedge::Positive)
 }
 
 fn report(mesh: &Mesh) -> QualityReport {
@@ -214,23 +140,25 @@ fn box_report_counts_facets_strips_and_fans_and_measures_the_layers() {
     let case = layered("box.gltf", 1e-3, n);
     let r = report(&case.mesh);
     let facets = case.surface.triangles.len();
+    let (strip_quads, fade_outs, fan_triangles) =
+        (case.count(WallCell::StripQuad), case.count(WallCell::FadeOut), case.count(WallCell::Fan));
     assert_eq!(r.dimension, 3);
-    // The box: 12 facets, 12 ridges each split into quads, 8 corner fans.
+    // The box: 12 facets, 12 ridges each split into quads, 8 corner fans, no ridge fading out.
     assert_eq!(facets, 12);
-    assert!(case.strip_quads >= 12 && case.fan_triangles >= 8 * 3, "{} {}", case.strip_quads, case.fan_triangles);
+    assert!(strip_quads >= 12 && fan_triangles >= 8 && fade_outs == 0, "{strip_quads} {fan_triangles} {fade_outs}");
 
     // A valid initial mesh: no cell of any type is inverted.
     assert_eq!(r.inverted.total, 0, "inverted: {:?}", r.inverted);
     for kind in ["wedge", "hexahedron", "tetra"] {
         assert_eq!(r.inverted.by_type.get(kind), Some(&0), "{kind}");
     }
-    assert_eq!(r.cells_by_type["hexahedron"], case.strip_quads * n);
-    assert_eq!(r.cells_by_type["tetra"], case.fan_triangles);
+    assert_eq!(r.cells_by_type["hexahedron"], strip_quads * n);
+    assert_eq!(r.cells_by_type["tetra"], fan_triangles);
 
     let layers = r.layers.as_ref().expect("layer figures");
     assert_eq!(layers.requested_layers, Some(n));
     assert_eq!(layers.segments, facets);
-    assert_eq!(layers.virtual_segments, case.strip_quads + case.fan_triangles);
+    assert_eq!(layers.virtual_segments, case.virtual_cells());
     let reached = layers.layers_reached.unwrap();
     assert_eq!((reached.min, reached.max), (n, n));
     let virtual_reached = layers.virtual_layers_reached.unwrap();
@@ -239,14 +167,12 @@ fn box_report_counts_facets_strips_and_fans_and_measures_the_layers() {
 
     // First and total heights, independently: facet centroid to the centroid of its copies at
     // level 1 and at level N, over α and over Σ α γ^k.
-    let copies = case.initial.copies;
-    let column_point = |c: usize, level: usize| case.initial.points[level * copies + c];
     let ideal: f64 = (0..n).map(|k| case.heights.first_height * 1.15f64.powi(k as i32)).sum();
     let mut first = Vec::new();
     let mut total = Vec::new();
     for (f, t) in case.surface.triangles.iter().enumerate() {
         let wall = centroid(&t.map(|v| case.surface.points[v]));
-        let top = |level: usize| centroid(&case.normals.triangle_copies[f].map(|c| column_point(c, level)));
+        let top = |level: usize| centroid(&case.facet_copies[f].map(|c| case.column_point(c, level)));
         first.push(distance(wall, top(1)) / case.heights.first_height);
         total.push(distance(wall, top(n)) / ideal);
     }
@@ -259,8 +185,7 @@ fn box_report_counts_facets_strips_and_fans_and_measures_the_layers() {
     assert!((layers.ideal_total_height.unwrap() - ideal).abs() < 1e-12 * ideal);
     // The initial mesh halves its total height until valid: the first height is the requested
     // one times the kept fraction of H_all.
-    let kept = case.initial.height / case.heights.total_height();
-    assert!((first_min - kept).abs() < 1e-9, "{first_min} vs {kept}");
+    assert!((first_min - case.kept).abs() < 1e-9, "{first_min} vs {}", case.kept);
 
     // Flat faces marching along their exact normals: every side edge orthogonal to its facet.
     let orthogonality = layers.orthogonality.unwrap();
@@ -274,7 +199,7 @@ fn box_report_counts_facets_strips_and_fans_and_measures_the_layers() {
 
     // Tet dihedral angles: the fans' first tets, against the angle between face normals.
     let dihedral = r.tet_dihedral.flatten().expect("tets present");
-    assert_eq!(dihedral.cells, case.fan_triangles);
+    assert_eq!(dihedral.cells, fan_triangles);
     let mut smallest = f64::INFINITY;
     for c in (0..case.mesh.cell_count()).filter(|&c| case.mesh.cell_types[c] == CellType::Tetra) {
         let t: [P3; 4] = std::array::from_fn(|k| case.mesh.points[case.mesh.cell(c)[k]]);
@@ -294,57 +219,66 @@ fn box_report_counts_facets_strips_and_fans_and_measures_the_layers() {
 #[test]
 fn target_heights_and_scales_are_compared_where_the_arrays_exist() {
     let n = 4;
-    let mut case = layered("box.gltf", 1e-3, n);
+    let case = layered("box.gltf", 1e-3, n);
     assert!(report(&case.mesh).layers.unwrap().target_scale_ratio == Some(None), "null without the array");
-    // Targets: each layer's height as the initial mesh split H_all (the model's proportions), and
-    // scale 1 at bottom and top on the real facets (a flat face's front does not grow).
-    let kept = case.initial.height / case.heights.total_height();
-    let (layer, region, source) = {
-        let m = &case.mesh;
-        (m.cell_int(names::LAYER).unwrap().to_vec(), m.cell_int(names::REGION).unwrap().to_vec(), m.cell_int(names::SOURCE).unwrap().to_vec())
-    };
+    // bl-target's output: each layer's height α·γ^k and scales (s_bottom, s_top).
+    let mesh = &case.target;
+    let layers = report(mesh).layers.unwrap();
+    let (layer, region, source) =
+        (mesh.cell_int(names::LAYER).unwrap(), mesh.cell_int(names::REGION).unwrap(), mesh.cell_int(names::SOURCE).unwrap());
+    let target_height = mesh.cell_float(names::TARGET_HEIGHT).unwrap();
+    let target_scale = mesh.cell_float(names::TARGET_SCALE).unwrap();
     let facets = case.surface.triangles.len() as i32;
-    let cells = case.mesh.cell_count();
-    let target_height: Vec<f64> =
-        (0..cells).map(|c| if layer[c] >= 0 { kept * case.heights.layer_height(layer[c] as usize) } else { 0.0 }).collect();
-    let target_scale: Vec<f64> =
-        (0..cells).flat_map(|c| if layer[c] >= 0 && source[c] < facets { [1.0, 1.0] } else { [0.0, 0.0] }).collect();
-    case.mesh.cell_data.insert(names::TARGET_HEIGHT.into(), Array::Float { components: 1, values: target_height.clone() });
-    case.mesh.cell_data.insert("target_scale".into(), Array::Float { components: 2, values: target_scale });
-    let layers = report(&case.mesh).layers.unwrap();
 
     // Independently: every regular layer cell's height between the centroids of its points at
-    // its lowest and highest level, over its target.
-    let level = case.mesh.point_int(names::LEVEL).unwrap();
+    // its lowest and highest level, over its target; the real facets' wedges' bottom and top
+    // areas over the facet's, as a linear scale, over the targets'.
+    let level = mesh.point_int(names::LEVEL).unwrap();
+    let area = |t: [P3; 3]| 0.5 * dot(cross(sub(t[1], t[0]), sub(t[2], t[0])), cross(sub(t[1], t[0]), sub(t[2], t[0]))).sqrt();
     let mut ratios = Vec::new();
-    for c in (0..cells).filter(|&c| region[c] == Region::WallLayer.code()) {
-        let cell = case.mesh.cell(c);
+    let mut facet_ratios = Vec::new();
+    let mut scale_ratios = Vec::new();
+    for c in (0..mesh.cell_count()).filter(|&c| region[c] == Region::WallLayer.code()) {
+        let cell = mesh.cell(c);
         let levels: Vec<i32> = cell.iter().map(|&v| level[v]).collect();
         let (lo, hi) = (*levels.iter().min().unwrap(), *levels.iter().max().unwrap());
-        let at = |l: i32| centroid(&cell.iter().filter(|&&v| level[v] == l).map(|&v| case.mesh.points[v]).collect::<Vec<_>>());
-        ratios.push(distance(at(lo), at(hi)) / target_height[c]);
+        let at = |l: i32| centroid(&cell.iter().filter(|&&v| level[v] == l).map(|&v| mesh.points[v]).collect::<Vec<_>>());
+        let ratio = distance(at(lo), at(hi)) / target_height[c];
+        ratios.push(ratio);
+        if source[c] < facets {
+            assert_eq!(layer[c], lo, "a facet's wedge stands on its layer's level");
+            facet_ratios.push(ratio);
+            let facet = case.surface.triangles[source[c] as usize].map(|v| case.surface.points[v]);
+            for (side, s) in [([0, 1, 2], target_scale[2 * c]), ([3, 4, 5], target_scale[2 * c + 1])] {
+                scale_ratios.push((area(side.map(|k| mesh.points[cell[k]])) / area(facet)).sqrt() / s);
+            }
+        }
     }
     let (lo, hi) = extremes(&ratios);
     let measured = layers.target_height_ratio.unwrap();
     assert!((measured.min - lo).abs() < 1e-9 && (measured.max - hi).abs() < 1e-9, "{measured:?} vs {lo} {hi}");
-    // The facets' wedges are exact: at most 1, and the strips' and fans' cells, whose corners
-    // fan out, are shorter between their level centroids.
-    assert!((hi - 1.0).abs() < 1e-9, "{hi}");
-    assert!(lo < 1.0);
+    // The facets' wedges are exact (the kept fraction of their targets), and the strips' and
+    // fans' cells, whose corners fan out, are shorter between their level centroids.
+    let (facet_lo, facet_hi) = extremes(&facet_ratios);
+    assert!((facet_lo - case.kept).abs() < 1e-9 && (facet_hi - case.kept).abs() < 1e-9, "{facet_lo} {facet_hi}");
+    assert!((hi - case.kept).abs() < 1e-9, "{hi}");
+    assert!(lo < case.kept);
 
     let scale = layers.target_scale_ratio.flatten().expect("scale ratios");
+    let (scale_lo, scale_hi) = extremes(&scale_ratios);
+    assert!((scale.min - scale_lo).abs() < 1e-9 && (scale.max - scale_hi).abs() < 1e-9, "{scale:?} vs {scale_lo} {scale_hi}");
+    // A flat face's front does not grow: scale 1 at every level.
     assert!((scale.min - 1.0).abs() < 1e-9 && (scale.max - 1.0).abs() < 1e-9, "{scale:?}");
 }
 
 /// The worst angle between a first-layer side edge and its facet's normal, and its wall point,
 /// computed from the surface and the initial mesh's columns.
 fn worst_side_edge(case: &Layered) -> (f64, P3) {
-    let copies = case.initial.copies;
     let mut worst = (0.0f64, [0.0; 3]);
     for (f, t) in case.surface.triangles.iter().enumerate() {
         let normal = face_normal(&case.surface.points, *t);
-        for &c in &case.normals.triangle_copies[f] {
-            let (bottom, top) = (case.initial.points[c], case.initial.points[copies + c]);
+        for &c in &case.facet_copies[f] {
+            let (bottom, top) = (case.column_point(c, 0), case.column_point(c, 1));
             let angle = degrees(sub(top, bottom), normal);
             if angle > worst.0 {
                 worst = (angle, bottom);
@@ -362,9 +296,13 @@ fn every_bundled_case_is_measured_per_facet_strip_and_fan() {
         assert_eq!(r.inverted.total, 0, "{name}: {:?}", r.inverted);
         let layers = r.layers.unwrap();
         assert_eq!(layers.segments, case.surface.triangles.len(), "{name}");
-        assert_eq!(layers.virtual_segments, case.strip_quads + case.fan_triangles, "{name}");
+        assert_eq!(layers.virtual_segments, case.virtual_cells(), "{name}");
         let reached = layers.layers_reached.unwrap();
         assert_eq!((reached.min, reached.max), (n, n), "{name}");
+        if case.virtual_cells() > 0 {
+            let reached = layers.virtual_layers_reached.unwrap();
+            assert_eq!((reached.min, reached.max), (n, n), "{name}: virtual cells");
+        }
         assert_eq!(layers.orthogonality.unwrap().side_edges, 3 * case.surface.triangles.len());
         let (worst, at) = worst_side_edge(&case);
         let o = layers.orthogonality.unwrap();
@@ -375,25 +313,45 @@ fn every_bundled_case_is_measured_per_facet_strip_and_fan() {
         if name == "ushape.stl" {
             // The concave ridge of the U marches one most normal, the bisector of faces at
             // 90°: 45° off each.
-            assert!((o.worst_deg - 45.0).abs() < 1e-6, "{o:?}");
+            assert!((worst - 45.0).abs() < 1e-6, "{o:?}");
         }
     }
 }
 
 #[test]
-fn strip_wedges_in_the_order_spec_writes_are_counted_inverted() {
+fn strip_wedges_in_mirrored_order_are_counted_inverted() {
     let n = 3;
-    let case = layered_with("box.gltf", 1e-3, n, StripWedge::AsWritten);
+    let mut case = layered("box.gltf", 1e-3, n);
+    let strip_quads = case.count(WallCell::StripQuad);
+    let (layer, source, region) = (
+        case.mesh.cell_int(names::LAYER).unwrap().to_vec(),
+        case.mesh.cell_int(names::SOURCE).unwrap().to_vec(),
+        case.mesh.cell_int(names::REGION).unwrap().to_vec(),
+    );
+    let is_strip = |s: i32| s >= 0 && case.wall_cells.get(s as usize) == Some(&WallCell::StripQuad);
+    // Each strip's first wedge mirrored: (0, 2, 1, 3, 5, 4), its bottom seen from the other side.
+    let mut mirrored = Mesh::new(3);
+    mirrored.points = case.mesh.points.clone();
+    for (c, (kind, cell)) in case.mesh.cells().enumerate() {
+        let layer_cell = region[c] == Region::WallLayer.code() || region[c] == Region::Retention.code();
+        if layer_cell && kind == CellType::Wedge && layer[c] == 0 && is_strip(source[c]) {
+            mirrored.push_cell(kind, &[cell[0], cell[2], cell[1], cell[3], cell[5], cell[4]]);
+        } else {
+            mirrored.push_cell(kind, cell);
+        }
+    }
+    mirrored.cell_data = case.mesh.cell_data.clone();
+    mirrored.point_data = case.mesh.point_data.clone();
+    mirrored.parameters = case.mesh.parameters.clone();
+    case.mesh = mirrored;
     let r = report(&case.mesh);
-    // Exactly the strips' first wedges: one per strip quad, every 1 + n cells of the strips.
-    assert_eq!(r.inverted.total, case.strip_quads, "{:?}", r.inverted);
-    assert_eq!(r.inverted.by_type["wedge"], case.strip_quads);
+    // Exactly the strips' first wedges: one per strip quad.
+    assert_eq!(r.inverted.total, strip_quads, "{:?}", r.inverted);
+    assert_eq!(r.inverted.by_type["wedge"], strip_quads);
     assert_eq!(r.inverted.by_type["hexahedron"], 0);
-    let (layer, source) = (case.mesh.cell_int(names::LAYER).unwrap(), case.mesh.cell_int(names::SOURCE).unwrap());
-    let facets = case.surface.triangles.len() as i32;
     for &c in &r.inverted.first_cells {
         assert_eq!(layer[c], 0);
-        assert!(source[c] >= facets && source[c] < facets + case.strip_quads as i32);
+        assert!(is_strip(source[c]));
     }
 }
 
