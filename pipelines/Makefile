@@ -103,6 +103,9 @@ external-fill: $(OUT)/imr/retained.vtu
 
 # 3D fronts (the solver stages bl-airmesh onwards are 2D only so far): first height 1e-3 × the
 # bounding-box diagonal and 20 layers, the U-shape 1e-5 × its diagonal and 45 layers (the paper's).
+# CASE_CUT is the plane of cut.png (point, normal); CASE_DETAIL a window of cut-detail.png in the
+# picture's coordinates (x0 y0 x1 y1 from the plane's point), where the whole section is too large
+# to show the layers: the U-shape's concave corner at (2, 8), a stretch of spot's side.
 DATA_3D  := $(ROOT)/tests/data/3d
 CASES_3D := box3d ushape3d spot3d
 box3d_INPUT    := $(DATA_3D)/box.gltf
@@ -111,12 +114,14 @@ box3d_CUT      := 0.5,0.5,0.5,0,1,0
 ushape3d_INPUT := $(DATA_3D)/ushape.stl
 ushape3d_FLAGS := --first-height 1.428e-4 --layers 45
 ushape3d_CUT   := 5,5,11,0,0,1
+ushape3d_DETAIL := -3.4 2.6 -2.6 3.4
 spot3d_INPUT   := $(DATA_3D)/spot.obj
 spot3d_FLAGS   := --first-height 2.588e-3 --layers 20
 spot3d_CUT     := 0,0,0,1,0,0
+spot3d_DETAIL  := 0.82 -0.29 0.845 -0.265
 
 define CASE_RULES_3D
-$(1): $(OUT)/3d/$(1)/quality.json $(OUT)/3d/$(1)/cut.png
+$(1): $(OUT)/3d/$(1)/quality.json $(OUT)/3d/$(1)/cut.png $(if $($(1)_DETAIL),$(OUT)/3d/$(1)/cut-detail.png)
 
 $(OUT)/3d/$(1)/normals.vtu: $$($(1)_INPUT) | build
 	@mkdir -p $$(@D)
@@ -129,6 +134,8 @@ $(OUT)/3d/$(1)/quality.json: $(OUT)/3d/$(1)/target.vtu
 	$(BIN)/bl-quality $$< --json $$@ --fail-on-inverted
 $(OUT)/3d/$(1)/cut.png: $(OUT)/3d/$(1)/target.vtu
 	$(BIN)/bl-quality $$< --cut-plane $$($(1)_CUT) --png $$@ > /dev/null
+$(OUT)/3d/$(1)/cut-detail.png: $(OUT)/3d/$(1)/target.vtu
+	$(BIN)/bl-quality $$< --cut-plane $$($(1)_CUT) --window $$($(1)_DETAIL) --png $$@ > /dev/null
 endef
 $(foreach c,$(CASES_3D),$(eval $(call CASE_RULES_3D,$(c))))
 

@@ -413,6 +413,50 @@ fn an_inverted_hexahedron_and_wedge_are_counted_per_type() {
     assert!((d.min_deg - (1.0 / 3f64.sqrt()).acos().to_degrees()).abs() < 1e-9);
 }
 
+/// A ridge fading out (SPEC.md §3b): the strip triangle (p, q, d), p and q copies of u, has two
+/// tets in layer 0 and wedges above; it reaches its layers, not one more.
+#[test]
+fn a_fade_out_triangle_reaches_its_layers_once() {
+    let n = 2;
+    let (u, w) = ([0.0, 0.0, 0.0], [1.0, 0.0, 0.0]);
+    let directions = [[0.0, 0.6, 0.8], [0.0, -0.6, 0.8], [0.0, 0.0, 1.0]];
+    let mut m = Mesh::new(3);
+    // point = level · 3 + copy, copies p, q, d.
+    for level in 0..n + 2 {
+        for (copy, direction) in directions.iter().enumerate() {
+            let foot = if copy == 2 { w } else { u };
+            m.points.push(std::array::from_fn(|d| foot[d] + 0.1 * level as f64 * direction[d]));
+        }
+    }
+    let at = |copy: usize, level: usize| level * 3 + copy;
+    let (p, q, d) = (0, 1, 2);
+    let (mut region, mut layer) = (Vec::new(), Vec::new());
+    m.push_cell(CellType::Tetra, &[at(p, 0), at(p, 1), at(q, 1), at(d, 0)]);
+    m.push_cell(CellType::Tetra, &[at(q, 1), at(p, 1), at(d, 1), at(d, 0)]);
+    region.extend([Region::WallLayer.code(); 2]);
+    layer.extend([0, 0]);
+    for k in 1..=n {
+        m.push_cell(CellType::Wedge, &[at(p, k), at(q, k), at(d, k), at(p, k + 1), at(q, k + 1), at(d, k + 1)]);
+        region.push(if k < n { Region::WallLayer.code() } else { Region::Retention.code() });
+        layer.push(k as i32);
+    }
+    m.push_cell(CellType::Triangle, &[at(p, 0), at(q, 0), at(d, 0)]);
+    region.push(Region::Wall.code());
+    layer.push(-1);
+    let cells = m.cell_count();
+    m.cell_data.insert(names::REGION.into(), int(region));
+    m.cell_data.insert(names::LAYER.into(), int(layer));
+    m.cell_data.insert(names::SOURCE.into(), int(vec![0; cells]));
+    let points = m.points.len();
+    m.point_data.insert(names::LEVEL.into(), int((0..points).map(|p| (p / 3) as i32).collect()));
+    let r = report(&m);
+    assert_eq!(r.inverted.total, 0, "{:?}", r.inverted);
+    let layers = r.layers.unwrap();
+    assert_eq!((layers.segments, layers.virtual_segments), (0, 1));
+    let reached = layers.virtual_layers_reached.unwrap();
+    assert_eq!((reached.min, reached.max), (n, n));
+}
+
 // ---------- JSON keys ----------
 
 #[test]

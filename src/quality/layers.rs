@@ -206,11 +206,13 @@ pub fn layer_report(mesh: &Mesh) -> Option<LayerReport> {
     let mut real_facets: Vec<(i32, Vec<usize>)> = Vec::new();
     for (&source, seg) in &segments {
         let regular: Vec<(i32, usize)> = seg.cells.iter().filter(|c| c.2).map(|&(k, c, _)| (k, c)).collect();
+        // Layers, not cells: a 3D fade-out triangle has two tets in layer 0 (SPEC.md §3b).
+        let layers_reached = regular.iter().map(|&(k, _)| k).collect::<std::collections::BTreeSet<_>>().len();
         let wall = match wall_of(seg) {
             Some(Wall::Real(w)) => w,
             Some(Wall::Virtual(w)) => {
                 fan_vertices.extend(w);
-                virtual_counts.push(regular.len());
+                virtual_counts.push(layers_reached);
                 continue;
             }
             None => {
@@ -218,7 +220,7 @@ pub fn layer_report(mesh: &Mesh) -> Option<LayerReport> {
                 continue;
             }
         };
-        real_counts.push(regular.len());
+        real_counts.push(layers_reached);
         if mesh.dimension == 3 && wall.len() == 3 {
             real_facets.push((source, wall.clone()));
         }

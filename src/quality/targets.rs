@@ -23,9 +23,6 @@ use crate::formats::{names, CellType, Mesh, Region};
 use crate::layered::cell_topology::{layer_cell_bottom, layer_cell_top};
 use std::collections::HashMap;
 
-/// The cell array of the 3D target scales (SPEC.md §1), Float64 × 2.
-pub const TARGET_SCALE: &str = "target_scale";
-
 fn summary(values: &[f64]) -> Option<RatioSummary> {
     let s = sorted(values);
     Some(RatioSummary { min: *s.first()?, median: median_sorted(&s)?, max: *s.last()? })
@@ -104,7 +101,7 @@ fn triangle_area(t: [P3; 3]) -> f64 {
 pub fn target_scale_ratio(mesh: &Mesh, facets: &HashMap<i32, [P3; 3]>) -> Option<RatioSummary> {
     let region = mesh.cell_int(names::REGION)?;
     let source = mesh.cell_int(names::SOURCE)?;
-    let scale = mesh.cell_float(TARGET_SCALE).filter(|_| mesh.cell_data.get(TARGET_SCALE).is_some_and(|a| a.components() == 2))?;
+    let scale = mesh.cell_float(names::TARGET_SCALE).filter(|_| mesh.cell_data.get(names::TARGET_SCALE).is_some_and(|a| a.components() == 2))?;
     let mut ratios = Vec::new();
     for c in 0..mesh.cell_count() {
         if region[c] != Region::WallLayer.code() || mesh.cell_types[c] != CellType::Wedge {
