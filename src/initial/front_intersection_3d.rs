@@ -1,7 +1,7 @@
 //! Does a triangle surface intersect itself or another one? (The paper, Algorithm 1: halve the
 //! marching height "while there exists fold or self-intersection in the outermost surface".)
-//! Broad phase: a BVH over the triangles' boxes (`obvhs`, Wald's binned-SAH builder; its f32
-//! boxes rounded outwards so that they contain the f64 triangles); narrow phase: the exact test
+//! Broad phase: the triangles' f64 boxes in [`BoxTree`] (the code base's one spatial index,
+//! `geometry::spatial_index`); narrow phase: the exact test
 //! of [`crate::geometry::triangle_intersection_3d`], under which neighbours sharing a vertex or
 //! an edge only intersect when they overlap beyond it. O(n log n) for n triangles of similar size.
 //!
@@ -11,9 +11,7 @@
 
 use crate::geometry::triangle_intersection_3d::{is_degenerate, triangles_intersect};
 use crate::geometry::vec3::P3;
-use obvhs::aabb::Aabb;
-use obvhs::bvh2::{builder::build_bvh2, Bvh2};
-use obvhs::BvhBuildParams;
+use crate::geometry::spatial_index::{BoxTree, Bounds};
 
 /// What makes a triangle list unfit for a front.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -24,58 +22,12 @@ pub enum SurfaceDefect {
     Intersecting(usize, usize),
 }
 
-/// f32 box containing the triangle: rounding to f32 moves a value by at most half an f32 ulp,
-/// so widening by one relative epsilon (plus the smallest normal, for values near 0) covers it.
-fn box_of(points: &[P3], triangle: [usize; 3]) -> Aabb {
-    let pad = |f: f32| f.abs() * f32::EPSILON + f32::MIN_POSITIVE;
-    let mut lo = [f64::INFINITY; 3];
-    let mut hi = [f64::NEG_INFINITY; 3];
-    for v in triangle {
-        for d in 0..3 {
-            lo[d] = lo[d].min(points[v][d]);
-            hi[d] = hi[d].max(points[v][d]);
-        }
-    }
-    let down = lo.map(|x| {
-        let f = x as f32;
-        f - pad(f)
-    });
-    let up = hi.map(|x| {
-        let f = x as f32;
-        f + pad(f)
-    });
-    Aabb::new(glam::Vec3A::from_array(down), glam::Vec3A::from_array(up))
+fn box_of(points: &[P3], triangle: [usize; 3]) -> Bounds<3> {
+    Bounds::of_points(triangle.iter().map(|&v| &points[v]))
 }
 
-/// A BVH over some triangles' boxes.
-struct TriangleBoxes {
-    boxes: Vec<Aabb>,
-    bvh: Bvh2,
-}
-
-impl TriangleBoxes {
-    fn new(points: &[P3], triangles: &[[usize; 3]]) -> TriangleBoxes {
-        let boxes: Vec<Aabb> = triangles.iter().map(|&t| box_of(points, t)).collect();
-        let bvh = build_bvh2(&boxes, BvhBuildParams::medium_build(), &mut std::time::Duration::default());
-        TriangleBoxes { boxes, bvh }
-    }
-
-    /// Calls `visit(i)` for every box i that overlaps `query`.
-    fn for_each_overlapping(&self, query: &Aabb, mut visit: impl FnMut(usize)) {
-        if self.boxes.is_empty() {
-            return;
-        }
-        self.bvh.aabb_traverse(*query, |bvh, node_id| {
-            let node = &bvh.nodes[node_id as usize];
-            for k in 0..node.prim_count {
-                let i = bvh.primitive_indices[(node.first_index + k) as usize] as usize;
-                if self.boxes[i].intersect_aabb(query) {
-                    visit(i);
-                }
-            }
-            true
-        });
-    }
+fn box_tree(points: &[P3], triangles: &[[usize; 3]]) -> BoxTree<3> {
+    BoxTree::new(triangles.iter().map(|&t| box_of(points, t)).collect())
 }
 
 fn first_degenerate(points: &[P3], triangles: &[[usize; 3]]) -> Option<usize> {
@@ -85,10 +37,10 @@ fn first_degenerate(points: &[P3], triangles: &[[usize; 3]]) -> Option<usize> {
 /// Every pair (i, j), i < j, of triangles that intersect, in increasing order. The triangles
 /// must not be degenerate (see [`first_defect`]).
 pub fn intersecting_pairs(points: &[P3], triangles: &[[usize; 3]]) -> Vec<(usize, usize)> {
-    let index = TriangleBoxes::new(points, triangles);
+    let index = box_tree(points, triangles);
     let mut pairs = Vec::new();
     for (i, &s) in triangles.iter().enumerate() {
-        index.for_each_overlapping(&index.boxes[i], |j| {
+        index.for_each_overlapping(index.bounds(i), |j| {
             if j > i && triangles_intersect(points, s, triangles[j]) {
                 pairs.push((i, j));
             }
@@ -104,19 +56,9 @@ pub fn first_defect(points: &[P3], triangles: &[[usize; 3]]) -> Option<SurfaceDe
     if let Some(t) = first_degenerate(points, triangles) {
         return Some(SurfaceDefect::Degenerate(t));
     }
-    let index = TriangleBoxes::new(points, triangles);
-    for (i, &s) in triangles.iter().enumerate() {
-        let mut partner: Option<usize> = None;
-        index.for_each_overlapping(&index.boxes[i], |j| {
-            if j > i && partner.is_none_or(|p| j < p) && triangles_intersect(points, s, triangles[j]) {
-                partner = Some(j);
-            }
-        });
-        if let Some(j) = partner {
-            return Some(SurfaceDefect::Intersecting(i, j));
-        }
-    }
-    None
+    box_tree(points, triangles)
+        .first_overlapping_pair(|i, j| triangles_intersect(points, triangles[i], triangles[j]))
+        .map(|(i, j)| SurfaceDefect::Intersecting(i, j))
 }
 
 /// The first defect between two triangle lists over one point array (shared indices are shared
@@ -128,7 +70,7 @@ pub fn first_defect_between(points: &[P3], first: &[[usize; 3]], second: &[[usiz
     if let Some(t) = first_degenerate(points, first).or_else(|| first_degenerate(points, second).map(|t| offset + t)) {
         return Some(SurfaceDefect::Degenerate(t));
     }
-    let index = TriangleBoxes::new(points, second);
+    let index = box_tree(points, second);
     for (i, &s) in first.iter().enumerate() {
         let mut partner: Option<usize> = None;
         index.for_each_overlapping(&box_of(points, s), |j| {
@@ -168,10 +110,10 @@ pub fn first_segment_crossing(
     triangles: &[[usize; 3]],
     skip: impl Fn(usize, usize) -> bool,
 ) -> Option<(usize, usize)> {
-    let index = TriangleBoxes::new(points, triangles);
+    let index = box_tree(points, triangles);
     for (i, s) in segments.iter().enumerate() {
         let mut partner: Option<usize> = None;
-        index.for_each_overlapping(&box_of(points, [s[0], s[1], s[1]]), |j| {
+        index.for_each_overlapping(&Bounds::of_points([&points[s[0]], &points[s[1]]]), |j| {
             if partner.is_none_or(|p| j < p)
                 && !skip(i, j)
                 && segment_meets_triangle(points[s[0]], points[s[1]], triangles[j].map(|v| points[v]))
