@@ -1,6 +1,8 @@
 //! bl-quality's measures on hand-made meshes whose answers are known or computed independently
 //! here (angles from atan2, volumes from determinants written in this file).
 
+mod pictures;
+use pictures::decode_png;
 use blmesh::formats::{names, parameter, Array, CellType, Mesh, Region};
 use blmesh::quality::{measure, QualityReport};
 
@@ -845,16 +847,6 @@ fn bl_quality_reads_stdin_and_rejects_garbage() {
 }
 
 // ---------- pictures ----------
-
-fn decode_png(bytes: &[u8]) -> (u32, u32, Vec<u8>) {
-    let decoder = png::Decoder::new(std::io::Cursor::new(bytes));
-    let mut reader = decoder.read_info().expect("a PNG");
-    let mut buf = vec![0; reader.output_buffer_size()];
-    let info = reader.next_frame(&mut buf).expect("one frame");
-    assert_eq!(info.color_type, png::ColorType::Rgb);
-    buf.truncate(info.buffer_size());
-    (info.width, info.height, buf)
-}
 
 fn pixel(img: &(u32, u32, Vec<u8>), x: u32, y: u32) -> [u8; 3] {
     let k = 3 * (y * img.0 + x) as usize;

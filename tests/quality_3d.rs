@@ -6,6 +6,8 @@
 
 mod surfaces_3d;
 
+mod pictures;
+use pictures::decode_png;
 use blmesh::formats::{names, orient, Array, CellType, Mesh, Region};
 use blmesh::initial::{build_initial_mesh, InitialOptions};
 use blmesh::layered::layer_heights::LayerHeights;
@@ -502,16 +504,6 @@ fn json_has_the_3d_keys_and_a_2d_report_does_not() {
 
 fn bl_quality(args: &[&str]) -> std::process::Output {
     std::process::Command::new(env!("CARGO_BIN_EXE_bl-quality")).args(args).output().expect("bl-quality runs")
-}
-
-fn decode_png(bytes: &[u8]) -> (u32, u32, Vec<u8>) {
-    let decoder = png::Decoder::new(std::io::Cursor::new(bytes));
-    let mut reader = decoder.read_info().expect("a PNG");
-    let mut buf = vec![0; reader.output_buffer_size()];
-    let info = reader.next_frame(&mut buf).expect("one frame");
-    assert_eq!(info.color_type, png::ColorType::Rgb);
-    buf.truncate(info.buffer_size());
-    (info.width, info.height, buf)
 }
 
 fn count_colour(img: &(u32, u32, Vec<u8>), colour: [u8; 3]) -> usize {
