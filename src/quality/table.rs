@@ -57,10 +57,11 @@ impl QualityReport {
             let reached = l.layers_reached.map(|r| format!("min {} mean {:.2} max {}", r.min, r.mean, r.max));
             let _ = writeln!(
                 out,
-                "layers: requested {}, reached {} over {} segments ({} virtual)",
+                "layers: requested {}, reached {} over {} {} ({} virtual)",
                 or_dash(l.requested_layers.map(|n| n.to_string())),
                 or_dash(reached),
                 l.segments,
+                if self.dimension == 3 { "wall cells" } else { "segments" },
                 l.virtual_segments
             );
             let total = l.total_height_ratio.map(|r| format!("min {:.3} median {:.3}", r.min, r.median));
