@@ -8,6 +8,7 @@ pub mod format;
 pub mod loops;
 pub mod mesh;
 pub mod orient;
+pub mod segment_crossing;
 pub mod spatial_index;
 pub mod triangle_io;
 

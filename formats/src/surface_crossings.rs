@@ -5,6 +5,7 @@
 
 use crate::FormatError;
 use robust::{orient2d, orient3d, Coord, Coord3D};
+use crate::segment_crossing::closed_segments_meet;
 use crate::spatial_index::{BoxTree, Bounds};
 
 type P = [f64; 3];
@@ -100,18 +101,6 @@ fn coplanar_segment_meets_triangle(p: P, q: P, [a, b, c]: [P; 3]) -> bool {
         let o = [orient2d(a, b, x), orient2d(b, c, x), orient2d(c, a, x)];
         o.iter().all(|&v| v >= 0.0) || o.iter().all(|&v| v <= 0.0)
     };
-    inside(p) || inside(q) || [(a, b), (b, c), (c, a)].iter().any(|&(u, v)| segments_meet_2d(p, q, u, v))
+    inside(p) || inside(q) || [(a, b), (b, c), (c, a)].iter().any(|&(u, v)| closed_segments_meet(p, q, u, v))
 }
 
-/// Whether the closed segments ab and cd meet (exact).
-fn segments_meet_2d(a: Coord<f64>, b: Coord<f64>, c: Coord<f64>, d: Coord<f64>) -> bool {
-    let o1 = orient2d(a, b, c);
-    let o2 = orient2d(a, b, d);
-    let o3 = orient2d(c, d, a);
-    let o4 = orient2d(c, d, b);
-    let within = |a: Coord<f64>, b: Coord<f64>, p: Coord<f64>| a.x.min(b.x) <= p.x && p.x <= a.x.max(b.x) && a.y.min(b.y) <= p.y && p.y <= a.y.max(b.y);
-    if o1 * o2 < 0.0 && o3 * o4 < 0.0 {
-        return true;
-    }
-    (o1 == 0.0 && within(a, b, c)) || (o2 == 0.0 && within(a, b, d)) || (o3 == 0.0 && within(c, d, a)) || (o4 == 0.0 && within(c, d, b))
-}

@@ -25,6 +25,7 @@
 //! (collinear corners, see [`is_degenerate`]): a caller checks that first.
 
 use super::vec3::P3;
+use crate::formats::segment_crossing::closed_segments_meet;
 use robust::{orient2d, orient3d, Coord, Coord3D};
 
 fn c3(p: P3) -> Coord3D<f64> {
@@ -168,20 +169,7 @@ fn coplanar_segment_meets_triangle(p: P3, q: P3, [a, b, c]: [P3; 3]) -> bool {
         let o = [sign(orient2d(a, b, x)), sign(orient2d(b, c, x)), sign(orient2d(c, a, x))];
         o.iter().all(|&v| v >= 0) || o.iter().all(|&v| v <= 0)
     };
-    inside(p) || inside(q) || [(a, b), (b, c), (c, a)].into_iter().any(|(u, v)| segments_meet_2d(p, q, u, v))
-}
-
-/// Whether the closed segments ab and cd of a plane meet.
-fn segments_meet_2d(a: Coord<f64>, b: Coord<f64>, c: Coord<f64>, d: Coord<f64>) -> bool {
-    let (o1, o2) = (sign(orient2d(a, b, c)), sign(orient2d(a, b, d)));
-    let (o3, o4) = (sign(orient2d(c, d, a)), sign(orient2d(c, d, b)));
-    if o1 * o2 < 0 && o3 * o4 < 0 {
-        return true;
-    }
-    let within = |a: Coord<f64>, b: Coord<f64>, p: Coord<f64>| {
-        a.x.min(b.x) <= p.x && p.x <= a.x.max(b.x) && a.y.min(b.y) <= p.y && p.y <= a.y.max(b.y)
-    };
-    (o1 == 0 && within(a, b, c)) || (o2 == 0 && within(a, b, d)) || (o3 == 0 && within(c, d, a)) || (o4 == 0 && within(c, d, b))
+    inside(p) || inside(q) || [(a, b), (b, c), (c, a)].into_iter().any(|(u, v)| closed_segments_meet(p, q, u, v))
 }
 
 #[cfg(test)]

@@ -18,6 +18,7 @@
 use crate::layered::front_2d::Front;
 use crate::geometry::vec2::{self, orient, P2};
 use crate::geometry::spatial_index::{BoxTree, Bounds};
+use crate::formats::segment_crossing::closed_segments_meet;
 
 /// A boundary edge between two point indices.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -86,26 +87,16 @@ fn bounds_of(points: impl Iterator<Item = P2>) -> Bounds<2> {
     Bounds::of_points(points.iter())
 }
 
-/// Closed segments pq and rs share at least one point (exact).
-fn segments_meet(p: P2, q: P2, r: P2, s: P2) -> bool {
-    let (o1, o2) = (orient(p, q, r), orient(p, q, s));
-    let (o3, o4) = (orient(r, s, p), orient(r, s, q));
-    if o1 * o2 < 0.0 && o3 * o4 < 0.0 {
-        return true;
-    }
-    let on = |a: P2, b: P2, c: P2| {
-        c[0] >= a[0].min(b[0]) && c[0] <= a[0].max(b[0]) && c[1] >= a[1].min(b[1]) && c[1] <= a[1].max(b[1])
-    };
-    (o1 == 0.0 && on(p, q, r)) || (o2 == 0.0 && on(p, q, s)) || (o3 == 0.0 && on(r, s, p)) || (o4 == 0.0 && on(r, s, q))
-}
-
 /// Do edges (a, b) and (c, d) meet anywhere they are not allowed to? `site` identifies points
 /// that are the same vertex (coincident fan copies share one).
 fn edges_conflict(points: &[P2], site: &[usize], e: Edge, f: Edge) -> bool {
     let (sa, sb, sc, sd) = (site[e.a], site[e.b], site[f.a], site[f.b]);
     let shared = [(sa, sc), (sa, sd), (sb, sc), (sb, sd)].iter().filter(|(x, y)| x == y).count();
     match shared {
-        0 => segments_meet(points[e.a], points[e.b], points[f.a], points[f.b]),
+        0 => {
+            let c = |p: P2| robust::Coord { x: p[0], y: p[1] };
+            closed_segments_meet(c(points[e.a]), c(points[e.b]), c(points[f.a]), c(points[f.b]))
+        }
         1 => {
             // Touching at the shared vertex is fine; overlapping along a common line is not.
             let (common, q, r) = if sa == sc {
