@@ -66,3 +66,23 @@ pub fn orient(a: P3, b: P3, c: P3, d: P3) -> f64 {
     let c3 = |p: P3| robust::Coord3D { x: p[0], y: p[1], z: p[2] };
     -robust::orient3d(c3(a), c3(b), c3(c), c3(d))
 }
+
+/// Ray parameter t > 0 where origin + t·direction meets the triangle (a, b, c), if it does
+/// (Möller & Trumbore, "Fast, minimum storage ray/triangle intersection", 1997). Barycentric
+/// coordinates down to −1e-12 count, so that a ray through a shared edge or vertex hits; a ray in
+/// the triangle's plane does not.
+pub fn ray_triangle_hit(origin: P3, direction: P3, [a, b, c]: [P3; 3]) -> Option<f64> {
+    const SLACK: f64 = 1e-12;
+    let (e1, e2) = (sub(b, a), sub(c, a));
+    let p = cross(direction, e2);
+    let determinant = dot(e1, p);
+    if determinant == 0.0 || !determinant.is_finite() {
+        return None;
+    }
+    let w = sub(origin, a);
+    let u = dot(w, p) / determinant;
+    let q = cross(w, e1);
+    let v = dot(direction, q) / determinant;
+    let t = dot(e2, q) / determinant;
+    (t > 0.0 && u >= -SLACK && v >= -SLACK && u + v <= 1.0 + SLACK).then_some(t)
+}

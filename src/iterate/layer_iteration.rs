@@ -180,6 +180,12 @@ where
 
     /// Writes the current targets into the cell arrays of the output mesh.
     fn write_targets(&self, mesh: &mut Mesh);
+
+    /// V_current of eq. 2 for stack `stack`: how high its regular layers (levels 0..N) reach at
+    /// the positions `x`. By default the mean length of the column's side edges.
+    fn column_height(&self, mesh: &Mesh, x: &[[f64; D]], stack: &Stack, layers: usize) -> f64 {
+        side_edge_height(mesh, x, stack, layers)
+    }
 }
 
 /// Runs the iteration to convergence (or `max_iterations`), calling `on_iteration` after each.
@@ -205,7 +211,7 @@ pub fn iterate_layers(
         let mut geometry = LayerIteration2d::new(input, &stacks, model)?;
         iterate_with(&mut geometry, input, &stacks, &model, options, on_iteration)
     } else {
-        let mut geometry = LayerIteration3d::new(input, &stacks)?;
+        let mut geometry = LayerIteration3d::new(input, &stacks, model)?;
         iterate_with(&mut geometry, input, &stacks, &model, options, on_iteration)
     }
 }
@@ -303,7 +309,7 @@ where
                     // eq. 2 as in the paper, then no higher than the column's room: aiming eq. 2
                     // at the room instead, √(V·A), pushed the columns that lag below their room
                     // less (IMR: 5th percentile of height / A 0.68 instead of 0.73)
-                    let current = column_height(input, &x, stack, model.layers);
+                    let current = geometry.column_height(input, &x, stack, model.layers);
                     heights_for_total(model, adapted_total_height(current, ideal_total).min(cap))
                 })
                 .collect();
@@ -344,7 +350,7 @@ where
             quality_after_rebuild = geometry.air_quality(&x, &air);
         }
         layer_energy = report.energy_after / (1.0 + 2.0 * D as f64 * options.air_weight);
-        let (min_ratio, median_ratio) = height_ratios(input, &x, stacks, model.layers, ideal_total);
+        let (min_ratio, median_ratio) = height_ratios(&*geometry, input, &x, stacks, model.layers, ideal_total);
         let t = &report.timings;
         let record = IterationRecord {
             iteration,
@@ -507,9 +513,9 @@ fn distance<const D: usize>(a: [f64; D], b: [f64; D]) -> f64 {
     squares.sqrt()
 }
 
-/// V_current of eq. 2: the mean length of the column's side edges from the wall to the top of its
-/// regular layers (level N).
-fn column_height<const D: usize>(mesh: &Mesh, x: &[[f64; D]], stack: &Stack, layers: usize) -> f64 {
+/// The mean length of the column's side edges from the wall to the top of its regular layers
+/// (level N).
+fn side_edge_height<const D: usize>(mesh: &Mesh, x: &[[f64; D]], stack: &Stack, layers: usize) -> f64 {
     let (mut sum, mut count) = (0.0, 0);
     for (wall, top) in stack.side_edges(mesh, layers - 1) {
         sum += distance(x[wall], x[top]);
@@ -518,8 +524,18 @@ fn column_height<const D: usize>(mesh: &Mesh, x: &[[f64; D]], stack: &Stack, lay
     sum / count as f64
 }
 
-fn height_ratios<const D: usize>(mesh: &Mesh, x: &[[f64; D]], stacks: &LayerStacks, layers: usize, ideal: f64) -> (f64, f64) {
-    let mut r: Vec<f64> = stacks.stacks.par_iter().map(|s| column_height(mesh, x, s, layers) / ideal).collect();
+fn height_ratios<const D: usize, G: IterationGeometry<D>>(
+    geometry: &G,
+    mesh: &Mesh,
+    x: &[[f64; D]],
+    stacks: &LayerStacks,
+    layers: usize,
+    ideal: f64,
+) -> (f64, f64)
+where
+    Dim<D>: SimplexDim<D>,
+{
+    let mut r: Vec<f64> = stacks.stacks.par_iter().map(|s| geometry.column_height(mesh, x, s, layers) / ideal).collect();
     r.sort_by(f64::total_cmp);
     (r[0], r[r.len() / 2])
 }

@@ -1,70 +1,191 @@
-//! The 3D side of the layer iteration ([`crate::iterate::layer_iteration`]): the layer cells are
-//! prisms (wedges) on the wall triangles, measured by their 18 split tets
-//! ([`WEDGE_SPLIT_TETS`]), and each aims at its wall triangle extruded along the triangle's normal
-//! by the layer's target height. The air is the mesh of tetrahedra the input carries.
+//! The 3D side of the layer iteration ([`crate::iterate::layer_iteration`]), on the layer layout
+//! of formats/SPEC.md §3b: wedges on the real facets, and at convex ridges and corners the virtual
+//! cells between a wall vertex's copies (a strip's first-layer wedge and hexahedra above it, a
+//! fan's first-layer tet and wedges above it). Each cell is measured by its split tets
+//! ([`WEDGE_SPLIT_TETS`], [`HEXAHEDRON_SPLIT_TETS`], a tet itself).
 //!
-//! Not measured in 3D yet: the room in front of a facet (so no room cap: the iteration refuses
-//! one), a target that widens with height as the 2D width profile does, and an air mesher, so the
-//! air mesh is never rebuilt (it stays valid: every air tet stays positive, only its quality drops).
+//! **Rest shapes** (SPEC §3b "Targets", at the heights eq. 2 gives):
+//! - a real facet's cell is the right prism on the facet scaled about its centroid by s(z) at its
+//!   bottom and top level heights z (the offset-area rule of bl-target,
+//!   [`offset_area_scale`]), its top raised by the layer's height along the facet's normal; with
+//!   the width adaptation, s at each level is pulled towards the scale the level has,
+//!   s ← s_current^e · s^(1−e) (e as in 2D);
+//! - a virtual cell opens radially: the corner of copy c at level l rests at p_c + z_l·d_c, its
+//!   wall point moved by the level's height along the copy's unit marching direction (a fan's
+//!   triangle of unit directions and a strip's ridge edge by the angle between its directions,
+//!   both scaled by z).
+//!
+//! The retention layer is at least [`RETENTION_HEIGHT_PER_WIDTH`] × the mean edge of its facet's
+//! target triangle tall, as in 2D. The room a column has is measured along its ray
+//! ([`crate::room::wall_clearance_3d`]) against the real wall facets, the far field and the other
+//! boundaries, and closed over dips a few stacks wide as in 2D; no ramp along the wall and no
+//! medial measure in 3D yet. The air is the mesh of tetrahedra the input carries: it is rebuilt
+//! by no mesher here, it stays valid (every air tet stays positive), only its quality drops.
 
-use crate::formats::{names, Array, CellType, Mesh};
 use crate::error::StageError;
+use crate::formats::{names, Array, CellType, Mesh, Region};
+use crate::geometry::vec3::{self, P3};
 use crate::iterate::layer_iteration::{IterationGeometry, MAX_CELL_CORNERS};
-use crate::iterate::room_cap::RoomMeasure;
-use crate::layered::cell_topology::{WEDGE_BOTTOM, WEDGE_SPLIT_TETS};
-use crate::layered::layer_stack::LayerStacks;
+use crate::iterate::layer_iteration_2d::{RETENTION_HEIGHT_PER_WIDTH, WIDTH_ADAPTATION_EXPONENT};
+use crate::iterate::room_cap::{closing, RoomMeasure, CLOSING_HOPS, NO_ROOM_FRACTION};
+use crate::layered::cell_topology::{layer_cell_top, HEXAHEDRON_SPLIT_TETS, WEDGE_BOTTOM, WEDGE_SPLIT_TETS, WEDGE_TOP};
+use crate::layered::layer_heights::LayerHeights;
+use crate::layered::layer_stack::{LayerStacks, Stack};
+use crate::room::wall_clearance_3d::{clearance_along_rays, ColumnRay, Ignore};
+use crate::target::target_mesh_3d::offset_area_scale;
+use crate::target::TargetOptions;
+use rayon::prelude::*;
+use std::collections::HashMap;
+
+/// The tet of a fan's or fade-out's first layer is its own only split.
+const TET_ITSELF: [[usize; 4]; 1] = [[0, 1, 2, 3]];
+
+/// A stack on a real wall facet.
+#[derive(Clone, Copy, Debug)]
+struct Facet {
+    /// The wall triangle in the layer cells' bottom order, relative to its centroid.
+    corners: [P3; 3],
+    centroid: P3,
+    /// The corners' unit marching directions (zero when the mesh has no `normal` array: the
+    /// offset rule then keeps s = 1).
+    directions: [P3; 3],
+    /// Unit normal (into the fluid) and area.
+    normal: P3,
+    area: f64,
+    mean_edge: f64,
+}
 
 /// The prism layers of a 3D mesh and their targets.
 pub struct LayerIteration3d<'a> {
+    mesh: &'a Mesh,
     stacks: &'a LayerStacks,
-    /// The wall triangle of each stack, relative to its first corner: [0, b − a, c − a].
-    walls: Vec<[[f64; 3]; 3]>,
-    /// The unit normal of each stack's wall triangle (right-hand, into the fluid).
-    normals: Vec<[f64; 3]>,
+    model: LayerHeights,
+    /// Level of every point (0 for points outside the columns) and the wall point of its column.
+    level: Vec<usize>,
+    foot: Vec<usize>,
+    /// Unit marching direction of every point's column (zero outside the columns or without a
+    /// `normal` array).
+    direction: Vec<P3>,
+    /// The real facet under each stack, `None` for a virtual (strip, fan) stack.
+    facets: Vec<Option<Facet>>,
+    min_width: f64,
     /// Target height of every stack's cells, from the wall up.
     heights: Vec<Vec<f64>>,
+    /// A real facet stack's target scale at every level 0..=N+1 (empty for a virtual stack).
+    scales: Vec<Vec<f64>>,
 }
 
-fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
-}
-
-fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
-fn norm(a: [f64; 3]) -> f64 {
-    dot(a, a).sqrt()
+fn int_points(mesh: &Mesh, name: &str) -> Result<Vec<i32>, StageError> {
+    mesh.point_int(name)
+        .map(<[i32]>::to_vec)
+        .ok_or_else(|| StageError::bad_input(format!("no '{name}' point array (run bl-initial first)")))
 }
 
 impl<'a> LayerIteration3d<'a> {
-    /// Reads each stack's wall triangle (the bottom of its first-layer prism).
-    pub fn new(mesh: &'a Mesh, stacks: &'a LayerStacks) -> Result<Self, StageError> {
-        let mut walls = Vec::with_capacity(stacks.stacks.len());
-        let mut normals = Vec::with_capacity(stacks.stacks.len());
-        for stack in &stacks.stacks {
-            let first = stack.cells[0];
-            if let Some(&c) = stack.cells.iter().find(|&&c| mesh.cell_types[c] != CellType::Wedge) {
-                return Err(StageError::bad_input(format!(
-                    "layer cell {c} is a {}: 3D layers are wedges",
-                    mesh.cell_types[c].name()
-                )));
+    /// Reads the columns (`column`, `level`, `normal`) and each stack's wall facet.
+    pub fn new(mesh: &'a Mesh, stacks: &'a LayerStacks, model: LayerHeights) -> Result<Self, StageError> {
+        let level_of = int_points(mesh, names::LEVEL)?;
+        let column_of = int_points(mesh, names::COLUMN)?;
+        let normal = mesh.point_float(names::NORMAL).filter(|_| mesh.point_data.get(names::NORMAL).map(Array::components) == Some(3));
+        let mut wall_point: HashMap<i32, usize> = HashMap::new();
+        for (p, (&l, &c)) in level_of.iter().zip(&column_of).enumerate() {
+            if l == 0 && c >= 0 {
+                wall_point.insert(c, p);
             }
-            let [a, b, c] = WEDGE_BOTTOM.map(|k| mesh.points[mesh.cell(first)[k]]);
-            let wall = [[0.0; 3], sub(b, a), sub(c, a)];
-            let n = cross(wall[1], wall[2]);
-            let length = norm(n);
-            if !(length > 0.0) || !length.is_finite() {
+        }
+        let mut level = vec![0; mesh.point_count()];
+        let mut foot: Vec<usize> = (0..mesh.point_count()).collect();
+        let mut direction = vec![[0.0; 3]; mesh.point_count()];
+        for p in 0..mesh.point_count() {
+            if level_of[p] < 0 || column_of[p] < 0 {
+                continue;
+            }
+            let &wall = wall_point.get(&column_of[p]).ok_or_else(|| {
+                StageError::bad_input(format!("point {p} is in column {} that has no wall point (level 0)", column_of[p]))
+            })?;
+            level[p] = level_of[p] as usize;
+            foot[p] = wall;
+            if let Some(n) = normal {
+                direction[p] = vec3::unit([n[3 * wall], n[3 * wall + 1], n[3 * wall + 2]]).unwrap_or([0.0; 3]);
+            }
+        }
+        let mut facets = Vec::with_capacity(stacks.stacks.len());
+        let mut any_virtual = false;
+        for stack in &stacks.stacks {
+            for &c in &stack.cells {
+                if Self::cell_split(mesh.cell_types[c]).is_none() {
+                    return Err(StageError::bad_input(format!(
+                        "layer cell {c} is a {}: 3D layer cells are wedges, hexahedra and tets",
+                        mesh.cell_types[c].name()
+                    )));
+                }
+            }
+            let first = stack.cells[0];
+            let cell = mesh.cell(first);
+            let is_real = mesh.cell_types[first] == CellType::Wedge && {
+                let bottom = WEDGE_BOTTOM.map(|k| cell[k]);
+                let p = bottom.map(|v| mesh.points[v]);
+                bottom.iter().all(|&v| level[v] == 0) && p[0] != p[1] && p[1] != p[2] && p[0] != p[2]
+            };
+            if !is_real {
+                any_virtual = true;
+                facets.push(None);
+                continue;
+            }
+            let p = WEDGE_BOTTOM.map(|k| mesh.points[cell[k]]);
+            let centroid = vec3::centroid(&p);
+            let corners = p.map(|q| vec3::sub(q, centroid));
+            let n = vec3::triangle_normal(corners[0], corners[1], corners[2]);
+            let area = vec3::norm(n);
+            if !(area > 0.0) || !area.is_finite() {
                 return Err(StageError::bad_input(format!("the wall triangle of layer cell {first} has no area")));
             }
-            walls.push(wall);
-            normals.push(n.map(|v| v / length));
+            let mean_edge = (0..3).map(|k| vec3::distance(corners[k], corners[(k + 1) % 3])).sum::<f64>() / 3.0;
+            let directions = WEDGE_BOTTOM.map(|k| direction[cell[k]]);
+            facets.push(Some(Facet { corners, centroid, directions, normal: vec3::scale(n, 1.0 / area), area, mean_edge }));
         }
-        Ok(LayerIteration3d { stacks, walls, normals, heights: Vec::new() })
+        if any_virtual && normal.is_none() {
+            return Err(StageError::bad_input("the mesh has ridge or corner cells but no 'normal' point array (run bl-initial first)"));
+        }
+        Ok(LayerIteration3d {
+            mesh,
+            stacks,
+            model,
+            level,
+            foot,
+            direction,
+            facets,
+            min_width: TargetOptions::default().min_width,
+            heights: Vec::new(),
+            scales: Vec::new(),
+        })
+    }
+
+    fn cell_split(kind: CellType) -> Option<&'static [[usize; 4]]> {
+        match kind {
+            CellType::Wedge => Some(&WEDGE_SPLIT_TETS),
+            CellType::Hexahedron => Some(&HEXAHEDRON_SPLIT_TETS),
+            CellType::Tetra => Some(&TET_ITSELF),
+            _ => None,
+        }
+    }
+
+    /// The current scale of a real facet stack's level `l` ≥ 1: √ of the area of its cell's top
+    /// triangle along the facet's normal over the facet's area.
+    fn current_scale(&self, facet: &Facet, stack: &Stack, l: usize, x: &[[f64; 3]]) -> f64 {
+        let cell = self.mesh.cell(stack.cells[l - 1]);
+        let [a, b, c] = WEDGE_TOP.map(|k| x[cell[k]]);
+        let n = vec3::triangle_normal(a, b, c);
+        (vec3::dot(n, facet.normal) / facet.area).max(0.0).sqrt()
+    }
+
+    /// The cells' level heights z_l = Σ_{k<l} h_k of stack `stack`.
+    fn level_heights(&self, stack: usize) -> Vec<f64> {
+        let mut z = vec![0.0];
+        for h in &self.heights[stack] {
+            z.push(z[z.len() - 1] + h);
+        }
+        z
     }
 }
 
@@ -72,29 +193,115 @@ impl IterationGeometry<3> for LayerIteration3d<'_> {
     const AIR_CELL: CellType = CellType::Tetra;
 
     fn cell_simplices(kind: CellType) -> Option<&'static [[usize; 4]]> {
-        match kind {
-            CellType::Wedge => Some(&WEDGE_SPLIT_TETS),
-            _ => None,
-        }
+        Self::cell_split(kind)
     }
 
-    /// The wall triangle and the same triangle moved along its normal by the target height.
     fn rest_corners(&self, stack: usize, layer: usize, corners: &mut [[f64; 3]; MAX_CELL_CORNERS]) {
-        let h = self.heights[stack][layer];
-        let n = self.normals[stack];
-        for (k, p) in self.walls[stack].iter().enumerate() {
-            corners[k] = *p;
-            corners[k + 3] = [p[0] + h * n[0], p[1] + h * n[1], p[2] + h * n[2]];
+        let z = self.level_heights(stack);
+        let cell = self.mesh.cell(self.stacks.stacks[stack].cells[layer]);
+        match &self.facets[stack] {
+            Some(facet) => {
+                // the right prism: bottom at 0, top at h_k along the facet's normal
+                let s = &self.scales[stack];
+                for (k, &v) in cell.iter().enumerate() {
+                    let l = self.level[v];
+                    let corner = facet.corners[k % 3];
+                    corners[k] = vec3::add_scaled(vec3::scale(corner, s[l]), facet.normal, z[l] - z[layer]);
+                }
+            }
+            None => {
+                // radial from the wall, relative to the cell's first wall point
+                let origin = self.mesh.points[self.foot[cell[0]]];
+                for (k, &v) in cell.iter().enumerate() {
+                    let wall = vec3::sub(self.mesh.points[self.foot[v]], origin);
+                    corners[k] = vec3::add_scaled(wall, self.direction[v], z[self.level[v]]);
+                }
+            }
         }
     }
 
-    /// The heights as they come: the prism's cross-section is the wall triangle's at any height.
-    fn set_target_heights(&mut self, heights: &[Vec<f64>], _x: &[[f64; 3]], _adapt: bool) {
-        self.heights = heights.to_vec();
+    fn set_target_heights(&mut self, heights: &[Vec<f64>], x: &[[f64; 3]], adapt: bool) {
+        let e = WIDTH_ADAPTATION_EXPONENT;
+        let min_width = self.min_width;
+        let this = &*self;
+        let targets: Vec<(Vec<f64>, Vec<f64>)> = heights
+            .par_iter()
+            .enumerate()
+            .map(|(s, h)| {
+                let Some(facet) = &this.facets[s] else { return (h.clone(), Vec::new()) };
+                let mut h = h.clone();
+                let mut z = vec![0.0];
+                for height in &h {
+                    z.push(z[z.len() - 1] + height);
+                }
+                let absolute = facet.corners.map(|c| vec3::add(c, facet.centroid));
+                let mut scales: Vec<f64> = z.iter().map(|&z| offset_area_scale(absolute, facet.directions, z, min_width)).collect();
+                if adapt {
+                    let stack = &this.stacks.stacks[s];
+                    for l in 1..scales.len() {
+                        scales[l] = this.current_scale(facet, stack, l, x).powf(e) * scales[l].powf(1.0 - e);
+                    }
+                }
+                // the retention layer at least half its target triangle's mean edge tall
+                let last = h.len() - 1;
+                h[last] = h[last].max(RETENTION_HEIGHT_PER_WIDTH * scales[last] * facet.mean_edge);
+                (h, scales)
+            })
+            .collect();
+        (self.heights, self.scales) = targets.into_iter().unzip();
     }
 
-    fn column_caps(&self, _x: &[[f64; 3]], _measure: RoomMeasure) -> Result<Vec<f64>, StageError> {
-        Err(StageError::bad_input("the room of a 3D column is not measured yet: run without a room cap (--room-cap none)"))
+    fn column_caps(&self, x: &[[f64; 3]], measure: RoomMeasure) -> Result<Vec<f64>, StageError> {
+        if measure == RoomMeasure::Medial {
+            return Err(StageError::bad_input("the medial room is 2D only: use --room-cap ray or none in 3D"));
+        }
+        let mesh = self.mesh;
+        let region = mesh.cell_int(names::REGION).ok_or_else(|| StageError::bad_input("no 'region' cell array"))?;
+        let source = mesh.cell_int(names::SOURCE).ok_or_else(|| StageError::bad_input("no 'source' cell array"))?;
+        let layer_source = |stack: &Stack| source[stack.cells[0]];
+        // the boundary the rays may meet: real wall facets, the far field, other boundaries
+        let mut triangles: Vec<[usize; 3]> = Vec::new();
+        let mut wall_triangle: HashMap<i32, usize> = HashMap::new();
+        for c in 0..mesh.cell_count() {
+            let boundary = [Region::Wall, Region::FarField, Region::Boundary].iter().any(|r| r.code() == region[c]);
+            if !boundary || mesh.cell_types[c] != CellType::Triangle {
+                continue;
+            }
+            let t = [mesh.cell(c)[0], mesh.cell(c)[1], mesh.cell(c)[2]];
+            let p = t.map(|v| x[v]);
+            if p[0] == p[1] || p[1] == p[2] || p[0] == p[2] {
+                continue; // a fan triangle over a vertex's copies
+            }
+            if region[c] == Region::Wall.code() {
+                wall_triangle.insert(source[c], triangles.len());
+            }
+            triangles.push(t);
+        }
+        let rays: Vec<ColumnRay> = self
+            .stacks
+            .stacks
+            .iter()
+            .zip(&self.facets)
+            .map(|(stack, facet)| match facet {
+                Some(f) => ColumnRay {
+                    origin: f.centroid,
+                    direction: f.normal,
+                    ignore: wall_triangle.get(&layer_source(stack)).map_or(Ignore::Corner(f.centroid), |&t| Ignore::Triangle(t)),
+                },
+                None => {
+                    let cell = mesh.cell(stack.cells[0]);
+                    let sum = cell.iter().fold([0.0; 3], |a, &v| vec3::add(a, self.direction[v]));
+                    let origin = x[self.foot[cell[0]]];
+                    ColumnRay { origin, direction: vec3::unit(sum).unwrap_or([0.0; 3]), ignore: Ignore::Corner(origin) }
+                }
+            })
+            .collect();
+        let clearance = clearance_along_rays(x, &triangles, &rays);
+        let ideal = self.model.ideal_total_height();
+        let floor = NO_ROOM_FRACTION * self.model.layers as f64 * self.model.first_height;
+        let retention = self.model.retention_height();
+        let raw: Vec<f64> = clearance.iter().map(|&c| (0.5 * c - retention).max(floor).min(ideal)).collect();
+        Ok(closing(&raw, &self.wall_neighbours(x), CLOSING_HOPS))
     }
 
     fn rebuild_air(&self, _x: &[[f64; 3]]) -> Option<Vec<[usize; 4]>> {
@@ -103,14 +310,14 @@ impl IterationGeometry<3> for LayerIteration3d<'_> {
 
     /// The smallest mean ratio 12·(3V)^(2/3) / Σ edge² (1 for a regular tet, ≤ 0 inverted).
     fn air_quality(&self, x: &[[f64; 3]], air: &[[usize; 4]]) -> f64 {
-        air.iter()
+        air.par_iter()
             .map(|t| {
                 let p = t.map(|v| x[v]);
-                let volume = dot(sub(p[1], p[0]), cross(sub(p[2], p[0]), sub(p[3], p[0]))) / 6.0;
+                let volume = vec3::orient(p[0], p[1], p[2], p[3]) / 6.0;
                 let mut squares = 0.0;
                 for (i, j) in [(0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3)] {
-                    let e = sub(p[i], p[j]);
-                    squares += dot(e, e);
+                    let e = vec3::sub(p[i], p[j]);
+                    squares += vec3::dot(e, e);
                 }
                 let scaled = (3.0 * volume.abs()).powf(2.0 / 3.0).copysign(volume);
                 if squares > 0.0 {
@@ -119,30 +326,79 @@ impl IterationGeometry<3> for LayerIteration3d<'_> {
                     0.0
                 }
             })
-            .fold(1.0, f64::min)
+            .reduce(|| 1.0, f64::min)
     }
 
     fn non_positive_air(&self, tet: [usize; 4]) -> StageError {
         StageError::bad_input(format!("air tetrahedron {tet:?} has non-positive volume (run bl-airmesh again)"))
     }
 
-    /// `target_height`, when the mesh has the array.
+    /// `target_height`, and `target_scale` (bottom, top) of the real facets' cells, when the mesh
+    /// has the arrays.
     fn write_targets(&self, mesh: &mut Mesh) {
         let Some(h) = mesh.cell_float(names::TARGET_HEIGHT) else { return };
         let mut h = h.to_vec();
-        for (stack, column) in self.stacks.stacks.iter().zip(&self.heights) {
-            for (&c, &height) in stack.cells.iter().zip(column) {
-                h[c] = height;
+        let mut scale = mesh.cell_float(names::TARGET_SCALE).map(<[f64]>::to_vec);
+        for (s, stack) in self.stacks.stacks.iter().enumerate() {
+            for (k, &c) in stack.cells.iter().enumerate() {
+                h[c] = self.heights[s][k];
+                if let (Some(scale), Some(levels)) = (&mut scale, self.scales.get(s).filter(|l| !l.is_empty())) {
+                    scale[2 * c] = levels[k];
+                    scale[2 * c + 1] = levels[k + 1];
+                }
             }
         }
         mesh.cell_data.insert(names::TARGET_HEIGHT.into(), Array::Float { components: 1, values: h });
+        if let Some(values) = scale {
+            mesh.cell_data.insert(names::TARGET_SCALE.into(), Array::Float { components: 2, values });
+        }
+    }
+
+    /// The mean distance from the wall of the column points at the top of the regular layers
+    /// (level N) of the stack's last regular cell.
+    fn column_height(&self, mesh: &Mesh, x: &[[f64; 3]], stack: &Stack, layers: usize) -> f64 {
+        let cell = mesh.cell(stack.cells[layers - 1]);
+        let top = layer_cell_top(mesh.cell_types[stack.cells[layers - 1]]);
+        let tops: Vec<usize> = match top {
+            Some(corners) => corners.iter().map(|&k| cell[k]).collect(),
+            None => cell.iter().copied().filter(|&v| self.level[v] == layers).collect(),
+        };
+        tops.iter().map(|&v| vec3::distance(x[v], x[self.foot[v]])).sum::<f64>() / tops.len().max(1) as f64
+    }
+}
+
+impl LayerIteration3d<'_> {
+    /// For each stack, the stacks whose first cell shares a wall position with it.
+    fn wall_neighbours(&self, x: &[[f64; 3]]) -> Vec<Vec<usize>> {
+        let key = |p: P3| p.map(|c| (c + 0.0).to_bits());
+        let mut at: HashMap<[u64; 3], Vec<usize>> = HashMap::new();
+        for (s, stack) in self.stacks.stacks.iter().enumerate() {
+            let mut feet: Vec<[u64; 3]> = self.mesh.cell(stack.cells[0]).iter().map(|&v| key(x[self.foot[v]])).collect();
+            feet.sort_unstable();
+            feet.dedup();
+            for f in feet {
+                at.entry(f).or_default().push(s);
+            }
+        }
+        let mut neighbours = vec![Vec::new(); self.stacks.stacks.len()];
+        for group in at.values() {
+            for &s in group {
+                neighbours[s].extend(group.iter().copied().filter(|&t| t != s));
+            }
+        }
+        for n in &mut neighbours {
+            n.sort_unstable();
+            n.dedup();
+        }
+        neighbours
     }
 }
 
 #[cfg(test)]
 mod tests {
     use crate::formats::{names, parameter, Array, CellType, Mesh, Region};
-    use crate::iterate::layer_iteration::{iterate_layers, IterateOptions, IterateOutcome};
+    use crate::iterate::layer_iteration::{iterate_layers, IterateOptions, IterateOutcome, IterationGeometry};
+    use crate::iterate::room_cap::RoomMeasure;
     use crate::layered::cell_topology::WEDGE_SPLIT_TETS;
     use crate::layered::layer_heights::LayerHeights;
     use crate::solver::{Dim, SimplexDim};
@@ -167,8 +423,8 @@ mod tests {
             for y in [2, 3] {
                 for z in [4, 5] {
                     let [a, b, c] = [vertices[x], vertices[y], vertices[z]];
-                    let n = super::cross(super::sub(b, a), super::sub(c, a));
-                    let outwards = super::dot(n, a) > 0.0;
+                    let n = crate::geometry::vec3::triangle_normal(a, b, c);
+                    let outwards = crate::geometry::vec3::dot(n, a) > 0.0;
                     faces.push(if outwards { [x, y, z] } else { [x, z, y] });
                 }
             }
@@ -326,10 +582,33 @@ mod tests {
     }
 
     #[test]
-    fn a_room_cap_or_a_mesh_without_air_is_refused_in_3d() {
+    fn the_room_cap_measures_3d_columns_and_a_mesh_without_air_is_refused() {
         let mesh = octahedron_in_air();
-        let refused = iterate_layers(&mesh, &IterateOptions::default(), &mut |_| {});
-        assert!(matches!(refused, Err(e) if e.is_bad_input() && e.message.contains("room")));
+        // the far field 4 × the wall's radius out leaves every column its ideal height
+        let outcome = run(&mesh, IterateOptions { max_iterations: 5, ..Default::default() });
+        assert_eq!(outcome.history.len(), 5);
+        let stacks = crate::layered::layer_stack::layer_stacks(&mesh).unwrap();
+        let geometry = super::LayerIteration3d::new(&mesh, &stacks, model()).unwrap();
+        let ideal = model().ideal_total_height();
+        let caps = geometry.column_caps(&mesh.points, RoomMeasure::Ray).unwrap();
+        assert!(caps.iter().all(|&c| c == ideal), "{caps:?}");
+        // a far field 2.6 × out: half the clearance minus the retention height
+        let mut near = mesh.clone();
+        let far_field: Vec<usize> = (0..near.point_count()).filter(|&p| {
+            let r = near.points[p].iter().map(|x| x * x).sum::<f64>().sqrt();
+            r > 0.99 * FAR_FIELD
+        }).collect();
+        for p in far_field {
+            near.points[p] = near.points[p].map(|x| x * 2.6 / FAR_FIELD);
+        }
+        let geometry = super::LayerIteration3d::new(&near, &stacks, model()).unwrap();
+        let caps = geometry.column_caps(&near.points, RoomMeasure::Ray).unwrap();
+        // face centroids at 1/√3 from the centre, the far field's faces at 2.6/√3
+        let expected = 0.5 * (1.6 / 3f64.sqrt()) - model().retention_height();
+        assert!(expected < ideal);
+        assert!(caps.iter().all(|&c| (c - expected).abs() < 1e-12), "{caps:?} against {expected}");
+        assert!(geometry.column_caps(&near.points, RoomMeasure::Medial).is_err());
+
         let mut no_air = mesh.clone();
         let region = no_air.cell_data.get_mut(names::REGION).unwrap();
         if let Array::Int { values, .. } = region {

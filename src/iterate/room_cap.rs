@@ -151,7 +151,7 @@ fn neighbourhoods(neighbours: &[Vec<usize>], hops: usize) -> Vec<Vec<usize>> {
 /// Morphological closing of per-stack values along the wall: the largest value within `hops`
 /// (dilation), then the smallest of those within `hops` (erosion). Removes dips at most 2·hops
 /// stacks wide and leaves steps and wider dips as they are.
-fn closing(values: &[f64], neighbours: &[Vec<usize>], hops: usize) -> Vec<f64> {
+pub(crate) fn closing(values: &[f64], neighbours: &[Vec<usize>], hops: usize) -> Vec<f64> {
     let around = neighbourhoods(neighbours, hops);
     let dilated: Vec<f64> = around.iter().map(|n| n.iter().map(|&j| values[j]).fold(f64::NEG_INFINITY, f64::max)).collect();
     around.iter().map(|n| n.iter().map(|&j| dilated[j]).fold(f64::INFINITY, f64::min)).collect()

@@ -31,8 +31,10 @@
 //! a split is a total order of the three vertical edges; on each side face the diagonal runs from
 //! the earlier edge's bottom to the later edge's top. The cap tets repeat (12 distinct). A pyramid
 //! is split along both base diagonals (4 tets). A hexahedron has no finite tet criterion that
-//! decides the sign of its trilinear Jacobian, so it has no split here: its positivity is the
-//! Bézier coefficients of `quality::hexahedron_jacobian`.
+//! decides the sign of its trilinear Jacobian: its positivity is the Bézier coefficients of
+//! `quality::hexahedron_jacobian`. What the rigid-mapping energy measures of it (and its line
+//! search keeps positive) are the 10 tets of its two 5-tet splits: its 8 corner tets, whose
+//! volumes are the Jacobian's corner values, and the two central tets.
 
 use crate::formats::CellType;
 
@@ -109,6 +111,21 @@ pub const PYRAMID_QUAD_FACES: [[usize; 4]; 1] = [[0, 3, 2, 1]];
 pub const HEXAHEDRON_BOTTOM: [usize; 4] = [0, 1, 2, 3];
 /// Top quad of a hexahedron, in the bottom's orientation.
 pub const HEXAHEDRON_TOP: [usize; 4] = [4, 5, 6, 7];
+
+/// The tets of a hexahedron's two 5-tet splits: the corner tet of every vertex (the vertex and
+/// its three edge neighbours, right-handed) and the central tets (0, 5, 2, 7) and (1, 3, 4, 6).
+pub const HEXAHEDRON_SPLIT_TETS: [[usize; 4]; 10] = [
+    [0, 1, 3, 4],
+    [1, 2, 0, 5],
+    [2, 3, 1, 6],
+    [3, 0, 2, 7],
+    [4, 7, 5, 0],
+    [5, 4, 6, 1],
+    [6, 5, 7, 2],
+    [7, 6, 4, 3],
+    [0, 5, 2, 7],
+    [1, 3, 4, 6],
+];
 
 /// The 6 faces of a hexahedron, outward by the right-hand rule (the bottom reversed).
 pub const HEXAHEDRON_QUAD_FACES: [[usize; 4]; 6] =
@@ -276,6 +293,17 @@ mod tests {
             })
             .collect();
         assert_eq!(distinct.len(), 12);
+    }
+
+    #[test]
+    fn the_hexahedron_splits_are_two_sets_of_five_positive_tets_filling_the_cube() {
+        let volumes: Vec<f64> = HEXAHEDRON_SPLIT_TETS.iter().map(|t| volume6(&HEXAHEDRON, t)).collect();
+        assert!(volumes.iter().all(|&v| v > 0.0), "{volumes:?}");
+        // split 1: corners 0 2 5 7 and the central tet (1, 3, 4, 6); split 2: the other corners
+        for (corners, central) in [([0, 2, 5, 7], 9), ([1, 3, 4, 6], 8)] {
+            let sum: f64 = corners.iter().map(|&k| volumes[k]).sum::<f64>() + volumes[central];
+            assert!((sum - 6.0).abs() < 1e-12, "split with corners {corners:?} fills {sum} of 6");
+        }
     }
 
     #[test]

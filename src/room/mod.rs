@@ -5,3 +5,4 @@
 pub mod available_height;
 pub mod medial_room;
 pub mod wall_clearance;
+pub mod wall_clearance_3d;

@@ -25,6 +25,22 @@ use crate::geometry::vec3::{self, P3};
 use crate::layered::layer_heights::LayerHeights;
 use std::collections::HashMap;
 
+/// s(z) = √(A(z)/A(0)) of the facet `corners` offset by z along its corners' marching
+/// `directions` (A(z) its vector area along the facet's own normal, so a concave wall shrinks
+/// it), floored at `min_width`; 1 for a facet of no area. bl-iterate re-reads it at the heights
+/// eq. 2 gives.
+pub fn offset_area_scale(corners: [P3; 3], directions: [P3; 3], z: f64, min_width: f64) -> f64 {
+    let wall = vec3::triangle_normal(corners[0], corners[1], corners[2]);
+    let area = vec3::norm(wall);
+    if !(area > 0.0) {
+        return 1.0;
+    }
+    let q: [P3; 3] = std::array::from_fn(|k| vec3::add_scaled(corners[k], directions[k], z));
+    let unit = vec3::scale(wall, 1.0 / area);
+    let ratio = vec3::dot(vec3::triangle_normal(q[0], q[1], q[2]), unit) / area;
+    ratio.max(0.0).sqrt().max(min_width)
+}
+
 /// Scale per wall cell (the `source` of its layer cells) and level.
 fn level_scales(mesh: &Mesh, level_heights: &[f64], options: &TargetOptions) -> Result<HashMap<usize, Vec<f64>>, StageError> {
     let missing = |what: &str| StageError::bad_input(format!("{what} missing: run bl-initial first"));
@@ -54,15 +70,9 @@ fn level_scales(mesh: &Mesh, level_heights: &[f64], options: &TargetOptions) -> 
         if !(area > 0.0) {
             return Err(StageError::bad_input(format!("wall facet {s} has zero area")));
         }
-        let unit = vec3::scale(wall, 1.0 / area);
-        let scales = level_heights
-            .iter()
-            .map(|&z| {
-                let q: Vec<P3> = (0..3).map(|k| vec3::add_scaled(p[k], n[k], z)).collect();
-                let ratio = vec3::dot(vec3::triangle_normal(q[0], q[1], q[2]), unit) / area;
-                ratio.max(0.0).sqrt().max(options.min_width)
-            })
-            .collect();
+        let (corners, directions) = ([p[0], p[1], p[2]], [n[0], n[1], n[2]]);
+        let scales =
+            level_heights.iter().map(|&z| offset_area_scale(corners, directions, z, options.min_width)).collect();
         facets.push((s, scales));
         facet_corners.push([key(p[0]), key(p[1]), key(p[2])]);
     }
