@@ -94,7 +94,9 @@ pub fn layer_stacks(mesh: &Mesh) -> Result<LayerStacks, String> {
             return Err(format!("layer cell {c} has layer {} and source {}", layer[c], source[c]));
         }
         let kind = mesh.cell_types[c];
-        if layer_cell_bottom(kind).is_none() || kind.dimension() != mesh.dimension {
+        // a 3D fan's or fade-out's first-layer cell is a tet (SPEC.md §3b), with no bottom face
+        let layer_kind = layer_cell_bottom(kind).is_some() || kind == CellType::Tetra;
+        if !layer_kind || kind.dimension() != mesh.dimension {
             return Err(format!("layer cell {c} is a {} in a {}D mesh", kind.name(), mesh.dimension));
         }
         top_layer = top_layer.max(Some(layer[c] as usize));
