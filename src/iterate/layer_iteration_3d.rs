@@ -23,7 +23,7 @@
 //! by no mesher here, it stays valid (every air tet stays positive), only its quality drops.
 
 use crate::error::StageError;
-use crate::formats::{names, Array, CellType, Mesh, Region};
+use crate::formats::{names, Array, CellType, Mesh};
 use crate::geometry::vec3::{self, P3};
 use crate::iterate::layer_iteration::{IterationGeometry, MAX_CELL_CORNERS};
 use crate::iterate::layer_iteration_2d::{RETENTION_HEIGHT_PER_WIDTH, WIDTH_ADAPTATION_EXPONENT};
@@ -31,6 +31,7 @@ use crate::iterate::room_cap::{closing, RoomMeasure, CLOSING_HOPS, NO_ROOM_FRACT
 use crate::layered::cell_topology::{layer_cell_top, HEXAHEDRON_SPLIT_TETS, WEDGE_BOTTOM, WEDGE_SPLIT_TETS, WEDGE_TOP};
 use crate::layered::layer_heights::LayerHeights;
 use crate::layered::layer_stack::{LayerStacks, Stack};
+use crate::room::available_height_3d::{boundary_triangles, facet_ray};
 use crate::room::wall_clearance_3d::{clearance_along_rays, ColumnRay, Ignore};
 use crate::target::target_mesh_3d::offset_area_scale;
 use crate::target::TargetOptions;
@@ -256,47 +257,28 @@ impl IterationGeometry<3> for LayerIteration3d<'_> {
             return Err(StageError::bad_input("the medial room is 2D only: use --room-cap ray or none in 3D"));
         }
         let mesh = self.mesh;
-        let region = mesh.cell_int(names::REGION).ok_or_else(|| StageError::bad_input("no 'region' cell array"))?;
+        let boundary = boundary_triangles(mesh, x).map_err(StageError::bad_input)?;
         let source = mesh.cell_int(names::SOURCE).ok_or_else(|| StageError::bad_input("no 'source' cell array"))?;
-        let layer_source = |stack: &Stack| source[stack.cells[0]];
-        // the boundary the rays may meet: real wall facets, the far field, other boundaries
-        let mut triangles: Vec<[usize; 3]> = Vec::new();
-        let mut wall_triangle: HashMap<i32, usize> = HashMap::new();
-        for c in 0..mesh.cell_count() {
-            let boundary = [Region::Wall, Region::FarField, Region::Boundary].iter().any(|r| r.code() == region[c]);
-            if !boundary || mesh.cell_types[c] != CellType::Triangle {
-                continue;
-            }
-            let t = [mesh.cell(c)[0], mesh.cell(c)[1], mesh.cell(c)[2]];
-            let p = t.map(|v| x[v]);
-            if p[0] == p[1] || p[1] == p[2] || p[0] == p[2] {
-                continue; // a fan triangle over a vertex's copies
-            }
-            if region[c] == Region::Wall.code() {
-                wall_triangle.insert(source[c], triangles.len());
-            }
-            triangles.push(t);
-        }
         let rays: Vec<ColumnRay> = self
             .stacks
             .stacks
             .iter()
             .zip(&self.facets)
-            .map(|(stack, facet)| match facet {
-                Some(f) => ColumnRay {
-                    origin: f.centroid,
-                    direction: f.normal,
-                    ignore: wall_triangle.get(&layer_source(stack)).map_or(Ignore::Corner(f.centroid), |&t| Ignore::Triangle(t)),
-                },
-                None => {
-                    let cell = mesh.cell(stack.cells[0]);
+            .map(|(stack, facet)| {
+                let cell = mesh.cell(stack.cells[0]);
+                let real = facet.as_ref().and_then(|_| {
+                    let corners = WEDGE_BOTTOM.map(|k| x[cell[k]]);
+                    facet_ray(corners, boundary.wall_of_source.get(&source[stack.cells[0]]).copied())
+                });
+                real.unwrap_or_else(|| {
+                    // a ridge or corner column: from its wall vertex along its copies' mean direction
                     let sum = cell.iter().fold([0.0; 3], |a, &v| vec3::add(a, self.direction[v]));
                     let origin = x[self.foot[cell[0]]];
                     ColumnRay { origin, direction: vec3::unit(sum).unwrap_or([0.0; 3]), ignore: Ignore::Corner(origin) }
-                }
+                })
             })
             .collect();
-        let clearance = clearance_along_rays(x, &triangles, &rays);
+        let clearance = clearance_along_rays(x, &boundary.triangles, &rays);
         let ideal = self.model.ideal_total_height();
         let floor = NO_ROOM_FRACTION * self.model.layers as f64 * self.model.first_height;
         let retention = self.model.retention_height();

@@ -113,12 +113,13 @@ fn tet_dihedral_report(mesh: &Mesh) -> Option<TetDihedral> {
     Some(TetDihedral { cells: angles.len(), min_deg, min_cell, median_deg: stats::median_sorted(&values)? })
 }
 
-/// Reached height over available height per real wall segment (2D layered meshes only).
+/// Reached height over available height per real wall segment (2D) or facet (3D).
 fn available_height_report(mesh: &Mesh) -> Option<report::AvailableHeight> {
-    if mesh.dimension != 2 {
-        return None;
-    }
-    let rooms = crate::room::available_height::segment_rooms(mesh).ok()?;
+    let rooms = if mesh.dimension == 2 {
+        crate::room::available_height::segment_rooms(mesh).ok()?
+    } else {
+        crate::room::available_height_3d::facet_rooms(mesh).ok()?
+    };
     let mut ratios: Vec<f64> =
         rooms.iter().filter(|r| r.available > 0.0).map(|r| r.reached / r.available).collect();
     ratios.sort_by(f64::total_cmp);

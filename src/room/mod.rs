@@ -3,6 +3,7 @@
 //! measures the heights reached against it.
 
 pub mod available_height;
+pub mod available_height_3d;
 pub mod medial_room;
 pub mod wall_clearance;
 pub mod wall_clearance_3d;
