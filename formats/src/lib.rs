@@ -10,6 +10,7 @@ pub mod mesh;
 pub mod orient;
 pub mod segment_crossing;
 pub mod spatial_index;
+pub mod tetgen_io;
 pub mod triangle_io;
 
 mod crossings;
