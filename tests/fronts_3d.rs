@@ -24,7 +24,7 @@ use robust::{orient3d, Coord3D};
 use std::collections::HashMap;
 use std::f64::consts::PI;
 use std::process::{Command, Stdio};
-use surfaces_3d::{degrees_between, diagonal, face_normal, sub, unit, P3};
+use surfaces_3d::{degrees_between, diagonal, face_normal, icosphere, sub, union, unit, P3};
 
 type Triangles = Vec<[usize; 3]>;
 
@@ -40,37 +40,6 @@ fn wall_mesh(points: Vec<P3>, triangles: &[[usize; 3]], markers: Option<Vec<i32>
     }
     orient::orient_walls(&mut mesh).unwrap();
     mesh
-}
-
-fn icosphere(centre: P3, radius: f64, subdivisions: usize) -> (Vec<P3>, Triangles) {
-    let t = (1.0 + 5f64.sqrt()) / 2.0;
-    let mut points: Vec<P3> = [
-        [-1.0, t, 0.0], [1.0, t, 0.0], [-1.0, -t, 0.0], [1.0, -t, 0.0],
-        [0.0, -1.0, t], [0.0, 1.0, t], [0.0, -1.0, -t], [0.0, 1.0, -t],
-        [t, 0.0, -1.0], [t, 0.0, 1.0], [-t, 0.0, -1.0], [-t, 0.0, 1.0],
-    ]
-    .to_vec();
-    let mut triangles: Triangles = vec![
-        [0, 11, 5], [0, 5, 1], [0, 1, 7], [0, 7, 10], [0, 10, 11], [1, 5, 9], [5, 11, 4], [11, 10, 2], [10, 7, 6], [7, 1, 8],
-        [3, 9, 4], [3, 4, 2], [3, 2, 6], [3, 6, 8], [3, 8, 9], [4, 9, 5], [2, 4, 11], [6, 2, 10], [8, 6, 7], [9, 8, 1],
-    ];
-    for _ in 0..subdivisions {
-        let mut middle: HashMap<(usize, usize), usize> = HashMap::new();
-        let mut next = Vec::with_capacity(4 * triangles.len());
-        for [a, b, c] in triangles {
-            let mut mid = |u: usize, v: usize| {
-                *middle.entry((u.min(v), u.max(v))).or_insert_with(|| {
-                    points.push(std::array::from_fn(|d| 0.5 * (points[u][d] + points[v][d])));
-                    points.len() - 1
-                })
-            };
-            let (ab, bc, ca) = (mid(a, b), mid(b, c), mid(c, a));
-            next.extend([[a, ab, ca], [b, bc, ab], [c, ca, bc], [ab, bc, ca]]);
-        }
-        triangles = next;
-    }
-    let points = points.iter().map(|&p| std::array::from_fn(|d| centre[d] + radius * unit(p)[d])).collect();
-    (points, triangles)
 }
 
 /// A grid closed in both directions (a torus): `point(i, j)` for i in 0..nu, j in 0..nv.
@@ -162,16 +131,6 @@ fn creased_sphere() -> (Vec<P3>, Triangles) {
             triangles.push([ring(j, i), ring(j + 1, i), ring(j + 1, i + 1)]);
             triangles.push([ring(j, i), ring(j + 1, i + 1), ring(j, i + 1)]);
         }
-    }
-    (points, triangles)
-}
-
-fn union(parts: Vec<(Vec<P3>, Triangles)>) -> (Vec<P3>, Triangles) {
-    let (mut points, mut triangles) = (Vec::new(), Vec::new());
-    for (p, t) in parts {
-        let offset = points.len();
-        points.extend(p);
-        triangles.extend(t.iter().map(|t| t.map(|v| v + offset)));
     }
     (points, triangles)
 }

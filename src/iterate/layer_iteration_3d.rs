@@ -7,6 +7,7 @@
 //! one), a target that widens with height as the 2D width profile does, and an air mesher, so the
 //! air mesh is never rebuilt (it stays valid: every air tet stays positive, only its quality drops).
 
+use crate::air::air_mesh_3d::tet_shape;
 use crate::formats::{names, Array, CellType, Mesh};
 use crate::error::StageError;
 use crate::iterate::layer_iteration::{IterationGeometry, MAX_CELL_CORNERS};
@@ -103,23 +104,7 @@ impl IterationGeometry<3> for LayerIteration3d<'_> {
 
     /// The smallest mean ratio 12·(3V)^(2/3) / Σ edge² (1 for a regular tet, ≤ 0 inverted).
     fn air_quality(&self, x: &[[f64; 3]], air: &[[usize; 4]]) -> f64 {
-        air.iter()
-            .map(|t| {
-                let p = t.map(|v| x[v]);
-                let volume = dot(sub(p[1], p[0]), cross(sub(p[2], p[0]), sub(p[3], p[0]))) / 6.0;
-                let mut squares = 0.0;
-                for (i, j) in [(0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3)] {
-                    let e = sub(p[i], p[j]);
-                    squares += dot(e, e);
-                }
-                let scaled = (3.0 * volume.abs()).powf(2.0 / 3.0).copysign(volume);
-                if squares > 0.0 {
-                    12.0 * scaled / squares
-                } else {
-                    0.0
-                }
-            })
-            .fold(1.0, f64::min)
+        air.iter().map(|t| tet_shape(t.map(|v| x[v]))).fold(1.0, f64::min)
     }
 
     fn non_positive_air(&self, tet: [usize; 4]) -> StageError {

@@ -61,17 +61,23 @@ pub fn retain_cells(mesh: &mut Mesh, keep: impl Fn(usize) -> bool) {
 
 /// Drops points no cell uses and renumbers the cells; returns old index → new index (None = dropped).
 pub fn drop_unused_points(mesh: &mut Mesh) -> Vec<Option<usize>> {
-    let mut used = vec![false; mesh.point_count()];
+    let mut unused = vec![true; mesh.point_count()];
     for &v in &mesh.connectivity {
-        used[v] = true;
+        unused[v] = false;
     }
-    let kept: Vec<usize> = (0..mesh.point_count()).filter(|&i| used[i]).collect();
+    drop_points(mesh, &unused)
+}
+
+/// Drops the points `drop[i]` (no cell may use them) with their array tuples and renumbers the
+/// cells; returns old index → new index (None = dropped).
+pub fn drop_points(mesh: &mut Mesh, drop: &[bool]) -> Vec<Option<usize>> {
+    let kept: Vec<usize> = (0..mesh.point_count()).filter(|&i| !drop[i]).collect();
     let mut map = vec![None; mesh.point_count()];
     for (new, &old) in kept.iter().enumerate() {
         map[old] = Some(new);
     }
     for v in mesh.connectivity.iter_mut() {
-        *v = map[*v].expect("used point is kept");
+        *v = map[*v].expect("a point a cell uses is kept");
     }
     mesh.points = kept.iter().map(|&i| mesh.points[i]).collect();
     for array in mesh.point_data.values_mut() {
