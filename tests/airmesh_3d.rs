@@ -6,7 +6,8 @@
 //! air tets the opposite way round, the air's volume that of the space between the far field and
 //! the fronts (divergence theorem on the closed surfaces) to 1e-9, no air tet inside a body (the
 //! fronts' winding number at its centroid), TetGen's added points marked as air points; and the
-//! command's errors (TetGen missing: exit 1, one line; a 3D file without a front: exit 2).
+//! command's output read by pyvista (tests/check.py) and its errors (TetGen missing: exit 1, one
+//! line; a 3D file without a front: exit 2).
 
 mod support;
 mod surfaces_3d;
@@ -249,6 +250,8 @@ fn the_command_reports_a_missing_tetgen_and_a_file_without_a_front() {
     assert!(ok.status.success(), "{}", String::from_utf8_lossy(&ok.stderr));
     let log = String::from_utf8_lossy(&ok.stderr);
     assert!(log.contains("air tetrahedra") && log.contains("added points") && log.contains("dihedral"), "{log}");
+    // pyvista reads it and finds no inverted cell (tests/check.py)
+    support::check_stage_file(&out, "airmesh");
     std::fs::remove_file(&out).unwrap();
 
     let missing = support::run(bin, &[t, "--tetgen", "/nonexistent", "-o", o]);
