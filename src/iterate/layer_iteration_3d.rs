@@ -22,6 +22,7 @@
 //! medial measure in 3D yet. The air is the mesh of tetrahedra the input carries: it is rebuilt
 //! by no mesher here, it stays valid (every air tet stays positive), only its quality drops.
 
+use crate::air::air_mesh_3d::tet_shape;
 use crate::error::StageError;
 use crate::formats::{names, Array, CellType, Mesh};
 use crate::geometry::vec3::{self, P3};
@@ -292,23 +293,7 @@ impl IterationGeometry<3> for LayerIteration3d<'_> {
 
     /// The smallest mean ratio 12·(3V)^(2/3) / Σ edge² (1 for a regular tet, ≤ 0 inverted).
     fn air_quality(&self, x: &[[f64; 3]], air: &[[usize; 4]]) -> f64 {
-        air.par_iter()
-            .map(|t| {
-                let p = t.map(|v| x[v]);
-                let volume = vec3::orient(p[0], p[1], p[2], p[3]) / 6.0;
-                let mut squares = 0.0;
-                for (i, j) in [(0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3)] {
-                    let e = vec3::sub(p[i], p[j]);
-                    squares += vec3::dot(e, e);
-                }
-                let scaled = (3.0 * volume.abs()).powf(2.0 / 3.0).copysign(volume);
-                if squares > 0.0 {
-                    12.0 * scaled / squares
-                } else {
-                    0.0
-                }
-            })
-            .reduce(|| 1.0, f64::min)
+        air.par_iter().map(|t| tet_shape(t.map(|v| x[v]))).reduce(|| 1.0, f64::min)
     }
 
     fn non_positive_air(&self, tet: [usize; 4]) -> StageError {
