@@ -8,8 +8,7 @@ pub mod segment;
 pub mod vec2;
 pub mod triangle_intersection_3d;
 pub mod vec3;
-#[cfg(test)]
-pub(crate) mod test_shapes;
+pub mod test_shapes;
 
 pub use crate::formats::loops;
 pub use crate::formats::spatial_index;
