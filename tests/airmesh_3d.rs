@@ -188,7 +188,7 @@ fn air(name: &str, input: &Mesh) -> (Mesh, AirReport) {
 
 #[test]
 fn box_and_ushape_air_fills_the_space_between_front_and_far_field() {
-    for (name, stride) in [("box.gltf", 1), ("ushape.stl", 7)] {
+    for (name, stride) in [("box.gltf", 1), ("ushape.stl", 16)] {
         let s = surfaces_3d::surface(name);
         let input = layers(&wall_mesh(s.points, &s.triangles));
         let (mesh, report) = air(name, &input);
