@@ -9,6 +9,7 @@ mod stage_io;
 use blmesh::iterate::layer_iteration::CONVERGENCE_WINDOW;
 use blmesh::iterate::{iterate_layers, IterateOptions, IterationRecord, LayerWeighting};
 use blmesh::iterate::room_cap::RoomMeasure;
+use blmesh::mesher::tetgen::TetgenOptions;
 use clap::{Parser, ValueEnum};
 use common::{CommandError, InFile, Log};
 use stage_io::IoArgs;
@@ -94,8 +95,9 @@ struct Args {
     /// Cap each column's target height at the room it has: `ray` = half the distance from the
     /// wall segment's midpoint along its normal to the nearest other wall or the far field, minus
     /// the retention layer's height; `medial` = the distance to the medial axis instead of that
-    /// half (less shear in V-notches, less height where the ray overstates the room); `none` = the
-    /// paper (every column aims at the ideal height).
+    /// half (less shear in V-notches, less height where the ray overstates the room; 2D only);
+    /// `none` = the paper (every column aims at the ideal height). In 3D the ray starts at a
+    /// facet's centroid, or at a ridge or corner column's wall vertex along its mean direction.
     #[arg(long, value_enum, default_value_t = RoomCap::from(IterateOptions::default().room_cap))]
     room_cap: RoomCap,
     /// Rebuild the air mesh when its worst shape falls below this fraction of its value after the
@@ -112,6 +114,10 @@ struct Args {
     /// Write the iteration history as CSV.
     #[arg(long, value_name = "FILE")]
     log: Option<PathBuf>,
+    /// 3D: the TetGen program (Debian's `tetgen`) that rebuilds the air mesh, run as a separate
+    /// process with bl-airmesh's default radius-edge bound.
+    #[arg(long, value_name = "PATH", default_value = "tetgen")]
+    tetgen: PathBuf,
 }
 
 fn main() -> ExitCode {
@@ -144,6 +150,7 @@ fn iterate(args: &Args) -> Result<(), CommandError> {
         first_layer_weight: args.first_layer_weight,
         air_rebuild_ratio: args.air_rebuild_ratio,
         layer_weighting: args.layer_weighting.into(),
+        tetgen: TetgenOptions { program: args.tetgen.clone(), ..IterateOptions::default().tetgen },
         ..IterateOptions::default()
     };
     let mut print = |r: &IterationRecord| {

@@ -20,6 +20,7 @@
 //! [`crate::iterate::layer_iteration_3d`] (prisms). [`iterate_layers`] is the one place that
 //! picks it, by the mesh's dimension.
 
+use crate::air::air_mesh_3d::RADIUS_EDGE;
 use crate::error::StageError;
 use crate::formats::{names, parameter, CellType, Mesh, Region};
 use crate::iterate::adaptive_height::{adapted_total_height, heights_for_total};
@@ -29,6 +30,7 @@ use crate::iterate::room_cap::RoomMeasure;
 use crate::layered::layer_heights::LayerHeights;
 use crate::layered::layer_stack::{layer_stacks, LayerStacks, Stack};
 use crate::layered::mesh_cells::{self, CellTags};
+use crate::mesher::tetgen::TetgenOptions;
 use crate::solver::rigid_mapping::rest_inverse_from_edges;
 use crate::solver::simplex::edge_matrix;
 use crate::solver::{ConvergenceMonitor, Dim, IterationReport, Mat, RigidMappingProblem, SimplexDim, SolverError, SolverOptions};
@@ -74,6 +76,8 @@ pub struct IterateOptions {
     /// paper (every column aims at V_ideal).
     pub room_cap: Option<RoomMeasure>,
     pub solver: SolverOptions,
+    /// The 3D air mesher (TetGen) that rebuilds the air; its `quality` bound applies.
+    pub tetgen: TetgenOptions,
 }
 
 impl Default for IterateOptions {
@@ -89,6 +93,7 @@ impl Default for IterateOptions {
             room_cap: Some(RoomMeasure::Ray),
             adapt_widths: true,
             solver: SolverOptions::default(),
+            tetgen: TetgenOptions { quality: Some(RADIUS_EDGE), ..TetgenOptions::default() },
         }
     }
 }
@@ -168,9 +173,9 @@ where
     /// measured at the positions `x`.
     fn column_caps(&self, x: &[[f64; D]], measure: RoomMeasure) -> Result<Vec<f64>, StageError>;
 
-    /// A new air mesh for the positions `x`, `None` when none can be made (the current one is
-    /// kept: every air simplex stayed positive, so it is still valid).
-    fn rebuild_air(&self, x: &[[f64; D]]) -> Option<Vec<SimplexVertices<D>>>;
+    /// A new air mesh for the positions `x` of the input's points, `None` when none can be made
+    /// (the current one is kept: every air simplex stayed positive, so it is still valid).
+    fn rebuild_air(&self, x: &[[f64; D]]) -> Option<AirRemesh<D>>;
 
     /// The worst shape quality of the air simplices (1 regular, 0 degenerate).
     fn air_quality(&self, x: &[[f64; D]], air: &[SimplexVertices<D>]) -> f64;
@@ -186,6 +191,17 @@ where
     fn column_height(&self, mesh: &Mesh, x: &[[f64; D]], stack: &Stack, layers: usize) -> f64 {
         side_edge_height(mesh, x, stack, layers)
     }
+}
+
+/// A rebuilt air mesh: its simplices, over the input's points and then the points the mesher
+/// added inside the air (`added`, numbered from the input's point count on; empty in 2D, whose
+/// air mesh has no point of its own). The previous air's own points drop out.
+pub struct AirRemesh<const D: usize>
+where
+    Dim<D>: SimplexDim<D>,
+{
+    pub simplices: Vec<SimplexVertices<D>>,
+    pub added: Vec<[f64; D]>,
 }
 
 /// Runs the iteration to convergence (or `max_iterations`), calling `on_iteration` after each.
@@ -211,7 +227,7 @@ pub fn iterate_layers(
         let mut geometry = LayerIteration2d::new(input, &stacks, model)?;
         iterate_with(&mut geometry, input, &stacks, &model, options, on_iteration)
     } else {
-        let mut geometry = LayerIteration3d::new(input, &stacks, model)?;
+        let mut geometry = LayerIteration3d::new(input, &stacks, model, &options.tetgen)?;
         iterate_with(&mut geometry, input, &stacks, &model, options, on_iteration)
     }
 }
@@ -258,7 +274,8 @@ where
     if air.is_empty() {
         return Err(bad(format!("the mesh has no air {}s (run bl-airmesh first)", G::AIR_CELL.name())));
     }
-    let fixed = fixed_vertices(input, &regions, &layer_vertex_ids, &air)?;
+    let pinned = pinned_vertices(input, &regions)?;
+    let mut fixed = fixed_vertices(&pinned, x.len(), &layer_vertex_ids, &air);
 
     let ideal_total = model.ideal_total_height();
     let column_caps: Vec<f64> = match options.room_cap {
@@ -283,10 +300,12 @@ where
             *w *= options.first_layer_weight;
         }
     }
-    let build = |geometry: &G, air: &[SimplexVertices<D>], layer_rests: &[Mat<D>], x: &[[f64; D]]| {
-        build_problem(geometry, &layer_vertex_ids, air, layer_rests, &base_weights, x, &fixed, options)
+    let build = |geometry: &G, air: &[SimplexVertices<D>], layer_rests: &[Mat<D>], x: &[[f64; D]], fixed: &[bool]| {
+        build_problem(geometry, &layer_vertex_ids, air, layer_rests, &base_weights, x, fixed, options)
     };
-    let mut problem = build(geometry, &air, &layer_rests, &x)?;
+    let mut problem = build(geometry, &air, &layer_rests, &x, &fixed)?;
+    // whether the air's own points changed (a 3D rebuild): the output then drops unused points
+    let mut air_points_changed = false;
     let mut quality_after_rebuild = geometry.air_quality(&x, &air);
     let mut history: Vec<IterationRecord> = Vec::new();
     let mut convergence = ConvergenceMonitor::new(CONVERGENCE_WINDOW, options.tolerance);
@@ -340,9 +359,15 @@ where
         if quality < options.air_rebuild_ratio * quality_after_rebuild {
             // A rebuild that fails (near-coincident front points, say) keeps the current air
             // mesh: it is still valid, since every air simplex stayed positive.
-            if let Some(rebuilt) = geometry.rebuild_air(&x) {
-                air = rebuilt;
-                problem = build(geometry, &air, &layer_rests, &x)?;
+            if let Some(rebuilt) = geometry.rebuild_air(&x[..input.point_count()]) {
+                if !rebuilt.added.is_empty() || x.len() > input.point_count() {
+                    x.truncate(input.point_count());
+                    x.extend_from_slice(&rebuilt.added);
+                    air_points_changed = true;
+                }
+                air = rebuilt.simplices;
+                fixed = fixed_vertices(&pinned, x.len(), &layer_vertex_ids, &air);
+                problem = build(geometry, &air, &layer_rests, &x, &fixed)?;
                 air_simplices = (n_layer..n_layer + air.len()).collect();
                 air_rebuilt = true;
                 air_rebuilds += 1;
@@ -387,7 +412,7 @@ where
         }
     }
 
-    let mesh = output_mesh(geometry, input, &x, &air, &history)?;
+    let mesh = output_mesh(geometry, input, &x, &air, &history, air_points_changed)?;
     Ok(IterateOutcome { mesh, history, converged, segments_with_scaled_first_height: scaled, air_rebuilds })
 }
 
@@ -444,35 +469,41 @@ where
     }
 }
 
-/// Wall vertices (level 0), boundary vertices (wall, far field, other boundaries) and points no
-/// simplex uses are fixed.
-fn fixed_vertices<const D: usize>(
-    mesh: &Mesh,
-    regions: &[Option<Region>],
-    layer: &[SimplexVertices<D>],
-    air: &[SimplexVertices<D>],
-) -> Result<Vec<bool>, StageError>
-where
-    Dim<D>: SimplexDim<D>,
-{
+/// The input's vertices that never move: the wall (level 0) and every vertex of a boundary cell
+/// (wall, far field, other boundaries).
+fn pinned_vertices(mesh: &Mesh, regions: &[Option<Region>]) -> Result<Vec<bool>, StageError> {
     let level = mesh
         .point_int(names::LEVEL)
         .ok_or_else(|| StageError::bad_input("no 'level' point array (run bl-initial first)"))?;
-    let mut used = vec![false; mesh.point_count()];
+    let mut pinned: Vec<bool> = (0..mesh.point_count()).map(|p| level[p] == 0).collect();
+    for (c, region) in regions.iter().enumerate() {
+        if matches!(region, Some(Region::FarField | Region::Boundary | Region::Wall)) {
+            for &v in mesh.cell(c) {
+                pinned[v] = true;
+            }
+        }
+    }
+    Ok(pinned)
+}
+
+/// The fixed mask over `n_points` positions (the input's, then the air's added points): the
+/// pinned vertices and every point no simplex uses.
+fn fixed_vertices<const D: usize>(
+    pinned: &[bool],
+    n_points: usize,
+    layer: &[SimplexVertices<D>],
+    air: &[SimplexVertices<D>],
+) -> Vec<bool>
+where
+    Dim<D>: SimplexDim<D>,
+{
+    let mut used = vec![false; n_points];
     for t in layer.iter().chain(air) {
         for &v in t.as_ref() {
             used[v] = true;
         }
     }
-    let mut fixed: Vec<bool> = (0..mesh.point_count()).map(|p| level[p] == 0 || !used[p]).collect();
-    for (c, region) in regions.iter().enumerate() {
-        if matches!(region, Some(Region::FarField | Region::Boundary | Region::Wall)) {
-            for &v in mesh.cell(c) {
-                fixed[v] = true;
-            }
-        }
-    }
-    Ok(fixed)
+    (0..n_points).map(|p| pinned.get(p).copied().unwrap_or(false) || !used[p]).collect()
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -558,6 +589,7 @@ fn output_mesh<const D: usize, G: IterationGeometry<D>>(
     x: &[[f64; D]],
     air: &[SimplexVertices<D>],
     history: &[IterationRecord],
+    air_points_changed: bool,
 ) -> Result<Mesh, StageError>
 where
     Dim<D>: SimplexDim<D>,
@@ -566,11 +598,18 @@ where
     for (p, q) in mesh.points.iter_mut().zip(x) {
         *p = std::array::from_fn(|r| if r < D { q[r] } else { 0.0 });
     }
+    for q in &x[input.point_count()..] {
+        mesh_cells::push_plain_point(&mut mesh, std::array::from_fn(|r| if r < D { q[r] } else { 0.0 }));
+    }
     geometry.write_targets(&mut mesh);
     let regions = mesh_cells::cell_regions(&mesh).map_err(StageError::bad_input)?;
     mesh_cells::retain_cells(&mut mesh, |c| regions[c] != Some(Region::Air));
     for t in air {
         mesh_cells::push_tagged_cell(&mut mesh, G::AIR_CELL, t.as_ref(), CellTags::volume(Region::Air));
+    }
+    if air_points_changed {
+        // the air points of the input's air mesh that the rebuilt one does not use
+        mesh_cells::drop_unused_points(&mut mesh);
     }
     let done = mesh.parameters.get(parameter::ITERATION).copied().unwrap_or(0.0);
     mesh.parameters.insert(parameter::ITERATION.into(), done + history.len() as f64);

@@ -10,7 +10,7 @@
 use crate::air::air_mesh_2d::{air_quality, air_triangles, inverted_air_triangle, AirTopology};
 use crate::formats::{names, Array, CellType, Mesh};
 use crate::error::StageError;
-use crate::iterate::layer_iteration::{IterationGeometry, MAX_CELL_CORNERS};
+use crate::iterate::layer_iteration::{AirRemesh, IterationGeometry, MAX_CELL_CORNERS};
 use crate::iterate::room_cap::{self, RoomMeasure};
 use crate::layered::cell_topology::QUAD_CORNER_TRIANGLES;
 use crate::layered::layer_heights::LayerHeights;
@@ -78,8 +78,8 @@ impl IterationGeometry<2> for LayerIteration2d<'_> {
         Ok(room_cap::column_caps(self.mesh, x, self.stacks, &self.model, &rooms, measure))
     }
 
-    fn rebuild_air(&self, x: &[[f64; 2]]) -> Option<Vec<[usize; 3]>> {
-        air_triangles(x, &self.topology).ok()
+    fn rebuild_air(&self, x: &[[f64; 2]]) -> Option<AirRemesh<2>> {
+        air_triangles(x, &self.topology).ok().map(|simplices| AirRemesh { simplices, added: Vec::new() })
     }
 
     fn air_quality(&self, x: &[[f64; 2]], air: &[[usize; 3]]) -> f64 {

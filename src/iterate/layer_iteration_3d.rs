@@ -19,14 +19,15 @@
 //! target triangle tall, as in 2D. The room a column has is measured along its ray
 //! ([`crate::room::wall_clearance_3d`]) against the real wall facets, the far field and the other
 //! boundaries, and closed over dips a few stacks wide as in 2D; no ramp along the wall and no
-//! medial measure in 3D yet. The air is the mesh of tetrahedra the input carries: it is rebuilt
-//! by no mesher here, it stays valid (every air tet stays positive), only its quality drops.
+//! medial measure in 3D yet. The air is rebuilt by TetGen ([`rebuild_air_3d`]) when its quality
+//! drops, with fresh points of its own in the air.
 
-use crate::air::air_mesh_3d::tet_shape;
+use crate::air::air_mesh_3d::{rebuild_air_3d, tet_shape, AirTopology3d};
 use crate::error::StageError;
 use crate::formats::{names, Array, CellType, Mesh};
 use crate::geometry::vec3::{self, P3};
-use crate::iterate::layer_iteration::{IterationGeometry, MAX_CELL_CORNERS};
+use crate::iterate::layer_iteration::{AirRemesh, IterationGeometry, MAX_CELL_CORNERS};
+use crate::mesher::tetgen::TetgenOptions;
 use crate::iterate::layer_iteration_2d::{RETENTION_HEIGHT_PER_WIDTH, WIDTH_ADAPTATION_EXPONENT};
 use crate::iterate::room_cap::{closing, RoomMeasure, CLOSING_HOPS, NO_ROOM_FRACTION};
 use crate::layered::cell_topology::{layer_cell_top, HEXAHEDRON_SPLIT_TETS, WEDGE_BOTTOM, WEDGE_SPLIT_TETS, WEDGE_TOP};
@@ -75,6 +76,9 @@ pub struct LayerIteration3d<'a> {
     heights: Vec<Vec<f64>>,
     /// A real facet stack's target scale at every level 0..=N+1 (empty for a virtual stack).
     scales: Vec<Vec<f64>>,
+    /// The air's boundary (front, far field, other boundaries) and its mesher, for rebuilds.
+    air_topology: Option<AirTopology3d>,
+    tetgen: TetgenOptions,
 }
 
 fn int_points(mesh: &Mesh, name: &str) -> Result<Vec<i32>, StageError> {
@@ -85,7 +89,7 @@ fn int_points(mesh: &Mesh, name: &str) -> Result<Vec<i32>, StageError> {
 
 impl<'a> LayerIteration3d<'a> {
     /// Reads the columns (`column`, `level`, `normal`) and each stack's wall facet.
-    pub fn new(mesh: &'a Mesh, stacks: &'a LayerStacks, model: LayerHeights) -> Result<Self, StageError> {
+    pub fn new(mesh: &'a Mesh, stacks: &'a LayerStacks, model: LayerHeights, tetgen: &TetgenOptions) -> Result<Self, StageError> {
         let level_of = int_points(mesh, names::LEVEL)?;
         let column_of = int_points(mesh, names::COLUMN)?;
         let normal = mesh.point_float(names::NORMAL).filter(|_| mesh.point_data.get(names::NORMAL).map(Array::components) == Some(3));
@@ -160,6 +164,8 @@ impl<'a> LayerIteration3d<'a> {
             min_width: TargetOptions::default().min_width,
             heights: Vec::new(),
             scales: Vec::new(),
+            air_topology: AirTopology3d::from_mesh(mesh, &[]).ok(),
+            tetgen: tetgen.clone(),
         })
     }
 
@@ -287,8 +293,13 @@ impl IterationGeometry<3> for LayerIteration3d<'_> {
         Ok(closing(&raw, &self.wall_neighbours(x), CLOSING_HOPS))
     }
 
-    fn rebuild_air(&self, _x: &[[f64; 3]]) -> Option<Vec<[usize; 4]>> {
-        None
+    /// TetGen's air mesh of the same front and far-field triangles at the positions `x`, with fresh
+    /// points of its own ([`rebuild_air_3d`]); `None` where the mesh has no front triangles or
+    /// TetGen fails (the fronts came too close for it, say).
+    fn rebuild_air(&self, x: &[[f64; 3]]) -> Option<AirRemesh<3>> {
+        let topology = self.air_topology.as_ref()?;
+        let rebuilt = rebuild_air_3d(x, topology, &self.tetgen).ok()?;
+        Some(AirRemesh { simplices: rebuilt.tets, added: rebuilt.added })
     }
 
     /// The smallest mean ratio 12·(3V)^(2/3) / Σ edge² (1 for a regular tet, ≤ 0 inverted).
@@ -555,7 +566,7 @@ mod tests {
         let outcome = run(&mesh, IterateOptions { max_iterations: 5, ..Default::default() });
         assert_eq!(outcome.history.len(), 5);
         let stacks = crate::layered::layer_stack::layer_stacks(&mesh).unwrap();
-        let geometry = super::LayerIteration3d::new(&mesh, &stacks, model()).unwrap();
+        let geometry = super::LayerIteration3d::new(&mesh, &stacks, model(), &Default::default()).unwrap();
         let ideal = model().ideal_total_height();
         let caps = geometry.column_caps(&mesh.points, RoomMeasure::Ray).unwrap();
         assert!(caps.iter().all(|&c| c == ideal), "{caps:?}");
@@ -568,7 +579,7 @@ mod tests {
         for p in far_field {
             near.points[p] = near.points[p].map(|x| x * 2.6 / FAR_FIELD);
         }
-        let geometry = super::LayerIteration3d::new(&near, &stacks, model()).unwrap();
+        let geometry = super::LayerIteration3d::new(&near, &stacks, model(), &Default::default()).unwrap();
         let caps = geometry.column_caps(&near.points, RoomMeasure::Ray).unwrap();
         // face centroids at 1/√3 from the centre, the far field's faces at 2.6/√3
         let expected = 0.5 * (1.6 / 3f64.sqrt()) - model().retention_height();
