@@ -7,6 +7,8 @@
 #   make -C pipelines external-fill  IMR's cavity meshed by Shewchuk's Triangle (PyPI `triangle`)
 #                                 through bl-fill --export / --import -> out/imr/mesh-triangle.vtu
 #   make -C pipelines bench       blmesh against Gmsh on every case + scaling study -> bench/RESULTS.md
+#   make -C pipelines box         one 3D case through all eight stages (box ushape spot) ->
+#                                 out/3d/CASE/mesh.{vtu,msh}, quality.json, mesh-cut.png; all3d: every one
 #   make -C pipelines fronts3d    the 3D front stages (bl-normals, bl-initial, bl-target) on every 3D
 #                                 case, each with bl-quality's report and a plane cut -> out/3d/CASE/
 #
@@ -39,7 +41,7 @@ naca2412_INPUT := $(DATA)/naca2412.dat
 naca2412_FLAGS := --layers 20
 naca2412_NORMALS_FLAGS := --farfield 20
 
-.PHONY: all demo build pipe bench external-fill fronts3d clean $(CASES) $(CASES_3D)
+.PHONY: all demo build pipe bench external-fill fronts3d all3d clean $(CASES) $(CASES_3D) $(addsuffix -fronts,$(CASES_3D))
 .DELETE_ON_ERROR:
 
 all: $(CASES)
@@ -101,27 +103,30 @@ external-fill: $(OUT)/imr/retained.vtu
 	$(BIN)/bl-fill $< --import $(OUT)/imr/cavity.1.node $(OUT)/imr/cavity.1.ele -o $(OUT)/imr/mesh-triangle.vtu
 	@echo "external fill: $(abspath $(OUT))/imr/mesh-triangle.vtu"
 
-# 3D fronts (the solver stages bl-airmesh onwards are 2D only so far): first height 1e-3 × the
-# bounding-box diagonal and 20 layers, the U-shape 1e-5 × its diagonal and 45 layers (the paper's).
-# CASE_CUT is the plane of cut.png (point, normal); CASE_DETAIL a window of cut-detail.png in the
-# picture's coordinates (x0 y0 x1 y1 from the plane's point), where the whole section is too large
+# 3D: first height 1e-3 × the bounding-box diagonal and 20 layers, the U-shape 1e-5 × its diagonal
+# and 45 layers (the paper's). `make -C pipelines fronts3d` stops after bl-target (front-quality.json,
+# cut.png of the initial layers); `make -C pipelines box ushape spot` runs the whole chain to
+# out/3d/CASE/mesh.vtu (and .msh), with quality.json of the final mesh and mesh-cut.png.
+# CASE_CUT is the plane of the cuts (point, normal); CASE_DETAIL a window of the -detail pictures in
+# the picture's coordinates (x0 y0 x1 y1 from the plane's point), where the whole section is too large
 # to show the layers: the U-shape's concave corner at (2, 8), a stretch of spot's side.
 DATA_3D  := $(ROOT)/tests/data/3d
-CASES_3D := box3d ushape3d spot3d
-box3d_INPUT    := $(DATA_3D)/box.gltf
-box3d_FLAGS    := --first-height 1.732e-3 --layers 20
-box3d_CUT      := 0.5,0.5,0.5,0,1,0
-ushape3d_INPUT := $(DATA_3D)/ushape.stl
-ushape3d_FLAGS := --first-height 1.428e-4 --layers 45
-ushape3d_CUT   := 5,5,11,0,0,1
-ushape3d_DETAIL := -3.1 2.4 -2.4 3.1
-spot3d_INPUT   := $(DATA_3D)/spot.obj
-spot3d_FLAGS   := --first-height 2.588e-3 --layers 20
-spot3d_CUT     := 0,0,0,1,0,0
-spot3d_DETAIL  := 0.82 -0.29 0.845 -0.265
+CASES_3D := box ushape spot
+box_INPUT    := $(DATA_3D)/box.gltf
+box_FLAGS    := --first-height 1.732e-3 --layers 20
+box_CUT      := 0.5,0.5,0.5,0,1,0
+ushape_INPUT := $(DATA_3D)/ushape.stl
+ushape_FLAGS := --first-height 1.428e-4 --layers 45
+ushape_CUT   := 5,5,11,0,0,1
+ushape_DETAIL := -3.1 2.4 -2.4 3.1
+spot_INPUT   := $(DATA_3D)/spot.obj
+spot_FLAGS   := --first-height 2.588e-3 --layers 20
+spot_CUT     := 0,0,0,1,0,0
+spot_DETAIL  := 0.82 -0.29 0.845 -0.265
 
 define CASE_RULES_3D
-$(1): $(OUT)/3d/$(1)/quality.json $(OUT)/3d/$(1)/cut.png $(if $($(1)_DETAIL),$(OUT)/3d/$(1)/cut-detail.png)
+$(1): $(OUT)/3d/$(1)/mesh.vtu $(OUT)/3d/$(1)/mesh.msh $(OUT)/3d/$(1)/quality.json $(OUT)/3d/$(1)/mesh-cut.png $(if $($(1)_DETAIL),$(OUT)/3d/$(1)/mesh-cut-detail.png)
+$(1)-fronts: $(OUT)/3d/$(1)/front-quality.json $(OUT)/3d/$(1)/cut.png $(if $($(1)_DETAIL),$(OUT)/3d/$(1)/cut-detail.png)
 
 $(OUT)/3d/$(1)/normals.vtu: $$($(1)_INPUT) | build
 	@mkdir -p $$(@D)
@@ -130,16 +135,33 @@ $(OUT)/3d/$(1)/initial.vtu: $(OUT)/3d/$(1)/normals.vtu
 	$(BIN)/bl-initial $(QUIET) --growth $(GROWTH) $$($(1)_FLAGS) $$< -o $$@
 $(OUT)/3d/$(1)/target.vtu: $(OUT)/3d/$(1)/initial.vtu
 	$(BIN)/bl-target $(QUIET) $$< -o $$@
-$(OUT)/3d/$(1)/quality.json: $(OUT)/3d/$(1)/target.vtu
+$(OUT)/3d/$(1)/front-quality.json: $(OUT)/3d/$(1)/target.vtu
 	$(BIN)/bl-quality $$< --json $$@ --fail-on-inverted
 $(OUT)/3d/$(1)/cut.png: $(OUT)/3d/$(1)/target.vtu
 	$(BIN)/bl-quality $$< --cut-plane $$($(1)_CUT) --png $$@ > /dev/null
 $(OUT)/3d/$(1)/cut-detail.png: $(OUT)/3d/$(1)/target.vtu
 	$(BIN)/bl-quality $$< --cut-plane $$($(1)_CUT) --window $$($(1)_DETAIL) --png $$@ > /dev/null
+$(OUT)/3d/$(1)/airmesh.vtu: $(OUT)/3d/$(1)/target.vtu
+	$(BIN)/bl-airmesh $(QUIET) $$< -o $$@
+$(OUT)/3d/$(1)/iterated.vtu: $(OUT)/3d/$(1)/airmesh.vtu
+	$(BIN)/bl-iterate $(QUIET) $$< -o $$@ --log $(OUT)/3d/$(1)/iterate.csv
+$(OUT)/3d/$(1)/retained.vtu: $(OUT)/3d/$(1)/iterated.vtu
+	$(BIN)/bl-retain $(QUIET) $$< -o $$@
+$(OUT)/3d/$(1)/mesh.vtu: $(OUT)/3d/$(1)/retained.vtu
+	$(BIN)/bl-fill $(QUIET) $$< -o $$@
+$(OUT)/3d/$(1)/mesh.msh: $(OUT)/3d/$(1)/retained.vtu
+	$(BIN)/bl-fill -q $$< -o $$@
+$(OUT)/3d/$(1)/quality.json: $(OUT)/3d/$(1)/mesh.vtu
+	$(BIN)/bl-quality $$< --json $$@ --fail-on-inverted
+$(OUT)/3d/$(1)/mesh-cut.png: $(OUT)/3d/$(1)/mesh.vtu
+	$(BIN)/bl-quality $$< --cut-plane $$($(1)_CUT) --png $$@ > /dev/null
+$(OUT)/3d/$(1)/mesh-cut-detail.png: $(OUT)/3d/$(1)/mesh.vtu
+	$(BIN)/bl-quality $$< --cut-plane $$($(1)_CUT) --window $$($(1)_DETAIL) --png $$@ > /dev/null
 endef
 $(foreach c,$(CASES_3D),$(eval $(call CASE_RULES_3D,$(c))))
 
-fronts3d: $(CASES_3D)
+fronts3d: $(addsuffix -fronts,$(CASES_3D))
+all3d: $(CASES_3D)
 
 bench: build
 	./bench
