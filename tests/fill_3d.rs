@@ -12,7 +12,10 @@
 mod support;
 mod surfaces_3d;
 
+use blmesh::air::{build_air, AirOptions};
 use blmesh::fill::fill_3d::{fill_3d, Fill3dOptions};
+use blmesh::iterate::layer_iteration::{iterate_layers, IterateOptions};
+use blmesh::quality::measure;
 use blmesh::formats::{names, orient, CellType, Format, Mesh, Region};
 use blmesh::geometry::test_shapes::icosphere;
 use blmesh::initial::{build_initial_mesh, InitialOptions};
@@ -178,6 +181,51 @@ fn box_u_shape_and_sphere_fill_conforming_positive_and_exact() {
     let (p, t) = icosphere([0.0; 3], 1.0, 2);
     let (_, pyramids) = check_fill("sphere", &retained("sphere", p, &t));
     assert_eq!(pyramids, 0);
+}
+
+/// The whole 3D chain through the library: fronts, air, the iteration, retain and fill.
+fn iterated(name: &str, points: Vec<P3>, triangles: &[[usize; 3]]) -> (Mesh, Mesh) {
+    let mut walls = Mesh::new(3);
+    let first_height = 1e-3 * diagonal(&points);
+    walls.points = points;
+    for t in triangles {
+        walls.push_cell(CellType::Triangle, t);
+    }
+    orient::orient_walls(&mut walls).unwrap();
+    let (normals, _) = compute_front(&walls, &NormalsOptions::default()).unwrap_or_else(|e| panic!("{name}: {e}"));
+    let mut options = InitialOptions::new(first_height, 1.15);
+    options.layers = Some(LAYERS as usize);
+    let (initial, _) = build_initial_mesh(&normals, &options).unwrap_or_else(|e| panic!("{name}: {e}"));
+    let target = compute_targets(&initial, &TargetOptions::default()).unwrap_or_else(|e| panic!("{name}: {e}"));
+    let (air, _) = build_air(&target, &AirOptions::default()).unwrap_or_else(|e| panic!("{name}: {e}"));
+    let outcome = iterate_layers(&air, &IterateOptions { max_iterations: 60, ..Default::default() }, &mut |r| {
+        assert_eq!(r.non_positive, 0, "{name}: {r:?}");
+    })
+    .unwrap_or_else(|e| panic!("{name}: {e}"));
+    eprintln!("{name}: {} iterations, {} air rebuilds", outcome.history.len(), outcome.air_rebuilds);
+    let retained = retain(&outcome.mesh).unwrap_or_else(|e| panic!("{name}: {e}"));
+    (outcome.mesh, retained)
+}
+
+#[test]
+fn iterated_layers_fill_into_one_valid_mesh_at_their_full_height() {
+    let (p, t) = icosphere([0.0; 3], 1.0, 2);
+    let sphere = surfaces_3d::Surface { points: p, triangles: t };
+    for (name, s) in [("box.gltf", surfaces_3d::surface("box.gltf")), ("sphere", sphere)] {
+        let (iterated, before) = iterated(name, s.points.clone(), &s.triangles);
+        let report = measure(&iterated).unwrap();
+        assert_eq!(report.inverted.total, 0, "{name}: the iterated mesh");
+        check_fill(name, &before);
+        let (mesh, _) = fill_3d(&before, &Fill3dOptions::default()).unwrap();
+        let report = measure(&mesh).unwrap();
+        assert_eq!(report.inverted.total, 0, "{name}");
+        let layers = report.layers.unwrap();
+        assert_eq!(layers.segments_short_of_requested, Some(0), "{name}");
+        let first = layers.first_height_ratio.unwrap();
+        assert!(first.within_10_percent >= 0.95, "{name}: first height {first:?}");
+        let available = report.available_height.unwrap().ratio.unwrap();
+        assert!(available.median >= 0.95 && available.p5 >= 0.7, "{name}: height / available {available:?}");
+    }
 }
 
 fn write(mesh: &Mesh, path: &Path) {

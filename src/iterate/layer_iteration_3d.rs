@@ -76,6 +76,8 @@ pub struct LayerIteration3d<'a> {
     heights: Vec<Vec<f64>>,
     /// A real facet stack's target scale at every level 0..=N+1 (empty for a virtual stack).
     scales: Vec<Vec<f64>>,
+    /// For each stack, the stacks whose first cell shares a wall position with it.
+    wall_neighbours: Vec<Vec<usize>>,
     /// The air's boundary (front, far field, other boundaries) and its mesher, for rebuilds.
     air_topology: Option<AirTopology3d>,
     tetgen: TetgenOptions,
@@ -153,7 +155,9 @@ impl<'a> LayerIteration3d<'a> {
         if any_virtual && normal.is_none() {
             return Err(StageError::bad_input("the mesh has ridge or corner cells but no 'normal' point array (run bl-initial first)"));
         }
+        let wall_neighbours = wall_neighbours(mesh, stacks, &foot);
         Ok(LayerIteration3d {
+            wall_neighbours,
             mesh,
             stacks,
             model,
@@ -257,6 +261,17 @@ impl IterationGeometry<3> for LayerIteration3d<'_> {
             })
             .collect();
         (self.heights, self.scales) = targets.into_iter().unzip();
+        // a ridge's or corner's retention cell shares its top points with the facets' around it:
+        // it takes the tallest of theirs, so that no two retention targets pull one point apart
+        for s in (0..self.heights.len()).filter(|&s| self.facets[s].is_none()) {
+            let last = self.heights[s].len() - 1;
+            let tallest = self.wall_neighbours[s]
+                .iter()
+                .filter(|&&t| self.facets[t].is_some())
+                .map(|&t| self.heights[t][last])
+                .fold(self.heights[s][last], f64::max);
+            self.heights[s][last] = tallest;
+        }
     }
 
     fn column_caps(&self, x: &[[f64; 3]], measure: RoomMeasure) -> Result<Vec<f64>, StageError> {
@@ -290,7 +305,7 @@ impl IterationGeometry<3> for LayerIteration3d<'_> {
         let floor = NO_ROOM_FRACTION * self.model.layers as f64 * self.model.first_height;
         let retention = self.model.retention_height();
         let raw: Vec<f64> = clearance.iter().map(|&c| (0.5 * c - retention).max(floor).min(ideal)).collect();
-        Ok(closing(&raw, &self.wall_neighbours(x), CLOSING_HOPS))
+        Ok(closing(&raw, &self.wall_neighbours, CLOSING_HOPS))
     }
 
     /// TetGen's air mesh of the same front and far-field triangles at the positions `x`, with fresh
@@ -345,31 +360,30 @@ impl IterationGeometry<3> for LayerIteration3d<'_> {
     }
 }
 
-impl LayerIteration3d<'_> {
-    /// For each stack, the stacks whose first cell shares a wall position with it.
-    fn wall_neighbours(&self, x: &[[f64; 3]]) -> Vec<Vec<usize>> {
-        let key = |p: P3| p.map(|c| (c + 0.0).to_bits());
-        let mut at: HashMap<[u64; 3], Vec<usize>> = HashMap::new();
-        for (s, stack) in self.stacks.stacks.iter().enumerate() {
-            let mut feet: Vec<[u64; 3]> = self.mesh.cell(stack.cells[0]).iter().map(|&v| key(x[self.foot[v]])).collect();
-            feet.sort_unstable();
-            feet.dedup();
-            for f in feet {
-                at.entry(f).or_default().push(s);
-            }
+/// For each stack, the stacks whose first cell shares a wall position with it (through the wall
+/// points `foot` of its points' columns).
+fn wall_neighbours(mesh: &Mesh, stacks: &LayerStacks, foot: &[usize]) -> Vec<Vec<usize>> {
+    let key = |p: P3| p.map(|c| (c + 0.0).to_bits());
+    let mut at: HashMap<[u64; 3], Vec<usize>> = HashMap::new();
+    for (s, stack) in stacks.stacks.iter().enumerate() {
+        let mut feet: Vec<[u64; 3]> = mesh.cell(stack.cells[0]).iter().map(|&v| key(mesh.points[foot[v]])).collect();
+        feet.sort_unstable();
+        feet.dedup();
+        for f in feet {
+            at.entry(f).or_default().push(s);
         }
-        let mut neighbours = vec![Vec::new(); self.stacks.stacks.len()];
-        for group in at.values() {
-            for &s in group {
-                neighbours[s].extend(group.iter().copied().filter(|&t| t != s));
-            }
-        }
-        for n in &mut neighbours {
-            n.sort_unstable();
-            n.dedup();
-        }
-        neighbours
     }
+    let mut neighbours = vec![Vec::new(); stacks.stacks.len()];
+    for group in at.values() {
+        for &s in group {
+            neighbours[s].extend(group.iter().copied().filter(|&t| t != s));
+        }
+    }
+    for n in &mut neighbours {
+        n.sort_unstable();
+        n.dedup();
+    }
+    neighbours
 }
 
 #[cfg(test)]
