@@ -12,12 +12,19 @@
 //! - [`symmetric_dirichlet`]: the energy, its gradient and the SLIM proxy weights;
 //! - [`slim_local_step`]: per-simplex rotations, weights and local systems (rayon);
 //! - [`global_step`]: fixed-pattern assembly and the faer sparse Cholesky (symbolic once);
+//! - [`block_system`]: the same system in D × D blocks, with its symmetric product, for PCG;
+//! - [`conjugate_gradient`]: preconditioned CG, warm-started, to a loose relative residual;
+//! - [`line_preconditioner`]: block-tridiagonal solves along the layer columns (block Jacobi
+//!   elsewhere), PCG's preconditioner;
 //! - [`flip_free_line_search`]: largest feasible step (Smith & Schaefer 2015), Armijo
 //!   backtracking, exact confirmation;
 //! - [`rigid_mapping`]: the iteration driver and the convergence test.
 
+pub mod block_system;
+pub mod conjugate_gradient;
 pub mod flip_free_line_search;
 pub mod global_step;
+pub mod line_preconditioner;
 pub mod parallel;
 pub mod rigid_mapping;
 pub mod simplex;
@@ -25,8 +32,8 @@ pub mod slim_local_step;
 pub mod symmetric_dirichlet;
 
 pub use rigid_mapping::{
-    ConvergenceMonitor, IterationReport, IterationTimings, RigidMappingProblem, SolverOptions,
-    WorstSimplex,
+    ConvergenceMonitor, IterationReport, IterationTimings, LinearSolver, Preconditioning,
+    RigidMappingProblem, SolverOptions, WorstSimplex,
 };
 pub use simplex::{Dim, Mat, SimplexDim};
 
@@ -45,6 +52,8 @@ pub enum SolverError {
     DegenerateJacobian { simplex: usize },
     /// The sparse Cholesky factorisation failed (the system is not numerically SPD).
     Factorization(String),
+    /// The conjugate gradient produced a non-finite solution.
+    ConjugateGradient(String),
     /// The guarantee was violated: simplices with non-positive volume after an accepted step.
     /// Must never happen; reported instead of returning a mesh.
     PositivityViolated { count: usize },
@@ -66,6 +75,9 @@ impl fmt::Display for SolverError {
             }
             SolverError::Factorization(message) => {
                 write!(f, "sparse Cholesky factorisation failed: {message}")
+            }
+            SolverError::ConjugateGradient(message) => {
+                write!(f, "conjugate gradient failed: {message}")
             }
             SolverError::PositivityViolated { count } => write!(
                 f,

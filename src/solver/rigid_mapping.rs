@@ -3,6 +3,12 @@
 //! search. Rest shapes and weights may change between iterations (adaptive target heights, air
 //! rest shapes reset to their current shapes) without touching the symbolic factorisation; a new
 //! topology needs a new problem.
+//!
+//! The global step's linear system is solved either directly ([`super::global_step`], faer's
+//! sparse Cholesky) or by preconditioned conjugate gradient ([`super::conjugate_gradient`] on
+//! [`super::block_system`], with [`super::line_preconditioner`] along the vertex lines the driver
+//! passes), as [`SolverOptions::linear_solver`] says; automatically, 2D and small 3D systems
+//! go direct (see [`DIRECT_MAX_UNKNOWNS_3D`]).
 
 use std::time::Instant;
 
@@ -10,10 +16,37 @@ use rayon::prelude::*;
 
 pub use super::flip_free_line_search::WorstSimplex;
 use super::flip_free_line_search::{count_non_positive, FRACTION_OF_MAX_STEP, energy_along, flip_free_line_search, total_energy};
+use super::block_system::BlockSystem;
+use super::conjugate_gradient::{conjugate_gradient, CgOutcome, CgSettings, CgWorkspace};
 use super::global_step::GlobalSystem;
+use super::line_preconditioner::LinePreconditioner;
 use super::simplex::{edge_matrix, edge_matrix_of_points, Dim, Mat, SimplexDim};
 use super::slim_local_step::{slim_local_step, LocalTerms};
 use super::SolverError;
+
+/// How the global step's linear system is solved.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LinearSolver {
+    /// Direct in 2D and for 3D systems up to [`DIRECT_MAX_UNKNOWNS_3D`] unknowns, PCG above.
+    Automatic,
+    /// faer's sparse Cholesky ([`super::global_step`]).
+    Direct,
+    /// Preconditioned conjugate gradient ([`super::conjugate_gradient`]).
+    ConjugateGradient,
+}
+
+/// The preconditioner of the conjugate gradient ([`super::line_preconditioner`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Preconditioning {
+    /// Block-tridiagonal solves along the vertex lines, block Jacobi elsewhere.
+    Lines,
+    /// D × D block Jacobi.
+    BlockJacobi,
+}
+
+/// Largest 3D system (unknowns) that [`LinearSolver::Automatic`] solves directly: above it the
+/// numeric factorisation's time and memory grow too fast (docs/DECISIONS.md, "3D global step").
+pub const DIRECT_MAX_UNKNOWNS_3D: usize = 30_000;
 
 /// Tunables of the solver.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -22,11 +55,29 @@ pub struct SolverOptions {
     pub damping: f64,
     /// The line search starts at min(1, max_step_fraction · t_max), in (0, 1).
     pub max_step_fraction: f64,
+    pub linear_solver: LinearSolver,
+    pub preconditioning: Preconditioning,
+    /// PCG stops at ‖r‖ ≤ cg_tolerance · ‖b‖ ...
+    pub cg_tolerance: f64,
+    /// ... or after this many iterations.
+    pub cg_max_iterations: usize,
 }
+
+/// PCG's default relative residual (docs/DECISIONS.md, "3D global step").
+pub const CG_TOLERANCE: f64 = 1e-3;
+/// PCG's default iteration limit.
+pub const CG_MAX_ITERATIONS: usize = 500;
 
 impl Default for SolverOptions {
     fn default() -> Self {
-        Self { damping: 1e-8, max_step_fraction: FRACTION_OF_MAX_STEP }
+        Self {
+            damping: 1e-8,
+            max_step_fraction: FRACTION_OF_MAX_STEP,
+            linear_solver: LinearSolver::Automatic,
+            preconditioning: Preconditioning::Lines,
+            cg_tolerance: CG_TOLERANCE,
+            cg_max_iterations: CG_MAX_ITERATIONS,
+        }
     }
 }
 
@@ -37,8 +88,14 @@ pub struct IterationTimings {
     pub setup: f64,
     pub local_step: f64,
     pub assembly: f64,
+    /// Numeric factorisation (direct solver).
     pub factorization: f64,
+    /// Triangular solves (direct solver).
     pub solve: f64,
+    /// Preconditioner setup (PCG).
+    pub preconditioner: f64,
+    /// The conjugate-gradient iterations (PCG).
+    pub conjugate_gradient: f64,
     pub line_search: f64,
     /// Statistics of the accepted positions (worst simplex).
     pub statistics: f64,
@@ -62,6 +119,8 @@ pub struct IterationReport {
     pub non_positive: usize,
     pub worst: WorstSimplex,
     pub timings: IterationTimings,
+    /// The conjugate gradient's iterations and residual (None: solved directly).
+    pub cg: Option<CgOutcome>,
 }
 
 impl IterationReport {
@@ -86,12 +145,25 @@ where
     weights: Vec<f64>,
     fixed: Vec<bool>,
     options: SolverOptions,
-    system: GlobalSystem<D>,
+    system: LinearSystem<D>,
     terms: LocalTerms,
     direction: Vec<[f64; D]>,
     /// The positions last returned by `iterate`, all simplices verified positive (exactly): when
     /// `iterate` gets them back unchanged, the input check is not repeated.
     verified: Vec<[f64; D]>,
+}
+
+/// The global step's system, solved directly or by PCG.
+enum LinearSystem<const D: usize> {
+    Direct(GlobalSystem<D>),
+    Iterative(Box<IterativeSystem<D>>),
+}
+
+/// The block system, the PCG work vectors and the last solution (the next warm start).
+struct IterativeSystem<const D: usize> {
+    blocks: BlockSystem<D>,
+    solution: Vec<[f64; D]>,
+    work: CgWorkspace<D>,
 }
 
 /// T⁻¹ of the rest shape given by its D + 1 vertex coordinates (Err if its volume is not > 0).
@@ -131,6 +203,20 @@ where
         fixed: Vec<bool>,
         options: SolverOptions,
     ) -> Result<Self, SolverError> {
+        Self::with_vertex_lines(simplices, rest_inverse, weights, fixed, &[], options)
+    }
+
+    /// [`Self::new`] with vertex lines: chains of vertices in order (a layer column from the wall
+    /// up), each vertex in at most one; the PCG's line preconditioner solves along them exactly
+    /// (fixed vertices split a line). The direct solver ignores them.
+    pub fn with_vertex_lines(
+        simplices: &[<Dim<D> as SimplexDim<D>>::Indices],
+        rest_inverse: Vec<Mat<D>>,
+        weights: Vec<f64>,
+        fixed: Vec<bool>,
+        vertex_lines: &[Vec<usize>],
+        options: SolverOptions,
+    ) -> Result<Self, SolverError> {
         let n_vertices = fixed.len();
         let n = simplices.len();
         if rest_inverse.len() != n || weights.len() != n {
@@ -145,6 +231,12 @@ where
         }
         if !(options.max_step_fraction > 0.0 && options.max_step_fraction < 1.0) {
             return Err(SolverError::InvalidInput("max_step_fraction must be in (0, 1)".into()));
+        }
+        if !(options.cg_tolerance > 0.0 && options.cg_tolerance < 1.0) || options.cg_max_iterations == 0 {
+            return Err(SolverError::InvalidInput("cg_tolerance must be in (0, 1) and cg_max_iterations ≥ 1".into()));
+        }
+        if let Some(v) = vertex_lines.iter().flatten().find(|&&v| v >= n_vertices) {
+            return Err(SolverError::InvalidInput(format!("vertex line refers to vertex {v} of {n_vertices}")));
         }
         let mut flat = Vec::with_capacity(n * (D + 1));
         for (f, simplex) in simplices.iter().enumerate() {
@@ -176,7 +268,19 @@ where
         for (f, t) in rest_inverse.iter().enumerate() {
             check_rest_inverse::<D>(f, t)?;
         }
-        let system = GlobalSystem::<D>::new(&flat, &fixed)?;
+        let unknowns = fixed.iter().filter(|&&f| !f).count() * D;
+        let direct = match options.linear_solver {
+            LinearSolver::Direct => true,
+            LinearSolver::ConjugateGradient => false,
+            LinearSolver::Automatic => D == 2 || unknowns <= DIRECT_MAX_UNKNOWNS_3D,
+        };
+        let system = if direct {
+            LinearSystem::Direct(GlobalSystem::<D>::new(&flat, &fixed)?)
+        } else {
+            let blocks = BlockSystem::<D>::new(&flat, &fixed, vertex_lines)?;
+            let solution = vec![[0.0; D]; blocks.n_rows()];
+            LinearSystem::Iterative(Box::new(IterativeSystem { blocks, solution, work: CgWorkspace::default() }))
+        };
         Ok(Self {
             n_vertices,
             simplices: flat,
@@ -200,12 +304,24 @@ where
     }
 
     pub fn n_unknowns(&self) -> usize {
-        self.system.n_dofs()
+        match &self.system {
+            LinearSystem::Direct(system) => system.n_dofs(),
+            LinearSystem::Iterative(system) => system.blocks.n_dofs(),
+        }
     }
 
-    /// Stored entries of the system matrix (lower triangle) and of its Cholesky factor.
+    /// True when the global step is solved by the sparse Cholesky, false for PCG.
+    pub fn solves_directly(&self) -> bool {
+        matches!(self.system, LinearSystem::Direct(_))
+    }
+
+    /// Stored entries of the system matrix (lower triangle) and of its Cholesky factor (0 for
+    /// PCG, whose matrix is counted in scalar entries of its D × D blocks).
     pub fn system_nnz(&self) -> (usize, usize) {
-        (self.system.nnz(), self.system.factor_nnz())
+        match &self.system {
+            LinearSystem::Direct(system) => (system.nnz(), system.factor_nnz()),
+            LinearSystem::Iterative(system) => (system.blocks.n_blocks() * D * D, 0),
+        }
     }
 
     pub fn fixed(&self) -> &[bool] {
@@ -331,12 +447,39 @@ where
 
         slim_local_step(x, &self.simplices, &self.rest_inverse, &self.weights, &mut self.terms)?;
         lap(&mut timings.local_step);
-        self.system.assemble(&self.terms, self.options.damping);
-        lap(&mut timings.assembly);
-        self.system.factorize()?;
-        lap(&mut timings.factorization);
-        self.system.solve(&mut self.direction)?;
-        lap(&mut timings.solve);
+        let mut cg = None;
+        match &mut self.system {
+            LinearSystem::Direct(system) => {
+                system.assemble(&self.terms, self.options.damping);
+                lap(&mut timings.assembly);
+                system.factorize()?;
+                lap(&mut timings.factorization);
+                system.solve(&mut self.direction)?;
+                lap(&mut timings.solve);
+            }
+            LinearSystem::Iterative(system) => {
+                system.blocks.assemble(&self.terms, self.options.damping);
+                lap(&mut timings.assembly);
+                let preconditioner = match self.options.preconditioning {
+                    Preconditioning::Lines => LinePreconditioner::lines(&system.blocks),
+                    Preconditioning::BlockJacobi => LinePreconditioner::block_jacobi(&system.blocks),
+                };
+                lap(&mut timings.preconditioner);
+                let settings = CgSettings {
+                    relative_tolerance: self.options.cg_tolerance,
+                    max_iterations: self.options.cg_max_iterations,
+                };
+                let outcome =
+                    conjugate_gradient(&system.blocks, &preconditioner, settings, &mut system.solution, &mut system.work);
+                if system.solution.iter().flatten().any(|v| !v.is_finite()) {
+                    system.solution.fill([0.0; D]);
+                    return Err(SolverError::ConjugateGradient("non-finite solution".into()));
+                }
+                system.blocks.scatter(&system.solution, &mut self.direction);
+                cg = Some(outcome);
+                lap(&mut timings.conjugate_gradient);
+            }
+        }
         let outcome = flip_free_line_search(
             x,
             &self.direction,
@@ -373,6 +516,7 @@ where
             non_positive,
             worst,
             timings,
+            cg,
         })
     }
 
