@@ -9,6 +9,8 @@ mod stage_io;
 use blmesh::iterate::layer_iteration::CONVERGENCE_WINDOW;
 use blmesh::iterate::{iterate_layers, IterateOptions, IterationRecord, LayerWeighting};
 use blmesh::iterate::room_cap::RoomMeasure;
+use blmesh::solver::rigid_mapping::DIRECT_MAX_UNKNOWNS_3D;
+use blmesh::solver::{LinearSolver, SolverOptions};
 use clap::{Parser, ValueEnum};
 use common::{CommandError, InFile, Log};
 use stage_io::IoArgs;
@@ -38,6 +40,26 @@ impl From<Option<RoomMeasure>> for RoomCap {
             Some(RoomMeasure::Ray) => RoomCap::Ray,
             Some(RoomMeasure::Medial) => RoomCap::Medial,
             None => RoomCap::None,
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+enum LinearSolverArg {
+    /// Direct in 2D and for small 3D systems, PCG for large 3D ones.
+    Auto,
+    /// Sparse Cholesky.
+    Direct,
+    /// Conjugate gradient preconditioned by line solves along the layer columns.
+    Pcg,
+}
+
+impl From<LinearSolverArg> for LinearSolver {
+    fn from(solver: LinearSolverArg) -> LinearSolver {
+        match solver {
+            LinearSolverArg::Auto => LinearSolver::Automatic,
+            LinearSolverArg::Direct => LinearSolver::Direct,
+            LinearSolverArg::Pcg => LinearSolver::ConjugateGradient,
         }
     }
 }
@@ -109,6 +131,13 @@ struct Args {
     /// Weighting of the layer simplices in the energy.
     #[arg(long, value_enum, default_value_t = Weighting::from(IterateOptions::default().layer_weighting))]
     layer_weighting: Weighting,
+    #[arg(long, value_enum, default_value_t = LinearSolverArg::Auto, help = format!(
+        "Linear solver of the global step: auto = direct in 2D and up to {DIRECT_MAX_UNKNOWNS_3D} unknowns in 3D, PCG above"
+    ))]
+    linear_solver: LinearSolverArg,
+    /// PCG's relative residual ‖r‖/‖b‖ at which it stops.
+    #[arg(long, default_value_t = SolverOptions::default().cg_tolerance)]
+    cg_tol: f64,
     /// Write the iteration history as CSV.
     #[arg(long, value_name = "FILE")]
     log: Option<PathBuf>,
@@ -129,6 +158,9 @@ fn iterate(args: &Args) -> Result<(), CommandError> {
     if !(args.first_layer_weight > 0.0) || !args.first_layer_weight.is_finite() {
         return Err(CommandError::usage("--first-layer-weight must be finite and > 0"));
     }
+    if !(args.cg_tol > 0.0 && args.cg_tol < 1.0) {
+        return Err(CommandError::usage("--cg-tol must be in (0, 1)"));
+    }
     if args.max_iterations == 0 {
         return Err(CommandError::usage("--max-iterations must be at least 1"));
     }
@@ -144,11 +176,16 @@ fn iterate(args: &Args) -> Result<(), CommandError> {
         first_layer_weight: args.first_layer_weight,
         air_rebuild_ratio: args.air_rebuild_ratio,
         layer_weighting: args.layer_weighting.into(),
+        solver: SolverOptions {
+            linear_solver: args.linear_solver.into(),
+            cg_tolerance: args.cg_tol,
+            ..SolverOptions::default()
+        },
         ..IterateOptions::default()
     };
     let mut print = |r: &IterationRecord| {
         log.info(format!(
-            "iteration {:4}  energy {:.6e}  step {:.3e} (max {:.2e})  worst cell {:.3e}  height min {:.3} median {:.3}{}",
+            "iteration {:4}  energy {:.6e}  step {:.3e} (max {:.2e})  worst cell {:.3e}  height min {:.3} median {:.3}{}{}",
             r.iteration,
             r.energy,
             r.step,
@@ -156,7 +193,8 @@ fn iterate(args: &Args) -> Result<(), CommandError> {
             r.worst_layer_ratio,
             r.min_height_ratio,
             r.median_height_ratio,
-            if r.air_rebuilt { "  air rebuilt" } else { "" }
+            if r.air_rebuilt { "  air rebuilt" } else { "" },
+            if r.linear_solver == "pcg" { format!("  cg {} its {:.2} s", r.cg_iterations, r.seconds_cg) } else { String::new() }
         ))
     };
     let outcome = iterate_layers(&input.mesh, &options, &mut print).in_file(&input.name)?;
@@ -181,11 +219,12 @@ fn history_csv(history: &[IterationRecord]) -> String {
     let mut csv = String::from(
         "iteration,energy,layer_energy,relative_decrease,step,max_step,step_limited_by,worst_layer_ratio,\
          min_height_ratio,median_height_ratio,non_positive,air_triangles,air_rebuilt,seconds_local,\
-         seconds_assembly,seconds_factorization,seconds_solve,seconds_line_search,seconds_driver,seconds_total\n",
+         seconds_assembly,seconds_factorization,seconds_solve,seconds_line_search,seconds_driver,seconds_total,\
+         linear_solver,seconds_preconditioner,seconds_cg,cg_iterations\n",
     );
     for r in history {
         csv.push_str(&format!(
-            "{},{:e},{:e},{:e},{:e},{:e},{},{:e},{:.6},{:.6},{},{},{},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6}\n",
+            "{},{:e},{:e},{:e},{:e},{:e},{},{:e},{:.6},{:.6},{},{},{},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{},{:.6},{:.6},{}\n",
             r.iteration,
             r.energy,
             r.layer_energy,
@@ -205,7 +244,11 @@ fn history_csv(history: &[IterationRecord]) -> String {
             r.seconds_solve,
             r.seconds_line_search,
             r.seconds_driver,
-            r.seconds_total
+            r.seconds_total,
+            r.linear_solver,
+            r.seconds_preconditioner,
+            r.seconds_cg,
+            r.cg_iterations
         ));
     }
     csv

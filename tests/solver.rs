@@ -6,7 +6,7 @@ use blmesh::solver::flip_free_line_search::{max_feasible_step, smallest_positive
 use blmesh::solver::rigid_mapping::rest_inverse_from_points;
 use blmesh::solver::simplex::{Dim, Mat, SimplexDim};
 use blmesh::solver::symmetric_dirichlet::{energy, proxy_weight_squared, slim_proxy};
-use blmesh::solver::{ConvergenceMonitor, RigidMappingProblem, SolverError, SolverOptions};
+use blmesh::solver::{ConvergenceMonitor, LinearSolver, Preconditioning, RigidMappingProblem, SolverError, SolverOptions};
 use nalgebra::{Matrix2, Matrix3, Rotation3, Vector3};
 
 // ---------------------------------------------------------------- formulas
@@ -398,11 +398,12 @@ fn prism_split_has_eighteen_positive_tets_twelve_distinct() {
     assert_eq!(distinct.len(), 12);
 }
 
-#[test]
-fn thin_prism_stack_grows_in_3d() {
-    // Base: an n × n grid of squares split into triangles (counter-clockwise from +z), layers of
-    // prisms of height h0 above it; targets: the base triangle extruded to 100 × h0.
-    let (n, layers, w, h0) = (4, 2, 0.1, 0.001);
+/// A thin prism stack: an n × n grid of squares split into triangles (counter-clockwise from +z),
+/// layers of prisms of height h0 above it; targets: the base triangle extruded to 100 × h0. Runs
+/// `iterations` with `options` (the vertex columns as lines when `lines`) and returns the final
+/// positions, the mean top height / the target's and the final energy / its optimum (6 per tet).
+fn thin_prism_stack(n: usize, layers: usize, options: SolverOptions, lines: bool, iterations: usize) -> (Vec<[f64; 3]>, f64, f64) {
+    let (w, h0) = (0.4 / n as f64, 0.001);
     let target_h = 100.0 * h0;
     let base_id = |i: usize, j: usize| j * (n + 1) + i;
     let n_base = (n + 1) * (n + 1);
@@ -441,18 +442,62 @@ fn thin_prism_stack_grows_in_3d() {
     }
     let fixed: Vec<bool> = (0..x.len()).map(|v| v < n_base).collect();
     let weights = vec![1.0; tets.len()];
-    let mut problem = RigidMappingProblem::<3>::new(&tets, rest, weights, fixed, SolverOptions::default()).unwrap();
+    let columns: Vec<Vec<usize>> =
+        if lines { (0..n_base).map(|v| (0..=layers).map(|k| v + k * n_base).collect()).collect() } else { Vec::new() };
+    let mut problem = RigidMappingProblem::<3>::with_vertex_lines(&tets, rest, weights, fixed, &columns, options).unwrap();
+    assert_eq!(problem.solves_directly(), options.linear_solver != LinearSolver::ConjugateGradient);
     assert_eq!(problem.count_non_positive(&x).0, 0);
-    let reports = run(&mut problem, &mut x, 60);
+    let reports = run(&mut problem, &mut x, iterations);
+    assert!(reports.iter().all(|r| r.cg.is_some() != problem.solves_directly()));
     let top = (0..n_base).map(|v| x[layers * n_base + v][2]).sum::<f64>() / n_base as f64;
     let target_total = layers as f64 * target_h;
-    eprintln!(
-        "3D stack: height {top:.4} of {target_total:.4}, energy {:.3e}, optimum {:.3e}",
-        reports.last().unwrap().energy_after,
-        6.0 * tets.len() as f64
-    );
-    assert!(top > 0.95 * target_total && top < 1.05 * target_total, "height {top}");
-    assert!(reports.last().unwrap().energy_after < 1.05 * 6.0 * tets.len() as f64);
+    let energy = reports.last().unwrap().energy_after / (6.0 * tets.len() as f64);
+    eprintln!("3D stack ({:?}): height {:.4} of the target, energy {energy:.4} × the optimum", options.linear_solver, top / target_total);
+    (x, top / target_total, energy)
+}
+
+#[test]
+fn thin_prism_stack_grows_in_3d() {
+    let (_, height, energy) = thin_prism_stack(4, 2, SolverOptions::default(), false, 60);
+    assert!(height > 0.95 && height < 1.05, "height {height}");
+    assert!(energy < 1.05);
+}
+
+#[test]
+fn pcg_grows_the_prism_stack_like_the_direct_solve() {
+    // energy never rising and every tet positive after every step: `run` checks both
+    let direct = SolverOptions { linear_solver: LinearSolver::Direct, ..Default::default() };
+    let (_, direct_height, direct_energy) = thin_prism_stack(6, 4, direct, true, 40);
+    for preconditioning in [Preconditioning::Lines, Preconditioning::BlockJacobi] {
+        let pcg = SolverOptions { linear_solver: LinearSolver::ConjugateGradient, preconditioning, ..Default::default() };
+        let (_, height, energy) = thin_prism_stack(6, 4, pcg, true, 40);
+        assert!(height > 0.95 && height < 1.05, "{preconditioning:?}: height {height} (direct {direct_height})");
+        assert!(energy < 1.05 && energy < direct_energy * 1.02, "{preconditioning:?}: energy {energy} (direct {direct_energy})");
+    }
+    // deterministic, like the direct path
+    let pcg = SolverOptions { linear_solver: LinearSolver::ConjugateGradient, ..Default::default() };
+    let (a, _, _) = thin_prism_stack(6, 4, pcg, true, 5);
+    let (b, _, _) = thin_prism_stack(6, 4, pcg, true, 5);
+    assert!(a.iter().flatten().zip(b.iter().flatten()).all(|(p, q)| p.to_bits() == q.to_bits()));
+    // automatic: this small 3D system goes direct
+    let (_, _, automatic) = thin_prism_stack(6, 4, SolverOptions::default(), true, 40);
+    assert_eq!(automatic, direct_energy);
+}
+
+#[test]
+fn vertex_lines_are_checked() {
+    let x0 = [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [1.0, 1.0]];
+    let rest = vec![rest_inverse_from_points(&[x0[0], x0[1], x0[2]]).unwrap(), rest_inverse_from_points(&[x0[1], x0[3], x0[2]]).unwrap()];
+    let pcg = SolverOptions { linear_solver: LinearSolver::ConjugateGradient, ..Default::default() };
+    let fixed = vec![true, true, false, false];
+    let build = |lines: &[Vec<usize>]| {
+        RigidMappingProblem::<2>::with_vertex_lines(&[[0, 1, 2], [1, 3, 2]], rest.clone(), vec![1.0; 2], fixed.clone(), lines, pcg)
+    };
+    assert!(matches!(build(&[vec![0, 2], vec![1, 7]]), Err(SolverError::InvalidInput(_))));
+    assert!(matches!(build(&[vec![0, 2], vec![2, 3]]), Err(SolverError::InvalidInput(m)) if m.contains("two vertex lines")));
+    assert!(build(&[vec![0, 2], vec![1, 3]]).is_ok());
+    let bad_tolerance = SolverOptions { cg_tolerance: 0.0, ..pcg };
+    assert!(RigidMappingProblem::<2>::new(&[[0, 1, 2]], rest[..1].to_vec(), vec![1.0], fixed.clone(), bad_tolerance).is_err());
 }
 
 #[test]

@@ -27,7 +27,7 @@ use crate::iterate::layer_iteration_2d::LayerIteration2d;
 use crate::iterate::layer_iteration_3d::LayerIteration3d;
 use crate::iterate::room_cap::RoomMeasure;
 use crate::layered::layer_heights::LayerHeights;
-use crate::layered::layer_stack::{layer_stacks, LayerStacks, Stack};
+use crate::layered::layer_stack::{layer_stacks, vertex_columns, LayerStacks, Stack};
 use crate::layered::mesh_cells::{self, CellTags};
 use crate::solver::rigid_mapping::rest_inverse_from_edges;
 use crate::solver::simplex::edge_matrix;
@@ -125,6 +125,12 @@ pub struct IterationRecord {
     pub seconds_factorization: f64,
     pub seconds_solve: f64,
     pub seconds_line_search: f64,
+    /// The global step's linear solver: "direct" (sparse Cholesky) or "pcg".
+    pub linear_solver: &'static str,
+    /// PCG: preconditioner setup and the conjugate-gradient iterations (0 when direct).
+    pub seconds_preconditioner: f64,
+    pub seconds_cg: f64,
+    pub cg_iterations: usize,
     /// Target update, air weights and rebuild decisions: the driver's own share.
     pub seconds_driver: f64,
     pub seconds_total: f64,
@@ -253,6 +259,8 @@ where
         return Err(bad(format!("the mesh has no air {}s (run bl-airmesh first)", G::AIR_CELL.name())));
     }
     let fixed = fixed_vertices(input, &regions, &layer_vertex_ids, &air)?;
+    // the layer columns, for the PCG's line preconditioner (the direct solver ignores them)
+    let vertex_lines = vertex_columns(input);
 
     let ideal_total = model.ideal_total_height();
     let column_caps: Vec<f64> = match options.room_cap {
@@ -278,7 +286,7 @@ where
         }
     }
     let build = |geometry: &G, air: &[SimplexVertices<D>], layer_rests: &[Mat<D>], x: &[[f64; D]]| {
-        build_problem(geometry, &layer_vertex_ids, air, layer_rests, &base_weights, x, &fixed, options)
+        build_problem(geometry, &layer_vertex_ids, air, layer_rests, &base_weights, x, &fixed, &vertex_lines, options)
     };
     let mut problem = build(geometry, &air, &layer_rests, &x)?;
     let mut quality_after_rebuild = geometry.air_quality(&x, &air);
@@ -369,6 +377,10 @@ where
             seconds_factorization: t.factorization,
             seconds_solve: t.solve,
             seconds_line_search: t.line_search,
+            linear_solver: if report.cg.is_some() { "pcg" } else { "direct" },
+            seconds_preconditioner: t.preconditioner,
+            seconds_cg: t.conjugate_gradient,
+            cg_iterations: report.cg.map_or(0, |cg| cg.iterations),
             seconds_driver: driver_seconds + rebuild_start.elapsed().as_secs_f64(),
             seconds_total: started.elapsed().as_secs_f64(),
         };
@@ -478,6 +490,7 @@ fn build_problem<const D: usize, G: IterationGeometry<D>>(
     base_weights: &[f64],
     x: &[[f64; D]],
     fixed: &[bool],
+    vertex_lines: &[Vec<usize>],
     options: &IterateOptions,
 ) -> Result<RigidMappingProblem<D>, StageError>
 where
@@ -496,7 +509,7 @@ where
     }
     let mut weights = base_weights.to_vec();
     weights.extend(std::iter::repeat_n(0.0, air.len()));
-    Ok(RigidMappingProblem::new(&simplices, rest, weights, fixed.to_vec(), options.solver)?)
+    Ok(RigidMappingProblem::with_vertex_lines(&simplices, rest, weights, fixed.to_vec(), vertex_lines, options.solver)?)
 }
 
 fn distance<const D: usize>(a: [f64; D], b: [f64; D]) -> f64 {

@@ -79,6 +79,29 @@ impl LayerStacks {
     }
 }
 
+/// The vertex columns of a layered mesh: for every `column` id, its points in `level` order from
+/// the wall up (formats/SPEC.md's point arrays; points with a negative column or level, such as
+/// air points, belong to none). The lines the solver's line preconditioner solves along. Empty
+/// when the mesh has no such arrays.
+pub fn vertex_columns(mesh: &Mesh) -> Vec<Vec<usize>> {
+    let (Some(column), Some(level)) = (mesh.point_int(names::COLUMN), mesh.point_int(names::LEVEL)) else {
+        return Vec::new();
+    };
+    let mut keyed: Vec<(i32, i32, usize)> =
+        (0..mesh.point_count()).filter(|&p| column[p] >= 0 && level[p] >= 0).map(|p| (column[p], level[p], p)).collect();
+    keyed.sort_unstable();
+    let mut columns: Vec<Vec<usize>> = Vec::new();
+    let mut previous = None;
+    for (c, _, p) in keyed {
+        if previous != Some(c) {
+            columns.push(Vec::new());
+            previous = Some(c);
+        }
+        columns.last_mut().expect("pushed above").push(p);
+    }
+    columns
+}
+
 /// Groups the layer cells (regions wall layer and retention) by `source` and `layer`.
 /// Fails with a one-line reason when the mesh is not a complete layered mesh.
 pub fn layer_stacks(mesh: &Mesh) -> Result<LayerStacks, String> {
