@@ -3,12 +3,13 @@
 //! fixed, targets 100 × the initial heights. Prints the per-iteration split and the ratio of a
 //! whole iteration to one numeric factorisation + solve.
 //!
-//! cargo run --release --example bench_solver_3d [-- ITERATIONS [N [LAYERS]]]
+//! cargo run --release --example bench_solver_3d [-- ITERATIONS [N [LAYERS [SOLVER]]]]
+//! (SOLVER: auto (default), direct or pcg)
 
 use std::time::Instant;
 
 use blmesh::solver::rigid_mapping::rest_inverse_from_points;
-use blmesh::solver::{Dim, RigidMappingProblem, SimplexDim, SolverOptions};
+use blmesh::solver::{Dim, LinearSolver, RigidMappingProblem, SimplexDim, SolverOptions};
 
 /// The 18 tetrahedra of a prism (bottom 0, 1, 2 counter-clockwise from above; top 3, 4, 5),
 /// oriented positively on the reference prism.
@@ -32,6 +33,12 @@ fn main() {
     let iterations: usize = args.get(1).and_then(|a| a.parse().ok()).unwrap_or(15);
     let n: usize = args.get(2).and_then(|a| a.parse().ok()).unwrap_or(20);
     let layers: usize = args.get(3).and_then(|a| a.parse().ok()).unwrap_or(10);
+    let linear_solver = match args.get(4).map(String::as_str) {
+        Some("direct") => LinearSolver::Direct,
+        Some("pcg") => LinearSolver::ConjugateGradient,
+        _ => LinearSolver::Automatic,
+    };
+    let options = SolverOptions { linear_solver, ..SolverOptions::default() };
     let (w, h0) = (1.0 / n as f64, 0.0005);
     let height = |i: usize, j: usize| 0.05 * ((i as f64 * w * 6.0).sin() + (j as f64 * w * 4.0).cos());
     let base_id = |i: usize, j: usize| j * (n + 1) + i;
@@ -71,27 +78,31 @@ fn main() {
         }
     }
     let fixed: Vec<bool> = (0..x.len()).map(|v| v < n_base).collect();
+    let lines: Vec<Vec<usize>> = (0..n_base).map(|v| (0..=layers).map(|k| v + k * n_base).collect()).collect();
     let clock = Instant::now();
     let mut problem =
-        RigidMappingProblem::<3>::new(&tets, rest, vec![1.0; tets.len()], fixed, SolverOptions::default()).expect("problem");
+        RigidMappingProblem::<3>::with_vertex_lines(&tets, rest, vec![1.0; tets.len()], fixed, &lines, options).expect("problem");
     let symbolic = clock.elapsed().as_secs_f64();
     let (nnz, factor_nnz) = problem.system_nnz();
     println!(
-        "prism stack: {} vertices, {} tets, {} unknowns, nnz(A) {nnz} (lower), nnz(L) {factor_nnz}; pattern + symbolic {symbolic:.3} s",
+        "prism stack: {} vertices, {} tets, {} unknowns, nnz(A) {nnz} (lower), nnz(L) {factor_nnz}; pattern + symbolic {symbolic:.3} s; {}",
         x.len(),
         tets.len(),
-        problem.n_unknowns()
+        problem.n_unknowns(),
+        if problem.solves_directly() { "direct" } else { "pcg" }
     );
     let mut sums = [0.0f64; 7];
     let mut mins = [f64::INFINITY; 7];
     for it in 0..iterations {
         let r = problem.iterate(&mut x).expect("iteration");
         let t = r.timings;
-        let phases = [t.setup, t.local_step, t.assembly, t.factorization, t.solve, t.line_search + t.statistics, t.total];
+        // factorisation + solve, or preconditioner + CG
+        let (factor, solve) = (t.factorization + t.preconditioner, t.solve + t.conjugate_gradient);
+        let phases = [t.setup, t.local_step, t.assembly, factor, solve, t.line_search + t.statistics, t.total];
         println!(
             "{it:>3} E {:.5e} step {:.4} t_max {:>8.3} min ratio {:.2e} | local {:.4} assembly {:.4} factor {:.4} solve {:.4} line search {:.4} | total {:.4} ratio {:.2}",
-            r.energy_after, r.step, r.max_step.min(999.0), r.worst.min_volume_ratio, t.local_step, t.assembly, t.factorization, t.solve,
-            t.line_search + t.statistics, t.total, t.total / (t.factorization + t.solve)
+            r.energy_after, r.step, r.max_step.min(999.0), r.worst.min_volume_ratio, t.local_step, t.assembly, factor, solve,
+            t.line_search + t.statistics, t.total, t.total / (factor + solve)
         );
         for ((s, m), v) in sums.iter_mut().zip(mins.iter_mut()).zip(phases) {
             *s += v;

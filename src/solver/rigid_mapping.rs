@@ -46,7 +46,7 @@ pub enum Preconditioning {
 
 /// Largest 3D system (unknowns) that [`LinearSolver::Automatic`] solves directly: above it the
 /// numeric factorisation's time and memory grow too fast (docs/DECISIONS.md, "3D global step").
-pub const DIRECT_MAX_UNKNOWNS_3D: usize = 30_000;
+pub const DIRECT_MAX_UNKNOWNS_3D: usize = 2_000;
 
 /// Tunables of the solver.
 #[derive(Debug, Clone, Copy, PartialEq)]
