@@ -152,6 +152,19 @@ mod tests {
     use super::*;
     use crate::formats::Array;
 
+    #[test]
+    fn vertex_columns_run_from_the_wall_up_in_level_order() {
+        let mut mesh = Mesh::new(3);
+        // points pushed out of order; the last one is an air point (no column)
+        let (column, level) = (vec![1, 0, 1, 0, 1, 0, -1], vec![2, 1, 0, 0, 1, 2, -1]);
+        mesh.points = vec![[0.0; 3]; column.len()];
+        mesh.point_data.insert(names::COLUMN.into(), Array::Int { components: 1, values: column });
+        mesh.point_data.insert(names::LEVEL.into(), Array::Int { components: 1, values: level });
+        assert_eq!(vertex_columns(&mesh), vec![vec![3, 1, 5], vec![2, 4, 0]]);
+        mesh.point_data.remove(names::COLUMN);
+        assert!(vertex_columns(&mesh).is_empty());
+    }
+
     const COLUMNS: usize = 4;
     const LAYERS: usize = 2;
 

@@ -44,8 +44,10 @@ pub enum Preconditioning {
     BlockJacobi,
 }
 
-/// Largest 3D system (unknowns) that [`LinearSolver::Automatic`] solves directly: above it the
-/// numeric factorisation's time and memory grow too fast (docs/DECISIONS.md, "3D global step").
+/// Largest 3D system (unknowns) that [`LinearSolver::Automatic`] solves directly: PCG is faster
+/// from 1,470 unknowns up (the smallest measured), and the factorisation's time and memory grow
+/// super-linearly; below, both take milliseconds and the exact solve is kept (docs/DECISIONS.md,
+/// "3D global step").
 pub const DIRECT_MAX_UNKNOWNS_3D: usize = 2_000;
 
 /// Tunables of the solver.
