@@ -166,6 +166,12 @@ where
     /// of the cell, [`crate::layered::cell_topology`]), `None` when the kind is no layer cell here.
     fn cell_simplices(kind: CellType) -> Option<&'static [SimplexVertices<D>]>;
 
+    /// How much each of [`IterationGeometry::cell_simplices`] weighs (a sub-simplex that stands
+    /// for several identical ones); `None`: 1 each.
+    fn cell_simplex_weights(_kind: CellType) -> Option<&'static [f64]> {
+        None
+    }
+
     /// The rest shape of the layer cell of stack `stack`, layer `layer`: the positions of its
     /// corners, in the cell's vertex order, written to the front of `corners`.
     fn rest_corners(&self, stack: usize, layer: usize, corners: &mut [[f64; D]; MAX_CELL_CORNERS]);
@@ -247,6 +253,8 @@ where
     stack: usize,
     layer: usize,
     corners: SimplexVertices<D>,
+    /// Its weight factor ([`IterationGeometry::cell_simplex_weights`]).
+    multiplicity: f64,
 }
 
 /// The iteration on a layered mesh in D dimensions whose stacks and layer model are read
@@ -306,6 +314,9 @@ where
     for (w, s) in base_weights.iter_mut().zip(&layer_simplices) {
         if s.layer == 0 {
             *w *= options.first_layer_weight;
+        }
+        if s.multiplicity != 1.0 {
+            *w *= s.multiplicity;
         }
     }
     let build = |geometry: &G, air: &[SimplexVertices<D>], layer_rests: &[Mat<D>], x: &[[f64; D]], fixed: &[bool]| {
@@ -460,7 +471,13 @@ where
             let split = G::cell_simplices(kind).ok_or_else(|| {
                 StageError::bad_input(format!("layer cell {c} is a {}, not a layer cell of a {D}D mesh", kind.name()))
             })?;
-            out.extend(split.iter().map(|&corners| LayerSimplex { stack: s, layer: k, corners }));
+            let weights = G::cell_simplex_weights(kind);
+            out.extend(split.iter().enumerate().map(|(i, &corners)| LayerSimplex {
+                stack: s,
+                layer: k,
+                corners,
+                multiplicity: weights.map_or(1.0, |w| w[i]),
+            }));
         }
     }
     Ok(out)

@@ -2,7 +2,8 @@
 //! of formats/SPEC.md §3b: wedges on the real facets, and at convex ridges and corners the virtual
 //! cells between a wall vertex's copies (a strip's first-layer wedge and hexahedra above it, a
 //! fan's first-layer tet and wedges above it). Each cell is measured by its split tets
-//! ([`WEDGE_SPLIT_TETS`], [`HEXAHEDRON_SPLIT_TETS`], a tet itself).
+//! (the 12 distinct of a wedge's 18, [`WEDGE_DISTINCT_TETS`], weighted by their multiplicity;
+//! a hexahedron's [`HEXAHEDRON_CORNER_TETS`]; a tet itself).
 //!
 //! **Rest shapes** (SPEC §3b "Targets", at the heights eq. 2 gives):
 //! - a real facet's cell is the right prism on the facet scaled about its centroid by s(z) at its
@@ -13,7 +14,8 @@
 //! - a virtual cell opens radially: the corner of copy c at level l rests at p_c + z_l·d_c, its
 //!   wall point moved by the level's height along the copy's unit marching direction (a fan's
 //!   triangle of unit directions and a strip's ridge edge by the angle between its directions,
-//!   both scaled by z).
+//!   both scaled by z); a strip's two ends take their mean directions, so that its target is its
+//!   cross-section extruded along the ridge edge and cannot fold at any height.
 //!
 //! The retention layer is at least [`RETENTION_HEIGHT_PER_WIDTH`] × the mean edge of its facet's
 //! target triangle tall, as in 2D. The room a column has is measured along its ray
@@ -30,7 +32,7 @@ use crate::iterate::layer_iteration::{AirRemesh, IterationGeometry, MAX_CELL_COR
 use crate::mesher::tetgen::TetgenOptions;
 use crate::iterate::layer_iteration_2d::{RETENTION_HEIGHT_PER_WIDTH, WIDTH_ADAPTATION_EXPONENT};
 use crate::iterate::room_cap::{closing, RoomMeasure, CLOSING_HOPS, NO_ROOM_FRACTION};
-use crate::layered::cell_topology::{layer_cell_top, HEXAHEDRON_SPLIT_TETS, WEDGE_BOTTOM, WEDGE_SPLIT_TETS, WEDGE_TOP};
+use crate::layered::cell_topology::{layer_cell_top, HEXAHEDRON_CORNER_TETS, WEDGE_BOTTOM, WEDGE_DISTINCT_TETS, WEDGE_DISTINCT_TET_MULTIPLICITY, WEDGE_TOP};
 use crate::layered::layer_heights::LayerHeights;
 use crate::layered::layer_stack::{LayerStacks, Stack};
 use crate::room::available_height_3d::{boundary_triangles, facet_ray};
@@ -39,6 +41,23 @@ use crate::target::target_mesh_3d::offset_area_scale;
 use crate::target::TargetOptions;
 use rayon::prelude::*;
 use std::collections::HashMap;
+
+/// The corner at the other end of the ridge edge, per corner of a strip cell: the layer-0 wedge
+/// (u_j0, u_j1, u_{j+1}1, w_j0, w_j1, w_{j+1}1) and the hexahedra (u_jk, u_{j+1}k, w_{j+1}k, w_jk, …)
+/// of SPEC.md §3b. Both ends rest along their mean direction, so the target is the strip's
+/// cross-section extruded along the ridge edge: radial from two different wall points, the two
+/// ends' fans cross at heights of the order of the edge's length over their directions'
+/// difference (the U-shape at 45 layers: a degenerate hexahedron target in layer 43).
+const STRIP_WEDGE_PARTNER: [usize; 6] = [3, 4, 5, 0, 1, 2];
+const STRIP_HEXAHEDRON_PARTNER: [usize; 8] = [3, 2, 1, 0, 7, 6, 5, 4];
+
+fn strip_partner(kind: CellType) -> Option<&'static [usize]> {
+    match kind {
+        CellType::Wedge => Some(&STRIP_WEDGE_PARTNER),
+        CellType::Hexahedron => Some(&STRIP_HEXAHEDRON_PARTNER),
+        _ => None,
+    }
+}
 
 /// The tet of a fan's or fade-out's first layer is its own only split.
 const TET_ITSELF: [[usize; 4]; 1] = [[0, 1, 2, 3]];
@@ -71,6 +90,8 @@ pub struct LayerIteration3d<'a> {
     direction: Vec<P3>,
     /// The real facet under each stack, `None` for a virtual (strip, fan) stack.
     facets: Vec<Option<Facet>>,
+    /// Whether each stack is a ridge strip's (virtual, its first cell a wedge).
+    strips: Vec<bool>,
     min_width: f64,
     /// Target height of every stack's cells, from the wall up.
     heights: Vec<Vec<f64>>,
@@ -156,8 +177,15 @@ impl<'a> LayerIteration3d<'a> {
             return Err(StageError::bad_input("the mesh has ridge or corner cells but no 'normal' point array (run bl-initial first)"));
         }
         let wall_neighbours = wall_neighbours(mesh, stacks, &foot);
+        let strips = stacks
+            .stacks
+            .iter()
+            .zip(&facets)
+            .map(|(stack, facet)| facet.is_none() && mesh.cell_types[stack.cells[0]] == CellType::Wedge)
+            .collect();
         Ok(LayerIteration3d {
             wall_neighbours,
+            strips,
             mesh,
             stacks,
             model,
@@ -175,8 +203,9 @@ impl<'a> LayerIteration3d<'a> {
 
     fn cell_split(kind: CellType) -> Option<&'static [[usize; 4]]> {
         match kind {
-            CellType::Wedge => Some(&WEDGE_SPLIT_TETS),
-            CellType::Hexahedron => Some(&HEXAHEDRON_SPLIT_TETS),
+            // the 12 distinct of the 18 split tets, weighted by how often they occur
+            CellType::Wedge => Some(&WEDGE_DISTINCT_TETS),
+            CellType::Hexahedron => Some(&HEXAHEDRON_CORNER_TETS),
             CellType::Tetra => Some(&TET_ITSELF),
             _ => None,
         }
@@ -208,6 +237,10 @@ impl IterationGeometry<3> for LayerIteration3d<'_> {
         Self::cell_split(kind)
     }
 
+    fn cell_simplex_weights(kind: CellType) -> Option<&'static [f64]> {
+        (kind == CellType::Wedge).then_some(&WEDGE_DISTINCT_TET_MULTIPLICITY[..])
+    }
+
     fn rest_corners(&self, stack: usize, layer: usize, corners: &mut [[f64; 3]; MAX_CELL_CORNERS]) {
         let z = self.level_heights(stack);
         let cell = self.mesh.cell(self.stacks.stacks[stack].cells[layer]);
@@ -222,11 +255,19 @@ impl IterationGeometry<3> for LayerIteration3d<'_> {
                 }
             }
             None => {
-                // radial from the wall, relative to the cell's first wall point
+                // radial from the wall, relative to the cell's first wall point; a strip cell's two
+                // ends share their directions (see `STRIP_PARTNER`)
                 let origin = self.mesh.points[self.foot[cell[0]]];
+                let partner = self.strips[stack].then(|| strip_partner(self.mesh.cell_types[self.stacks.stacks[stack].cells[layer]])).flatten();
                 for (k, &v) in cell.iter().enumerate() {
                     let wall = vec3::sub(self.mesh.points[self.foot[v]], origin);
-                    corners[k] = vec3::add_scaled(wall, self.direction[v], z[self.level[v]]);
+                    let direction = match partner {
+                        Some(partner) => {
+                            vec3::unit(vec3::add(self.direction[v], self.direction[cell[partner[k]]])).unwrap_or(self.direction[v])
+                        }
+                        None => self.direction[v],
+                    };
+                    corners[k] = vec3::add_scaled(wall, direction, z[self.level[v]]);
                 }
             }
         }

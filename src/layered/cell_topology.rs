@@ -33,8 +33,9 @@
 //! is split along both base diagonals (4 tets). A hexahedron has no finite tet criterion that
 //! decides the sign of its trilinear Jacobian: its positivity is the Bézier coefficients of
 //! `quality::hexahedron_jacobian`. What the rigid-mapping energy measures of it (and its line
-//! search keeps positive) are the 10 tets of its two 5-tet splits: its 8 corner tets, whose
-//! volumes are the Jacobian's corner values, and the two central tets.
+//! search keeps positive) are its 8 corner tets, whose volumes are the Jacobian's corner values
+//! (Bézier coefficients themselves, so positive on every valid hexahedron); the central tets of
+//! the 5-tet splits are not: a thin twisted strip hexahedron can be valid with a flat one.
 
 use crate::formats::CellType;
 
@@ -81,6 +82,26 @@ pub const WEDGE_SPLIT_TETS: [[usize; 4]; 18] = [
     [2, 5, 3, 4],
 ];
 
+/// The 12 distinct tets among [`WEDGE_SPLIT_TETS`] (each in its first order there) and how often
+/// each occurs in the 18: the cap tets of the splits repeat. An energy over the 18 equals the one
+/// over these 12 weighted by their multiplicity, at two thirds of the work.
+pub const WEDGE_DISTINCT_TETS: [[usize; 4]; 12] = [
+    [0, 1, 2, 5],
+    [0, 1, 5, 4],
+    [0, 3, 4, 5],
+    [0, 2, 4, 1],
+    [0, 2, 5, 4],
+    [1, 0, 3, 5],
+    [1, 4, 5, 3],
+    [1, 2, 0, 3],
+    [1, 2, 3, 5],
+    [2, 0, 4, 3],
+    [2, 5, 3, 4],
+    [2, 1, 4, 3],
+];
+/// Occurrences of each [`WEDGE_DISTINCT_TETS`] tet among the 18 split tets.
+pub const WEDGE_DISTINCT_TET_MULTIPLICITY: [f64; 12] = [2.0, 1.0, 2.0, 2.0, 1.0, 1.0, 2.0, 2.0, 1.0, 1.0, 2.0, 1.0];
+
 /// Bottom triangle of a wedge: the wall facet of a first-layer prism.
 pub const WEDGE_BOTTOM: [usize; 3] = [0, 1, 2];
 /// Top triangle of a wedge, in the bottom's orientation.
@@ -112,9 +133,9 @@ pub const HEXAHEDRON_BOTTOM: [usize; 4] = [0, 1, 2, 3];
 /// Top quad of a hexahedron, in the bottom's orientation.
 pub const HEXAHEDRON_TOP: [usize; 4] = [4, 5, 6, 7];
 
-/// The tets of a hexahedron's two 5-tet splits: the corner tet of every vertex (the vertex and
-/// its three edge neighbours, right-handed) and the central tets (0, 5, 2, 7) and (1, 3, 4, 6).
-pub const HEXAHEDRON_SPLIT_TETS: [[usize; 4]; 10] = [
+/// The corner tets of a hexahedron: each vertex with its three edge neighbours, right-handed
+/// (the corner tets of its two 5-tet splits, without their central tets).
+pub const HEXAHEDRON_CORNER_TETS: [[usize; 4]; 8] = [
     [0, 1, 3, 4],
     [1, 2, 0, 5],
     [2, 3, 1, 6],
@@ -123,8 +144,6 @@ pub const HEXAHEDRON_SPLIT_TETS: [[usize; 4]; 10] = [
     [5, 4, 6, 1],
     [6, 5, 7, 2],
     [7, 6, 4, 3],
-    [0, 5, 2, 7],
-    [1, 3, 4, 6],
 ];
 
 /// The 6 faces of a hexahedron, outward by the right-hand rule (the bottom reversed).
@@ -296,14 +315,32 @@ mod tests {
     }
 
     #[test]
-    fn the_hexahedron_splits_are_two_sets_of_five_positive_tets_filling_the_cube() {
-        let volumes: Vec<f64> = HEXAHEDRON_SPLIT_TETS.iter().map(|t| volume6(&HEXAHEDRON, t)).collect();
-        assert!(volumes.iter().all(|&v| v > 0.0), "{volumes:?}");
-        // split 1: corners 0 2 5 7 and the central tet (1, 3, 4, 6); split 2: the other corners
-        for (corners, central) in [([0, 2, 5, 7], 9), ([1, 3, 4, 6], 8)] {
-            let sum: f64 = corners.iter().map(|&k| volumes[k]).sum::<f64>() + volumes[central];
-            assert!((sum - 6.0).abs() < 1e-12, "split with corners {corners:?} fills {sum} of 6");
+    fn the_hexahedron_corner_tets_are_positive_and_fill_it_with_the_central_tets() {
+        let volumes: Vec<f64> = HEXAHEDRON_CORNER_TETS.iter().map(|t| volume6(&HEXAHEDRON, t)).collect();
+        assert_eq!(volumes, vec![1.0; 8]);
+        // with the central tet (0, 5, 2, 7) the corners 1 3 4 6 fill the cube, with (1, 3, 4, 6) the others
+        for (corners, central) in [([1, 3, 4, 6], [0, 5, 2, 7]), ([0, 2, 5, 7], [1, 3, 4, 6])] {
+            let sum: f64 = corners.iter().map(|&k| volumes[k]).sum::<f64>() + volume6(&HEXAHEDRON, &central);
+            assert!((sum - 6.0).abs() < 1e-12, "corners {corners:?} and {central:?} fill {sum} of 6");
         }
+    }
+
+    #[test]
+    fn the_distinct_wedge_tets_with_their_multiplicities_are_the_18_split_tets() {
+        let key = |t: &[usize; 4]| {
+            let mut k = *t;
+            k.sort_unstable();
+            k
+        };
+        let mut expanded: Vec<[usize; 4]> = Vec::new();
+        for (t, &m) in WEDGE_DISTINCT_TETS.iter().zip(&WEDGE_DISTINCT_TET_MULTIPLICITY) {
+            assert!(volume6(&WEDGE, t) > 0.0);
+            expanded.extend(std::iter::repeat_n(key(t), m as usize));
+        }
+        let mut all: Vec<[usize; 4]> = WEDGE_SPLIT_TETS.iter().map(key).collect();
+        expanded.sort_unstable();
+        all.sort_unstable();
+        assert_eq!(expanded, all);
     }
 
     #[test]
