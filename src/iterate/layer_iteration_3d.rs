@@ -93,8 +93,10 @@ pub struct LayerIteration3d<'a> {
     /// Whether each stack is a ridge strip's (virtual, its first cell a wedge).
     strips: Vec<bool>,
     min_width: f64,
-    /// Target height of every stack's cells, from the wall up.
+    /// Target height of every stack's cells, from the wall up, and its level heights
+    /// z_l = Σ_{k<l} h_k (l = 0..=N+1).
     heights: Vec<Vec<f64>>,
+    levels: Vec<Vec<f64>>,
     /// A real facet stack's target scale at every level 0..=N+1 (empty for a virtual stack).
     scales: Vec<Vec<f64>>,
     /// For each stack, the stacks whose first cell shares a wall position with it.
@@ -195,6 +197,7 @@ impl<'a> LayerIteration3d<'a> {
             facets,
             min_width: TargetOptions::default().min_width,
             heights: Vec::new(),
+            levels: Vec::new(),
             scales: Vec::new(),
             air_topology: AirTopology3d::from_mesh(mesh, &[]).ok(),
             tetgen: tetgen.clone(),
@@ -219,15 +222,6 @@ impl<'a> LayerIteration3d<'a> {
         let n = vec3::triangle_normal(a, b, c);
         (vec3::dot(n, facet.normal) / facet.area).max(0.0).sqrt()
     }
-
-    /// The cells' level heights z_l = Σ_{k<l} h_k of stack `stack`.
-    fn level_heights(&self, stack: usize) -> Vec<f64> {
-        let mut z = vec![0.0];
-        for h in &self.heights[stack] {
-            z.push(z[z.len() - 1] + h);
-        }
-        z
-    }
 }
 
 impl IterationGeometry<3> for LayerIteration3d<'_> {
@@ -242,7 +236,7 @@ impl IterationGeometry<3> for LayerIteration3d<'_> {
     }
 
     fn rest_corners(&self, stack: usize, layer: usize, corners: &mut [[f64; 3]; MAX_CELL_CORNERS]) {
-        let z = self.level_heights(stack);
+        let z = &self.levels[stack];
         let cell = self.mesh.cell(self.stacks.stacks[stack].cells[layer]);
         match &self.facets[stack] {
             Some(facet) => {
@@ -313,6 +307,14 @@ impl IterationGeometry<3> for LayerIteration3d<'_> {
                 .fold(self.heights[s][last], f64::max);
             self.heights[s][last] = tallest;
         }
+        self.levels = self
+            .heights
+            .iter()
+            .map(|h| std::iter::once(0.0).chain(h.iter().scan(0.0, |z, &h| {
+                *z += h;
+                Some(*z)
+            })).collect())
+            .collect();
     }
 
     fn column_caps(&self, x: &[[f64; 3]], measure: RoomMeasure) -> Result<Vec<f64>, StageError> {
