@@ -478,9 +478,11 @@ fn json_has_the_3d_keys_and_a_2d_report_does_not() {
     }
     assert!(layers["target_scale_ratio"].is_null() && layers.get("target_scale_ratio").is_some());
     assert_eq!(layers["orthogonality"]["worst_at"].as_array().unwrap().len(), 3);
-    for key in ["available_height", "narrowest_passage"] {
-        assert!(json[key].is_null(), "{key} is 2D only");
-    }
+    assert!(json["narrowest_passage"].is_null(), "narrowest_passage is 2D only");
+    // the room of every real facet along its normal (room::available_height_3d)
+    let available = &json["available_height"];
+    assert!(available["segments"].as_u64().unwrap() > 0, "{available}");
+    assert!(available["ratio"]["median"].is_number(), "{available}");
     for kind in ["wedge", "hexahedron", "tetra"] {
         assert!(json["skewness"][kind]["max"].is_number(), "{kind}");
         assert!(json["inverted"]["by_type"][kind].is_number(), "{kind}");
