@@ -15,7 +15,7 @@ mod surfaces_3d;
 use blmesh::formats::{self, names, orient, parameter, Array, CellType, Format, Mesh, Region};
 use blmesh::geometry::triangle_intersection_3d::triangles_intersect;
 use blmesh::initial::{build_initial_mesh, InitialOptions};
-use blmesh::layered::cell_topology::{PYRAMID_SPLIT_TETS, WEDGE_SPLIT_TETS};
+use blmesh::layered::cell_topology::{self, PYRAMID_SPLIT_TETS, WEDGE_SPLIT_TETS};
 use blmesh::layered::layer_heights::LayerHeights;
 use blmesh::normals::{compute_front, NormalsOptions};
 use blmesh::quality::hexahedron_jacobian::hexahedron_is_inverted;
@@ -109,8 +109,8 @@ fn cone() -> (Vec<P3>, Triangles) {
 }
 
 /// A latitude-longitude sphere with one meridian pushed out by 0.6·sin(polar angle): a convex
-/// crease that is sharp at the equator and fades out towards the poles (the ridge's fade-out
-/// cells).
+/// crease of 122°–135° from pole to pole, which ends abruptly at each pole (one direction there:
+/// the ridge's fade-out cells).
 fn creased_sphere() -> (Vec<P3>, Triangles) {
     let (nu, nv) = (24, 12);
     let mut points: Vec<P3> = vec![[0.0, 0.0, 1.0], [0.0, 0.0, -1.0]];
@@ -120,6 +120,34 @@ fn creased_sphere() -> (Vec<P3>, Triangles) {
             let phi = 2.0 * PI * i as f64 / nu as f64;
             let r = if i == 0 { 1.0 + 0.6 * theta.sin() } else { 1.0 };
             points.push([r * theta.sin() * phi.cos(), r * theta.sin() * phi.sin(), r * theta.cos()]);
+        }
+    }
+    let ring = |j: usize, i: usize| 2 + (j - 1) * nu + i % nu;
+    let mut triangles = Vec::new();
+    for i in 0..nu {
+        triangles.push([0, ring(1, i), ring(1, i + 1)]);
+        triangles.push([1, ring(nv - 1, i + 1), ring(nv - 1, i)]);
+        for j in 1..nv - 1 {
+            triangles.push([ring(j, i), ring(j + 1, i), ring(j + 1, i + 1)]);
+            triangles.push([ring(j, i), ring(j + 1, i + 1), ring(j, i + 1)]);
+        }
+    }
+    (points, triangles)
+}
+
+/// An ellipsoid (semi-axes 1, 0.7, 1.3) with its meridian φ = 0 pushed out by 0.3·sin³θ: a crease
+/// whose turn rises from 14° at the poles to 133° at the equator, so with --fan-angle 60° the
+/// ridge covers 12 of the meridian's 16 edges and fades out where the crease drops below 60°,
+/// its last edges (32°, 14°) still convex.
+fn sharpened_ellipsoid() -> (Vec<P3>, Triangles) {
+    let (nu, nv) = (32, 16);
+    let mut points: Vec<P3> = vec![[0.0, 0.0, 1.3], [0.0, 0.0, -1.3]];
+    for j in 1..nv {
+        let theta = PI * j as f64 / nv as f64;
+        for i in 0..nu {
+            let phi = 2.0 * PI * i as f64 / nu as f64;
+            let r = if i == 0 { 1.0 + 0.3 * theta.sin().powi(3) } else { 1.0 };
+            points.push([r * theta.sin() * phi.cos(), 0.7 * r * theta.sin() * phi.sin(), 1.3 * r * theta.cos()]);
         }
     }
     let ring = |j: usize, i: usize| 2 + (j - 1) * nu + i % nu;
@@ -172,6 +200,7 @@ fn run_stages(name: &str, walls: &Mesh, first_height_over_diagonal: f64, layers:
         mesh.validate().unwrap();
     }
     assert_layer_cells_positive(name, &initial);
+    assert_layer_cells_conform(name, &initial);
     assert_front_free(name, &initial);
     assert_targets(name, &target);
     Stages { normals, initial, _target: target }
@@ -238,6 +267,41 @@ fn assert_layer_cells_positive(name: &str, mesh: &Mesh) {
         *counts.entry(kind).or_default() += 1;
     }
     eprintln!("  {name}: every layer cell positive: {counts:?}");
+}
+
+/// Conformity of the layer cells: every face of every layer cell (corners identified by position,
+/// so that the coincident level-0 copies of a wall vertex are one point) is the face of exactly
+/// one other layer cell, with the same corners — a quad against a quad, never against two
+/// triangles — or lies on the wall (level 0) or the outer front (level N + 1).
+fn assert_layer_cells_conform(name: &str, mesh: &Mesh) {
+    let region = mesh.cell_int(names::REGION).unwrap();
+    let level = mesh.point_int(names::LEVEL).unwrap();
+    let top = *level.iter().max().unwrap();
+    let key = |v: usize| mesh.points[v].map(|x| (x + 0.0).to_bits());
+    let mut faces: HashMap<Vec<[u64; 3]>, (usize, usize)> = HashMap::new();
+    let mut boundary = 0;
+    for (i, (kind, cell)) in mesh.cells().enumerate() {
+        if region[i] != Region::WallLayer.code() && region[i] != Region::Retention.code() {
+            continue;
+        }
+        for face in cell_topology::faces(kind) {
+            let corners: Vec<usize> = face.iter().map(|&k| cell[k]).collect();
+            if corners.iter().all(|&v| level[v] == 0) || corners.iter().all(|&v| level[v] == top) {
+                boundary += 1;
+                continue;
+            }
+            let mut k: Vec<[u64; 3]> = corners.iter().map(|&v| key(v)).collect();
+            k.sort();
+            assert!(k.windows(2).all(|w| w[0] != w[1]), "{name}: layer cell {i} ({kind:?}) has a degenerate face");
+            faces.entry(k).or_insert((0, i)).0 += 1;
+        }
+    }
+    let mut quads = 0;
+    for (k, &(count, cell)) in &faces {
+        assert_eq!(count, 2, "{name}: a {}-corner face of layer cell {cell} ({:?}) is not shared by exactly two layer cells", k.len(), mesh.cell_types[cell]);
+        quads += usize::from(k.len() == 4);
+    }
+    eprintln!("  {name}: conforming: {} inner faces ({} quads) between layer cells, {boundary} on the wall or the front", faces.len(), quads);
 }
 
 fn triangles_of(mesh: &Mesh, wanted: i32) -> Vec<[usize; 3]> {
@@ -408,16 +472,34 @@ fn made_surfaces_give_valid_layers() {
     run_stages("cone", &wall_mesh(p, &t, None), 1e-3, 20);
 }
 
-/// A convex ridge that fades out (a crease sharp at the equator, gentle towards the poles): its
-/// strip triangles' prisms twist by the angle between the ridge end's one direction and the side
-/// copies, and fold in layer 1 at every height (docs/DECISIONS.md, "3D fade-out of a ridge").
+/// Convex ridges that fade out: a sphere with one meridian pushed out by 0.6·sin θ (a crease of
+/// 122°–135° that ends abruptly at the poles) and an ellipsoid whose sharpened meridian drops below --fan-angle two edges before each pole.
+/// Every cell around a fade-out's end column is cut at that column (formats/SPEC.md §3b), so the
+/// layers conform and no fade-out prism folds at any height.
 #[test]
-#[ignore = "a fading ridge folds its fade-out prisms; see docs/DECISIONS.md"]
 fn a_fading_ridge_gives_valid_layers() {
-    let (p, t) = creased_sphere();
-    let creased = run_stages("creased sphere", &wall_mesh(p, &t, None), 1e-3, 20);
-    let tets = creased.initial.cell_types.iter().filter(|&&k| k == CellType::Tetra).count();
-    assert!(tets >= 2, "the crease fades out: tet pairs at its ends");
+    for (name, (p, t)) in [("creased sphere", creased_sphere()), ("sharpened ellipsoid", sharpened_ellipsoid())] {
+        let stages = run_stages(name, &wall_mesh(p, &t, None), 1e-3, 20);
+        let initial = &stages.initial;
+        let count = |kind: CellType| initial.cell_types.iter().filter(|&&k| k == kind).count();
+        let layers = 20 + 1;
+        // Two fade-outs, each with its end's facets and fade-out triangles cut at the end column
+        // in every layer: a pyramid and a tet per facet, two tets per triangle in layer 0.
+        assert!(count(CellType::Pyramid) >= 2 * layers, "{name}: {} pyramids", count(CellType::Pyramid));
+        assert!(count(CellType::Tetra) >= count(CellType::Pyramid), "{name}");
+        assert!(count(CellType::Hexahedron) > 0, "{name}: the ridge is a strip");
+        // No wall cell loses a layer.
+        let source = initial.cell_int(names::SOURCE).unwrap();
+        let layer = initial.cell_int(names::LAYER).unwrap();
+        let region = initial.cell_int(names::REGION).unwrap();
+        let mut layers_of: HashMap<i32, std::collections::BTreeSet<i32>> = HashMap::new();
+        for i in 0..initial.cell_count() {
+            if region[i] == Region::WallLayer.code() || region[i] == Region::Retention.code() {
+                layers_of.entry(source[i]).or_default().insert(layer[i]);
+            }
+        }
+        assert!(layers_of.values().all(|l| l.len() == layers), "{name}: a wall cell without every layer");
+    }
 }
 
 #[test]

@@ -22,15 +22,20 @@
 //!   layer 0 the wedge (a_0, a_1, b_1, d_0, d_1, c_1) running along the ridge (its edge a_0 b_0
 //!   has zero width, so the wedge keeps a_0 only), layers k ≥ 1 the hexahedron (a_k b_k c_k d_k,
 //!   then level k + 1). Its side faces towards the real facets are their wedges' quads;
-//! - a fade-out triangle (p, q, d) where a ridge ends (p, q copies of u, d the one copy of w):
-//!   layer 0 has five corners p_0, p_1, q_1, d_0, d_1; it is the two tets (p_0, p_1, q_1, d_0)
-//!   and (q_1, p_1, d_1, d_0), whose side faces are split along d_0–p_1 and d_0–q_1. These are
-//!   positive whenever the copies fan out in order; a pyramid on a neighbouring real facet's quad
-//!   (the conforming choice) is not: its apex must lie beyond the plane of the ridge edge and d's
-//!   direction, which fails at one end of the fade-out or the other whenever d's direction lies
-//!   inside the chain of u's copies (formats/SPEC.md §3b, docs/DECISIONS.md). So the two real
-//!   facets beside a fade-out meet it, in layer 0 only, with a quad face against two triangles.
-//!   Layers k ≥ 1: wedges;
+//! - a fade-out triangle (p, q, d) where a ridge ends (p, q copies of u, d the one copy of the
+//!   end vertex w): layer 0 has five corners p_0, p_1, q_1, d_0, d_1; it is the two tets
+//!   (p_0, p_1, q_1, d_0) and (q_1, p_1, d_1, d_0), whose side faces are split along d_0–p_1 and
+//!   d_0–q_1. Layers k ≥ 1: the prism (d, p, q) cut at d's column, the pyramid on its quad at u
+//!   with apex d_k and the tet (d_k, d_{k+1}, p_{k+1}, q_{k+1}) (`WEDGE_APEX_SPLITS`);
+//! - a real facet with a corner at a fade-out's end column d: cut at that column in every layer
+//!   the same way (three tets of the split starting there when two or three corners are such
+//!   ends). So every side quad on an edge at d is split along the diagonal from d's lower corner
+//!   by both cells that share it, every other quad stays whole, and the layers conform (no quad
+//!   face against two triangles). The cut cells are the wedge's split tets that start at d: as
+//!   the cell shrinks towards the wall their signs are fixed by the angles of the copies around
+//!   the ridge edge, not by the ratio of neighbouring level heights, which folded the whole
+//!   fade-out prisms' tets from u's bottom to d's top in layer 1 at every height once two copies
+//!   lay on one side of d (formats/SPEC.md §3b, docs/DECISIONS.md);
 //! - a fan triangle (p, q, r): layer 0 the tet (p_0, p_1, q_1, r_1), layers k ≥ 1 wedges.
 
 use crate::error::StageError;
@@ -39,7 +44,7 @@ use crate::geometry::vec3::{self, P3};
 use crate::initial::front_intersection_3d::{first_defect, first_defect_between, first_segment_crossing, SurfaceDefect};
 use crate::initial::halving::{halve_until_valid, RejectedHeight};
 use crate::initial::initial_options::{InitialDefect, InitialOptions, InitialReport};
-use crate::layered::cell_topology::{PYRAMID_SPLIT_TETS, WEDGE_SPLIT_TETS};
+use crate::layered::cell_topology::{wedge_order_tets, PYRAMID_SPLIT_TETS, WEDGE_APEX_SPLITS, WEDGE_SPLIT_TETS};
 use crate::layered::layer_heights::{layers_from_spacing, LayerHeights};
 use crate::normals::marching_surface_3d::{push_carried, BoundaryColumns, CarriedSurface, MarchingSurface, WallCell};
 use crate::normals::surface_sides_3d::VirtualCell;
@@ -215,6 +220,7 @@ fn level_points(surface: &MarchingSurface, fractions: &[f64], height: f64) -> Ve
 fn layer_cells(surface: &MarchingSurface, levels: usize) -> Vec<LayerCell> {
     let copies = surface.copy_count();
     let at = |c: usize, l: usize| l * copies + c;
+    let apex = fade_out_apexes(surface);
     let mut cells = Vec::with_capacity(surface.wall_cell_count() * (levels - 1));
     for (source, cell) in surface.wall_cells().enumerate() {
         let mut push = |kind: CellType, corners: Vec<usize>, layer: usize| cells.push(LayerCell { kind, corners, source, layer });
@@ -222,7 +228,9 @@ fn layer_cells(surface: &MarchingSurface, levels: usize) -> Vec<LayerCell> {
         match cell {
             WallCell::Facet(&t) => {
                 for k in 0..levels - 1 {
-                    push(CellType::Wedge, prism(t, k), k);
+                    for (kind, corners) in apex_first_cells(&prism(t, k), t.map(|c| apex[c].then_some(c))) {
+                        push(kind, corners, k);
+                    }
                 }
             }
             WallCell::Fan(&[p, q, r]) => {
@@ -240,18 +248,57 @@ fn layer_cells(surface: &MarchingSurface, levels: usize) -> Vec<LayerCell> {
                 }
             }
             WallCell::Strip(&VirtualCell::Triangle(t)) => {
-                // Rotated so that the two copies of one vertex come first: (p, q, d).
-                let r = (0..3).find(|&k| surface.vertex[t[k]] == surface.vertex[t[(k + 1) % 3]]).unwrap_or(0);
-                let [p, q, d] = [t[r], t[(r + 1) % 3], t[(r + 2) % 3]];
+                // Rotated so that the fade-out's apex d comes first: (d, p, q), p and q copies of u.
+                let r = (0..3).find(|&k| surface.vertex[t[(k + 1) % 3]] == surface.vertex[t[(k + 2) % 3]]).unwrap_or(0);
+                let [d, p, q] = [t[r], t[(r + 1) % 3], t[(r + 2) % 3]];
+                // Layer 0: the apex split below with p_0 for the coincident q_0 (its pyramid a tet).
                 push(CellType::Tetra, vec![at(p, 0), at(p, 1), at(q, 1), at(d, 0)], 0);
                 push(CellType::Tetra, vec![at(q, 1), at(p, 1), at(d, 1), at(d, 0)], 0);
                 for k in 1..levels - 1 {
-                    push(CellType::Wedge, prism([p, q, d], k), k);
+                    for (kind, corners) in apex_first_cells(&prism([d, p, q], k), [Some(d), None, None]) {
+                        push(kind, corners, k);
+                    }
                 }
             }
         }
     }
     cells
+}
+
+/// Per copy: whether it is the one copy a ridge's fade-out triangles close onto (the copy of
+/// the end vertex, whose column every cell around it is cut at).
+fn fade_out_apexes(surface: &MarchingSurface) -> Vec<bool> {
+    let mut apex = vec![false; surface.copy_count()];
+    for cell in &surface.strip_cells {
+        if let VirtualCell::Triangle(t) = cell {
+            for k in 0..3 {
+                if surface.vertex[t[(k + 1) % 3]] == surface.vertex[t[(k + 2) % 3]] {
+                    apex[t[k]] = true;
+                }
+            }
+        }
+    }
+    apex
+}
+
+/// The cells of one prism layer (corners in wedge order) whose vertical edges at `apex` (the
+/// copy there, `None` elsewhere) are fade-out apexes: the wedge itself without any; cut at the
+/// one apex edge into a pyramid and a tet ([`WEDGE_APEX_SPLITS`]); with two or three, the three
+/// tets of the diagonal split whose order starts at the apexes, lowest copy first. So every side
+/// quad at an apex column is cut along the diagonal from the apex's lower corner, on both cells
+/// that share it, and every other quad stays whole.
+fn apex_first_cells(prism: &[usize], apex: [Option<usize>; 3]) -> Vec<(CellType, Vec<usize>)> {
+    let mut order: Vec<usize> = (0..3).collect();
+    order.sort_by_key(|&k| (apex[k].is_none(), apex[k]));
+    let corners = |local: &[usize]| local.iter().map(|&k| prism[k]).collect::<Vec<usize>>();
+    match apex.iter().filter(|a| a.is_some()).count() {
+        0 => vec![(CellType::Wedge, prism.to_vec())],
+        1 => {
+            let (pyramid, tet) = WEDGE_APEX_SPLITS[order[0]];
+            vec![(CellType::Pyramid, corners(&pyramid)), (CellType::Tetra, corners(&tet))]
+        }
+        _ => wedge_order_tets([order[0], order[1], order[2]]).iter().map(|t| (CellType::Tetra, corners(t))).collect(),
+    }
 }
 
 /// Whether a layer cell is positive by the rules of formats/SPEC.md §3a.

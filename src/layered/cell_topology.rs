@@ -81,6 +81,28 @@ pub const WEDGE_SPLIT_TETS: [[usize; 4]; 18] = [
     [2, 5, 3, 4],
 ];
 
+/// A wedge cut at its vertical edge i (local 0, 1, 2) into two cells: the pyramid on the side
+/// quad opposite that edge with apex i's bottom corner (base, then apex, VTK order) and the tet
+/// of i's side edge and the top. Together they are the split tets of the two orders that start
+/// at edge i (the first three of [`WEDGE_SPLIT_TETS`]' chunks for i); every side quad at edge i
+/// is cut along the diagonal from i's bottom, the opposite quad is kept whole.
+pub const WEDGE_APEX_SPLITS: [([usize; 5], [usize; 4]); 3] =
+    [([1, 4, 5, 2, 0], [0, 3, 4, 5]), ([2, 5, 3, 0, 1], [1, 4, 5, 3]), ([0, 3, 4, 1, 2], [2, 5, 3, 4])];
+
+/// The three tets of the wedge's diagonal split for an order of its vertical edges (a
+/// permutation of 0, 1, 2): the chunk of [`WEDGE_SPLIT_TETS`] for that order.
+pub fn wedge_order_tets(order: [usize; 3]) -> &'static [[usize; 4]] {
+    let chunk = match order {
+        [0, 1, _] => 0,
+        [0, 2, _] => 1,
+        [1, 0, _] => 2,
+        [1, 2, _] => 3,
+        [2, 0, _] => 4,
+        _ => 5,
+    };
+    &WEDGE_SPLIT_TETS[3 * chunk..3 * chunk + 3]
+}
+
 /// Bottom triangle of a wedge: the wall facet of a first-layer prism.
 pub const WEDGE_BOTTOM: [usize; 3] = [0, 1, 2];
 /// Top triangle of a wedge, in the bottom's orientation.
@@ -303,6 +325,34 @@ mod tests {
         for (corners, central) in [([0, 2, 5, 7], 9), ([1, 3, 4, 6], 8)] {
             let sum: f64 = corners.iter().map(|&k| volumes[k]).sum::<f64>() + volumes[central];
             assert!((sum - 6.0).abs() < 1e-12, "split with corners {corners:?} fills {sum} of 6");
+        }
+    }
+
+    #[test]
+    fn a_wedge_cut_at_an_edge_is_a_positive_pyramid_and_tet_of_its_split_tets() {
+        let prism = 3.0; // six times the reference wedge's volume
+        for (i, (pyramid, tet)) in WEDGE_APEX_SPLITS.iter().enumerate() {
+            let corners: Vec<P> = pyramid.iter().map(|&k| WEDGE[k]).collect();
+            let volumes: Vec<f64> = PYRAMID_SPLIT_TETS.iter().map(|t| volume6(&corners, t)).collect();
+            assert!(volumes.iter().all(|&v| v > 0.0), "edge {i}: {volumes:?}");
+            let tet_volume = volume6(&WEDGE, tet);
+            assert!(tet_volume > 0.0 && (volumes[0] + volumes[1] + tet_volume - prism).abs() < 1e-12);
+            assert_eq!(pyramid[4], i);
+            // its sub-tets are split tets of the orders starting at edge i, oriented alike
+            let same = |a: [usize; 4], b: [usize; 4]| volume6(&WEDGE, &a) == volume6(&WEDGE, &b) && {
+                let (mut x, mut y) = (a, b);
+                x.sort();
+                y.sort();
+                x == y
+            };
+            let allowed: Vec<[usize; 4]> = [wedge_order_tets([i, (i + 1) % 3, (i + 2) % 3]), wedge_order_tets([i, (i + 2) % 3, (i + 1) % 3])].concat();
+            for t in PYRAMID_SPLIT_TETS.iter().map(|t| t.map(|k| pyramid[k])).chain([*tet]) {
+                assert!(allowed.iter().any(|&a| same(a, t)), "edge {i}: {t:?}");
+            }
+        }
+        for order in [[0, 1, 2], [0, 2, 1], [1, 0, 2], [1, 2, 0], [2, 0, 1], [2, 1, 0]] {
+            assert_eq!(wedge_order_tets(order)[0][0], order[0]);
+            assert_eq!(wedge_order_tets(order)[0][1], order[1]);
         }
     }
 
