@@ -1,5 +1,5 @@
-//! bl-fill in 3D (src/fill/fill_3d.rs) after bl-retain, on the bundled box and U-shape and an
-//! icosphere (bl-initial with 5 layers, first height 1e-3 × the diagonal, growth 1.15), with the
+//! bl-fill in 3D (src/fill/fill_3d.rs) after bl-retain, on the bundled box and U-shape, an
+//! ellipsoid with a fading ridge and an icosphere (bl-initial with 5 layers, first height 1e-3 × the diagonal, growth 1.15), with the
 //! TetGen program (Debian's `tetgen`, /usr/bin/tetgen). Checked here independently of the stage:
 //! every sub-tet of every cell positive by exact orient3d (hexahedra by their Bézier
 //! certificate), the cells conforming (every face of a volume cell shared by exactly two cells
@@ -178,6 +178,18 @@ fn box_u_shape_and_sphere_fill_conforming_positive_and_exact() {
     let (p, t) = icosphere([0.0; 3], 1.0, 2);
     let (_, pyramids) = check_fill("sphere", &retained("sphere", p, &t));
     assert_eq!(pyramids, 0);
+}
+
+/// A fading ridge (tests/fronts_3d.rs): the layer pyramids and tets cut at the fade-out's end
+/// column conform with the fill, whose pyramids stand on the strip's front quads only.
+#[test]
+fn a_fading_ridge_fills_conforming() {
+    let (p, t) = surfaces_3d::sharpened_ellipsoid();
+    let before = retained("sharpened ellipsoid", p, &t);
+    let quads = (0..before.cell_count()).filter(|&i| before.cell_types[i] == CellType::Quad).count();
+    let layer_pyramids = before.cell_types.iter().filter(|&&k| k == CellType::Pyramid).count();
+    let (tets, pyramids) = check_fill("sharpened ellipsoid", &before);
+    assert!(tets > 0 && pyramids == quads && quads > 0 && layer_pyramids > 0, "{quads} front quads, {pyramids} fill pyramids");
 }
 
 fn write(mesh: &Mesh, path: &Path) {

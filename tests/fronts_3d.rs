@@ -24,7 +24,7 @@ use robust::{orient3d, Coord3D};
 use std::collections::HashMap;
 use std::f64::consts::PI;
 use std::process::{Command, Stdio};
-use surfaces_3d::{degrees_between, diagonal, face_normal, icosphere, sub, union, unit, P3};
+use surfaces_3d::{creased_sphere, degrees_between, diagonal, face_normal, icosphere, sharpened_ellipsoid, sub, union, unit, P3};
 
 type Triangles = Vec<[usize; 3]>;
 
@@ -105,61 +105,6 @@ fn cone() -> (Vec<P3>, Triangles) {
     points.push([0.0, 0.0, 1.0]);
     points.push([0.0, 0.0, 0.0]);
     let triangles = (0..n).flat_map(|i| [[i, (i + 1) % n, n], [n + 1, (i + 1) % n, i]]).collect();
-    (points, triangles)
-}
-
-/// A latitude-longitude sphere with one meridian pushed out by 0.6·sin(polar angle): a convex
-/// crease of 122°–135° from pole to pole, which ends abruptly at each pole (one direction there:
-/// the ridge's fade-out cells).
-fn creased_sphere() -> (Vec<P3>, Triangles) {
-    let (nu, nv) = (24, 12);
-    let mut points: Vec<P3> = vec![[0.0, 0.0, 1.0], [0.0, 0.0, -1.0]];
-    for j in 1..nv {
-        let theta = PI * j as f64 / nv as f64;
-        for i in 0..nu {
-            let phi = 2.0 * PI * i as f64 / nu as f64;
-            let r = if i == 0 { 1.0 + 0.6 * theta.sin() } else { 1.0 };
-            points.push([r * theta.sin() * phi.cos(), r * theta.sin() * phi.sin(), r * theta.cos()]);
-        }
-    }
-    let ring = |j: usize, i: usize| 2 + (j - 1) * nu + i % nu;
-    let mut triangles = Vec::new();
-    for i in 0..nu {
-        triangles.push([0, ring(1, i), ring(1, i + 1)]);
-        triangles.push([1, ring(nv - 1, i + 1), ring(nv - 1, i)]);
-        for j in 1..nv - 1 {
-            triangles.push([ring(j, i), ring(j + 1, i), ring(j + 1, i + 1)]);
-            triangles.push([ring(j, i), ring(j + 1, i + 1), ring(j, i + 1)]);
-        }
-    }
-    (points, triangles)
-}
-
-/// An ellipsoid (semi-axes 1, 0.7, 1.3) with its meridian φ = 0 pushed out by 0.3·sin³θ: a crease
-/// whose turn rises from 14° at the poles to 133° at the equator, so with --fan-angle 60° the
-/// ridge covers 12 of the meridian's 16 edges and fades out where the crease drops below 60°,
-/// its last edges (32°, 14°) still convex.
-fn sharpened_ellipsoid() -> (Vec<P3>, Triangles) {
-    let (nu, nv) = (32, 16);
-    let mut points: Vec<P3> = vec![[0.0, 0.0, 1.3], [0.0, 0.0, -1.3]];
-    for j in 1..nv {
-        let theta = PI * j as f64 / nv as f64;
-        for i in 0..nu {
-            let phi = 2.0 * PI * i as f64 / nu as f64;
-            let r = if i == 0 { 1.0 + 0.3 * theta.sin().powi(3) } else { 1.0 };
-            points.push([r * theta.sin() * phi.cos(), 0.7 * r * theta.sin() * phi.sin(), 1.3 * r * theta.cos()]);
-        }
-    }
-    let ring = |j: usize, i: usize| 2 + (j - 1) * nu + i % nu;
-    let mut triangles = Vec::new();
-    for i in 0..nu {
-        triangles.push([0, ring(1, i), ring(1, i + 1)]);
-        triangles.push([1, ring(nv - 1, i + 1), ring(nv - 1, i)]);
-        for j in 1..nv - 1 {
-            triangles.push([ring(j, i), ring(j + 1, i), ring(j + 1, i + 1)]);
-            triangles.push([ring(j, i), ring(j + 1, i + 1), ring(j, i + 1)]);
-        }
-    }
     (points, triangles)
 }
 

@@ -12,7 +12,7 @@ mod surfaces_3d;
 use blmesh::formats::{names, orient, CellType, Mesh, Region};
 use blmesh::geometry::test_shapes::icosphere;
 use blmesh::initial::{build_initial_mesh, InitialOptions};
-use blmesh::layered::cell_topology::{faces, WEDGE_SPLIT_TETS};
+use blmesh::layered::cell_topology::{faces, PYRAMID_SPLIT_TETS, WEDGE_SPLIT_TETS};
 use blmesh::normals::{compute_front, NormalsOptions};
 use blmesh::quality::hexahedron_jacobian::hexahedron_is_inverted;
 use blmesh::retain::retain;
@@ -36,12 +36,14 @@ fn six_volume(a: P3, b: P3, c: P3, d: P3) -> f64 {
     surfaces_3d::dot(u, surfaces_3d::cross(v, w))
 }
 
-/// A layer cell's volume: a wedge by its first split's 3 tets, a tet itself, a hexahedron by the
+/// A layer cell's volume: a wedge by its first split's 3 tets, a tet itself, a pyramid by its
+/// split along the diagonal 0–2, a hexahedron by the
 /// 6 tets around its diagonal 0–6 (the same rule before and after the retain).
 fn volume(kind: CellType, p: &[P3]) -> f64 {
     let tets: &[[usize; 4]] = match kind {
         CellType::Wedge => &WEDGE_SPLIT_TETS[..3],
         CellType::Tetra => &[[0, 1, 2, 3]],
+        CellType::Pyramid => &PYRAMID_SPLIT_TETS[..2],
         CellType::Hexahedron => &[[0, 1, 2, 6], [0, 2, 3, 6], [0, 3, 7, 6], [0, 7, 4, 6], [0, 4, 5, 6], [0, 5, 1, 6]],
         other => panic!("no layer cell: {other:?}"),
     };
@@ -52,6 +54,7 @@ fn positive(kind: CellType, p: &[P3]) -> bool {
     match kind {
         CellType::Wedge => WEDGE_SPLIT_TETS.iter().all(|t| orient(p[t[0]], p[t[1]], p[t[2]], p[t[3]]) > 0.0),
         CellType::Tetra => orient(p[0], p[1], p[2], p[3]) > 0.0,
+        CellType::Pyramid => PYRAMID_SPLIT_TETS.iter().all(|t| orient(p[t[0]], p[t[1]], p[t[2]], p[t[3]]) > 0.0),
         CellType::Hexahedron => !hexahedron_is_inverted(&std::array::from_fn(|k| p[k])),
         _ => false,
     }
@@ -252,6 +255,24 @@ fn a_sphere_and_a_sharp_trailing_edge() {
     let corner_tets = (0..before.cell_count()).filter(|&i| before.cell_types[i] == CellType::Tetra).count();
     assert!(corner_tets > 0, "the caps' corners with the trailing edge are fans (first-layer tets)");
     assert!(quads > 0, "the trailing edge is a strip of hexahedra");
+}
+
+/// Fading ridges (tests/fronts_3d.rs): the pyramids and tets cut at each fade-out's end column
+/// are kept in every layer, and each such column's facets and fade-out triangles are topped by
+/// their tets' level-N triangles.
+#[test]
+fn fading_ridges_keep_their_cut_cells() {
+    for (name, (p, t)) in [("creased sphere", surfaces_3d::creased_sphere()), ("sharpened ellipsoid", surfaces_3d::sharpened_ellipsoid())] {
+        let before = target_mesh(name, p, &t);
+        let layer = before.cell_int(names::LAYER).unwrap();
+        let pyramids = (0..before.cell_count()).filter(|&i| before.cell_types[i] == CellType::Pyramid && layer[i] < LAYERS as i32).count();
+        assert!(pyramids > 0, "{name}");
+        let (triangles, quads) = check_retain(name, &before, t.len());
+        assert!(triangles >= t.len() && quads > 0, "{name}: {triangles} front triangles, {quads} quads");
+        let after = retain(&before).unwrap();
+        let kept = after.cell_types.iter().filter(|&&k| k == CellType::Pyramid).count();
+        assert_eq!(kept, pyramids, "{name}: the pyramids of layers 0..N−1");
+    }
 }
 
 #[test]

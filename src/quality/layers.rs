@@ -60,6 +60,25 @@ fn top_vertices(kind: CellType, cell: &[usize]) -> Vec<usize> {
     }
 }
 
+/// The top corners of a segment's layer k, one of whose cells is c: c's top face, or, where the
+/// layer over a 3D facet is a pyramid and a tet cut at a fade-out's end column (SPEC.md §3b; types
+/// without a top face), the corners of the layer's cells at its upper level.
+fn layer_top(mesh: &Mesh, level: Option<&[i32]>, cells: &[(i32, usize)], k: i32, c: usize) -> Vec<usize> {
+    let kind = mesh.cell_types[c];
+    let Some(level) = level.filter(|_| layer_cell_top(kind).is_none() && mesh.dimension == 3) else {
+        return top_vertices(kind, mesh.cell(c));
+    };
+    let in_layer: Vec<usize> = cells.iter().filter(|&&(l, _)| l == k).map(|&(_, c)| c).collect();
+    let upper = in_layer.iter().flat_map(|&c| mesh.cell(c)).map(|&v| level[v]).max().unwrap_or(0);
+    let mut top: Vec<usize> = Vec::new();
+    for &v in in_layer.iter().flat_map(|&c| mesh.cell(c)) {
+        if level[v] == upper && !top.contains(&v) {
+            top.push(v);
+        }
+    }
+    top
+}
+
 /// Vertical (side) edges of a first-layer cell, from its wall vertex upwards; none for a fan
 /// segment's triangle, whose wall is one vertex.
 fn side_edges(kind: CellType, cell: &[usize]) -> Vec<(usize, usize)> {
@@ -225,16 +244,16 @@ pub fn layer_report(mesh: &Mesh) -> Option<LayerReport> {
             real_facets.push((source, wall.clone()));
         }
         let base = centroid(&wall.iter().map(|&v| mesh.points[v]).collect::<Vec<_>>());
-        let height_to_top = |c: usize| {
-            let top = top_vertices(mesh.cell_types[c], mesh.cell(c));
+        let height_to_top = |k: i32, c: usize| {
+            let top = layer_top(mesh, level, &regular, k, c);
             distance(base, centroid(&top.iter().map(|&v| mesh.points[v]).collect::<Vec<_>>()))
         };
-        if let (Some(v), Some(&(_, top))) = (ideal_total, regular.iter().max_by_key(|&&(k, _)| k)) {
-            total_ratios.push(height_to_top(top) / v);
+        if let (Some(v), Some(&(k, top))) = (ideal_total, regular.iter().max_by_key(|&&(k, _)| k)) {
+            total_ratios.push(height_to_top(k, top) / v);
         }
         if let Some(&(_, first)) = regular.iter().find(|&&(k, _)| k == 0) {
             if let Some(a) = alpha {
-                first_ratios.push(height_to_top(first) / a);
+                first_ratios.push(height_to_top(0, first) / a);
             }
             if let Some(normal) = wall_normal(mesh, &wall) {
                 firsts.push((wall, first, normal));

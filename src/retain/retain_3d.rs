@@ -9,7 +9,8 @@
 //! A front face is the face of a layer cell (`layered::cell_topology::faces`, outward) whose
 //! corners all lie at level N, so its right-hand normal points away from the layers. The layer
 //! cells themselves keep their type and corners (only their level-0 corners are renumbered onto
-//! the merged wall points); carried boundaries (far field, other boundaries) are unchanged.
+//! the merged wall points; the pyramids and tets cut at a fade-out's end column contribute their
+//! tets' top triangles); carried boundaries (far field, other boundaries) are unchanged.
 //! Column splitting (`column_splitting`) is 2D only.
 
 use crate::error::StageError;
@@ -59,7 +60,7 @@ pub fn retain_3d(mesh: &Mesh) -> Result<(Mesh, Retained3d), StageError> {
     // The top level N: the highest level a regular layer cell reaches.
     let mut top = None::<i32>;
     for i in (0..out.cell_count()).filter(|&i| regions[i] == Region::WallLayer) {
-        if !matches!(out.cell_types[i], CellType::Wedge | CellType::Hexahedron | CellType::Tetra) {
+        if !matches!(out.cell_types[i], CellType::Wedge | CellType::Hexahedron | CellType::Tetra | CellType::Pyramid) {
             return Err(not_layered(format!("layer cell {i} is a {}", out.cell_types[i].name())));
         }
         for &v in out.cell(i) {
