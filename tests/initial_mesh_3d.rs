@@ -106,3 +106,25 @@ fn spot_initial_mesh_is_valid() {
     assert_no_fold("spot", &mesh);
     assert_front_free_by_brute_force("spot", &mesh);
 }
+
+/// A fold that does not depend on the height (a box corner's direction turned into the body, so
+/// its facets' wedges fold at every height) fails after a few halvings, not 60, with the usual
+/// one-line reason naming the cell; a fold that halving removes is still halved away.
+#[test]
+fn a_fold_at_every_height_fails_early_naming_the_cell() {
+    let s = surface("box.gltf");
+    let normals = surface_normals(&s.points, &s.triangles, &FanOptions::default()).unwrap();
+    let mut marching = MarchingSurface::from_normals(&s.points, &normals, vec![1; s.triangles.len()]);
+    let copy = marching.facets[0][0];
+    marching.normals[copy] = marching.normals[copy].map(|x| -x);
+    let heights = LayerHeights::new(1e-3 * diagonal(&s.points), 1.15, 20, 1.0).unwrap();
+    let start = Instant::now();
+    let error = build_initial_mesh_3d(&marching, &[], &[], &InitialOptions3d::new(heights)).unwrap_err();
+    eprintln!("{:?}: {}", start.elapsed(), error.message);
+    assert!(!error.is_bad_input() && !error.message.contains('\n'), "{}", error.message);
+    assert!(error.message.starts_with("no valid initial layer after 3 halvings"), "{}", error.message);
+    assert!(error.message.contains("the wedge over wall cell 0 folds in layer 0") && error.message.contains("no halving removes it"), "{}", error.message);
+    // The U-shape's one halving (a thick-layer fold at its concave corner) is unchanged.
+    let (_, mesh) = build("ushape.stl", 1e-5, 45);
+    assert!(mesh.halvings.len() == 1, "{:?}", mesh.halvings);
+}

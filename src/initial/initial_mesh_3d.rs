@@ -164,7 +164,33 @@ pub fn build_initial_mesh_3d(
             None => Ok(mesh_points),
         }
     };
-    let (mesh_points, height, halvings) = halve_until_valid(start_height, options.max_halvings, attempt)?;
+    let floor = PROBE_FLOOR * bounding_diagonal(&surface.vertex_positions);
+    let persists = |defect: &InitialDefect3d, height: f64| {
+        let InitialDefect3d::Fold { source, layer, .. } = *defect else { return None };
+        let failing: Vec<&LayerCell> = cells.iter().filter(|c| c.source == source && c.layer == layer).collect();
+        let mut corners = Vec::with_capacity(8);
+        let folds_at = |h: f64, corners: &mut Vec<P3>| {
+            failing.iter().any(|cell| {
+                corners.clear();
+                corners.extend(cell.corners.iter().map(|&i| level_point(surface, &fractions, i, h)));
+                !layer_cell_is_positive(cell.kind, corners)
+            })
+        };
+        let mut smallest = None;
+        let mut h = height;
+        for _ in 0..PROBES {
+            h *= PROBE_STEP;
+            if h < floor {
+                break;
+            }
+            if !folds_at(h, &mut corners) {
+                return None;
+            }
+            smallest = Some(h);
+        }
+        smallest
+    };
+    let (mesh_points, height, halvings) = halve_until_valid(start_height, options.max_halvings, attempt, persists)?;
     let top = (levels - 1) * copies;
     let front = top_triangles.iter().map(|t| t.map(|c| top + c)).collect();
     Ok(InitialMesh3d { points: mesh_points, copies, levels, cells, front, front_source, height, start_height, halvings })
@@ -205,6 +231,30 @@ fn front_over_copies(surface: &MarchingSurface) -> (Vec<[usize; 3]>, Vec<usize>)
         }
     }
     (triangles, sources)
+}
+
+/// A fold that repeats is probed at the height times this, its square and its cube ...
+const PROBE_STEP: f64 = 1.0 / 1024.0;
+const PROBES: usize = 3;
+/// ... down to this fraction of the walls' bounding-box diagonal (below it rounding decides).
+const PROBE_FLOOR: f64 = 1e-8;
+
+fn bounding_diagonal(points: &[P3]) -> f64 {
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    for p in points {
+        for d in 0..3 {
+            lo[d] = lo[d].min(p[d]);
+            hi[d] = hi[d].max(p[d]);
+        }
+    }
+    if points.is_empty() { 0.0 } else { vec3::distance(lo, hi) }
+}
+
+/// Mesh point i (copy i mod copies at level i div copies) for total height `height`.
+fn level_point(surface: &MarchingSurface, fractions: &[f64], i: usize, height: f64) -> P3 {
+    let (l, c) = (i / surface.copy_count(), i % surface.copy_count());
+    vec3::add_scaled(surface.positions[c], surface.normals[c], fractions[l] * height)
 }
 
 /// Every copy at every level for total height `height`.
