@@ -393,7 +393,24 @@ fn box_corners_fan_ridges_strip_and_flat_faces_march_along_their_normals() {
 
 #[test]
 fn ushape_and_spot_layers_are_valid() {
-    run_stages("ushape", &bundled("ushape.stl"), 1e-5, 45);
+    let ushape = run_stages("ushape", &bundled("ushape.stl"), 1e-5, 45);
+    // Every real facet of the U-shape is flat, so its first layer's top lies at the first height
+    // along its normal at all three corners — also beside the concave edges, whose columns are
+    // lengthened to the mitre (√2), and along the convex ones, whose side copies are the faces'.
+    let initial = &ushape.initial;
+    let (layer, level) = (initial.cell_int(names::LAYER).unwrap(), initial.point_int(names::LEVEL).unwrap());
+    let mut heights = Vec::new();
+    for (i, (kind, c)) in initial.cells().enumerate() {
+        if kind == CellType::Wedge && layer[i] == 0 && c[..3].iter().all(|&v| level[v] == 0) {
+            let n = face_normal(&initial.points, [c[0], c[1], c[2]]);
+            heights.extend((0..3).map(|k| surfaces_3d::dot(sub(initial.points[c[k + 3]], initial.points[c[k]]), n)));
+        }
+    }
+    heights.sort_by(f64::total_cmp);
+    let median = heights[heights.len() / 2];
+    let (low, high) = (heights[0] / median, heights[heights.len() - 1] / median);
+    eprintln!("  ushape: first-layer corner heights along the facet normal / median: {low:.6} to {high:.6}");
+    assert!((1.0 - 1e-9..=1.0 + 1e-9).contains(&low) && (1.0 - 1e-9..=1.0 + 1e-9).contains(&high), "{low} {high}");
     run_stages("spot", &bundled("spot.obj"), 1e-3, 20);
 }
 

@@ -47,6 +47,7 @@ use crate::initial::initial_options::{InitialDefect, InitialOptions, InitialRepo
 use crate::layered::cell_topology::{wedge_order_tets, PYRAMID_SPLIT_TETS, WEDGE_APEX_SPLITS, WEDGE_SPLIT_TETS};
 use crate::layered::layer_heights::{layers_from_spacing, LayerHeights};
 use crate::normals::marching_surface_3d::{push_carried, BoundaryColumns, CarriedSurface, MarchingSurface, WallCell};
+use crate::normals::column_length_3d::column_lengths;
 use crate::normals::surface_sides_3d::VirtualCell;
 use crate::quality::hexahedron_jacobian::hexahedron_is_inverted;
 
@@ -154,9 +155,10 @@ pub fn build_initial_mesh_3d(
     let copies = surface.copy_count();
     let levels = fractions.len();
     let cells = layer_cells(surface, levels);
+    let lengths = column_lengths(surface);
     let (top_triangles, front_source) = front_over_copies(surface);
     let attempt = |height: f64| {
-        let mesh_points = level_points(surface, &fractions, height);
+        let mesh_points = level_points(surface, &lengths, &fractions, height);
         match first_fold(&mesh_points, &cells, surface, copies)
             .or_else(|| front_defect(&mesh_points, copies, levels, surface, &top_triangles, obstacle_points, obstacles))
         {
@@ -172,7 +174,7 @@ pub fn build_initial_mesh_3d(
         let folds_at = |h: f64, corners: &mut Vec<P3>| {
             failing.iter().any(|cell| {
                 corners.clear();
-                corners.extend(cell.corners.iter().map(|&i| level_point(surface, &fractions, i, h)));
+                corners.extend(cell.corners.iter().map(|&i| level_point(surface, &lengths, &fractions, i, h)));
                 !layer_cell_is_positive(cell.kind, corners)
             })
         };
@@ -251,17 +253,18 @@ fn bounding_diagonal(points: &[P3]) -> f64 {
     if points.is_empty() { 0.0 } else { vec3::distance(lo, hi) }
 }
 
-/// Mesh point i (copy i mod copies at level i div copies) for total height `height`.
-fn level_point(surface: &MarchingSurface, fractions: &[f64], i: usize, height: f64) -> P3 {
+/// Mesh point i (copy i mod copies at level i div copies) for total height `height`, its copy's
+/// column lengthened by `lengths` ([`column_lengths`]).
+fn level_point(surface: &MarchingSurface, lengths: &[f64], fractions: &[f64], i: usize, height: f64) -> P3 {
     let (l, c) = (i / surface.copy_count(), i % surface.copy_count());
-    vec3::add_scaled(surface.positions[c], surface.normals[c], fractions[l] * height)
+    vec3::add_scaled(surface.positions[c], surface.normals[c], fractions[l] * height * lengths[c])
 }
 
 /// Every copy at every level for total height `height`.
-fn level_points(surface: &MarchingSurface, fractions: &[f64], height: f64) -> Vec<P3> {
+fn level_points(surface: &MarchingSurface, lengths: &[f64], fractions: &[f64], height: f64) -> Vec<P3> {
     let mut all = Vec::with_capacity(fractions.len() * surface.copy_count());
     for &f in fractions {
-        all.extend(surface.positions.iter().zip(&surface.normals).map(|(&p, &n)| vec3::add_scaled(p, n, f * height)));
+        all.extend((0..surface.copy_count()).map(|c| vec3::add_scaled(surface.positions[c], surface.normals[c], f * height * lengths[c])));
     }
     all
 }

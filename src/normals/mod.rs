@@ -4,6 +4,7 @@
 //! normals configuration"). A far-field frame (2D) or box (3D) is made here when the input has
 //! none, so every later stage sees the same outer boundary.
 
+pub mod column_length_3d;
 pub mod farfield_box_3d;
 pub mod farfield_frame_2d;
 pub mod marching_normals_2d;
