@@ -416,7 +416,8 @@ fn an_inverted_hexahedron_and_wedge_are_counted_per_type() {
 }
 
 /// A ridge fading out (SPEC.md §3b): the strip triangle (p, q, d), p and q copies of u, has two
-/// tets in layer 0 and wedges above; it reaches its layers, not one more.
+/// tets in layer 0 (here whole wedges above; bl-initial cuts those too); it reaches its layers,
+/// not one more.
 #[test]
 fn a_fade_out_triangle_reaches_its_layers_once() {
     let n = 2;
@@ -565,4 +566,52 @@ fn bl_quality_draws_a_plane_cut_of_a_3d_mesh() {
     // A zero normal is bad input, not a panic.
     let out = bl_quality(&[input, "--cut-plane", "0,0,0,0,0,0", "--png", png.to_str().unwrap()]);
     assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("normal"));
+}
+
+/// A real facet at a fade-out's end column (SPEC.md §3b) is a pyramid and a tet in every layer:
+/// it is one real segment that reaches its layers, and its first and total heights are measured
+/// to the corners of its cells at the layer's upper level (here exactly the requested ones).
+#[test]
+fn a_facet_cut_at_an_end_column_is_measured_to_its_upper_corners() {
+    let n = 3;
+    let (alpha, growth) = (0.1, 1.0);
+    let feet: [P3; 3] = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
+    let mut m = Mesh::new(3);
+    for level in 0..n + 2 {
+        for foot in feet {
+            m.points.push([foot[0], foot[1], alpha * level as f64]);
+        }
+    }
+    let at = |copy: usize, level: usize| level * 3 + copy;
+    let (d, b, c) = (0, 1, 2);
+    let (mut region, mut layer) = (Vec::new(), Vec::new());
+    for k in 0..=n {
+        m.push_cell(CellType::Pyramid, &[at(b, k), at(b, k + 1), at(c, k + 1), at(c, k), at(d, k)]);
+        m.push_cell(CellType::Tetra, &[at(d, k), at(d, k + 1), at(b, k + 1), at(c, k + 1)]);
+        let r = if k < n { Region::WallLayer.code() } else { Region::Retention.code() };
+        region.extend([r, r]);
+        layer.extend([k as i32, k as i32]);
+    }
+    m.push_cell(CellType::Triangle, &[at(d, 0), at(b, 0), at(c, 0)]);
+    region.push(Region::Wall.code());
+    layer.push(-1);
+    let cells = m.cell_count();
+    m.cell_data.insert(names::REGION.into(), int(region));
+    m.cell_data.insert(names::LAYER.into(), int(layer));
+    m.cell_data.insert(names::SOURCE.into(), int(vec![0; cells]));
+    let points = m.points.len();
+    m.point_data.insert(names::LEVEL.into(), int((0..points).map(|p| (p / 3) as i32).collect()));
+    for (name, value) in [("first_height", alpha), ("growth", growth), ("layers", n as f64), ("retention", 1.0)] {
+        m.parameters.insert(name.into(), value);
+    }
+    let r = report(&m);
+    assert_eq!(r.inverted.total, 0, "{:?}", r.inverted);
+    let layers = r.layers.unwrap();
+    assert_eq!((layers.segments, layers.virtual_segments), (1, 0));
+    let reached = layers.layers_reached.unwrap();
+    assert_eq!((reached.min, reached.max), (n, n));
+    let first = layers.first_height_ratio.unwrap();
+    assert!((first.min - 1.0).abs() < 1e-12 && (first.max - 1.0).abs() < 1e-12, "{first:?}");
+    let total = layers.total_height_ratio.unwrap();
+    assert!((total.min - 1.0).abs() < 1e-12, "{total:?}");
 }
