@@ -1,10 +1,11 @@
 //! The 3D fronts end to end: bl-normals, bl-initial and bl-target on closed surfaces — the
 //! bundled box, U-shape and spot, and surfaces made here (a sphere, a torus of genus 1, two
 //! spheres a small gap apart, a body inside a cavity, a thin wing with a sharp trailing edge, a
-//! cone tip, a sphere inside a given far field) — with the parameters: growth 1.15,
+//! cone tip, a sphere inside a given far field, two creased shapes whose ridge fades out) — with the parameters: growth 1.15,
 //! first height 1e-3 × the bounding-box diagonal, 20 layers (the U-shape 1e-5 × diagonal and 45
 //! layers). Every layer cell is re-checked here by brute force (each split tet by Shewchuk's
-//! orient3d, each hexahedron's Jacobian on a grid besides its Bézier certificate), every pair of
+//! orient3d, each hexahedron's Jacobian on a grid besides its Bézier certificate), the layer
+//! cells' faces matched pairwise (conformity: no quad against two triangles), every pair of
 //! outer-front triangles and every front–wall and front–far-field pair by the exact triangle
 //! test; the box's corners, ridges and flat faces are checked; the stage files load in pyvista
 //! and gmsh through files and pipes (tests/check.py).
