@@ -68,7 +68,8 @@ fn main() {
     let target_height = mesh.cell_float(names::TARGET_HEIGHT).expect("target_height (run bl-target)");
     let heights: Vec<Vec<f64>> = stacks.stacks.iter().map(|s| s.cells.iter().map(|&c| target_height[c]).collect()).collect();
     let mut x: Vec<[f64; 3]> = mesh.points.clone();
-    let mut geometry = LayerIteration3d::new(&mesh, &stacks).expect("wedge stacks");
+    let model = blmesh::layered::layer_heights::LayerHeights::from_parameters(&mesh).expect("layer parameters (run bl-initial)");
+    let mut geometry = LayerIteration3d::new(&mesh, &stacks, model, &Default::default()).expect("wedge stacks");
     geometry.set_target_heights(&heights, &x, false);
     let mut tets = Vec::new();
     let mut rest = Vec::new();

@@ -1,10 +1,11 @@
 //! The 3D fronts end to end: bl-normals, bl-initial and bl-target on closed surfaces — the
 //! bundled box, U-shape and spot, and surfaces made here (a sphere, a torus of genus 1, two
 //! spheres a small gap apart, a body inside a cavity, a thin wing with a sharp trailing edge, a
-//! cone tip, a sphere inside a given far field) — with the parameters: growth 1.15,
+//! cone tip, a sphere inside a given far field, two creased shapes whose ridge fades out) — with the parameters: growth 1.15,
 //! first height 1e-3 × the bounding-box diagonal, 20 layers (the U-shape 1e-5 × diagonal and 45
 //! layers). Every layer cell is re-checked here by brute force (each split tet by Shewchuk's
-//! orient3d, each hexahedron's Jacobian on a grid besides its Bézier certificate), every pair of
+//! orient3d, each hexahedron's Jacobian on a grid besides its Bézier certificate), the layer
+//! cells' faces matched pairwise (conformity: no quad against two triangles), every pair of
 //! outer-front triangles and every front–wall and front–far-field pair by the exact triangle
 //! test; the box's corners, ridges and flat faces are checked; the stage files load in pyvista
 //! and gmsh through files and pipes (tests/check.py).
@@ -15,7 +16,7 @@ mod surfaces_3d;
 use blmesh::formats::{self, names, orient, parameter, Array, CellType, Format, Mesh, Region};
 use blmesh::geometry::triangle_intersection_3d::triangles_intersect;
 use blmesh::initial::{build_initial_mesh, InitialOptions};
-use blmesh::layered::cell_topology::{PYRAMID_SPLIT_TETS, WEDGE_SPLIT_TETS};
+use blmesh::layered::cell_topology::{self, PYRAMID_SPLIT_TETS, WEDGE_SPLIT_TETS};
 use blmesh::layered::layer_heights::LayerHeights;
 use blmesh::normals::{compute_front, NormalsOptions};
 use blmesh::quality::hexahedron_jacobian::hexahedron_is_inverted;
@@ -24,7 +25,7 @@ use robust::{orient3d, Coord3D};
 use std::collections::HashMap;
 use std::f64::consts::PI;
 use std::process::{Command, Stdio};
-use surfaces_3d::{degrees_between, diagonal, face_normal, icosphere, sub, union, unit, P3};
+use surfaces_3d::{creased_sphere, degrees_between, diagonal, face_normal, icosphere, sharpened_ellipsoid, sub, union, unit, P3};
 
 type Triangles = Vec<[usize; 3]>;
 
@@ -108,33 +109,6 @@ fn cone() -> (Vec<P3>, Triangles) {
     (points, triangles)
 }
 
-/// A latitude-longitude sphere with one meridian pushed out by 0.6·sin(polar angle): a convex
-/// crease that is sharp at the equator and fades out towards the poles (the ridge's fade-out
-/// cells).
-fn creased_sphere() -> (Vec<P3>, Triangles) {
-    let (nu, nv) = (24, 12);
-    let mut points: Vec<P3> = vec![[0.0, 0.0, 1.0], [0.0, 0.0, -1.0]];
-    for j in 1..nv {
-        let theta = PI * j as f64 / nv as f64;
-        for i in 0..nu {
-            let phi = 2.0 * PI * i as f64 / nu as f64;
-            let r = if i == 0 { 1.0 + 0.6 * theta.sin() } else { 1.0 };
-            points.push([r * theta.sin() * phi.cos(), r * theta.sin() * phi.sin(), r * theta.cos()]);
-        }
-    }
-    let ring = |j: usize, i: usize| 2 + (j - 1) * nu + i % nu;
-    let mut triangles = Vec::new();
-    for i in 0..nu {
-        triangles.push([0, ring(1, i), ring(1, i + 1)]);
-        triangles.push([1, ring(nv - 1, i + 1), ring(nv - 1, i)]);
-        for j in 1..nv - 1 {
-            triangles.push([ring(j, i), ring(j + 1, i), ring(j + 1, i + 1)]);
-            triangles.push([ring(j, i), ring(j + 1, i + 1), ring(j, i + 1)]);
-        }
-    }
-    (points, triangles)
-}
-
 /// The three stages through the library, each output checked.
 struct Stages {
     normals: Mesh,
@@ -172,6 +146,7 @@ fn run_stages(name: &str, walls: &Mesh, first_height_over_diagonal: f64, layers:
         mesh.validate().unwrap();
     }
     assert_layer_cells_positive(name, &initial);
+    assert_layer_cells_conform(name, &initial);
     assert_front_free(name, &initial);
     assert_targets(name, &target);
     Stages { normals, initial, _target: target }
@@ -238,6 +213,41 @@ fn assert_layer_cells_positive(name: &str, mesh: &Mesh) {
         *counts.entry(kind).or_default() += 1;
     }
     eprintln!("  {name}: every layer cell positive: {counts:?}");
+}
+
+/// Conformity of the layer cells: every face of every layer cell (corners identified by position,
+/// so that the coincident level-0 copies of a wall vertex are one point) is the face of exactly
+/// one other layer cell, with the same corners — a quad against a quad, never against two
+/// triangles — or lies on the wall (level 0) or the outer front (level N + 1).
+fn assert_layer_cells_conform(name: &str, mesh: &Mesh) {
+    let region = mesh.cell_int(names::REGION).unwrap();
+    let level = mesh.point_int(names::LEVEL).unwrap();
+    let top = *level.iter().max().unwrap();
+    let key = |v: usize| mesh.points[v].map(|x| (x + 0.0).to_bits());
+    let mut faces: HashMap<Vec<[u64; 3]>, (usize, usize)> = HashMap::new();
+    let mut boundary = 0;
+    for (i, (kind, cell)) in mesh.cells().enumerate() {
+        if region[i] != Region::WallLayer.code() && region[i] != Region::Retention.code() {
+            continue;
+        }
+        for face in cell_topology::faces(kind) {
+            let corners: Vec<usize> = face.iter().map(|&k| cell[k]).collect();
+            if corners.iter().all(|&v| level[v] == 0) || corners.iter().all(|&v| level[v] == top) {
+                boundary += 1;
+                continue;
+            }
+            let mut k: Vec<[u64; 3]> = corners.iter().map(|&v| key(v)).collect();
+            k.sort();
+            assert!(k.windows(2).all(|w| w[0] != w[1]), "{name}: layer cell {i} ({kind:?}) has a degenerate face");
+            faces.entry(k).or_insert((0, i)).0 += 1;
+        }
+    }
+    let mut quads = 0;
+    for (k, &(count, cell)) in &faces {
+        assert_eq!(count, 2, "{name}: a {}-corner face of layer cell {cell} ({:?}) is not shared by exactly two layer cells", k.len(), mesh.cell_types[cell]);
+        quads += usize::from(k.len() == 4);
+    }
+    eprintln!("  {name}: conforming: {} inner faces ({} quads) between layer cells, {boundary} on the wall or the front", faces.len(), quads);
 }
 
 fn triangles_of(mesh: &Mesh, wanted: i32) -> Vec<[usize; 3]> {
@@ -384,7 +394,24 @@ fn box_corners_fan_ridges_strip_and_flat_faces_march_along_their_normals() {
 
 #[test]
 fn ushape_and_spot_layers_are_valid() {
-    run_stages("ushape", &bundled("ushape.stl"), 1e-5, 45);
+    let ushape = run_stages("ushape", &bundled("ushape.stl"), 1e-5, 45);
+    // Every real facet of the U-shape is flat, so its first layer's top lies at the first height
+    // along its normal at all three corners — also beside the concave edges, whose columns are
+    // lengthened to the mitre (√2), and along the convex ones, whose side copies are the faces'.
+    let initial = &ushape.initial;
+    let (layer, level) = (initial.cell_int(names::LAYER).unwrap(), initial.point_int(names::LEVEL).unwrap());
+    let mut heights = Vec::new();
+    for (i, (kind, c)) in initial.cells().enumerate() {
+        if kind == CellType::Wedge && layer[i] == 0 && c[..3].iter().all(|&v| level[v] == 0) {
+            let n = face_normal(&initial.points, [c[0], c[1], c[2]]);
+            heights.extend((0..3).map(|k| surfaces_3d::dot(sub(initial.points[c[k + 3]], initial.points[c[k]]), n)));
+        }
+    }
+    heights.sort_by(f64::total_cmp);
+    let median = heights[heights.len() / 2];
+    let (low, high) = (heights[0] / median, heights[heights.len() - 1] / median);
+    eprintln!("  ushape: first-layer corner heights along the facet normal / median: {low:.6} to {high:.6}");
+    assert!((1.0 - 1e-9..=1.0 + 1e-9).contains(&low) && (1.0 - 1e-9..=1.0 + 1e-9).contains(&high), "{low} {high}");
     run_stages("spot", &bundled("spot.obj"), 1e-3, 20);
 }
 
@@ -408,16 +435,34 @@ fn made_surfaces_give_valid_layers() {
     run_stages("cone", &wall_mesh(p, &t, None), 1e-3, 20);
 }
 
-/// A convex ridge that fades out (a crease sharp at the equator, gentle towards the poles): its
-/// strip triangles' prisms twist by the angle between the ridge end's one direction and the side
-/// copies, and fold in layer 1 at every height (docs/DECISIONS.md, "3D fade-out of a ridge").
+/// Convex ridges that fade out: a sphere with one meridian pushed out by 0.6·sin θ (a crease of
+/// 122°–135° that ends abruptly at the poles) and an ellipsoid whose sharpened meridian drops below --fan-angle two edges before each pole.
+/// Every cell around a fade-out's end column is cut at that column (formats/SPEC.md §3b), so the
+/// layers conform and no fade-out prism folds at any height.
 #[test]
-#[ignore = "a fading ridge folds its fade-out prisms; see docs/DECISIONS.md"]
 fn a_fading_ridge_gives_valid_layers() {
-    let (p, t) = creased_sphere();
-    let creased = run_stages("creased sphere", &wall_mesh(p, &t, None), 1e-3, 20);
-    let tets = creased.initial.cell_types.iter().filter(|&&k| k == CellType::Tetra).count();
-    assert!(tets >= 2, "the crease fades out: tet pairs at its ends");
+    for (name, (p, t)) in [("creased sphere", creased_sphere()), ("sharpened ellipsoid", sharpened_ellipsoid())] {
+        let stages = run_stages(name, &wall_mesh(p, &t, None), 1e-3, 20);
+        let initial = &stages.initial;
+        let count = |kind: CellType| initial.cell_types.iter().filter(|&&k| k == kind).count();
+        let layers = 20 + 1;
+        // Two fade-outs, each with its end's facets and fade-out triangles cut at the end column
+        // in every layer: a pyramid and a tet per facet, two tets per triangle in layer 0.
+        assert!(count(CellType::Pyramid) >= 2 * layers, "{name}: {} pyramids", count(CellType::Pyramid));
+        assert!(count(CellType::Tetra) >= count(CellType::Pyramid), "{name}");
+        assert!(count(CellType::Hexahedron) > 0, "{name}: the ridge is a strip");
+        // No wall cell loses a layer.
+        let source = initial.cell_int(names::SOURCE).unwrap();
+        let layer = initial.cell_int(names::LAYER).unwrap();
+        let region = initial.cell_int(names::REGION).unwrap();
+        let mut layers_of: HashMap<i32, std::collections::BTreeSet<i32>> = HashMap::new();
+        for i in 0..initial.cell_count() {
+            if region[i] == Region::WallLayer.code() || region[i] == Region::Retention.code() {
+                layers_of.entry(source[i]).or_default().insert(layer[i]);
+            }
+        }
+        assert!(layers_of.values().all(|l| l.len() == layers), "{name}: a wall cell without every layer");
+    }
 }
 
 #[test]
