@@ -286,7 +286,10 @@ impl IterationGeometry<3> for LayerIteration3d<'_> {
                 if adapt {
                     let stack = &this.stacks.stacks[s];
                     for l in 1..scales.len() {
-                        scales[l] = this.current_scale(facet, stack, l, x).powf(e) * scales[l].powf(1.0 - e);
+                        // floored as the offset rule is: a level tilted past the facet's plane has
+                        // no projected area, and a target of none would be degenerate
+                        let adapted = this.current_scale(facet, stack, l, x).powf(e) * scales[l].powf(1.0 - e);
+                        scales[l] = adapted.max(min_width);
                     }
                 }
                 // the retention layer at least half its target triangle's mean edge tall
