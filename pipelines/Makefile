@@ -8,7 +8,8 @@
 #                                 through bl-fill --export / --import -> out/imr/mesh-triangle.vtu
 #   make -C pipelines bench       blmesh against Gmsh on every case + scaling study -> bench/RESULTS.md
 #   make -C pipelines box         one 3D case through all eight stages (box ushape spot) ->
-#                                 out/3d/CASE/mesh.{vtu,msh}, quality.json, mesh-cut.png; all3d: every one
+#                                 out/3d/CASE/mesh.{vtu,msh}, quality.json, mesh-cut.png; all3d: every one;
+#                                 images3d: the README's U-shape picture (docs/images/ushape-mesh-corner.png)
 #   make -C pipelines fronts3d    the 3D front stages (bl-normals, bl-initial, bl-target) on every 3D
 #                                 case, each with bl-quality's report and a plane cut -> out/3d/CASE/
 #
@@ -41,7 +42,7 @@ naca2412_INPUT := $(DATA)/naca2412.dat
 naca2412_FLAGS := --layers 20
 naca2412_NORMALS_FLAGS := --farfield 20
 
-.PHONY: all demo build pipe bench external-fill fronts3d all3d clean $(CASES) $(CASES_3D) $(addsuffix -fronts,$(CASES_3D))
+.PHONY: all demo build pipe bench external-fill fronts3d all3d images3d clean $(CASES) $(CASES_3D) $(addsuffix -fronts,$(CASES_3D))
 .DELETE_ON_ERROR:
 
 all: $(CASES)
@@ -162,6 +163,10 @@ $(foreach c,$(CASES_3D),$(eval $(call CASE_RULES_3D,$(c))))
 
 fronts3d: $(addsuffix -fronts,$(CASES_3D))
 all3d: $(CASES_3D)
+
+# The README's 3D picture: the U-shape's final mesh at a concave corner (the paper's figure 13).
+images3d: $(OUT)/3d/ushape/mesh-cut-detail.png
+	cp $< $(ROOT)/docs/images/ushape-mesh-corner.png
 
 bench: build
 	./bench
