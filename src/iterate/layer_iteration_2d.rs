@@ -218,7 +218,9 @@ fn adapt_widths(targets: &mut [Vec<Trapezoid>], mesh: &Mesh, stacks: &LayerStack
         for k in 0..column.len() {
             let (_, top) = stack.wall_and_top(mesh, k);
             let width = ((x[top[0]][0] - x[top[1]][0]).powi(2) + (x[top[0]][1] - x[top[1]][1]).powi(2)).sqrt();
-            let adapted = width.powf(e) * column[k].top.powf(1.0 - e);
+            // as profile · (w / profile)^e: the same value, and a power of a ratio scales
+            // exactly with the geometry
+            let adapted = column[k].top * (width / column[k].top).powf(e);
             column[k].top = adapted;
             if let Some(next) = column.get_mut(k + 1) {
                 next.bottom = adapted;

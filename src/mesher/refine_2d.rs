@@ -91,7 +91,7 @@ pub fn refine(input: &RefineInput) -> Result<Refined, CdtError> {
                 continue;
             }
             let refiner = Refiner { size: &size, target_angle_deg: input.target_angle_deg, accept_angle_deg: input.accept_angle_deg, cdt: &cdt, domain: &domain, guard: &guard, oriented: &oriented };
-            match refiner.choose_point(tri) {
+            match refiner.choose_point(tri, steiner) {
                 Some(p) => {
                     let handle = cdt.insert(Point2::new(p[0], p[1])).map_err(|_| CdtError::BadCoordinate { point: 0 })?;
                     if handle.index() != size.len() {
@@ -122,6 +122,19 @@ pub fn refine(input: &RefineInput) -> Result<Refined, CdtError> {
 fn sorted(mut t: [usize; 3]) -> [usize; 3] {
     t.sort_unstable();
     t
+}
+
+/// Order keys are compared after rounding to this (degrees, or a ratio of sizes).
+const QUANTUM: f64 = 1e-9;
+
+fn quantized(key: f64) -> i64 {
+    (key / QUANTUM).round() as i64
+}
+
+/// The triangle's vertices in the same cyclic order, starting from the smallest number.
+fn canonical_rotation(t: [usize; 3]) -> [usize; 3] {
+    let k = (0..3).min_by_key(|&k| t[k]).unwrap_or(0);
+    [t[k], t[(k + 1) % 3], t[(k + 2) % 3]]
 }
 
 fn face_exists(cdt: &Cdt, t: [usize; 3]) -> bool {
@@ -162,10 +175,13 @@ fn bad_triangles(
             continue;
         };
         if !skip.contains(&sorted(ids)) {
-            bad.push((key, ids));
+            bad.push((key, canonical_rotation(ids)));
         }
     }
-    bad.sort_by(|a, b| a.0.total_cmp(&b.0));
+    // Keys equal in exact arithmetic (cocircular neighbours, mirror images) come out equal or an
+    // ulp apart: rounded to QUANTUM and tied by vertex numbers, the order does not depend on the
+    // rounding of the input (the same mesh after a scaling), nor on spade's face numbering.
+    bad.sort_by_key(|&(key, ids)| (quantized(key), sorted(ids)));
     Ok(bad)
 }
 
@@ -181,8 +197,60 @@ struct Refiner<'a> {
 }
 
 impl Refiner<'_> {
-    /// The point to insert for a bad triangle, or None when it must be given up.
-    fn choose_point(&self, tri: [usize; 3]) -> Option<[f64; 2]> {
+    /// The point to insert for a bad triangle, or None when it must be given up: the candidate,
+    /// moved clear of the triangulation's edges near it.
+    /// `serial` (the number of points inserted before) seeds the point's jitter.
+    fn choose_point(&self, tri: [usize; 3], serial: usize) -> Option<[f64; 2]> {
+        let p = tri.map(|i| self.position(i));
+        let centroid = [(p[0][0] + p[1][0] + p[2][0]) / 3.0, (p[0][1] + p[1][1] + p[2][1]) / 3.0];
+        let shortest = (0..3).map(|k| plain_distance(p[k], p[(k + 1) % 3])).fold(f64::INFINITY, f64::min);
+        let c = jittered(self.candidate(tri)?, JITTER * shortest, serial);
+        let c = self.clear_of_edges(c, centroid);
+        (self.domain.contains(c) && self.insertable(c, 0.0)).then_some(c)
+    }
+
+    /// `c`, or where it lies on an edge of the triangulation up to rounding (the circumcentre of
+    /// a right triangle is the midpoint of its hypotenuse; mirror-image points line up), the point
+    /// [`EDGE_CLEARANCE`] × the edge's length from it on the side of `towards` (the domain's side
+    /// of a boundary edge): which triangle it lands in, and whether on a constraint or beside it,
+    /// would otherwise follow the rounding of the input, and so would the rest of the refinement.
+    fn clear_of_edges(&self, mut c: [f64; 2], towards: [f64; 2]) -> [f64; 2] {
+        for _ in 0..3 {
+            let sides: Vec<[usize; 2]> = match self.cdt.locate(Point2::new(c[0], c[1])) {
+                PositionInTriangulation::OnFace(face) => {
+                    let v = self.cdt.face(face).vertices().map(|v| v.fix().index());
+                    vec![[v[0], v[1]], [v[1], v[2]], [v[2], v[0]]]
+                }
+                PositionInTriangulation::OnEdge(edge) => {
+                    vec![self.cdt.directed_edge(edge).vertices().map(|v| v.fix().index())]
+                }
+                _ => return c,
+            };
+            let mut moved = false;
+            for [i, j] in sides {
+                let (a, b) = (self.position(i), self.position(j));
+                // a boundary edge: a point just on the domain's side of it (its left)
+                let towards = match self.oriented.get(&(i.min(j), i.max(j))) {
+                    Some(e) => {
+                        let (a, b) = (self.position(e[0]), self.position(e[1]));
+                        [0.5 * (a[0] + b[0]) - (b[1] - a[1]), 0.5 * (a[1] + b[1]) + (b[0] - a[0])]
+                    }
+                    None => towards,
+                };
+                if let Some(cleared) = clear_of_segment(a, b, c, towards) {
+                    c = cleared;
+                    moved = true;
+                }
+            }
+            if !moved {
+                break;
+            }
+        }
+        c
+    }
+
+    /// The point the refinement would insert for a bad triangle, or None when it must be given up.
+    fn candidate(&self, tri: [usize; 3]) -> Option<[f64; 2]> {
         let p = tri.map(|i| self.position(i));
         let centroid = [(p[0][0] + p[1][0] + p[2][0]) / 3.0, (p[0][1] + p[1][1] + p[2][1]) / 3.0];
         // The off-centre aims a little above the target: a triangle made exactly at the target
@@ -206,7 +274,7 @@ impl Refiner<'_> {
                 return None;
             }
         }
-        self.insertable(c, 0.0).then_some(c)
+        Some(c)
     }
 
     fn position(&self, i: usize) -> [f64; 2] {
@@ -291,6 +359,48 @@ fn off_center(p: [[f64; 2]; 3], target_angle_deg: f64, size_at: impl Fn(usize) -
     }
     let t = wanted / have;
     Some([m[0] + t * (c[0] - m[0]), m[1] + t * (c[1] - m[1])])
+}
+
+/// Points nearer an edge than this fraction of its length are moved to this distance.
+const EDGE_CLEARANCE: f64 = 1e-6;
+
+/// Every inserted point is moved by this fraction of the shortest side of its triangle, in a
+/// direction drawn from its serial number. Points placed by rules (apexes over evenly split
+/// edges, their mirror images) are otherwise cocircular or collinear, and which diagonal or side
+/// the Delaunay predicates then pick follows the input's last bits: the jitter keeps every
+/// predicate of the refinement far from zero compared with the rounding of a scaled input, so
+/// that the same case in other units gives the same mesh.
+const JITTER: f64 = 1e-7;
+
+/// `c` moved by `distance` in the direction drawn from `serial` (splitmix64).
+fn jittered(c: [f64; 2], distance: f64, serial: usize) -> [f64; 2] {
+    let mut z = (serial as u64).wrapping_add(1).wrapping_mul(0x9e37_79b9_7f4a_7c15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^= z >> 31;
+    let angle = (z >> 11) as f64 / (1u64 << 53) as f64 * std::f64::consts::TAU;
+    [c[0] + distance * angle.cos(), c[1] + distance * angle.sin()]
+}
+
+/// `c` moved perpendicular to the segment a–b to [`EDGE_CLEARANCE`] × its length on the side
+/// of `towards`, when it projects inside the segment nearer than that; None when it is clear.
+fn clear_of_segment(a: [f64; 2], b: [f64; 2], c: [f64; 2], towards: [f64; 2]) -> Option<[f64; 2]> {
+    let d = [b[0] - a[0], b[1] - a[1]];
+    let length2 = d[0] * d[0] + d[1] * d[1];
+    if !(length2 > 0.0) {
+        return None;
+    }
+    let length = length2.sqrt();
+    let (ca, ta) = ([c[0] - a[0], c[1] - a[1]], [towards[0] - a[0], towards[1] - a[1]]);
+    let t = (ca[0] * d[0] + ca[1] * d[1]) / length2;
+    let height = (d[0] * ca[1] - d[1] * ca[0]) / length;
+    let clearance = EDGE_CLEARANCE * length;
+    if !(0.0..=1.0).contains(&t) || !(height.abs() < clearance) {
+        return None;
+    }
+    let side = if d[0] * ta[1] - d[1] * ta[0] >= 0.0 { 1.0 } else { -1.0 };
+    let shift = (side * clearance - height) / length;
+    Some([c[0] - shift * d[1], c[1] + shift * d[0]])
 }
 
 fn circumcenter(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> Option<[f64; 2]> {
