@@ -20,7 +20,7 @@ use crate::mesher::cdt_2d;
 use crate::formats::{names, CellType, Mesh, Region};
 use crate::layered::mesh_cells::{self, CellTags};
 use crate::mesher::refine_2d::{self, RefineInput};
-use crate::mesher::size_field_2d::SizeField;
+use crate::mesher::size_field_2d::{split_by_size, SizeField};
 use std::collections::HashMap;
 use std::fmt;
 
@@ -38,6 +38,10 @@ pub struct FillOptions {
     pub max_steiner: Option<usize>,
 }
 
+/// Element size growth per element away from the boundary unless told otherwise; a generated
+/// far field is spaced for it (`normals::farfield_spacing`).
+pub const DEFAULT_GRADATION: f64 = 1.2;
+
 impl FillOptions {
     /// The options for a smallest angle of `min_angle_deg`, the others at their defaults: front
     /// corners sharper than twice it are exempt (no triangle in them can have it), and the
@@ -45,7 +49,7 @@ impl FillOptions {
     /// higher may not terminate).
     pub fn for_min_angle(min_angle_deg: f64) -> FillOptions {
         FillOptions {
-            gradation: 1.2,
+            gradation: DEFAULT_GRADATION,
             min_angle_deg,
             exempt_below_deg: 2.0 * min_angle_deg,
             target_angle_deg: (min_angle_deg + 5.0).min(33.0),
@@ -341,31 +345,9 @@ pub fn check_front_used(triangles: &[[usize; 3]], front: &[[usize; 2]]) -> Resul
     }
 }
 
-/// Interior split parameters of segment ab so that pieces follow the size field: n pieces with
-/// n = round(∫ ds / h), at equal increments of that integral.
+/// Interior split parameters of segment ab so that pieces follow the size field.
 fn split_parameters(a: [f64; 2], b: [f64; 2], sizes: &SizeField) -> Vec<f64> {
-    const SAMPLES: usize = 64;
-    let length = plain_distance(a, b);
-    let at = |t: f64| sizes.at([a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])]);
-    let mut cumulative = vec![0.0];
-    let mut previous = 1.0 / at(0.0);
-    for s in 1..=SAMPLES {
-        let t = s as f64 / SAMPLES as f64;
-        let here = 1.0 / at(t);
-        let last = *cumulative.last().unwrap_or(&0.0);
-        cumulative.push(last + 0.5 * (previous + here) * length / SAMPLES as f64);
-        previous = here;
-    }
-    let total = *cumulative.last().unwrap_or(&0.0);
-    let pieces = total.round().max(1.0) as usize;
-    (1..pieces)
-        .map(|k| {
-            let goal = total * k as f64 / pieces as f64;
-            let s = cumulative.partition_point(|&c| c < goal).clamp(1, SAMPLES);
-            let (c0, c1) = (cumulative[s - 1], cumulative[s]);
-            ((s - 1) as f64 + (goal - c0) / (c1 - c0).max(f64::MIN_POSITIVE)) / SAMPLES as f64
-        })
-        .collect()
+    split_by_size(plain_distance(a, b), |t| sizes.at([a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])]))
 }
 
 /// Domain-side angle (degrees, in (0, 360)) at every boundary vertex of closed loops oriented with

@@ -34,6 +34,32 @@ impl SizeField {
     }
 }
 
+/// Interior split parameters t ∈ (0, 1) of a segment of `length` so that its pieces follow the
+/// size `size_at(t)`: n pieces, n = round(∫ ds / h), at equal increments of that integral
+/// (trapezoids over 64 samples).
+pub fn split_by_size(length: f64, size_at: impl Fn(f64) -> f64) -> Vec<f64> {
+    const SAMPLES: usize = 64;
+    let mut cumulative = vec![0.0];
+    let mut previous = 1.0 / size_at(0.0);
+    for s in 1..=SAMPLES {
+        let t = s as f64 / SAMPLES as f64;
+        let here = 1.0 / size_at(t);
+        let last = *cumulative.last().unwrap_or(&0.0);
+        cumulative.push(last + 0.5 * (previous + here) * length / SAMPLES as f64);
+        previous = here;
+    }
+    let total = *cumulative.last().unwrap_or(&0.0);
+    let pieces = if total.is_finite() { total.round().max(1.0) as usize } else { 1 };
+    (1..pieces)
+        .map(|k| {
+            let goal = total * k as f64 / pieces as f64;
+            let s = cumulative.partition_point(|&c| c < goal).clamp(1, SAMPLES);
+            let (c0, c1) = (cumulative[s - 1], cumulative[s]);
+            ((s - 1) as f64 + (goal - c0) / (c1 - c0).max(f64::MIN_POSITIVE)) / SAMPLES as f64
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

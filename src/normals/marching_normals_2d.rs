@@ -10,6 +10,7 @@ use crate::normals::farfield_frame_2d::frame_around;
 use crate::initial::front_intersection_2d::{find_wall_crossing, Edge};
 use crate::layered::front_2d::Front;
 use crate::normals::multiple_normals_2d::{fan_normals, virtual_segment_count, FanOptions};
+use crate::geometry::segment::plain_distance;
 use crate::geometry::vec2::{self, P2};
 use crate::error::StageError;
 use crate::formats::{Mesh, Region};
@@ -149,7 +150,11 @@ fn add_frame(loops: &[WallLoop], k: f64, carried: &mut Carried) -> Result<(), St
             max[d] = max[d].max(p[d]);
         }
     }
-    let frame = frame_around(min, max, k)
+    let longest = loops
+        .iter()
+        .flat_map(|w| (0..w.points.len()).map(move |i| plain_distance(w.points[i], w.points[(i + 1) % w.points.len()])))
+        .fold(0.0, f64::max);
+    let frame = frame_around(min, max, k, longest)
         .ok_or_else(|| StageError::bad_input(format!("cannot make a far-field frame (farfield {k} must exceed 1)")))?;
     let n = frame.len();
     carried.points = frame;

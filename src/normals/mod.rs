@@ -6,6 +6,7 @@
 
 pub mod farfield_box_3d;
 pub mod farfield_frame_2d;
+pub mod farfield_spacing;
 pub mod marching_normals_2d;
 pub mod marching_surface_3d;
 pub mod most_normal_3d;
