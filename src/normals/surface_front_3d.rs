@@ -4,7 +4,7 @@
 //! far field and other boundaries without layers carried along, or a box made when there is none
 //! ([`super::farfield_box_3d`]).
 
-use super::farfield_box_3d::box_around;
+use super::farfield_box_3d::{box_around, longest_edge};
 use super::marching_surface_3d::{CarriedSurface, MarchingSurface};
 use super::surface_sides_3d::{surface_normals, SurfaceNormals};
 use super::NormalsOptions;
@@ -69,7 +69,7 @@ pub fn compute_surface_front(walls: &Mesh, options: &NormalsOptions) -> Result<(
     };
     if carried.triangles.is_empty() {
         let (min, max) = bounding_box(&points);
-        let (box_points, box_triangles) = box_around(min, max, options.farfield)
+        let (box_points, box_triangles) = box_around(min, max, options.farfield, longest_edge(&points, &wall_triangles))
             .ok_or_else(|| StageError::bad_input(format!("cannot make a far-field box (farfield {} must exceed 1)", options.farfield)))?;
         carried.regions = vec![Region::FarField.code(); box_triangles.len()];
         carried.markers = vec![2; box_triangles.len()];
