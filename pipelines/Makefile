@@ -7,6 +7,8 @@
 #   make -C pipelines external-fill  IMR's cavity meshed by Shewchuk's Triangle (PyPI `triangle`)
 #                                 through bl-fill --export / --import -> out/imr/mesh-triangle.vtu
 #   make -C pipelines bench       blmesh against Gmsh on every case + scaling study -> bench/RESULTS.md
+#   make -C pipelines ratio       every 2D stage's time and memory at a length ratio of 1e3 and 1e9
+#                                 (pipelines/ratio_study.py; the table for docs/STATUS.md)
 #   make -C pipelines fronts3d    the 3D front stages (bl-normals, bl-initial, bl-target) on every 3D
 #                                 case, each with bl-quality's report and a plane cut -> out/3d/CASE/
 #
@@ -39,7 +41,7 @@ naca2412_INPUT := $(DATA)/naca2412.dat
 naca2412_FLAGS := --layers 20
 naca2412_NORMALS_FLAGS := --farfield 20
 
-.PHONY: all demo build pipe bench external-fill fronts3d clean $(CASES) $(CASES_3D)
+.PHONY: all demo build pipe bench ratio external-fill fronts3d clean $(CASES) $(CASES_3D)
 .DELETE_ON_ERROR:
 
 all: $(CASES)
@@ -92,6 +94,9 @@ pipe: build
 	  | $(BIN)/bl-target -q | $(BIN)/bl-airmesh -q | $(BIN)/bl-iterate -q \
 	  | $(BIN)/bl-retain -q | $(BIN)/bl-fill -q > $(OUT)/pipe/mesh.vtu
 	@echo "pipe result: $(abspath $(OUT))/pipe/mesh.vtu"
+
+ratio: build
+	python3 ratio_study.py
 
 # An external filler: bl-fill writes the cavity (front segments never to be split), Triangle
 # meshes it without Steiner points on segments (-pYq20), bl-fill merges the result back.
