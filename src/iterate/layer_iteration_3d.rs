@@ -34,7 +34,7 @@ use crate::iterate::layer_iteration_2d::{RETENTION_HEIGHT_PER_WIDTH, WIDTH_ADAPT
 use crate::iterate::room_cap::{closing, RoomMeasure, CLOSING_HOPS, NO_ROOM_FRACTION};
 use crate::layered::cell_topology::{layer_cell_top, HEXAHEDRON_CORNER_TETS, WEDGE_BOTTOM, WEDGE_DISTINCT_TETS, WEDGE_DISTINCT_TET_MULTIPLICITY, WEDGE_TOP};
 use crate::layered::layer_heights::LayerHeights;
-use crate::layered::layer_stack::{LayerStacks, Stack};
+use crate::layered::layer_stack::{neighbours_sharing, LayerStacks, Stack};
 use crate::room::available_height_3d::{boundary_triangles, facet_ray};
 use crate::room::wall_clearance_3d::{clearance_along_rays, ColumnRay, Ignore};
 use crate::target::target_mesh_3d::offset_area_scale;
@@ -410,26 +410,12 @@ impl IterationGeometry<3> for LayerIteration3d<'_> {
 /// points `foot` of its points' columns).
 fn wall_neighbours(mesh: &Mesh, stacks: &LayerStacks, foot: &[usize]) -> Vec<Vec<usize>> {
     let key = |p: P3| p.map(|c| (c + 0.0).to_bits());
-    let mut at: HashMap<[u64; 3], Vec<usize>> = HashMap::new();
-    for (s, stack) in stacks.stacks.iter().enumerate() {
+    neighbours_sharing(stacks.stacks.iter().map(|stack| {
         let mut feet: Vec<[u64; 3]> = mesh.cell(stack.cells[0]).iter().map(|&v| key(mesh.points[foot[v]])).collect();
         feet.sort_unstable();
         feet.dedup();
-        for f in feet {
-            at.entry(f).or_default().push(s);
-        }
-    }
-    let mut neighbours = vec![Vec::new(); stacks.stacks.len()];
-    for group in at.values() {
-        for &s in group {
-            neighbours[s].extend(group.iter().copied().filter(|&t| t != s));
-        }
-    }
-    for n in &mut neighbours {
-        n.sort_unstable();
-        n.dedup();
-    }
-    neighbours
+        feet
+    }))
 }
 
 #[cfg(test)]

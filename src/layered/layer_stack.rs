@@ -57,26 +57,39 @@ impl LayerStacks {
     /// position in `points`).
     pub fn wall_neighbours(&self, mesh: &Mesh, points: &[[f64; 2]]) -> Vec<Vec<usize>> {
         let key = |v: usize| (points[v][0].to_bits(), points[v][1].to_bits());
-        let mut at_point: HashMap<(u64, u64), Vec<usize>> = HashMap::new();
-        for (s, stack) in self.stacks.iter().enumerate() {
+        neighbours_sharing(self.stacks.iter().map(|stack| {
             let [a, b] = stack.wall_and_top(mesh, 0).0;
-            at_point.entry(key(a)).or_default().push(s);
             if b != a {
-                at_point.entry(key(b)).or_default().push(s);
+                vec![key(a), key(b)]
+            } else {
+                vec![key(a)]
             }
-        }
-        let mut neighbours = vec![Vec::new(); self.stacks.len()];
-        for group in at_point.values() {
-            for &s in group {
-                neighbours[s].extend(group.iter().copied().filter(|&t| t != s));
-            }
-        }
-        for n in &mut neighbours {
-            n.sort_unstable();
-            n.dedup();
-        }
-        neighbours
+        }))
     }
+}
+
+/// For each item of `keys` (the distinct keys it has: wall positions, say), the other items that
+/// share a key with it, sorted.
+pub fn neighbours_sharing<K: std::hash::Hash + Eq>(keys: impl Iterator<Item = Vec<K>>) -> Vec<Vec<usize>> {
+    let mut at: HashMap<K, Vec<usize>> = HashMap::new();
+    let mut count = 0;
+    for (s, item_keys) in keys.enumerate() {
+        for k in item_keys {
+            at.entry(k).or_default().push(s);
+        }
+        count = s + 1;
+    }
+    let mut neighbours = vec![Vec::new(); count];
+    for group in at.values() {
+        for &s in group {
+            neighbours[s].extend(group.iter().copied().filter(|&t| t != s));
+        }
+    }
+    for n in &mut neighbours {
+        n.sort_unstable();
+        n.dedup();
+    }
+    neighbours
 }
 
 /// The vertex columns of a layered mesh: for every `column` id, its points in `level` order from

@@ -137,16 +137,7 @@ mod tests {
     ];
 
     /// The tet at each corner: the corner and its three neighbours, positive on the unit cube.
-    const CORNER_TETS: [[usize; 4]; 8] = [
-        [0, 1, 3, 4],
-        [1, 2, 0, 5],
-        [2, 3, 1, 6],
-        [3, 0, 2, 7],
-        [4, 7, 5, 0],
-        [5, 4, 6, 1],
-        [6, 5, 7, 2],
-        [7, 6, 4, 3],
-    ];
+    use crate::layered::cell_topology::HEXAHEDRON_CORNER_TETS as CORNER_TETS;
 
     fn det(a: P3, b: P3, c: P3) -> f64 {
         dot(a, cross(b, c))
