@@ -18,7 +18,8 @@
 //!   cross-section extruded along the ridge edge and cannot fold at any height.
 //!
 //! The retention layer is at least [`RETENTION_HEIGHT_PER_WIDTH`] × the mean edge of its facet's
-//! target triangle tall, as in 2D. The room a column has is measured along its ray
+//! target triangle tall, as in 2D; a ridge's or corner's retention cell, which shares its top
+//! points with the facets around it, takes the tallest of theirs. The room a column has is measured along its ray
 //! ([`crate::room::wall_clearance_3d`]) against the real wall facets, the far field and the other
 //! boundaries, and closed over dips a few stacks wide as in 2D; no ramp along the wall and no
 //! medial measure in 3D yet. The air is rebuilt by TetGen ([`rebuild_air_3d`]) when its quality
