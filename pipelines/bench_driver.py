@@ -132,16 +132,22 @@ def iteration_log(path):
     """Summary of bl-iterate's CSV: iterations, per-iteration median and sum of each split."""
     with open(path) as f:
         rows = list(csv.DictReader(f))
-    parts = ["local", "assembly", "factorization", "solve", "line_search", "driver", "total"]
+    # The PCG columns (preconditioner, cg, cg_iterations) are 0 or absent under the direct solver.
+    value = lambda r, key: float(r.get(key) or 0.0)
+    parts = ["local", "assembly", "factorization", "solve", "preconditioner", "cg", "line_search", "driver", "total"]
     summary = {"iterations": len(rows), "sum": {}, "median": {}}
     for p in parts:
-        values = sorted(float(r[f"seconds_{p}"]) for r in rows)
+        values = sorted(value(r, f"seconds_{p}") for r in rows)
         summary["sum"][p] = sum(values)
         summary["median"][p] = values[len(values) // 2] if values else None
-    floor = summary["sum"]["factorization"] + summary["sum"]["solve"]
+    cg = sorted(value(r, "cg_iterations") for r in rows)
+    summary["cg_iterations"] = {"sum": sum(cg), "median": cg[len(cg) // 2] if cg else None}
+    summary["linear_solver"] = sorted({r.get("linear_solver") or "direct" for r in rows})
+    # the floor: the linear solve of the global step (direct: factorisation + solve; PCG: preconditioner + CG)
+    solve = lambda r: sum(value(r, f"seconds_{p}") for p in ("factorization", "solve", "preconditioner", "cg"))
+    floor = sum(solve(r) for r in rows)
     summary["ratio_to_factorization_solve"] = summary["sum"]["total"] / floor if floor > 0 else None
-    ratios = sorted(float(r["seconds_total"]) / (float(r["seconds_factorization"]) + float(r["seconds_solve"]))
-                    for r in rows if float(r["seconds_factorization"]) + float(r["seconds_solve"]) > 0)
+    ratios = sorted(value(r, "seconds_total") / solve(r) for r in rows if solve(r) > 0)
     summary["median_iteration_ratio"] = ratios[len(ratios) // 2] if ratios else None
     return summary
 
@@ -175,20 +181,37 @@ def quality(vtu, json_path):
         "tri_skew_p99": (skew.get("triangle") or {}).get("p99"),
         "fill_min_angle": fill.get("min_angle_deg"),
         "fill_below_20": fill.get("below_20_deg"),
+        # 3D
+        "wedge_skew_max": (skew.get("wedge") or {}).get("max"),
+        "wedge_skew_p99": (skew.get("wedge") or {}).get("p99"),
+        "hexahedron_skew_max": (skew.get("hexahedron") or {}).get("max"),
+        "tetra_skew_max": (skew.get("tetra") or {}).get("max"),
+        "tetra_skew_p99": (skew.get("tetra") or {}).get("p99"),
+        "tet_dihedral_min": (q.get("tet_dihedral") or {}).get("min_deg"),
+        "first_height_ratio_median": (layers.get("first_height_ratio") or {}).get("median"),
+        "inverted_by_type": q["inverted"].get("by_type"),
     }
 
 
-def run_blmesh(name, input_file, normals_flags, initial_flags, work, extra_normals=()):
-    """The seven stages, each a process reading the previous stage's file; then bl-quality."""
+def run_blmesh(name, input_file, normals_flags, initial_flags, work, extra_normals=(), data=DATA,
+               initial_base=("--first-height", FIRST_HEIGHT, "--growth", GROWTH), iterate_flags=(), quiet_iterate=True):
+    """The seven stages, each a process reading the previous stage's file; then bl-quality.
+
+    `data` is the input's folder (an absolute input_file overrides it); 3D passes its first height in
+    initial_flags and only the growth in initial_base (pipelines/Makefile's 3D parameters); with
+    quiet_iterate False bl-iterate's progress lines end up in the stage's stderr tail (how far a
+    failed run got: it writes no log then)."""
     work.mkdir(parents=True, exist_ok=True)
+    (work / "iterate.csv").unlink(missing_ok=True)  # a failed run must not report an older run's log
     files = {s: work / f"{s}.vtu" for s in STAGES}
     commands = {
-        "normals": [BIN / "bl-normals", "-q", *normals_flags, *extra_normals, DATA / input_file, "-o", files["normals"]],
-        "initial": [BIN / "bl-initial", "-q", "--first-height", FIRST_HEIGHT, "--growth", GROWTH, *initial_flags,
+        "normals": [BIN / "bl-normals", "-q", *normals_flags, *extra_normals, Path(data) / input_file, "-o", files["normals"]],
+        "initial": [BIN / "bl-initial", "-q", *initial_base, *initial_flags,
                     files["normals"], "-o", files["initial"]],
         "target": [BIN / "bl-target", "-q", files["initial"], "-o", files["target"]],
         "airmesh": [BIN / "bl-airmesh", "-q", files["target"], "-o", files["airmesh"]],
-        "iterate": [BIN / "bl-iterate", "-q", files["airmesh"], "-o", files["iterate"], "--log", work / "iterate.csv"],
+        "iterate": [BIN / "bl-iterate", *(["-q"] if quiet_iterate else []), *iterate_flags, files["airmesh"], "-o", files["iterate"],
+                    "--log", work / "iterate.csv"],
         "retain": [BIN / "bl-retain", "-q", files["iterate"], "-o", files["retain"]],
         "fill": [BIN / "bl-fill", "-q", files["retain"], "-o", files["fill"]],
     }
@@ -204,8 +227,9 @@ def run_blmesh(name, input_file, normals_flags, initial_flags, work, extra_norma
     result["seconds_total"] = sum(r["seconds"] for r in done)
     result["cpu_seconds_total"] = sum(r["cpu_seconds"] or 0.0 for r in done)
     result["peak_mib"] = max(r["peak_mib"] or 0.0 for r in done)
-    if result["status"] == "ok":
+    if (work / "iterate.csv").exists() and "iterate" in result["stages"]:
         result["iteration"] = iteration_log(work / "iterate.csv")
+    if result["status"] == "ok":
         result["layers"] = read_parameter(files["initial"], "layers")
         result["quality"] = quality(files["fill"], work / "quality.json")
     return result, files
@@ -434,6 +458,10 @@ def markdown(results):
                 f"Study wall time: {fmt(s['seconds'], 0)} s. \"s / iteration\" and the split are bl-iterate's own wall "
                 "clock (--log); \"CPU s / iteration\" is the bl-iterate process's user + system time over its iterations "
                 "(set-up and file I/O included), less disturbed by other processes than wall time.", ""]
+    if results.get("cases_3d"):
+        import bench_3d
+
+        out += bench_3d.markdown(results)
     out += ["## Ratios", ""] + [f"- {line}" for line in results["ratio_lines"]] + [""]
     return "\n".join(out)
 
@@ -442,17 +470,41 @@ def main():
     parser = argparse.ArgumentParser(description="blmesh vs Gmsh benchmark (issue 6)")
     parser.add_argument("--python", default=sys.executable, help="python with gmsh and pyvista (the venv)")
     parser.add_argument("--cases", nargs="*", help="only these cases (names as in the table)")
-    parser.add_argument("--no-scaling", action="store_true")
+    parser.add_argument("--no-scaling", action="store_true", help="no scaling study (2D) and no size study (3D)")
+    only = parser.add_mutually_exclusive_group()
+    only.add_argument("--3d", dest="only_3d", action="store_true",
+                      help="only the 3D cases (box, ushape, spot) and the 3D size study; the 2D part of RESULTS.md "
+                           "is kept from the previous results.json")
+    only.add_argument("--2d", dest="only_2d", action="store_true",
+                      help="only the 2D cases and scaling study; the 3D part is kept from the previous results.json")
+    parser.add_argument("--repeats-3d", type=int, default=1, help="runs per 3D blmesh measurement (the U-shape takes minutes)")
+    parser.add_argument("--scaling-3d-iterations", type=int, default=5,
+                        help="bl-iterate --max-iterations in the 3D size study (both sizes do the same work)")
     parser.add_argument("--repeats", type=int, default=3, help="runs per measurement; the fastest is kept")
-    parser.add_argument("--gmsh-timeout", type=float, default=300)
+    parser.add_argument("--gmsh-timeout", type=float, default=600)
     parser.add_argument("--work", default=str(ROOT / "pipelines" / "out" / "bench"), help="intermediate files")
     parser.add_argument("--results", default=str(ROOT / "bench"), help="where RESULTS.md and the JSON go")
     args = parser.parse_args()
 
     work, results_dir = Path(args.work), Path(args.results)
     results_dir.mkdir(parents=True, exist_ok=True)
-    results = {"machine": machine("bench"), "load_start": loadavg(), "repeats": args.repeats, "cases": []}
+    import bench_3d
+
+    previous = {}
+    if (args.only_3d or args.only_2d) and (results_dir / "results.json").exists():
+        previous = json.loads((results_dir / "results.json").read_text())
+    if args.only_3d and previous.get("machine"):  # the 2D part as measured before
+        results = {k: previous[k] for k in ("machine", "load_start", "load_end", "repeats", "cases", "scaling",
+                                            "ratio_lines", "gmsh_version") if k in previous}
+        results["ratio_lines"] = [l for l in results.get("ratio_lines", []) if not l.startswith("3D ")]
+    else:
+        results = {"machine": machine("bench"), "load_start": loadavg(), "repeats": args.repeats, "cases": []}
+    if args.only_2d:
+        results.update({k: previous[k] for k in ("machine_3d", "load_start_3d", "load_end_3d", "cases_3d", "scaling_3d")
+                        if k in previous})
     for name, input_file, normals_flags, initial_flags in CASES:
+        if args.only_3d:
+            break
         if args.cases and name not in args.cases:
             continue
         print(f"{name}: blmesh", flush=True)
@@ -479,10 +531,14 @@ def main():
             if g.get("cpu_seconds_mesher"):
                 case["cpu_ratio"] = blmesh["cpu_seconds_total"] / g["cpu_seconds_mesher"]
         results["cases"].append(case)
-    if not args.no_scaling:
+    if not args.no_scaling and not args.only_3d and (not args.cases or SCALING_CASE[0] in args.cases):
         print("scaling study", flush=True)
         results["scaling"] = scaling_study(work, args.repeats)
-    results["load_end"] = loadavg()
+    if not args.only_3d:
+        results["load_end"] = loadavg()
+    names_3d = [c[0] for c in bench_3d.CASES_3D]
+    if not args.only_2d and (not args.cases or any(n in names_3d for n in args.cases)):
+        results.update(bench_3d.run(args, args.python, work))
 
     lines = []
     for c in results["cases"]:
@@ -505,6 +561,10 @@ def main():
         e = results["scaling"]["exponents_vs_layer_cells"]
         lines.append(f"scaling ({results['scaling']['case']}): time per iteration ∝ cells^{fmt(e.get('seconds_per_iteration'), 2)}, "
                      f"iterations ∝ cells^{fmt(e.get('iterations'), 2)}")
+    if args.only_3d:
+        lines = results.get("ratio_lines", [])
+    if results.get("cases_3d"):
+        lines += bench_3d.ratio_lines(results)
     results["ratio_lines"] = lines
 
     (results_dir / "results.json").write_text(json.dumps(results, indent=1) + "\n")
