@@ -6,7 +6,8 @@
 #   make -C pipelines pipe        the pure-pipe example (no intermediate files)
 #   make -C pipelines external-fill  IMR's cavity meshed by Shewchuk's Triangle (PyPI `triangle`)
 #                                 through bl-fill --export / --import -> out/imr/mesh-triangle.vtu
-#   make -C pipelines bench       blmesh against Gmsh on every case + scaling study -> bench/RESULTS.md
+#   make -C pipelines bench       blmesh against Gmsh on every 2D and 3D case + scaling studies -> bench/RESULTS.md
+#                                 (pipelines/bench --3d: the 3D part alone, --2d: the 2D part)
 #   make -C pipelines box         one 3D case through all eight stages (box ushape spot) ->
 #                                 out/3d/CASE/mesh.{vtu,msh}, quality.json, mesh-cut.png; all3d: every one
 #   make -C pipelines fronts3d    the 3D front stages (bl-normals, bl-initial, bl-target) on every 3D

@@ -6,12 +6,14 @@ memory of each, from /usr/bin/time) and Gmsh's 2D BoundaryLayer field on the sam
 (pipelines/bench_gmsh.py, its own process), scores both meshes with the same code (bl-quality
 --json), then runs a scaling study (one case refined 1×, 2×, 4×, 8× in wall segments with
 `bl-normals --max-segment`), and writes bench/RESULTS.md (generated, never hand-typed),
-bench/results.json (every raw figure) and bench/machine.json.
+bench/results.json (every raw figure) and bench/machine.json. The 3D cases (box, ushape, spot against
+Gmsh's 3D boundary layers) and the 3D size study are pipelines/bench_3d.py, run after the 2D part;
+`--3d` runs them alone (the 2D part of the previous results.json is kept), `--2d` the 2D part alone.
 
 Per-iteration split: bl-iterate --log's CSV (seconds_local, _assembly, _factorization, _solve,
-_line_search, _driver, _total per iteration). The floor of the method is one numeric Cholesky
-factorisation + solve of the same system per iteration, so the ratio reported is
-Σ total / Σ (factorization + solve) over the iterations.
+_preconditioner, _cg, _line_search, _driver, _total per iteration). The floor of the method is one
+linear solve of the same system per iteration (numeric Cholesky factorisation + solve; under PCG,
+preconditioner + CG), so the ratio reported is Σ total / Σ (that solve) over the iterations.
 """
 
 import argparse
@@ -534,7 +536,7 @@ def main():
     if not args.no_scaling and not args.only_3d and (not args.cases or SCALING_CASE[0] in args.cases):
         print("scaling study", flush=True)
         results["scaling"] = scaling_study(work, args.repeats)
-    if not args.only_3d:
+    if not args.only_3d or "load_end" not in results:
         results["load_end"] = loadavg()
     names_3d = [c[0] for c in bench_3d.CASES_3D]
     if not args.only_2d and (not args.cases or any(n in names_3d for n in args.cases)):

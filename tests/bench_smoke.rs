@@ -181,3 +181,86 @@ fn scaling_exponent_is_the_log_log_least_squares_slope() {
         values[1]
     );
 }
+
+/// The benchmark's 3D path on the box (pipelines/bench_3d.py through `bench_driver.py --3d`, no size
+/// study): blmesh's chain and Gmsh's extrusion and plugin on the same 12 wall facets, both scored by
+/// bl-quality; the 3D section of RESULTS.md is generated.
+#[test]
+fn bench_driver_3d_box_scores_both_meshers() {
+    let tmp = tempfile::tempdir().unwrap();
+    let results = tmp.path().join("results");
+    let out = std::process::Command::new(python())
+        .arg(repo().join("pipelines/bench_driver.py"))
+        .args(["--python", python().to_str().unwrap(), "--3d", "--cases", "box", "--no-scaling"])
+        .args([
+            "--work",
+            tmp.path().join("work").to_str().unwrap(),
+            "--results",
+            results.to_str().unwrap(),
+        ])
+        .output()
+        .expect("run bench_driver.py --3d");
+    assert!(
+        out.status.success(),
+        "bench_driver.py --3d: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let raw: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(results.join("results.json")).unwrap())
+            .unwrap();
+    let case = &raw["cases_3d"][0];
+    assert_eq!(case["name"], "box");
+    assert_eq!(case["blmesh"]["status"], "ok", "{}", case["blmesh"]);
+    assert_eq!(num(case, "/blmesh/quality/inverted"), 0.0);
+    assert_eq!(num(case, "/blmesh/quality/layers_min"), 20.0);
+    assert!(num(case, "/blmesh/iteration/iterations") >= 1.0);
+    assert!(num(case, "/blmesh/peak_mib") > 0.0);
+
+    let gmsh = case["gmsh"].as_array().unwrap();
+    let extrude = gmsh.iter().find(|g| g["method"] == "extrude").unwrap();
+    assert_eq!(extrude["status"], "ok", "{extrude}");
+    assert_eq!(extrude["fill_ok"], true);
+    // The box has 12 wall facets: Gmsh's 20 prisms on each are all found by the walk from the wall,
+    // and bl-quality counts them per facet.
+    assert_eq!(num(extrude, "/wall_facets"), 12.0);
+    assert_eq!(num(extrude, "/layer_cells"), 240.0);
+    assert_eq!(num(extrude, "/quality/segments"), 12.0);
+    assert_eq!(num(extrude, "/quality/layers_min"), 20.0);
+    assert_eq!(num(extrude, "/quality/inverted"), 0.0);
+    assert_eq!(
+        num(extrude, "/quality/cells_by_type/wedge"),
+        num(extrude, "/prisms")
+    );
+    // Plugin(BoundaryLayer) of Gmsh 4.15 meshes the volume but makes no prism in 3D.
+    let plugin = gmsh.iter().find(|g| g["method"] == "plugin").unwrap();
+    assert_eq!(plugin["status"], "ok", "{plugin}");
+    assert_eq!(num(plugin, "/prisms"), 0.0);
+
+    let md = std::fs::read_to_string(results.join("RESULTS.md")).unwrap();
+    assert!(md.contains("## 3D: blmesh against Gmsh"));
+    assert!(md.contains("| box | blmesh | ok | ok |") && md.contains("| box | Gmsh extrude, N = 20 | ok | ok |"));
+}
+
+/// The 3D size study's refinement: every triangle split into 4 with shared midpoints, so the
+/// surface stays closed (every edge in two triangles) with 4× the triangles.
+#[test]
+fn obj_refinement_quadruples_and_stays_closed() {
+    let tmp = tempfile::tempdir().unwrap();
+    let script = "import sys, collections; sys.path.insert(0, sys.argv[1]); from bench_3d import refine_obj; \
+                  n = refine_obj(sys.argv[2], sys.argv[3], 1); \
+                  f = [l.split()[1:] for l in open(sys.argv[3]) if l.startswith('f ')]; \
+                  e = collections.Counter(frozenset(p) for t in f for p in ((t[0], t[1]), (t[1], t[2]), (t[2], t[0]))); \
+                  print(n, len(f), set(e.values()))";
+    let out = std::process::Command::new(python())
+        .args([
+            "-c",
+            script,
+            repo().join("pipelines").to_str().unwrap(),
+            case("3d/spot.obj").to_str().unwrap(),
+            tmp.path().join("spot4.obj").to_str().unwrap(),
+        ])
+        .output()
+        .expect("run python");
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(String::from_utf8_lossy(&out.stdout).trim(), "23424 23424 {2}");
+}
