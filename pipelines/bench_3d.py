@@ -230,7 +230,9 @@ def markdown(results):
            "first, then `Plugin(BoundaryLayer)` on the wall (Thickness = the ideal total height, Size = A). Both meshes "
            "are scored by `bl-quality --json` (Gmsh's converted to the blmesh data model: layer prisms found by walking "
            "out from each wall facet through the prisms stacked on it). When Gmsh's tet fill fails, the prisms it made "
-           "are still scored (fill \"failed\").", ""]
+           "are still scored (fill \"failed\"). `Plugin(BoundaryLayer)` in 3D: it adds one node per wall node inside "
+           "the volume, reconnects the tets to them, its Winslow untangler fails (Alglib LBFGS: NaN) and it leaves the "
+           "wall triangles collapsed at (0, 0, 0): no prism; the tets are scored as they are.", ""]
     out += ["### Quality (same metric code for both)", "",
             "| case | mesher | status | fill | cells (wedge / hex / pyramid / tet) | inverted (sub-tet rules) | "
             "layers per facet min / mean (of N) | facets short of N | first height / A (median) | total height / ideal "
@@ -251,6 +253,9 @@ def markdown(results):
                 status = f"ok (Gmsh: {r['error'][:80]})".replace("|", "/")
             if label != "blmesh" and r.get("status") == "ok" and r.get("prisms") == 0:
                 status = "ok: no prism made"
+                if r.get("plugin_nodes_added") is not None:
+                    status += (f" (added {r['plugin_nodes_added']} nodes, moved {r['plugin_wall_nodes_moved']} "
+                               f"of the {r.get('wall_nodes', '?')} wall nodes)")
             if label == "blmesh" and r.get("iterations_before_failure"):
                 status += f" (after iteration {r['iterations_before_failure']})"
             cells = " / ".join(fmt(types.get(t, 0)) for t in ("wedge", "hexahedron", "pyramid", "tetra")) if types else "–"

@@ -15,7 +15,8 @@ Method `extrude` (the default): `gmsh.model.geo.extrudeBoundaryLayer` of the wal
 normals, one element per layer with the cumulative heights A Σ_{j≤k} G^j (k < N), recombined into
 prisms, then a tet volume between the extrusion's top surface and the far field (`mesh.generate(3)`).
 Method `plugin`: the tets between wall and far field first, then `Plugin(BoundaryLayer)` on the wall
-(Thickness = the ideal total height, Size = A), as Gmsh's benchmarks/bl/bl3d_1.py does.
+(Thickness = the ideal total height, Size = A), as Gmsh's benchmarks/bl/bl3d_1.py does; the JSON
+records the nodes it added and the wall nodes it moved ("plugin_nodes_added", "plugin_wall_nodes_moved").
 
 The result is converted to the blmesh data model (formats/SPEC.md) so that bl-quality scores both
 meshes with the same code: wall triangles get region 5, marker 1 and their facet index as `source`;
@@ -214,6 +215,7 @@ def main():
         points, wall, far = read_surface(args.normals)
         result["gmsh_version"] = gmsh.__version__
         result["wall_facets"], result["farfield_triangles"] = len(wall), len(far)
+        result["wall_nodes"] = len({v for t in wall for v in t})
         t0, c0 = time.perf_counter(), time.process_time()
         gmsh.model.add("bench3d")
         ws, fs, total = build(gmsh, points, wall, far, args.layers, args.first_height, args.growth, args.method)
@@ -223,11 +225,17 @@ def main():
             gmsh.model.mesh.generate(3)
             result["fill_ok"] = True
             if args.method == "plugin":
+                before = len(gmsh.model.mesh.getNodes()[0])
+                wall_tags = sorted({v + 1 for t in wall for v in t})
                 gmsh.plugin.setString("BoundaryLayer", "Surfaces", str(ws))
                 gmsh.plugin.setString("BoundaryLayer", "Volumes", "1")
                 gmsh.plugin.setNumber("BoundaryLayer", "Thickness", total)
                 gmsh.plugin.setNumber("BoundaryLayer", "Size", args.first_height)
                 gmsh.plugin.run("BoundaryLayer")
+                # what the plugin did to the mesh: nodes it added, wall nodes it moved
+                result["plugin_nodes_added"] = len(gmsh.model.mesh.getNodes()[0]) - before
+                moved = [np.linalg.norm(np.asarray(gmsh.model.mesh.getNode(t)[0]) - points[t - 1]) for t in wall_tags]
+                result["plugin_wall_nodes_moved"] = int(np.sum(np.asarray(moved) > 0))
         except Exception as e:  # the fill (or the plugin) failed: score what was made
             result["error"] = " ".join(str(e).split())[:300]
         finally:
