@@ -62,7 +62,7 @@ def run_gmsh_3d(python, normals_vtu, layers, height, work, timeout, method="extr
         else:
             result["error"] = " ".join(r["stderr_tail"]) or f"exit {r['exit_code']}"
     s = result.get("seconds", {})
-    result["seconds_mesher"] = s.get("geometry", 0.0) + s.get("mesh", 0.0)
+    result["seconds_mesher"] = s.get("geometry", 0.0) + s.get("mesh", 0.0) if s else None  # None: it crashed
     result["cpu_seconds_mesher"] = s.get("cpu_geometry_mesh")
     if result.get("status") == "ok":
         result["quality"] = bd.quality(out, work / f"{tag}_quality.json")
@@ -211,7 +211,10 @@ def _gmsh_label(g):
 def _status(r):
     if r.get("status") == "ok":
         return "ok"
-    return f"{r.get('status')}: {r.get('error') or ''}"[:110].replace("|", "/")
+    error = r.get("error") or ""
+    if ".vtu: " in error:  # "bl-STAGE: /path/to/FILE.vtu: message": the message
+        error = error.rsplit(".vtu: ", 1)[1]
+    return f"{r.get('status')}: {error}"[:120].replace("|", "/")
 
 
 def markdown(results):
@@ -286,7 +289,8 @@ def markdown(results):
                     f"{fmt(b['cpu_seconds_total'], 1)} | {fmt(b['peak_mib'], 0)} | {bound_s} ; {bound_m or '–'} | {within_text} |") \
                 if k == 0 else ("| |" + " |" * len(bd.STAGES) + " | | | | |")
             p = g.get("process") or {}
-            out.append(head + f" {_gmsh_label(g) if g else '–'} | {fmt(g.get('seconds_mesher'), 2)} | "
+            mesher = g.get("seconds_mesher") if g.get("seconds") else None
+            out.append(head + f" {_gmsh_label(g) if g else '–'} | {fmt(mesher, 2)} | "
                        f"{fmt(g.get('cpu_seconds_mesher'), 2)} | {fmt(p.get('seconds'), 2)} | {fmt(p.get('peak_mib'), 0)} |")
     out += ["", "Stage times are whole processes (start-up and the intermediate .vtu files included). Bounds: "
             "box and spot ≤ 2 minutes, the U-shape ≤ 10 minutes and ≤ 8 GiB, for the whole blmesh run. \"Gmsh geometry + "

@@ -479,6 +479,8 @@ def main():
                            "is kept from the previous results.json")
     only.add_argument("--2d", dest="only_2d", action="store_true",
                       help="only the 2D cases and scaling study; the 3D part is kept from the previous results.json")
+    parser.add_argument("--render-only", action="store_true",
+                        help="only regenerate RESULTS.md from the results.json already in --results")
     parser.add_argument("--repeats-3d", type=int, default=1, help="runs per 3D blmesh measurement (the U-shape takes minutes)")
     parser.add_argument("--scaling-3d-iterations", type=int, default=5,
                         help="bl-iterate --max-iterations in the 3D size study (both sizes do the same work)")
@@ -492,6 +494,10 @@ def main():
     results_dir.mkdir(parents=True, exist_ok=True)
     import bench_3d
 
+    if args.render_only:
+        (results_dir / "RESULTS.md").write_text(markdown(json.loads((results_dir / "results.json").read_text())))
+        print(f"written: {results_dir / 'RESULTS.md'}")
+        return 0
     previous = {}
     if (args.only_3d or args.only_2d) and (results_dir / "results.json").exists():
         previous = json.loads((results_dir / "results.json").read_text())
@@ -571,7 +577,9 @@ def main():
 
     (results_dir / "results.json").write_text(json.dumps(results, indent=1) + "\n")
     (results_dir / "machine.json").write_text(json.dumps(
-        {**results["machine"], "load_start": results["load_start"], "load_end": results["load_end"]}, indent=1) + "\n")
+        {**results["machine"], "load_start": results["load_start"], "load_end": results["load_end"],
+         **({"3d": {**results["machine_3d"], "load_start": results["load_start_3d"], "load_end": results["load_end_3d"]}}
+            if results.get("machine_3d") else {})}, indent=1) + "\n")
     (results_dir / "RESULTS.md").write_text(markdown(results))
     print("\n".join(lines))
     print(f"written: {results_dir / 'RESULTS.md'}")
