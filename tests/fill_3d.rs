@@ -69,7 +69,8 @@ fn positive(kind: CellType, p: &[P3]) -> bool {
     }
 }
 
-fn retained(name: &str, points: Vec<P3>, triangles: &[[usize; 3]]) -> Mesh {
+/// bl-target's output on a closed surface: 5 layers, first height 1e-3 × the diagonal.
+fn targets(name: &str, points: Vec<P3>, triangles: &[[usize; 3]]) -> Mesh {
     let mut walls = Mesh::new(3);
     let first_height = 1e-3 * diagonal(&points);
     walls.points = points;
@@ -81,8 +82,11 @@ fn retained(name: &str, points: Vec<P3>, triangles: &[[usize; 3]]) -> Mesh {
     let mut options = InitialOptions::new(first_height, 1.15);
     options.layers = Some(LAYERS as usize);
     let (initial, _) = build_initial_mesh(&normals, &options).unwrap_or_else(|e| panic!("{name}: {e}"));
-    let target = compute_targets(&initial, &TargetOptions::default()).unwrap_or_else(|e| panic!("{name}: {e}"));
-    retain(&target).unwrap_or_else(|e| panic!("{name}: {e}"))
+    compute_targets(&initial, &TargetOptions::default()).unwrap_or_else(|e| panic!("{name}: {e}"))
+}
+
+fn retained(name: &str, points: Vec<P3>, triangles: &[[usize; 3]]) -> Mesh {
+    retain(&targets(name, points, triangles)).unwrap_or_else(|e| panic!("{name}: {e}"))
 }
 
 /// The fill's properties on one case; returns (fill tets, pyramids).
@@ -185,18 +189,7 @@ fn box_u_shape_and_sphere_fill_conforming_positive_and_exact() {
 
 /// The whole 3D chain through the library: fronts, air, the iteration, retain and fill.
 fn iterated(name: &str, points: Vec<P3>, triangles: &[[usize; 3]]) -> (Mesh, Mesh) {
-    let mut walls = Mesh::new(3);
-    let first_height = 1e-3 * diagonal(&points);
-    walls.points = points;
-    for t in triangles {
-        walls.push_cell(CellType::Triangle, t);
-    }
-    orient::orient_walls(&mut walls).unwrap();
-    let (normals, _) = compute_front(&walls, &NormalsOptions::default()).unwrap_or_else(|e| panic!("{name}: {e}"));
-    let mut options = InitialOptions::new(first_height, 1.15);
-    options.layers = Some(LAYERS as usize);
-    let (initial, _) = build_initial_mesh(&normals, &options).unwrap_or_else(|e| panic!("{name}: {e}"));
-    let target = compute_targets(&initial, &TargetOptions::default()).unwrap_or_else(|e| panic!("{name}: {e}"));
+    let target = targets(name, points, triangles);
     let (air, _) = build_air(&target, &AirOptions::default()).unwrap_or_else(|e| panic!("{name}: {e}"));
     let outcome = iterate_layers(&air, &IterateOptions { max_iterations: 60, ..Default::default() }, &mut |r| {
         assert_eq!(r.non_positive, 0, "{name}: {r:?}");
